@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(ftcmc VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FTCMC_BUILD_TESTS "Build the test suite" ON)
+option(FTCMC_BUILD_BENCH "Build the benchmarks" ON)
+option(FTCMC_NATIVE "Compile with -march=native (binaries are not portable)" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# Build-tree layout mirrors the install layout (bin/, share/ftcmc/) so that the CLI finds its data
+# relative to its own location in both.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(FTCMC_DATA_SUBDIR ${CMAKE_INSTALL_DATADIR}/ftcmc)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE FTCMC_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FTCMC_GIT_COMMIT)
+  set(FTCMC_GIT_COMMIT unknown)
+endif()
+
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic>")
+if(FTCMC_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+add_subdirectory(src)
+
+# Shipped data: copied into the build tree's share/ftcmc on every build, installed beside the CLI.
+add_custom_target(ftcmc_data ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/campaigns
+          ${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}
+  COMMENT "Copying shipped aircraft and campaign data")
+install(DIRECTORY campaigns/ DESTINATION ${FTCMC_DATA_SUBDIR})
+install(PROGRAMS analysis/plot_timeseries.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
+
+if(FTCMC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FTCMC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Package config so another project can find_package(ftcmc) and link ftcmc::ftcmc.
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/ftcmcConfig.cmake.in ${PROJECT_BINARY_DIR}/ftcmcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/ftcmcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/ftcmcConfig.cmake ${PROJECT_BINARY_DIR}/ftcmcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
+install(EXPORT ftcmcTargets NAMESPACE ftcmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)

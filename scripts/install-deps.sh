@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages ftcmc needs; idempotent, runs apt-get update only when something is missing.
+set -euo pipefail
+pkgs=(cmake g++ make pkg-config
+      libeigen3-dev libsundials-dev libnlopt-cxx-dev libnlopt-dev
+      libhdf5-dev hdf5-tools libboost-program-options-dev libboost-random-dev
+      libgtest-dev libgmock-dev libbenchmark-dev
+      python3 python3-h5py python3-numpy python3-matplotlib python3-scipy)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#pkgs[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,37 @@
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/version.h @ONLY)
+
+set(sundials_targets)
+foreach(t arkode cvode nvecserial sunnonlinsolfixedpoint)
+  if(TARGET SUNDIALS::${t}_shared)
+    list(APPEND sundials_targets SUNDIALS::${t}_shared)
+  elseif(TARGET SUNDIALS::${t})
+    list(APPEND sundials_targets SUNDIALS::${t})
+  else()
+    message(FATAL_ERROR "SUNDIALS target ${t} not found")
+  endif()
+endforeach()
+
+add_library(ftcmc STATIC
+  model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
+  model/actuators.cpp
+  sim/sundials_integrator.cpp sim/open_loop.cpp
+  trim/trim.cpp trim/nlopt_minimize.cpp
+  io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
+add_library(ftcmc::ftcmc ALIAS ftcmc)
+target_include_directories(ftcmc PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ftcmc>)
+target_link_libraries(ftcmc PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE ${sundials_targets} NLopt::nlopt hdf5::hdf5 Boost::program_options)
+target_compile_definitions(ftcmc PUBLIC EIGEN_MPL2_ONLY)
+
+add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp)
+set_target_properties(ftcmc_cli PROPERTIES OUTPUT_NAME ftcmc)
+target_link_libraries(ftcmc_cli PRIVATE ftcmc Boost::program_options)
+add_dependencies(ftcmc_cli ftcmc_data)
+
+install(TARGETS ftcmc EXPORT ftcmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS ftcmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc FILES_MATCHING PATTERN "*.h")
+install(FILES ${PROJECT_BINARY_DIR}/generated/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc)

@@ -1,0 +1,315 @@
+#include "cli/commands.h"
+
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "io/aircraft_file.h"
+#include "io/ini.h"
+#include "io/paths.h"
+#include "io/timeseries_io.h"
+#include "model/plant.h"
+#include "sim/open_loop.h"
+#include "trim/trim.h"
+#include "util/error.h"
+#include "util/json.h"
+#include "version.h"
+
+namespace ftcmc::cli {
+
+namespace po = boost::program_options;
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitUsage = 2;     // bad input, no trim: nothing written
+constexpr int kExitDiverged = 3;  // simulation went non-finite; output up to that time is written
+
+const char* kUsage =
+    "ftcmc " FTCMC_VERSION " - Monte Carlo robustness analysis of fault-tolerant flight control\n\n"
+    "usage: ftcmc <command> [options]\n\n"
+    "commands:\n"
+    "  trim      trim the aircraft (wings level, climbing, or in a coordinated turn)\n"
+    "  eval      forces, moments, air data and state derivatives at one state\n"
+    "  simulate  open-loop simulation from a table of controls, to HDF5 (and CSV)\n\n"
+    "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n";
+
+struct Parsed {
+  po::variables_map vm;
+  bool help = false;
+};
+
+Parsed parse(const std::string& cmd, const std::vector<std::string>& args, po::options_description& desc,
+             const po::positional_options_description* pos = nullptr) {
+  desc.add_options()("help,h", "show this help");
+  Parsed p;
+  try {
+    po::command_line_parser parser(args);
+    parser.options(desc);
+    if (pos) parser.positional(*pos);
+    po::store(parser.run(), p.vm);
+    po::notify(p.vm);
+  } catch (const po::error& e) {
+    throw InputError("ftcmc " + cmd + ": " + std::string(e.what()) + " (see ftcmc " + cmd + " --help)");
+  }
+  p.help = p.vm.count("help") > 0;
+  if (p.help) std::cout << "usage: ftcmc " << cmd << " [options]\n\n" << desc;
+  return p;
+}
+
+void add_aircraft_options(po::options_description& d) {
+  d.add_options()("aircraft", po::value<std::string>()->default_value("aerosonde"),
+                  "aircraft: shipped name (aerosonde, aerosonde_mavsim) or path to an INI file")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override a parameter, e.g. --set aircraft.mass=31.5 (repeatable)");
+}
+
+model::AircraftParams aircraft_from(const po::variables_map& vm) {
+  io::Overrides ov;
+  if (vm.count("set"))
+    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) ov.push_back(io::split_assignment(kv));
+  return io::load_aircraft(vm["aircraft"].as<std::string>(), ov);
+}
+
+std::vector<double> parse_list(const std::string& text, std::size_t n, const std::string& option) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string c; std::getline(ss, c, ',');) {
+    const auto x = io::parse_number(c);
+    if (!x) throw InputError("", 0, option, "not a number: '" + c + "'");
+    v.push_back(*x);
+  }
+  if (v.size() != n)
+    throw InputError("", 0, option, "expected " + std::to_string(n) + " comma-separated numbers, got " + std::to_string(v.size()));
+  return v;
+}
+
+double require_number(const po::variables_map& vm, const std::string& key) {
+  if (!vm.count(key)) throw InputError("", 0, "--" + key, "required option missing");
+  return vm[key].as<double>();
+}
+
+trim::TrimRequest trim_request(const po::variables_map& vm, const std::string& va_key, const std::string& prefix) {
+  trim::TrimRequest req;
+  req.Va = require_number(vm, va_key);
+  req.gamma = vm[prefix + "gamma"].as<double>();
+  if (vm.count(prefix + "radius")) req.radius = vm[prefix + "radius"].as<double>();
+  if (!(std::abs(req.gamma) < 1.2)) throw InputError("", 0, "--" + prefix + "gamma", "flight-path angle must be within +/-1.2 rad");
+  return req;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return b;
+}
+
+int cmd_trim(const std::vector<std::string>& args) {
+  po::options_description d("trim options");
+  add_aircraft_options(d);
+  d.add_options()("airspeed", po::value<double>(), "airspeed Va [m/s] (required)")(
+      "gamma", po::value<double>()->default_value(0.0), "flight-path angle [rad], climb positive")(
+      "radius", po::value<double>(), "turn radius [m]: > 0 right, < 0 left; omit for straight flight")(
+      "json", "print JSON (keys Va, alpha, beta, phi, theta, delta_e, delta_a, delta_r, delta_t, residual)");
+  const Parsed p = parse("trim", args, d);
+  if (p.help) return kExitOk;
+  const model::AircraftParams ac = aircraft_from(p.vm);
+  const trim::TrimResult t = trim::trim(ac, trim_request(p.vm, "airspeed", ""));
+  if (p.vm.count("json")) {
+    JsonObject j;
+    j.num("Va", t.Va).num("alpha", t.alpha).num("beta", t.beta).num("phi", t.phi).num("theta", t.theta);
+    j.num("delta_e", t.controls.delta_e).num("delta_a", t.controls.delta_a).num("delta_r", t.controls.delta_r);
+    j.num("delta_t", t.controls.delta_t).num("residual", t.residual);
+    j.str("aircraft", ac.name).str("method", t.method).num("iterations", t.iterations);
+    std::cout << j.str() << "\n";
+  } else {
+    const double d2r = 180.0 / 3.14159265358979323846;
+    std::printf("trim of %s at Va = %.4g m/s (%s, %d iterations)\n", ac.name.c_str(), t.Va, t.method.c_str(), t.iterations);
+    std::printf("  alpha   %+.8f rad  (%+.4f deg)\n  beta    %+.8f rad  (%+.4f deg)\n", t.alpha, t.alpha * d2r, t.beta, t.beta * d2r);
+    std::printf("  phi     %+.8f rad  (%+.4f deg)\n  theta   %+.8f rad  (%+.4f deg)\n", t.phi, t.phi * d2r, t.theta, t.theta * d2r);
+    std::printf("  delta_e %+.8f rad  (%+.4f deg)\n  delta_a %+.8f rad  (%+.4f deg)\n", t.controls.delta_e,
+                t.controls.delta_e * d2r, t.controls.delta_a, t.controls.delta_a * d2r);
+    std::printf("  delta_r %+.8f rad  (%+.4f deg)\n  delta_t %.8f\n", t.controls.delta_r, t.controls.delta_r * d2r, t.controls.delta_t);
+    std::printf("  residual ||xdot - xdot*|| = %.3e\n", t.residual);
+  }
+  return kExitOk;
+}
+
+int cmd_eval(const std::vector<std::string>& args) {
+  po::options_description d("eval options");
+  add_aircraft_options(d);
+  d.add_options()("state", po::value<std::string>(), "\"pn,pe,pd,u,v,w,phi,theta,psi,p,q,r\" (SI, rad) (required)")(
+      "controls", po::value<std::string>(), "\"delta_e,delta_a,delta_r,delta_t\" (rad, throttle 0..1) (required)")(
+      "wind", po::value<std::string>(), "steady wind \"wn,we,wd\" [m/s], NED")(
+      "eta-ice", po::value<double>()->default_value(0.0), "icing severity eta [-]")("json", "print JSON");
+  const Parsed p = parse("eval", args, d);
+  if (p.help) return kExitOk;
+  const model::AircraftParams ac = aircraft_from(p.vm);
+  if (!p.vm.count("state")) throw InputError("", 0, "--state", "required option missing");
+  if (!p.vm.count("controls")) throw InputError("", 0, "--controls", "required option missing");
+  const auto s = parse_list(p.vm["state"].as<std::string>(), 12, "--state");
+  const auto c = parse_list(p.vm["controls"].as<std::string>(), 4, "--controls");
+  model::EulerStateVec xe = Eigen::Map<const model::EulerStateVec>(s.data());
+  const model::StateVec x = model::state_from_euler(xe);
+  const model::Controls u{c[0], c[1], c[2], c[3]};
+  model::Environment env;
+  if (p.vm.count("wind")) {
+    const auto w = parse_list(p.vm["wind"].as<std::string>(), 3, "--wind");
+    env.wind_NED = {w[0], w[1], w[2]};
+  }
+  env.eta_ice = p.vm["eta-ice"].as<double>();
+  const model::ForcesMoments fm = model::forces_moments(ac, x, u, env);
+  const model::StateVec xd = model::derivatives(ac, x, fm);
+  const Eigen::Vector3d er = model::euler_rates(xe[6], xe[7], x.segment<3>(model::idx::p));
+  const double dv[12] = {xd[0], xd[1], xd[2], xd[3], xd[4], xd[5], er[0], er[1], er[2], xd[10], xd[11], xd[12]};
+  static const char* names[12] = {"pn", "pe", "pd", "u", "v", "w", "phi", "theta", "psi", "p", "q", "r"};
+  if (p.vm.count("json")) {
+    JsonObject air, der, j;
+    air.num("Va", fm.air.Va).num("alpha", fm.air.alpha).num("beta", fm.air.beta);
+    for (int i = 0; i < 12; ++i) der.num(names[i], dv[i]);
+    j.array("forces", {fm.f_B[0], fm.f_B[1], fm.f_B[2]}).array("moments", {fm.m_B[0], fm.m_B[1], fm.m_B[2]});
+    j.object("airdata", air).object("derivatives", der);
+    j.num("thrust", fm.thrust_N).num("prop_torque", fm.prop_torque_Nm);
+    std::cout << j.str() << "\n";
+  } else {
+    std::printf("forces  [N]   fx %+.10g  fy %+.10g  fz %+.10g\n", fm.f_B[0], fm.f_B[1], fm.f_B[2]);
+    std::printf("moments [N m] l  %+.10g  m  %+.10g  n  %+.10g\n", fm.m_B[0], fm.m_B[1], fm.m_B[2]);
+    std::printf("airdata       Va %.10g m/s  alpha %+.10g rad  beta %+.10g rad\n", fm.air.Va, fm.air.alpha, fm.air.beta);
+    std::printf("propeller     thrust %+.10g N  torque %+.10g N m\n", fm.thrust_N, fm.prop_torque_Nm);
+    std::printf("derivatives\n");
+    for (int i = 0; i < 12; ++i) std::printf("  d%-6s/dt %+.12g\n", names[i], dv[i]);
+  }
+  return kExitOk;
+}
+
+int cmd_simulate(const std::vector<std::string>& args) {
+  po::options_description d("simulate options (open loop)");
+  add_aircraft_options(d);
+  d.add_options()("initial-state", po::value<std::string>(), "\"pn,pe,pd,u,v,w,phi,theta,psi,p,q,r\" (SI, rad)")(
+      "trim-airspeed", po::value<double>(), "start from the trim at this airspeed [m/s] instead")(
+      "trim-gamma", po::value<double>()->default_value(0.0), "flight-path angle of that trim [rad]")(
+      "trim-radius", po::value<double>(), "turn radius of that trim [m]")(
+      "altitude", po::value<double>()->default_value(100.0), "height of the trimmed start [m]")(
+      "inputs", po::value<std::string>(), "CSV t,delta_e,delta_a,delta_r,delta_t, held between rows (required)")(
+      "duration", po::value<double>(), "simulated time [s] (required)")(
+      "out", po::value<std::string>(), "HDF5 output file (required)")(
+      "csv", po::value<std::string>(), "also write the time histories as CSV")(
+      "integrator", po::value<std::string>()->default_value("rk4"), "rk4 | arkode | arkode-adaptive | cvode")(
+      "dt", po::value<double>()->default_value(0.005), "sample and hold period [s]; fixed-step size")(
+      "actuators", po::value<std::string>()->default_value("ideal"),
+      "ideal: the table is the applied deflection; servo: commands to the servo model")(
+      "wind", po::value<std::string>(), "steady wind \"wn,we,wd\" [m/s], NED")(
+      "gusts", "add Dryden gusts (low altitude, light)")("seed", po::value<std::uint64_t>()->default_value(1), "gust seed")(
+      "eta-ice", po::value<double>()->default_value(0.0), "final icing severity eta [-]")(
+      "ice-onset", po::value<double>()->default_value(0.0), "icing onset [s]")(
+      "ice-transient", po::value<double>()->default_value(0.0), "icing ramp time [s]")(
+      "force", "overwrite an existing output file");
+  const Parsed p = parse("simulate", args, d);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  const model::AircraftParams ac = aircraft_from(vm);
+  for (const char* k : {"inputs", "duration", "out"})
+    if (!vm.count(k)) throw InputError("", 0, std::string("--") + k, "required option missing");
+  if (vm.count("initial-state") == vm.count("trim-airspeed"))
+    throw InputError("", 0, "--initial-state", "give exactly one of --initial-state and --trim-airspeed");
+
+  sim::OpenLoopOptions opt;
+  opt.duration_s = vm["duration"].as<double>();
+  opt.dt_s = vm["dt"].as<double>();
+  if (!(opt.duration_s > 0)) throw InputError("", 0, "--duration", "must be > 0");
+  if (!(opt.dt_s > 0) || opt.dt_s > opt.duration_s) throw InputError("", 0, "--dt", "must be > 0 and <= duration");
+  opt.integrator = sim::parse_integrator(vm["integrator"].as<std::string>());
+  const std::string act = vm["actuators"].as<std::string>();
+  if (act != "ideal" && act != "servo") throw InputError("", 0, "--actuators", "'" + act + "' is not one of: ideal, servo");
+  opt.actuators = act == "servo" ? sim::ActuatorMode::Servo : sim::ActuatorMode::Ideal;
+  if (vm.count("wind")) {
+    const auto w = parse_list(vm["wind"].as<std::string>(), 3, "--wind");
+    opt.wind_NED = {w[0], w[1], w[2]};
+  }
+  opt.gusts = vm.count("gusts") > 0;
+  opt.seed = vm["seed"].as<std::uint64_t>();
+  opt.icing = {vm["ice-onset"].as<double>(), vm["ice-transient"].as<double>(), vm["eta-ice"].as<double>()};
+  if (opt.icing.eta_final < 0) throw InputError("", 0, "--eta-ice", "must be >= 0");
+  if (opt.icing.transient_s < 0) throw InputError("", 0, "--ice-transient", "must be >= 0");
+
+  const std::string out = vm["out"].as<std::string>();
+  if (std::filesystem::exists(out) && !vm.count("force"))
+    throw InputError(out, 0, "--out", "output exists; pass --force to overwrite");
+  const sim::InputTable inputs = io::read_input_table(vm["inputs"].as<std::string>());
+
+  model::StateVec x0;
+  std::string start;
+  if (vm.count("trim-airspeed")) {
+    trim::TrimRequest req = trim_request(vm, "trim-airspeed", "trim-");
+    req.altitude_m = vm["altitude"].as<double>();
+    const trim::TrimResult t = trim::trim(ac, req);
+    x0 = t.state;
+    start = "trim at Va " + std::to_string(req.Va) + " m/s, residual " + JsonObject::number(t.residual);
+  } else {
+    const auto s = parse_list(vm["initial-state"].as<std::string>(), 12, "--initial-state");
+    x0 = model::state_from_euler(Eigen::Map<const model::EulerStateVec>(s.data()));
+    start = "initial state " + vm["initial-state"].as<std::string>();
+  }
+
+  const sim::OpenLoopResult r = sim::simulate_open_loop(ac, x0, inputs, opt);
+  std::string cmdline = "ftcmc simulate";
+  for (const auto& a : args) cmdline += " " + a;
+  std::map<std::string, std::string> attrs = {
+      {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+      {"created", utc_now()}, {"command", cmdline}, {"aircraft", ac.name}, {"initial", start},
+      {"integrator", sim::integrator_name(opt.integrator)}, {"dt", JsonObject::number(opt.dt_s)},
+      {"actuators", act}, {"status", r.finite ? "ok" : "non_finite"}};
+  io::write_timeseries_h5(out, r.series, attrs);
+  if (vm.count("csv")) io::write_timeseries_csv(vm["csv"].as<std::string>(), r.series);
+  if (!r.finite) {
+    std::cerr << "ftcmc simulate: the state went non-finite before t = " << r.t_end_s << " s; " << out
+              << " holds the history up to then\n";
+    return kExitDiverged;
+  }
+  std::cerr << "ftcmc simulate: " << r.series.size() << " samples to " << out << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string>& args) {
+  try {
+    if (args.empty()) {
+      std::cerr << kUsage;
+      return kExitUsage;
+    }
+    const std::string cmd = args[0];
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+      std::cout << kUsage;
+      return kExitOk;
+    }
+    if (cmd == "--version") {
+      std::cout << "ftcmc " << FTCMC_VERSION << " (" << FTCMC_GIT_COMMIT << ")\n";
+      return kExitOk;
+    }
+    if (cmd == "trim") return cmd_trim(rest);
+    if (cmd == "eval") return cmd_eval(rest);
+    if (cmd == "simulate") return cmd_simulate(rest);
+    std::cerr << "ftcmc: unknown command '" << cmd << "'\n\n" << kUsage;
+    return kExitUsage;
+  } catch (const InputError& e) {
+    std::cerr << "ftcmc: error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const SolveError& e) {
+    std::cerr << "ftcmc: error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "ftcmc: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+}
+
+}  // namespace ftcmc::cli

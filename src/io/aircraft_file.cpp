@@ -1,0 +1,151 @@
+#include "io/aircraft_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <filesystem>
+#include <sstream>
+
+#include "io/paths.h"
+#include "model/icing.h"
+#include "util/error.h"
+
+namespace ftcmc::io {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+double positive(IniReader& r, const std::string& key) {
+  const double v = r.number(key);
+  if (!(v > 0)) r.fail(key, "must be > 0, got " + std::to_string(v));
+  return v;
+}
+
+model::Servo read_servo(IniReader& r, const std::string& surface, const model::Servo& d) {
+  model::Servo s;
+  const std::string k = "actuators." + surface;
+  s.tau_s = r.number_or(k + "_tau", d.tau_s);
+  if (s.tau_s < 0) r.fail(k + "_tau", "time constant must be >= 0");
+  s.max_rad = r.number_or(k + "_limit_deg", d.max_rad / kDeg) * kDeg;
+  if (!(s.max_rad > 0)) r.fail(k + "_limit_deg", "limit must be > 0");
+  s.max_rate_rad_s = r.number_or(k + "_rate_limit_deg_s", d.max_rate_rad_s / kDeg) * kDeg;
+  if (!(s.max_rate_rad_s > 0)) r.fail(k + "_rate_limit_deg_s", "rate limit must be > 0");
+  return s;
+}
+
+}  // namespace
+
+model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet set) {
+  std::ifstream f(csv_path);
+  if (!f) throw InputError(csv_path, 0, "", "cannot open icing factor table");
+  model::AeroCoeffs k{};
+  const int col = set == model::IcingSet::AllIce ? 2 : set == model::IcingSet::WingIce ? 3 : 4;
+  std::string line;
+  int n = 0;
+  bool header = false;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!header) {
+      if (cells.size() < 5 || cells[0] != "coef") throw InputError(csv_path, n, "", "expected header 'coef,clean_value_...,k_AllIce,k_WingIce,k_TailIce'");
+      header = true;
+      continue;
+    }
+    if (cells.size() < 5) throw InputError(csv_path, n, cells.empty() ? "" : cells[0], "expected 5 columns");
+    bool known = false;
+    const auto targets = model::icing_targets(cells[0], &known);
+    if (!known) throw InputError(csv_path, n, cells[0], "unknown icing coefficient name");
+    const auto v = parse_number(cells[col]);
+    if (!v) throw InputError(csv_path, n, cells[0], "not a number: '" + cells[col] + "'");
+    for (auto m : targets) k.*m = *v;
+  }
+  if (!header) throw InputError(csv_path, 0, "", "no header line");
+  return k;
+}
+
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir) {
+  IniReader r(doc);
+  model::AircraftParams p;
+  p.name = r.string("aircraft.name");
+  p.mass_kg = positive(r, "aircraft.mass");
+  p.Jx = positive(r, "aircraft.Jx");
+  p.Jy = positive(r, "aircraft.Jy");
+  p.Jz = positive(r, "aircraft.Jz");
+  p.Jxz = r.number("aircraft.Jxz");
+  if (!(p.Jx * p.Jz - p.Jxz * p.Jxz > 0)) r.fail("aircraft.Jxz", "inertia matrix not positive definite (Jx Jz - Jxz^2 <= 0)");
+  p.S_wing = positive(r, "aircraft.S_wing");
+  p.b = positive(r, "aircraft.b");
+  p.c = positive(r, "aircraft.c");
+  p.rho = positive(r, "aircraft.rho");
+  p.e = positive(r, "aircraft.e");
+  p.gravity = positive(r, "aircraft.gravity");
+
+  const std::string drag = r.choice_or("aero.drag_model", {"quadratic", "linear"}, "quadratic");
+  p.drag = drag == "linear" ? model::DragModel::Linear : model::DragModel::Quadratic;
+  p.M = positive(r, "aero.M");
+  p.alpha0 = positive(r, "aero.alpha0");
+  p.epsilon = r.number("aero.epsilon");
+  for (const auto& f : model::aero_coeff_fields()) p.aero.*f.member = r.number(std::string("aero.") + f.name);
+
+  const std::string prop = r.choice("propulsion.model", {"simple", "motor"});
+  if (prop == "simple") {
+    p.propulsion = model::PropulsionModel::Simple;
+    p.simple.S_prop = positive(r, "propulsion.S_prop");
+    p.simple.C_prop = r.number("propulsion.C_prop");
+    p.simple.k_motor = r.number("propulsion.k_motor");
+    p.simple.k_T_p = r.number("propulsion.k_T_p");
+    p.simple.k_Omega = r.number("propulsion.k_Omega");
+  } else {
+    p.propulsion = model::PropulsionModel::MotorProp;
+    auto& m = p.motor;
+    m.D_prop = positive(r, "propulsion.D_prop");
+    m.KV = positive(r, "propulsion.KV");
+    m.KQ = positive(r, "propulsion.KQ");
+    m.R_motor = positive(r, "propulsion.R_motor");
+    m.i0 = r.number("propulsion.i0");
+    m.V_max = positive(r, "propulsion.V_max");
+    m.C_Q0 = r.number("propulsion.C_Q0");
+    if (!(m.C_Q0 > 0)) r.fail("propulsion.C_Q0", "must be > 0 (the motor speed equation needs a > 0)");
+    m.C_Q1 = r.number("propulsion.C_Q1");
+    m.C_Q2 = r.number("propulsion.C_Q2");
+    m.C_T0 = r.number("propulsion.C_T0");
+    m.C_T1 = r.number("propulsion.C_T1");
+    m.C_T2 = r.number("propulsion.C_T2");
+  }
+
+  const model::Actuators defaults;
+  p.actuators.elevator = read_servo(r, "elevator", defaults.elevator);
+  p.actuators.aileron = read_servo(r, "aileron", defaults.aileron);
+  p.actuators.rudder = read_servo(r, "rudder", defaults.rudder);
+  p.actuators.throttle_tau_s = r.number_or("actuators.throttle_tau", defaults.throttle_tau_s);
+  if (p.actuators.throttle_tau_s < 0) r.fail("actuators.throttle_tau", "time constant must be >= 0");
+
+  const std::string set = r.choice_or("icing.kprime_set", {"all", "wing", "tail"}, "all");
+  p.icing_set = set == "wing" ? model::IcingSet::WingIce : set == "tail" ? model::IcingSet::TailIce : model::IcingSet::AllIce;
+  const std::string csv = r.string_or("icing.kprime_file", "icing_kprime_twin_otter.csv");
+  namespace fs = std::filesystem;
+  std::string csv_path = csv;
+  if (fs::path(csv).is_relative()) {
+    const fs::path local = fs::path(base_dir) / csv;
+    const fs::path shipped = fs::path(data_dir()) / "reference" / csv;
+    std::error_code ec;
+    if (fs::is_regular_file(local, ec)) csv_path = local.string();
+    else if (fs::is_regular_file(shipped, ec)) csv_path = shipped.string();
+    else r.fail("icing.kprime_file", "file not found (looked in " + local.string() + " and " + shipped.string() + ")");
+  }
+  p.icing_kprime = read_icing_kprime(csv_path, p.icing_set);
+  r.finish();
+  return p;
+}
+
+model::AircraftParams load_aircraft(const std::string& name_or_path, const Overrides& overrides) {
+  const std::string path = resolve_data_file(name_or_path, "aircraft", ".ini", "aircraft");
+  IniDoc doc = IniDoc::parse_file(path);
+  for (const auto& [k, v] : overrides) doc.set(k, v);
+  return read_aircraft(doc, parent_dir(path));
+}
+
+}  // namespace ftcmc::io

@@ -1,0 +1,190 @@
+#include "io/ini.h"
+
+#include <boost/program_options/parsers.hpp>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "util/error.h"
+
+namespace ftcmc::io {
+
+namespace po = boost::program_options;
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+struct ScannedKey {
+  std::string key;
+  int line;
+};
+
+// Own pass over the text for what Boost's parser does not report: line numbers and syntax errors
+// with their line. Mirrors Boost's rules: '#' starts a comment anywhere, "[section]" prefixes keys.
+std::vector<ScannedKey> scan_lines(const std::string& text, const std::string& name) {
+  std::vector<ScannedKey> keys;
+  std::istringstream in(text);
+  std::string raw, section;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    std::string s = raw;
+    if (const auto h = s.find('#'); h != std::string::npos) s.resize(h);
+    s = trim(s);
+    if (s.empty()) continue;
+    if (s.front() == '[') {
+      if (s.back() != ']' || s.size() < 3) throw InputError(name, line, "", "malformed section header '" + s + "'");
+      section = trim(s.substr(1, s.size() - 2));
+      continue;
+    }
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw InputError(name, line, "", "expected 'key = value', got '" + s + "'");
+    const std::string k = trim(s.substr(0, eq));
+    if (k.empty()) throw InputError(name, line, "", "missing key before '='");
+    keys.push_back({section.empty() ? k : section + "." + k, line});
+  }
+  return keys;
+}
+
+}  // namespace
+
+IniDoc IniDoc::parse_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path, 0, "", "cannot open file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_string(ss.str(), path);
+}
+
+IniDoc IniDoc::parse_string(const std::string& text, const std::string& name) {
+  IniDoc doc;
+  doc.name_ = name;
+  doc.text_ = text;
+  const std::vector<ScannedKey> scanned = scan_lines(text, name);
+
+  std::istringstream in(text);
+  po::parsed_options parsed(nullptr);
+  try {
+    parsed = po::parse_config_file(in, po::options_description(), /*allow_unregistered=*/true);
+  } catch (const po::error& e) {
+    throw InputError(name, 0, "", e.what());
+  }
+  if (parsed.options.size() != scanned.size())
+    throw InputError(name, 0, "", "internal: config parser and line scanner disagree on the key count");
+
+  std::map<std::string, int> first_line;
+  for (std::size_t i = 0; i < parsed.options.size(); ++i) {
+    const auto& o = parsed.options[i];
+    const ScannedKey& sk = scanned[i];
+    if (o.string_key != sk.key)
+      throw InputError(name, sk.line, sk.key, "internal: config parser read key '" + o.string_key + "'");
+    if (auto [it, fresh] = first_line.emplace(sk.key, sk.line); !fresh)
+      throw InputError(name, sk.line, sk.key, "duplicate key (first set on line " + std::to_string(it->second) + ")");
+    doc.entries_.push_back({sk.key, o.value.empty() ? std::string() : trim(o.value.front()), name, sk.line});
+  }
+  return doc;
+}
+
+const IniEntry* IniDoc::find(const std::string& key) const {
+  for (const auto& e : entries_)
+    if (e.key == key) return &e;
+  return nullptr;
+}
+
+void IniDoc::set(const std::string& key, const std::string& value) {
+  for (auto& e : entries_)
+    if (e.key == key) {
+      e.value = trim(value);
+      e.origin = "--set";
+      e.line = 0;
+      return;
+    }
+  entries_.push_back({key, trim(value), "--set", 0});
+}
+
+std::pair<std::string, std::string> split_assignment(const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || trim(kv.substr(0, eq)).empty())
+    throw InputError("--set", 0, kv, "expected key=value");
+  return {trim(kv.substr(0, eq)), trim(kv.substr(eq + 1))};
+}
+
+std::optional<double> parse_number(const std::string& text) {
+  std::string s = trim(text);
+  double scale = 1.0;
+  if (s.size() > 5 && s.rfind("deg(", 0) == 0 && s.back() == ')') {
+    s = trim(s.substr(4, s.size() - 5));
+    scale = 3.14159265358979323846 / 180.0;
+  }
+  if (s.empty()) return std::nullopt;
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (*b == '+') ++b;
+  double v = 0;
+  const auto r = std::from_chars(b, e, v);
+  if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v)) return std::nullopt;
+  return v * scale;
+}
+
+const IniEntry& IniReader::require(const std::string& key) {
+  const IniEntry* e = doc_.find(key);
+  if (!e) throw InputError(doc_.name(), 0, key, "missing required key");
+  used_.insert(key);
+  return *e;
+}
+
+void IniReader::fail(const std::string& key, const std::string& message) const {
+  const IniEntry* e = doc_.find(key);
+  if (e) throw InputError(e->origin, e->line, key, message);
+  throw InputError(doc_.name(), 0, key, message);
+}
+
+double IniReader::number(const std::string& key) {
+  const IniEntry& e = require(key);
+  const auto v = parse_number(e.value);
+  if (!v) throw InputError(e.origin, e.line, key, "not a number: '" + e.value + "'");
+  return *v;
+}
+
+double IniReader::number_or(const std::string& key, double fallback) {
+  return has(key) ? number(key) : fallback;
+}
+
+std::string IniReader::string(const std::string& key) {
+  const IniEntry& e = require(key);
+  if (e.value.empty()) throw InputError(e.origin, e.line, key, "empty value");
+  return e.value;
+}
+
+std::string IniReader::string_or(const std::string& key, const std::string& fallback) {
+  return has(key) ? string(key) : fallback;
+}
+
+std::string IniReader::choice(const std::string& key, const std::vector<std::string>& allowed) {
+  const std::string v = string(key);
+  for (const auto& a : allowed)
+    if (v == a) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  fail(key, "'" + v + "' is not one of: " + list);
+}
+
+std::string IniReader::choice_or(const std::string& key, const std::vector<std::string>& allowed,
+                                 const std::string& fallback) {
+  return has(key) ? choice(key, allowed) : fallback;
+}
+
+void IniReader::finish() const {
+  for (const auto& e : doc_.entries())
+    if (!used_.count(e.key)) throw InputError(e.origin, e.line, e.key, "unknown key");
+}
+
+}  // namespace ftcmc::io

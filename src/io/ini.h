@@ -1,0 +1,69 @@
+#pragma once
+// INI documents read through Boost.Program_options' config parser, with the line of every key kept so
+// that errors name file, line and key. This is the only file that sees Boost.Program_options' parser.
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ftcmc::io {
+
+struct IniEntry {
+  std::string key;    ///< "section.name"
+  std::string value;  ///< trimmed, comment stripped
+  std::string origin; ///< file path, or "--set" for command-line overrides
+  int line = 0;       ///< 1-based line in origin; 0 for overrides
+};
+
+class IniDoc {
+ public:
+  /// Parses a file; throws InputError on a syntax error or a duplicate key.
+  static IniDoc parse_file(const std::string& path);
+  /// Parses text under the given display name.
+  static IniDoc parse_string(const std::string& text, const std::string& name);
+
+  const std::string& name() const { return name_; }
+  const std::string& text() const { return text_; }
+  const std::vector<IniEntry>& entries() const { return entries_; }
+  const IniEntry* find(const std::string& key) const;
+  /// Replaces or adds a key (from --set key=value).
+  void set(const std::string& key, const std::string& value);
+
+ private:
+  std::string name_, text_;
+  std::vector<IniEntry> entries_;
+};
+
+/// Splits "key=value" (from --set) into its parts; throws InputError if there is no '='.
+std::pair<std::string, std::string> split_assignment(const std::string& kv);
+
+/// Typed, checked access to an IniDoc. Every key read is marked used; finish() rejects the rest.
+class IniReader {
+ public:
+  explicit IniReader(const IniDoc& doc) : doc_(doc) {}
+
+  double number(const std::string& key);
+  double number_or(const std::string& key, double fallback);
+  std::string string(const std::string& key);
+  std::string string_or(const std::string& key, const std::string& fallback);
+  /// One of the listed words.
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed);
+  std::string choice_or(const std::string& key, const std::vector<std::string>& allowed,
+                        const std::string& fallback);
+  bool has(const std::string& key) const { return doc_.find(key) != nullptr; }
+
+  /// Throws InputError (file, line, key) with the given message.
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  /// Throws for the first key present in the document and never read.
+  void finish() const;
+
+ private:
+  const IniEntry& require(const std::string& key);
+  const IniDoc& doc_;
+  std::set<std::string> used_;
+};
+
+/// Strict number parsing: the whole text must be a finite number. Accepts "deg(x)" for x degrees.
+std::optional<double> parse_number(const std::string& text);
+
+}  // namespace ftcmc::io
