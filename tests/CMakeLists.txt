@@ -1,1 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(ftcmc_tests
+  model/test_state.cpp model/test_plant.cpp model/test_icing.cpp model/test_actuators.cpp
+  model/test_atmosphere.cpp
+  sim/test_integrators.cpp sim/test_open_loop.cpp
+  trim/test_trim.cpp
+  io/test_ini.cpp io/test_aircraft_file.cpp io/test_hdf5.cpp
+  cli/test_cli.cpp)
+target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
+target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(ftcmc_tests PRIVATE
+  FTCMC_TEST_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}"
+  FTCMC_CLI="$<TARGET_FILE:ftcmc_cli>")
+add_dependencies(ftcmc_tests ftcmc_cli ftcmc_data)
+gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+
+# Analysis scripts' tests, with Debian's interpreter (the python3 first on PATH may lack h5py).
+find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME analysis.python
+  COMMAND ${DEBIAN_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis/tests -t ${PROJECT_SOURCE_DIR}/analysis -v)
+set_tests_properties(analysis.python PROPERTIES
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR};PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 600)

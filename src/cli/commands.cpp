@@ -198,6 +198,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
       "trim-radius", po::value<double>(), "turn radius of that trim [m]")(
       "altitude", po::value<double>()->default_value(100.0), "height of the trimmed start [m]")(
       "inputs", po::value<std::string>(), "CSV t,delta_e,delta_a,delta_r,delta_t, held between rows (required)")(
+      "relative-inputs", "the table holds offsets from the trim controls (with --trim-airspeed)")(
       "duration", po::value<double>(), "simulated time [s] (required)")(
       "out", po::value<std::string>(), "HDF5 output file (required)")(
       "csv", po::value<std::string>(), "also write the time histories as CSV")(
@@ -242,7 +243,11 @@ int cmd_simulate(const std::vector<std::string>& args) {
   const std::string out = vm["out"].as<std::string>();
   if (std::filesystem::exists(out) && !vm.count("force"))
     throw InputError(out, 0, "--out", "output exists; pass --force to overwrite");
-  const sim::InputTable inputs = io::read_input_table(vm["inputs"].as<std::string>());
+  const std::string inputs_path = vm["inputs"].as<std::string>();
+  sim::InputTable inputs = io::read_input_table(inputs_path);
+  const bool relative = vm.count("relative-inputs") > 0;
+  if (relative && !vm.count("trim-airspeed"))
+    throw InputError("", 0, "--relative-inputs", "needs --trim-airspeed (offsets are from the trim)");
 
   model::StateVec x0;
   std::string start;
@@ -251,10 +256,12 @@ int cmd_simulate(const std::vector<std::string>& args) {
     req.altitude_m = vm["altitude"].as<double>();
     const trim::TrimResult t = trim::trim(ac, req);
     x0 = t.state;
+    io::offset_and_check_input_table(inputs, relative ? t.controls : model::Controls{}, inputs_path);
     start = "trim at Va " + std::to_string(req.Va) + " m/s, residual " + JsonObject::number(t.residual);
   } else {
     const auto s = parse_list(vm["initial-state"].as<std::string>(), 12, "--initial-state");
     x0 = model::state_from_euler(Eigen::Map<const model::EulerStateVec>(s.data()));
+    io::offset_and_check_input_table(inputs, model::Controls{}, inputs_path);
     start = "initial state " + vm["initial-state"].as<std::string>();
   }
 
@@ -265,7 +272,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
       {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
       {"created", utc_now()}, {"command", cmdline}, {"aircraft", ac.name}, {"initial", start},
       {"integrator", sim::integrator_name(opt.integrator)}, {"dt", JsonObject::number(opt.dt_s)},
-      {"actuators", act}, {"status", r.finite ? "ok" : "non_finite"}};
+      {"actuators", act}, {"inputs", inputs_path + (relative ? " (offsets from trim)" : "")}, {"status", r.finite ? "ok" : "non_finite"}};
   io::write_timeseries_h5(out, r.series, attrs);
   if (vm.count("csv")) io::write_timeseries_csv(vm["csv"].as<std::string>(), r.series);
   if (!r.finite) {

@@ -52,13 +52,25 @@ sim::InputTable read_input_table(const std::string& path) {
     }
     if (!tab.t_s.empty() && !(v[0] > tab.t_s.back()))
       throw InputError(path, n, "t", "times must increase strictly");
-    if (v[4] < 0 || v[4] > 1) throw InputError(path, n, "delta_t", "throttle must be in [0, 1]");
     tab.t_s.push_back(v[0]);
     tab.u.push_back({v[1], v[2], v[3], v[4]});
   }
   if (!header) throw InputError(path, 0, "", "empty input table (no header)");
   if (tab.t_s.empty()) throw InputError(path, 0, "", "input table has no rows");
   return tab;
+}
+
+void offset_and_check_input_table(sim::InputTable& table, const model::Controls& base, const std::string& path) {
+  for (std::size_t i = 0; i < table.u.size(); ++i) {
+    auto& u = table.u[i];
+    u.delta_e += base.delta_e;
+    u.delta_a += base.delta_a;
+    u.delta_r += base.delta_r;
+    u.delta_t += base.delta_t;
+    if (u.delta_t < 0 || u.delta_t > 1)
+      throw InputError(path, 0, "delta_t", "throttle " + std::to_string(u.delta_t) + " at t = " +
+                                               std::to_string(table.t_s[i]) + " s is outside [0, 1]");
+  }
 }
 
 void write_timeseries_h5(const std::string& path, const sim::TimeSeries& ts,

@@ -65,11 +65,14 @@ class ArkodeIntegrator final : public SundialsBase {
     check(ERKStepSetUserData(mem_, this), "ERKStepSetUserData");
     check(ERKStepSetMaxNumSteps(mem_, 1000000), "ERKStepSetMaxNumSteps");
     if (fixed_) {
-      // Classic RK4 (ARKODE has no built-in classic RK4 table).
-      sunrealtype c[4] = {0, 0.5, 0.5, 1};
-      sunrealtype A[16] = {0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1, 0};
-      sunrealtype b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
-      table_ = ARKodeButcherTable_Create(4, 4, 0, c, A, b, nullptr);
+      // Classic RK4 (ARKODE has no built-in classic RK4 table). SUNDIALS 6.4 takes any table whose
+      // last node is c = 1 for first-same-as-last and reuses that stage as the next step's first
+      // (fixed in 6.5.0), which is wrong for RK4. A fifth, zero-weight stage at c = 0 defeats that
+      // check at the cost of one evaluation per step; the result is classic RK4 to rounding.
+      sunrealtype c[5] = {0, 0.5, 0.5, 1, 0};
+      sunrealtype A[25] = {0, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0};
+      sunrealtype b[5] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6, 0};
+      table_ = ARKodeButcherTable_Create(5, 4, 0, c, A, b, nullptr);
       if (!table_) throw SolveError("SUNDIALS: ARKodeButcherTable_Create failed");
       check(ERKStepSetTable(mem_, table_), "ERKStepSetTable");
     } else {
