@@ -65,3 +65,17 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/ftcmcConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/ftcmcConfig.cmake ${PROJECT_BINARY_DIR}/ftcmcConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
 install(EXPORT ftcmcTargets NAMESPACE ftcmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
+
+# The README's first Quick-start command: trim, an open-loop doublet to HDF5, and its plot.
+find_program(FTCMC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(qs ${PROJECT_BINARY_DIR}/quickstart)
+add_custom_target(quickstart
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${qs}
+  COMMAND $<TARGET_FILE:ftcmc_cli> trim --aircraft aerosonde --airspeed 25
+  COMMAND $<TARGET_FILE:ftcmc_cli> simulate --aircraft aerosonde --trim-airspeed 25 --relative-inputs
+          --inputs ${PROJECT_SOURCE_DIR}/campaigns/inputs/doublet.csv --duration 10
+          --out ${qs}/doublet.h5 --csv ${qs}/doublet.csv --force
+  COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/plot_timeseries.py ${qs}/doublet.h5 --out ${qs}/doublet.png
+  DEPENDS ftcmc_cli ftcmc_data
+  USES_TERMINAL
+  COMMENT "Quick start: trim the Aerosonde, fly a doublet, write ${qs}/doublet.h5 and doublet.png")

@@ -19,6 +19,10 @@ gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60
 
 # Analysis scripts' tests, with Debian's interpreter (the python3 first on PATH may lack h5py).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME install.find_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 600)
+
 add_test(NAME analysis.python
   COMMAND ${DEBIAN_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis/tests -t ${PROJECT_SOURCE_DIR}/analysis -v)
 set_tests_properties(analysis.python PROPERTIES

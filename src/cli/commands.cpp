@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -102,6 +103,20 @@ trim::TrimRequest trim_request(const po::variables_map& vm, const std::string& v
   if (vm.count(prefix + "radius")) req.radius = vm[prefix + "radius"].as<double>();
   if (!(std::abs(req.gamma) < 1.2)) throw InputError("", 0, "--" + prefix + "gamma", "flight-path angle must be within +/-1.2 rad");
   return req;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string overrides_text(const po::variables_map& vm) {
+  std::string s;
+  if (vm.count("set"))
+    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) s += (s.empty() ? "" : "\n") + kv;
+  return s;
 }
 
 std::string utc_now() {
@@ -257,7 +272,9 @@ int cmd_simulate(const std::vector<std::string>& args) {
     const trim::TrimResult t = trim::trim(ac, req);
     x0 = t.state;
     io::offset_and_check_input_table(inputs, relative ? t.controls : model::Controls{}, inputs_path);
-    start = "trim at Va " + std::to_string(req.Va) + " m/s, residual " + JsonObject::number(t.residual);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "trim at Va %g m/s, gamma %g rad, residual %.2e", req.Va, req.gamma, t.residual);
+    start = buf;
   } else {
     const auto s = parse_list(vm["initial-state"].as<std::string>(), 12, "--initial-state");
     x0 = model::state_from_euler(Eigen::Map<const model::EulerStateVec>(s.data()));
@@ -272,6 +289,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
       {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
       {"created", utc_now()}, {"command", cmdline}, {"aircraft", ac.name}, {"initial", start},
       {"integrator", sim::integrator_name(opt.integrator)}, {"dt", JsonObject::number(opt.dt_s)},
+      {"aircraft_file", read_text(ac.source_path)}, {"aircraft_overrides", overrides_text(vm)},
       {"actuators", act}, {"inputs", inputs_path + (relative ? " (offsets from trim)" : "")}, {"status", r.finite ? "ok" : "non_finite"}};
   io::write_timeseries_h5(out, r.series, attrs);
   if (vm.count("csv")) io::write_timeseries_csv(vm["csv"].as<std::string>(), r.series);

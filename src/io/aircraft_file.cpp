@@ -145,7 +145,9 @@ model::AircraftParams load_aircraft(const std::string& name_or_path, const Overr
   const std::string path = resolve_data_file(name_or_path, "aircraft", ".ini", "aircraft");
   IniDoc doc = IniDoc::parse_file(path);
   for (const auto& [k, v] : overrides) doc.set(k, v);
-  return read_aircraft(doc, parent_dir(path));
+  model::AircraftParams p = read_aircraft(doc, parent_dir(path));
+  p.source_path = path;
+  return p;
 }
 
 }  // namespace ftcmc::io
