@@ -14,8 +14,10 @@ endforeach()
 add_library(ftcmc STATIC
   model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
   model/actuators.cpp
-  sim/sundials_integrator.cpp sim/open_loop.cpp
-  trim/trim.cpp trim/nlopt_minimize.cpp
+  sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp
+  faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
+  observer/ndo.cpp observer/ndo_design.cpp io/scenario_file.cpp
+  trim/trim.cpp solvers/nlopt_minimize.cpp
   io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
 target_include_directories(ftcmc PUBLIC

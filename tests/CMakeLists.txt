@@ -5,7 +5,7 @@ add_executable(ftcmc_tests
   model/test_state.cpp model/test_plant.cpp model/test_icing.cpp model/test_actuators.cpp
   model/test_atmosphere.cpp
   sim/test_integrators.cpp sim/test_open_loop.cpp
-  trim/test_trim.cpp trim/test_nlopt_minimize.cpp
+  trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
   io/test_ini.cpp io/test_aircraft_file.cpp io/test_hdf5.cpp
   cli/test_cli.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)

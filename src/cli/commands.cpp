@@ -14,6 +14,9 @@
 #include "io/aircraft_file.h"
 #include "io/ini.h"
 #include "io/paths.h"
+#include "io/hdf5_file.h"
+#include "io/scenario_file.h"
+#include "sim/metrics.h"
 #include "io/timeseries_io.h"
 #include "model/plant.h"
 #include "sim/open_loop.h"
@@ -38,7 +41,8 @@ const char* kUsage =
     "commands:\n"
     "  trim      trim the aircraft (wings level, climbing, or in a coordinated turn)\n"
     "  eval      forces, moments, air data and state derivatives at one state\n"
-    "  simulate  open-loop simulation from a table of controls, to HDF5 (and CSV)\n\n"
+    "  simulate  ftcmc simulate SCENARIO.ini --out RUN.h5: the closed loop of a scenario file;\n"
+    "            ftcmc simulate --inputs TABLE.csv ...: open loop from a table of controls\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n";
 
 struct Parsed {
@@ -204,7 +208,94 @@ int cmd_eval(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+int cmd_simulate_scenario(const std::vector<std::string>& args) {
+  po::options_description d("simulate SCENARIO.ini options (closed loop)");
+  d.add_options()("scenario", po::value<std::string>(), "scenario: shipped name (paper) or path to an INI file")(
+      "out", po::value<std::string>(), "HDF5 output file (required)")(
+      "set", po::value<std::vector<std::string>>()->composing(), "override a scenario key: --set section.key=value (repeatable)")(
+      "force", "overwrite an existing output file")("quiet", "no summary on stdout");
+  po::positional_options_description pos;
+  pos.add("scenario", 1);
+  const Parsed p = parse("simulate", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  if (!vm.count("out")) throw InputError("", 0, "--out", "required option missing");
+  const std::string out = vm["out"].as<std::string>();
+  if (std::filesystem::exists(out) && !vm.count("force"))
+    throw InputError(out, 0, "--out", "output exists; pass --force to overwrite");
+  io::Overrides ov;
+  if (vm.count("set"))
+    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) ov.push_back(io::split_assignment(kv));
+  const io::LoadedScenario ls = io::load_scenario(vm["scenario"].as<std::string>(), ov);
+  const sim::Scenario& sc = ls.scenario;
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(sc);
+  const sim::RunMetrics m = sim::compute_metrics(r.series, sc);
+
+  std::string cmdline = "ftcmc simulate";
+  for (const auto& a : args) cmdline += " " + a;
+  {
+    io::H5Writer w(out);
+    w.group("/timeseries");
+    for (std::size_t i = 0; i < r.series.channels().size(); ++i) {
+      const auto& c = r.series.channels()[i];
+      w.dataset("/timeseries/" + c.name, r.series.column(i), c.units, c.long_name);
+    }
+    const std::map<std::string, std::string> attrs = {
+        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+        {"created", utc_now()}, {"command", cmdline}, {"scenario", ls.path}, {"scenario_text", ls.text},
+        {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
+        {"variant", sim::variant_name(sc.controller.variant)}, {"status", r.finite ? "ok" : "non_finite"}};
+    for (const auto& [k, v] : attrs) w.attribute("/", k, v);
+    const auto& g = r.ndo.gains;
+    std::vector<double> er, ei;
+    for (const auto& e : r.ndo.eigenvalues) er.push_back(e.real()), ei.push_back(e.imag());
+    w.dataset("/ndo/l1", {g.l1[0], g.l1[1], g.l1[2]}, "1/s", "NDO gain L1 (diagonal)");
+    w.dataset("/ndo/l2", {g.l2[0], g.l2[1], g.l2[2]}, "1/s^2", "NDO gain L2 (diagonal)");
+    w.dataset("/ndo/eigenvalues_real", er, "1/s", "achieved error-system eigenvalues, real part");
+    w.dataset("/ndo/eigenvalues_imag", ei, "1/s", "achieved error-system eigenvalues, imaginary part");
+    w.dataset("/ndo/dc_gain", std::vector<double>(r.ndo.dc_gain.data(), r.ndo.dc_gain.data() + 9), "1", "DC gain -C A^-1 B, column-major 3x3");
+    auto put3 = [&](const std::string& name, const std::array<sim::WindowStats, 3>& a, bool rms, const std::string& units, const std::string& ln) {
+      w.dataset("/summary/" + name, {rms ? a[0].rms : a[0].max, rms ? a[1].rms : a[1].max, rms ? a[2].rms : a[2].max}, units, ln);
+    };
+    put3("tracking_rms", m.tracking, true, "rad", "RMS attitude tracking error phi, theta, psi from the first fault onset");
+    put3("tracking_max", m.tracking, false, "rad", "max attitude tracking error phi, theta, psi from the first fault onset");
+    put3("gyro_fault_est_rms", m.gyro_estimate, true, "rad/s", "RMS gyro-fault estimation error p, q, r from 3 s after onset");
+    put3("actuator_fault_est_rms", m.actuator_estimate, true, "rad", "RMS actuator-fault estimation error e, a, r, 5 s after onset until icing");
+    w.dataset("/summary/actuator_fault_rms", {m.actuator_fault_rms[0], m.actuator_fault_rms[1], m.actuator_fault_rms[2]}, "rad", "RMS of the true actuator fault over the same windows");
+    w.dataset("/summary/max_surface", {m.max_surface[0], m.max_surface[1], m.max_surface[2]}, "rad", "max |applied deflection| e, a, r");
+    w.commit();
+  }
+  if (!vm.count("quiet")) {
+    const double d = 180.0 / 3.14159265358979323846;
+    std::printf("%s, variant %s, %.0f s: %s\n", ls.path.c_str(), sim::variant_name(sc.controller.variant), r.t_end_s,
+                r.finite ? "ok" : "NON-FINITE");
+    std::printf("NDO: l1 = %.4g, l2 = %.4g (each axis); eigenvalues", r.ndo.gains.l1[0], r.ndo.gains.l2[0]);
+    for (const auto& e : r.ndo.eigenvalues) std::printf(" %.4g%+.4gj", e.real(), e.imag());
+    std::printf("; DC gain diag %.6f %.6f %.6f\n", r.ndo.dc_gain(0, 0), r.ndo.dc_gain(1, 1), r.ndo.dc_gain(2, 2));
+    const char* ax[3] = {"phi", "theta", "psi"};
+    for (int i = 0; i < 3; ++i)
+      std::printf("tracking %-5s from %5.1f s: RMS %.3f deg, max %.3f deg\n", ax[i], m.tracking[i].from_s, m.tracking[i].rms * d, m.tracking[i].max * d);
+    const char* gy[3] = {"p", "q", "r"};
+    for (int i = 0; i < 3; ++i)
+      if (m.gyro_estimate[i].samples)
+        std::printf("gyro fault %s estimate from %5.1f s: RMS error %.4f deg/s\n", gy[i], m.gyro_estimate[i].from_s, m.gyro_estimate[i].rms * d);
+    const char* su[3] = {"elevator", "aileron", "rudder"};
+    for (int i = 0; i < 3; ++i)
+      if (m.actuator_estimate[i].samples)
+        std::printf("%-8s fault estimate %5.1f-%5.1f s: RMS error %.3f deg = %.0f %% of the fault RMS %.3f deg\n", su[i],
+                    m.actuator_estimate[i].from_s, m.actuator_estimate[i].to_s, m.actuator_estimate[i].rms * d,
+                    100 * m.actuator_estimate[i].rms / std::max(m.actuator_fault_rms[i], 1e-12), m.actuator_fault_rms[i] * d);
+    std::printf("max surface: elevator %.2f deg, aileron %.2f deg, rudder %.2f deg\n", m.max_surface[0] * d, m.max_surface[1] * d, m.max_surface[2] * d);
+  }
+  if (!r.finite) {
+    std::cerr << "ftcmc simulate: the state went non-finite at t = " << r.t_end_s << " s; " << out << " holds the history up to then\n";
+    return kExitDiverged;
+  }
+  return kExitOk;
+}
+
 int cmd_simulate(const std::vector<std::string>& args) {
+  if (!args.empty() && !args[0].empty() && args[0][0] != '-') return cmd_simulate_scenario(args);
   po::options_description d("simulate options (open loop)");
   add_aircraft_options(d);
   d.add_options()("initial-state", po::value<std::string>(), "\"pn,pe,pd,u,v,w,phi,theta,psi,p,q,r\" (SI, rad)")(

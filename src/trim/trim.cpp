@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "trim/nlopt_minimize.h"
+#include "solvers/nlopt_minimize.h"
 #include "util/error.h"
 
 namespace ftcmc::trim {
@@ -115,7 +115,7 @@ TrimResult trim(const model::AircraftParams& p, const TrimRequest& req) {
     const auto cost = [&](const std::vector<double>& v) {
       return trim_conditions(p, req, Eigen::Map<const TrimVec>(v.data())).squaredNorm();
     };
-    const MinimizeResult m = minimize_bounded(cost, x0, lo, hi, 1e-24, 20000);
+    const solvers::MinimizeResult m = solvers::minimize_bounded(cost, x0, lo, hi, 1e-24, 20000);
     z = newton(p, req, Eigen::Map<const TrimVec>(m.x.data()), iters, inner_tol);
     res.iterations += iters;
     res.method = "nlopt+newton";

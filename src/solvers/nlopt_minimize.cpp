@@ -1,8 +1,8 @@
-#include "trim/nlopt_minimize.h"
+#include "solvers/nlopt_minimize.h"
 
 #include <nlopt.hpp>
 
-namespace ftcmc::trim {
+namespace ftcmc::solvers {
 
 namespace {
 double thunk(const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) {
@@ -43,4 +43,4 @@ MinimizeResult minimize_bounded(const std::function<double(const std::vector<dou
   return r;
 }
 
-}  // namespace ftcmc::trim
+}  // namespace ftcmc::solvers

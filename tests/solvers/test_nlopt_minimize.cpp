@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "trim/nlopt_minimize.h"
+#include "solvers/nlopt_minimize.h"
 
-using namespace ftcmc::trim;
+using namespace ftcmc::solvers;
 
 TEST(NloptMinimize, FindsInteriorMinimum) {
   const auto f = [](const std::vector<double>& x) { return std::pow(x[0] - 1, 2) + 10 * std::pow(x[1] + 2, 2); };

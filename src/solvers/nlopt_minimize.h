@@ -3,7 +3,7 @@
 #include <functional>
 #include <vector>
 
-namespace ftcmc::trim {
+namespace ftcmc::solvers {
 
 struct MinimizeResult {
   std::vector<double> x;
@@ -16,4 +16,4 @@ MinimizeResult minimize_bounded(const std::function<double(const std::vector<dou
                                 std::vector<double> x0, const std::vector<double>& lower,
                                 const std::vector<double>& upper, double ftol_abs, int max_evals);
 
-}  // namespace ftcmc::trim
+}  // namespace ftcmc::solvers

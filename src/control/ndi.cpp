@@ -1,0 +1,52 @@
+#include "control/ndi.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+
+namespace ftcmc::control {
+
+Eigen::Matrix3d euler_rate_matrix(double phi, double theta) {
+  const double sp = std::sin(phi), cp = std::cos(phi), tt = std::tan(theta), ct = std::cos(theta);
+  Eigen::Matrix3d C;
+  C << 1, sp * tt, cp * tt, 0, cp, -sp, 0, sp / ct, cp / ct;
+  return C;
+}
+
+Eigen::Matrix3d euler_rate_matrix_inverse(double phi, double theta) {
+  const double sp = std::sin(phi), cp = std::cos(phi), st = std::sin(theta), ct = std::cos(theta);
+  Eigen::Matrix3d C;
+  C << 1, 0, -st, 0, cp, sp * ct, 0, -sp, cp * ct;
+  return C;
+}
+
+double wrap_pi(double a) {
+  constexpr double kTwoPi = 6.283185307179586;
+  a = std::fmod(a + 3.14159265358979323846, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a - 3.14159265358979323846;
+}
+
+Eigen::Matrix3d inertia_matrix(const model::AircraftParams& p) {
+  Eigen::Matrix3d I;
+  I << p.Jx, 0, -p.Jxz, 0, p.Jy, 0, -p.Jxz, 0, p.Jz;
+  return I;
+}
+
+Eigen::Vector3d ndi_outer(const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi_d, const Eigen::Vector3d& Phi_dot_d,
+                          const NdiGains& g) {
+  Eigen::Vector3d e = Phi_d - Phi;
+  e[2] = wrap_pi(e[2]);
+  const Eigen::Vector3d v = Phi_dot_d + g.lambda_Phi.cwiseProduct(e);
+  return euler_rate_matrix_inverse(Phi[0], Phi[1]) * v;
+}
+
+Eigen::Vector3d ndi_inner(const Eigen::Matrix3d& I, const model::MomentModel& mm, const Eigen::Vector3d& omega,
+                          const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega_c_dot, const NdiGains& g) {
+  const Eigen::Vector3d v = g.lambda_omega.cwiseProduct(omega_c - omega) + omega_c_dot;
+  const Eigen::Vector3d Iw = I * omega;
+  const Eigen::Vector3d rhs = I * v + omega.cross(Iw) - mm.M_a0;
+  return mm.M_adelta.partialPivLu().solve(rhs);
+}
+
+}  // namespace ftcmc::control

@@ -1,0 +1,53 @@
+#include "sensors/sensors.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ftcmc::sensors {
+
+SensorSuite::SensorSuite(const SensorParams& p, double rho, std::uint64_t seed, std::uint64_t run)
+    : p_(p), rho_(rho), gyro_rng_(seed, run, "gyro"), att_rng_(seed, run, "ahrs"), pitot_rng_(seed, run, "pitot"),
+      air_rng_(seed, run, "vanes") {}
+
+Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
+                                 const faults::FaultSet& f) {
+  Measurements m;
+  const Eigen::Vector3d omega = x.segment<3>(model::idx::p);
+  const Eigen::Vector3d fs = f.gyro_fault(t);
+  m.omega_m = omega + fs + p_.gyro_bias_rad_s;
+  const model::EulerStateVec xe = model::euler_from_state(x);
+  m.Phi_m = xe.segment<3>(6);
+  double dp = 0.5 * rho_ * air.Va * air.Va;
+  m.alpha_m = air.alpha;
+  m.beta_m = air.beta;
+
+  const double h = -x[model::idx::pd];
+  if (f.pitot.active(t)) {
+    if (!pitot_latched_) {
+      pitot_latched_ = true;
+      pitot_dp0_ = dp;
+      pitot_h0_ = h;
+    }
+    const double decay = std::exp(-(t - f.pitot.onset_s) / std::max(f.pitot.tau_s, 1e-9));
+    if (f.pitot.mode == faults::PitotMode::DrainBlocked) {
+      dp *= decay;  // total pressure leaks out through the drain: the reading decays to zero
+    } else {
+      // Both ports blocked: the trapped total pressure stays while the static side follows altitude.
+      const double trapped = pitot_dp0_ + rho_ * 9.81 * (h - pitot_h0_);
+      dp = trapped + (dp - trapped) * decay;
+    }
+  }
+
+  if (p_.noise) {
+    const double sg = p_.gyro_noise_density_rad_s_rthz / std::sqrt(dt);
+    for (int i = 0; i < 3; ++i) m.omega_m[i] += sg * f.gyro[i].noise_scale(t) * gyro_rng_.normal();
+    for (int i = 0; i < 3; ++i) m.Phi_m[i] += p_.attitude_noise_rad * att_rng_.normal();
+    dp += p_.pitot_noise_pa * pitot_rng_.normal();
+    m.alpha_m += p_.airdata_angle_noise_rad * air_rng_.normal();
+    m.beta_m += p_.airdata_angle_noise_rad * air_rng_.normal();
+  }
+  m.Va_m = std::sqrt(2 * std::max(dp, 0.0) / rho_);
+  return m;
+}
+
+}  // namespace ftcmc::sensors

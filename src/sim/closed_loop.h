@@ -1,0 +1,72 @@
+#pragma once
+// The full closed loop of the seed paper at a fixed control rate (zero-order hold on the commands):
+// sensors -> NDO -> reference -> NDI outer/inner -> RBF compensation -> airspeed hold -> actuator
+// faults -> servos -> plant integrated over the period. Pure: no I/O, all randomness from the seeds.
+#include <cstdint>
+#include <string>
+
+#include "control/airspeed_hold.h"
+#include "control/ndi.h"
+#include "control/rbf.h"
+#include "control/reference.h"
+#include "faults/faults.h"
+#include "model/atmosphere.h"
+#include "model/icing.h"
+#include "observer/ndo_design.h"
+#include "sensors/sensors.h"
+#include "sim/integrator.h"
+#include "sim/timeseries.h"
+#include "trim/trim.h"
+
+namespace ftcmc::sim {
+
+enum class Variant { Ndi, NdiRbf, NdiNdo, NdiRbfNdo };
+const char* variant_name(Variant v);
+inline bool uses_rbf(Variant v) { return v == Variant::NdiRbf || v == Variant::NdiRbfNdo; }
+inline bool uses_ndo(Variant v) { return v == Variant::NdiNdo || v == Variant::NdiRbfNdo; }
+
+struct ControllerParams {
+  Variant variant = Variant::NdiRbfNdo;
+  control::NdiGains ndi;
+  bool omega_c_dot_feedforward = false;  ///< add I omega_c_dot to the inner loop (the paper has none)
+  double omega_c_dot_tau_s = 0.02;       ///< low-pass on the differenced omega_c
+  control::RbfParams rbf;
+  observer::NdoDesignRequest ndo;
+  control::AirspeedHoldGains airspeed;
+};
+
+struct Scenario {
+  model::AircraftParams aircraft;  ///< the true aircraft; the controller uses its clean copy
+  trim::TrimRequest trim;          ///< initial trim (Va, gamma, altitude)
+  double duration_s = 60;
+  double control_rate_hz = 200;
+  int plant_steps_per_period = 1;  ///< RK4/ARKODE-fixed steps inside each control period
+  IntegratorKind integrator = IntegratorKind::Rk4;
+  double log_rate_hz = 200;
+  control::ReferenceParams reference;
+  faults::FaultSet faults;
+  model::IcingSchedule icing;
+  sensors::SensorParams sensors;
+  ControllerParams controller;
+  Eigen::Vector3d wind_NED = Eigen::Vector3d::Zero();
+  bool gusts = false;
+  model::DrydenParams dryden;
+  std::uint64_t seed = 1;
+  std::uint64_t run_index = 0;
+};
+
+struct ClosedLoopResult {
+  TimeSeries series;
+  bool finite = true;
+  double t_end_s = 0;
+  trim::TrimResult trim;
+  observer::NdoDesign ndo;  ///< the gains used (designed even for variants without the NDO)
+};
+
+std::vector<Channel> closed_loop_channels();
+
+/// Runs one scenario. Throws SolveError before the run if the trim or the NDO design fails; a run
+/// that goes non-finite ends early with finite = false.
+ClosedLoopResult simulate_closed_loop(const Scenario& s);
+
+}  // namespace ftcmc::sim
