@@ -124,7 +124,7 @@ class Reader {
       const auto t = parse_number(item.substr(0, colon));
       const auto v = parse_number(item.substr(colon + 1));
       if (!t || !v) r_.fail(key, "not a number in '" + item + "'");
-      if (*t < 0 || *t > duration_) r_.fail(key, "time " + item.substr(0, colon) + " is outside the run");
+      if (*t < 0) r_.fail(key, "time " + item.substr(0, colon) + " is negative");
       s.points.push_back({*t, *v * kDeg});
     }
     for (std::size_t i = 1; i < s.points.size(); ++i)
@@ -222,7 +222,6 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir) {
     if (e.key.rfind("aircraft.", 0) != 0 || e.key == "aircraft.file") continue;
     const std::string k = e.key.substr(9);
     ac_doc.set(k.find('.') == std::string::npos ? "aircraft." + k : k, e.value);
-    (void)r.has(e.key);
   }
   try {
     s.aircraft = read_aircraft(ac_doc, parent_dir(path));

@@ -80,8 +80,18 @@ NdoDesign design_ndo(const NdoDesignRequest& req) {
   const double scale = std::max({1.0, std::abs(l1_star) * 4, std::abs(l2_star) * 4});
   const std::vector<double> lo = {-scale, -scale, -scale, 1e-6, 1e-6, 1e-6};
   const std::vector<double> hi = {-1e-6, -1e-6, -1e-6, scale, scale, scale};
-  const std::vector<double> x0 = {-1, -1, -1, 1, 1, 1};
-  const solvers::MinimizeResult r = solvers::minimize_bounded(objective, x0, lo, hi, 1e-30, 20000);
+  // Start with well-separated real roots (s^2 + s + 0.1): the sorted objective has a local minimum on
+  // the double-root ridge l2 = l1^2/4 that a start among complex roots falls into.
+  const std::vector<double> x0 = {-1, -1, -1, 0.1, 0.1, 0.1};
+  solvers::MinimizeResult r = solvers::minimize_bounded(objective, x0, lo, hi, 1e-30, 20000);
+  // The sorted-eigenvalue objective has kinks where roots pair up as complex; BOBYQA's quadratic
+  // models can stall at one. Subplex, then BOBYQA again, from its point gets past them.
+  for (int restart = 0; restart < 6 && r.f > 1e-16; ++restart) {
+    const auto method = restart % 2 == 0 ? solvers::Method::Sbplx : solvers::Method::Bobyqa;
+    const solvers::MinimizeResult again = solvers::minimize_bounded(objective, r.x, lo, hi, 1e-30, 20000, method);
+    if (!(again.f < r.f)) break;
+    r = again;
+  }
 
   NdoDesign d;
   d.gains = gains_of(r.x);

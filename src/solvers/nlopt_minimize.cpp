@@ -34,7 +34,8 @@ MinimizeResult run(nlopt::algorithm alg, const std::function<double(const std::v
 
 MinimizeResult minimize_bounded(const std::function<double(const std::vector<double>&)>& f,
                                 std::vector<double> x0, const std::vector<double>& lower,
-                                const std::vector<double>& upper, double ftol_abs, int max_evals) {
+                                const std::vector<double>& upper, double ftol_abs, int max_evals, Method method) {
+  if (method == Method::Sbplx) return run(nlopt::LN_SBPLX, f, x0, lower, upper, ftol_abs, max_evals);
   MinimizeResult r = run(nlopt::LN_BOBYQA, f, x0, lower, upper, ftol_abs, max_evals);
   if (!r.ok) {
     MinimizeResult s = run(nlopt::LN_SBPLX, f, r.x, lower, upper, ftol_abs, max_evals);

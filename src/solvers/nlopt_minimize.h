@@ -11,9 +11,15 @@ struct MinimizeResult {
   bool ok = false;
 };
 
-/// Bounded derivative-free minimisation: LN_BOBYQA, then LN_SBPLX from its result if BOBYQA fails.
+enum class Method {
+  Bobyqa,  ///< LN_BOBYQA (quadratic models: fast on smooth problems), LN_SBPLX if it fails
+  Sbplx    ///< LN_SBPLX (Subplex: robust on kinked objectives)
+};
+
+/// Bounded derivative-free minimisation.
 MinimizeResult minimize_bounded(const std::function<double(const std::vector<double>&)>& f,
                                 std::vector<double> x0, const std::vector<double>& lower,
-                                const std::vector<double>& upper, double ftol_abs, int max_evals);
+                                const std::vector<double>& upper, double ftol_abs, int max_evals,
+                                Method method = Method::Bobyqa);
 
 }  // namespace ftcmc::solvers

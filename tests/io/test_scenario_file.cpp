@@ -1,0 +1,105 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "io/scenario_file.h"
+#include "support/test_util.h"
+#include "util/error.h"
+
+using namespace ftcmc;
+
+namespace {
+std::string paper_text() {
+  std::ifstream f(test::data_dir() + "/scenarios/paper.ini");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  if (p != std::string::npos) s.replace(p, from.size(), to);
+  return s;
+}
+int line_of(const std::string& text, const std::string& needle) {
+  const auto pos = text.find(needle);
+  return pos == std::string::npos ? -1 : 1 + static_cast<int>(std::count(text.begin(), text.begin() + pos, '\n'));
+}
+}  // namespace
+
+TEST(ScenarioFile, PaperScenarioReadsAsSpecified) {
+  const io::LoadedScenario ls = io::load_scenario("paper");
+  const sim::Scenario& s = ls.scenario;
+  constexpr double d = 3.14159265358979323846 / 180;
+  EXPECT_EQ(s.aircraft.name, "aerosonde");
+  EXPECT_EQ(s.aircraft.mass_kg, 13.5);
+  EXPECT_EQ(s.trim.Va, 25);
+  EXPECT_EQ(s.duration_s, 60);
+  EXPECT_EQ(s.control_rate_hz, 200);
+  EXPECT_EQ(s.faults.surface[0].loe, 0.4);
+  EXPECT_EQ(s.faults.surface[0].loe_window.onset_s, 10);
+  EXPECT_EQ(s.faults.surface[1].loe, 0.3);
+  EXPECT_EQ(s.faults.surface[2].loe_window.onset_s, 15);
+  EXPECT_NEAR(s.faults.surface[1].bias_rad, 2 * d, 1e-15);
+  EXPECT_EQ(s.faults.surface[1].bias_window.onset_s, 25);
+  EXPECT_EQ(s.faults.surface[0].bias_shape, faults::BiasShape::Sine);
+  EXPECT_NEAR(s.faults.surface[0].bias_rad, 1.5 * d, 1e-15);
+  EXPECT_EQ(s.faults.surface[0].bias_freq_hz, 0.2);
+  EXPECT_NEAR(s.faults.gyro[0].bias_rad_s, 3 * d, 1e-15);
+  EXPECT_NEAR(s.faults.gyro[1].drift_rate_rad_s2, 0.2 * d, 1e-15);
+  EXPECT_NEAR(s.faults.gyro[1].drift_cap_rad_s, 4 * d, 1e-15);
+  EXPECT_NEAR(s.faults.gyro[2].bias_rad_s, -2 * d, 1e-15);
+  EXPECT_EQ(s.faults.gyro[2].bias_window.onset_s, 40);
+  EXPECT_EQ(s.icing.eta_final, 0.15);
+  EXPECT_EQ(s.icing.onset_s + s.icing.transient_s, 50);
+  EXPECT_EQ(s.controller.variant, sim::Variant::NdiRbfNdo);
+  EXPECT_TRUE(s.reference.yaw_coordinated);
+}
+
+TEST(ScenarioFile, OverridesReachTheAircraftAndTheController) {
+  const io::LoadedScenario ls = io::load_scenario("paper", {{"aircraft.mass", "31.5"}, {"controller.variant", "ndi"}});
+  EXPECT_EQ(ls.scenario.aircraft.mass_kg, 31.5);
+  EXPECT_EQ(ls.scenario.controller.variant, sim::Variant::Ndi);
+  EXPECT_NE(ls.text.find("--set aircraft.mass=31.5"), std::string::npos);
+}
+
+TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
+  struct Bad {
+    const char* from;
+    const char* to;
+    const char* key;
+    const char* phrase;
+  };
+  const Bad cases[] = {
+      {"loe = 0.4", "loe = 1.0", "faults.elevator.loe", "[0, 1)"},
+      {"loe_onset = 10", "loe_onset = 75", "faults.elevator.loe_onset", "after the end"},
+      {"transient = 15", "transient = -1", "icing.transient", ">= 0"},
+      {"variant = ndi_rbf_ndo", "variant = pid", "controller.variant", "not one of"},
+      {"control_rate = 200", "control_rate = fast", "simulation.control_rate", "not a number"},
+      {"[rbf]\n", "[rbf]\nlearning_rate = 3\n", "rbf.learning_rate", "unknown key"},
+      {"bias_freq_hz = 0.2", "bias_freq_hz = 0", "faults.elevator.bias_freq_hz", "frequency"},
+      {"poles = -4, -5", "poles = -4", "ndo.poles", "two eigenvalues"},
+      {"roll_deg = 5:20", "roll_deg = 5=20", "reference.roll_deg", "time:value"},
+      {"file = aerosonde", "file = aerosonde\nmass = heavy", "aircraft.mass", "not a number"},
+  };
+  const std::string base = paper_text();
+  const std::string path = ::testing::TempDir() + "/bad_scenario.ini";
+  for (const Bad& c : cases) {
+    const std::string text = replace(base, c.from, c.to);
+    ASSERT_NE(text, base) << c.from;
+    std::ofstream(path) << text;
+    try {
+      io::load_scenario(path);
+      ADD_FAILURE() << c.key << ": accepted";
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(e.key(), c.key) << msg;
+      EXPECT_NE(msg.find(c.phrase), std::string::npos) << msg;
+      EXPECT_NE(msg.find(path), std::string::npos) << msg;
+      std::string to = c.to;
+      while (!to.empty() && to.back() == '\n') to.pop_back();
+      const std::string marker = to.substr(to.find_last_of('\n') == std::string::npos ? 0 : to.find_last_of('\n') + 1);
+      EXPECT_EQ(e.line(), line_of(text, marker)) << msg;
+    }
+  }
+}

@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/scenario_file.h"
+#include "sim/closed_loop.h"
+#include "sim/metrics.h"
+#include "support/test_util.h"
+
+using namespace ftcmc;
+
+namespace {
+// The paper scenario cut to `duration` seconds (set after validation: its later onsets are kept).
+sim::Scenario paper(double duration) {
+  sim::Scenario s = io::load_scenario(test::data_dir() + "/scenarios/paper.ini").scenario;
+  s.duration_s = duration;
+  return s;
+}
+
+// Only the elevator LoE of the paper, noise off: isolates the RBF adaptation.
+sim::Scenario elevator_only(sim::Variant v, control::RbfLaw law) {
+  sim::Scenario s = paper(30);
+  s.faults = faults::FaultSet{};
+  s.faults.surface[0].loe = 0.4;
+  s.faults.surface[0].loe_window = {10, faults::kNever};
+  s.icing = {};
+  s.sensors.noise = false;
+  s.controller.variant = v;
+  s.controller.rbf.law = law;
+  s.controller.rbf.projection_bound = 0;  // let the printed law show what it does
+  return s;
+}
+
+double est_error_at_end(const sim::ClosedLoopResult& r) {
+  const auto& e = r.series.column("actuator_fault_est_e");
+  const auto& f = r.series.column("actuator_fault_e");
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = e.size() - 400; i < e.size(); ++i, ++n) s += std::pow(e[i] - f[i], 2);
+  return std::sqrt(s / n);
+}
+}  // namespace
+
+TEST(ClosedLoop, EveryVariantRuns) {
+  for (sim::Variant v : {sim::Variant::Ndi, sim::Variant::NdiRbf, sim::Variant::NdiNdo, sim::Variant::NdiRbfNdo}) {
+    sim::Scenario s = paper(12);
+    s.controller.variant = v;
+    const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
+    EXPECT_TRUE(r.finite) << sim::variant_name(v);
+    EXPECT_EQ(r.series.size(), 12u * 200 + 1) << sim::variant_name(v);
+    const bool rbf = sim::uses_rbf(v), ndo = sim::uses_ndo(v);
+    double est_a = 0, est_g = 0;
+    for (double x : r.series.column("actuator_fault_est_e")) est_a = std::max(est_a, std::abs(x));
+    for (double x : r.series.column("gyro_fault_est_p")) est_g = std::max(est_g, std::abs(x));
+    EXPECT_EQ(est_a > 0, rbf) << sim::variant_name(v);
+    EXPECT_EQ(est_g > 0, ndo) << sim::variant_name(v);
+  }
+}
+
+TEST(ClosedLoop, DeterministicPerSeed) {
+  const sim::Scenario s = paper(5);
+  const sim::ClosedLoopResult a = sim::simulate_closed_loop(s);
+  const sim::ClosedLoopResult b = sim::simulate_closed_loop(s);
+  EXPECT_EQ(a.series.column("p_meas"), b.series.column("p_meas"));
+  EXPECT_EQ(a.series.column("phi"), b.series.column("phi"));
+  sim::Scenario other = s;
+  other.seed = 2;
+  EXPECT_NE(sim::simulate_closed_loop(other).series.column("p_meas"), a.series.column("p_meas"));
+}
+
+TEST(ClosedLoop, NoFaultsNoNoiseHoldsTrim) {
+  sim::Scenario s = paper(10);
+  s.faults = faults::FaultSet{};
+  s.icing = {};
+  s.sensors.noise = false;
+  s.reference = control::ReferenceParams{};
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
+  for (const char* ch : {"phi", "psi"})
+    for (double v : r.series.column(ch)) EXPECT_LT(std::abs(v), 1e-6) << ch;
+  EXPECT_NEAR(r.series.column("Va").back(), 25.0, 1e-4);
+  EXPECT_EQ(r.series.column("p_meas"), r.series.column("p"));  // noise off is exactly zero
+}
+
+// The stable law (W_dot = -Gamma phi e^T M_adelta) learns the fault and tightens tracking; the
+// printed sign (+) drives the estimate away from the fault.
+TEST(ClosedLoop, StableRbfLawConvergesPrintedSignDoesNot) {
+  const sim::Scenario base_ndi = elevator_only(sim::Variant::Ndi, control::RbfLaw::Stable);
+  const sim::Scenario stable = elevator_only(sim::Variant::NdiRbf, control::RbfLaw::Stable);
+  const sim::Scenario printed = elevator_only(sim::Variant::NdiRbf, control::RbfLaw::PaperPrinted);
+  const sim::ClosedLoopResult r0 = sim::simulate_closed_loop(base_ndi);
+  const sim::ClosedLoopResult r1 = sim::simulate_closed_loop(stable);
+  const sim::ClosedLoopResult r2 = sim::simulate_closed_loop(printed);
+  const sim::RunMetrics m0 = sim::compute_metrics(r0.series, base_ndi);
+  const sim::RunMetrics m1 = sim::compute_metrics(r1.series, stable);
+  const double fault = std::abs(r1.series.column("actuator_fault_e").back());
+  ASSERT_GT(fault, 0.01);
+  EXPECT_LT(est_error_at_end(r1), 0.1 * fault);             // learned
+  EXPECT_LT(m1.tracking[1].rms, 0.5 * m0.tracking[1].rms);  // adaptation reduces the pitch error
+  const bool ran_away = !r2.finite || est_error_at_end(r2) > fault;
+  EXPECT_TRUE(ran_away) << "printed-sign estimate error " << est_error_at_end(r2) << " vs fault " << fault;
+}

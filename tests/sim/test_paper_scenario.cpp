@@ -1,0 +1,52 @@
+// Regression on campaigns/scenarios/paper.ini: the issue's targets as hard bounds, plus a band of
+// +/-30 % (tracking) and +/-40 % (estimates) around the values measured when the scenario was tuned,
+// so that a change that moves them is noticed. Measured (Release, seed 1): tracking RMS phi 0.103,
+// theta 0.155, psi 0.229 deg; gyro-estimate RMS p 0.043, q 0.105, r 0.084 deg/s; elevator estimate
+// 9 % of the fault RMS.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "io/scenario_file.h"
+#include "sim/metrics.h"
+#include "support/test_util.h"
+
+using namespace ftcmc;
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180;
+
+sim::RunMetrics run(const char* variant) {
+  const io::LoadedScenario ls = io::load_scenario(test::data_dir() + "/scenarios/paper.ini", {{"controller.variant", variant}});
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(ls.scenario);
+  EXPECT_TRUE(r.finite) << variant;
+  return sim::compute_metrics(r.series, ls.scenario);
+}
+
+double worst_rms(const sim::RunMetrics& m) {
+  return std::max({m.tracking[0].rms, m.tracking[1].rms, m.tracking[2].rms});
+}
+}  // namespace
+
+TEST(PaperScenario, MeetsTheIssueTargets) {
+  const sim::RunMetrics m = run("ndi_rbf_ndo");
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(m.tracking[i].from_s, 10.0, 1e-9);
+    EXPECT_LE(m.tracking[i].rms, 0.5 * kDeg) << "axis " << i;
+    EXPECT_LE(m.tracking[i].max, 3.0 * kDeg) << "axis " << i;
+    EXPECT_GT(m.gyro_estimate[i].samples, 0);
+    EXPECT_LE(m.gyro_estimate[i].rms, 0.15 * kDeg) << "axis " << i;
+  }
+  EXPECT_LE(m.actuator_estimate[0].rms, 0.30 * m.actuator_fault_rms[0]);
+  const double want_track[3] = {0.103, 0.155, 0.229}, want_gyro[3] = {0.043, 0.105, 0.084};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(m.tracking[i].rms / kDeg, want_track[i], 0.3 * want_track[i]) << "axis " << i;
+    EXPECT_NEAR(m.gyro_estimate[i].rms / kDeg, want_gyro[i], 0.4 * want_gyro[i]) << "axis " << i;
+  }
+  EXPECT_NEAR(m.actuator_estimate[0].rms / m.actuator_fault_rms[0], 0.09, 0.04);
+}
+
+TEST(PaperScenario, EveryAblationTracksWorse) {
+  const double full = worst_rms(run("ndi_rbf_ndo"));
+  for (const char* v : {"ndi", "ndi_rbf", "ndi_ndo"}) EXPECT_GT(worst_rms(run(v)), full) << v;
+}
