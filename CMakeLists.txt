@@ -46,7 +46,7 @@ add_custom_target(ftcmc_data ALL
           ${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}
   COMMENT "Copying shipped aircraft and campaign data")
 install(DIRECTORY campaigns/ DESTINATION ${FTCMC_DATA_SUBDIR})
-install(PROGRAMS analysis/plot_timeseries.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
+install(PROGRAMS analysis/plot_timeseries.py analysis/plot_run.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
 
 if(FTCMC_BUILD_TESTS)
   enable_testing()
@@ -66,11 +66,14 @@ install(FILES ${PROJECT_BINARY_DIR}/ftcmcConfig.cmake ${PROJECT_BINARY_DIR}/ftcm
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
 install(EXPORT ftcmcTargets NAMESPACE ftcmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
 
-# The README's first Quick-start command: trim, an open-loop doublet to HDF5, and its plot.
+# The README's first Quick-start command: the paper scenario (closed loop) with its figures, and a
+# trim plus open-loop doublet of the bare plant.
 find_program(FTCMC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(qs ${PROJECT_BINARY_DIR}/quickstart)
 add_custom_target(quickstart
   COMMAND ${CMAKE_COMMAND} -E make_directory ${qs}
+  COMMAND $<TARGET_FILE:ftcmc_cli> simulate paper --out ${qs}/paper.h5 --force
+  COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/plot_run.py ${qs}/paper.h5 --out ${qs}/paper
   COMMAND $<TARGET_FILE:ftcmc_cli> trim --aircraft aerosonde --airspeed 25
   COMMAND $<TARGET_FILE:ftcmc_cli> simulate --aircraft aerosonde --trim-airspeed 25 --relative-inputs
           --inputs ${PROJECT_SOURCE_DIR}/campaigns/inputs/doublet.csv --duration 10
@@ -78,4 +81,4 @@ add_custom_target(quickstart
   COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/plot_timeseries.py ${qs}/doublet.h5 --out ${qs}/doublet.png
   DEPENDS ftcmc_cli ftcmc_data
   USES_TERMINAL
-  COMMENT "Quick start: trim the Aerosonde, fly a doublet, write ${qs}/doublet.h5 and doublet.png")
+  COMMENT "Quick start: the paper scenario to ${qs}/paper.h5 and ${qs}/paper/*.png; a trim and doublet to ${qs}/doublet.*")

@@ -29,7 +29,7 @@ struct RbfParams {
   double width = 0.35;        ///< Gaussian sigma, in normalised units
   double rate_scale_rad_s = 1.0;  ///< command_rate: rate normalisation
   bool constant_unit = true;
-  Eigen::Vector3d gamma = Eigen::Vector3d(2.0, 2.0, 2.0);  ///< adaptation gain per surface
+  Eigen::Vector3d gamma = Eigen::Vector3d(0.04, 0.004, 0.02);  ///< adaptation gain per surface e, a, r (see docs/controller.md)
   RbfLaw law = RbfLaw::Stable;
   RbfModification modification = RbfModification::Sigma;
   double sigma = 0.05;        ///< sigma-modification leakage [1/s / gamma]
