@@ -14,7 +14,7 @@ endforeach()
 add_library(ftcmc STATIC
   model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
   model/actuators.cpp
-  sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp
+  sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
   faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
   observer/ndo.cpp observer/ndo_design.cpp io/scenario_file.cpp
   trim/trim.cpp solvers/nlopt_minimize.cpp

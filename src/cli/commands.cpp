@@ -244,7 +244,8 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
         {"created", utc_now()}, {"command", cmdline}, {"scenario", ls.path}, {"scenario_text", ls.text},
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
-        {"variant", sim::variant_name(sc.controller.variant)}, {"status", r.finite ? "ok" : "non_finite"}};
+        {"variant", sim::variant_name(sc.controller.variant)}, {"status", sim::status_name(r.status)},
+        {"reason", r.reason}};
     for (const auto& [k, v] : attrs) w.attribute("/", k, v);
     const auto& g = r.ndo.gains;
     std::vector<double> er, ei;
@@ -267,8 +268,8 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   }
   if (!vm.count("quiet")) {
     const double d = 180.0 / 3.14159265358979323846;
-    std::printf("%s, variant %s, %.0f s: %s\n", ls.path.c_str(), sim::variant_name(sc.controller.variant), r.t_end_s,
-                r.finite ? "ok" : "NON-FINITE");
+    std::printf("%s, variant %s, %.2f s flown: %s%s%s\n", ls.path.c_str(), sim::variant_name(sc.controller.variant), r.t_end_s,
+                sim::status_name(r.status), r.reason.empty() ? "" : " - ", r.reason.c_str());
     std::printf("NDO: l1 = %.4g, l2 = %.4g (each axis); eigenvalues", r.ndo.gains.l1[0], r.ndo.gains.l2[0]);
     for (const auto& e : r.ndo.eigenvalues) std::printf(" %.4g%+.4gj", e.real(), e.imag());
     std::printf("; DC gain diag %.6f %.6f %.6f\n", r.ndo.dc_gain(0, 0), r.ndo.dc_gain(1, 1), r.ndo.dc_gain(2, 2));

@@ -333,6 +333,20 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir) {
   n.match = R.choice("ndo.match", {"polynomial", "sorted"}, "polynomial") == "polynomial" ? observer::EigenMatch::Polynomial : observer::EigenMatch::Sorted;
   n.tolerance = R.positive("ndo.tolerance", n.tolerance);
 
+  // Failure criteria (a campaign's [failure] section lands here too).
+  auto& f = s.failure;
+  f.attitude_error_rad = R.positive("failure.attitude_error_deg", f.attitude_error_rad / kDeg) * kDeg;
+  f.heading_error_rad = R.positive("failure.heading_error_deg", f.heading_error_rad / kDeg) * kDeg;
+  f.bank_rad = R.positive("failure.bank_deg", f.bank_rad / kDeg) * kDeg;
+  f.pitch_rad = R.positive("failure.pitch_deg", f.pitch_rad / kDeg) * kDeg;
+  f.alpha_max_rad = R.positive("failure.alpha_deg", f.alpha_max_rad / kDeg) * kDeg;
+  f.airspeed_min = R.positive("failure.airspeed_min", f.airspeed_min);
+  f.airspeed_max = R.positive("failure.airspeed_max", f.airspeed_max);
+  if (!(f.airspeed_max > f.airspeed_min)) r.fail("failure.airspeed_max", "must exceed failure.airspeed_min");
+  f.altitude_loss_m = R.positive("failure.altitude_loss", f.altitude_loss_m);
+  f.recovery_band_rad = R.positive("failure.recovery_band_deg", f.recovery_band_rad / kDeg) * kDeg;
+  f.wall_time_limit_s = R.positive("failure.wall_time_limit", f.wall_time_limit_s);
+
   // Wind and seeds.
   s.wind_NED = R.vec3("wind.steady_ned", Eigen::Vector3d::Zero());
   s.gusts = R.boolean("wind.gusts", false);

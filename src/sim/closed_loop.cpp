@@ -1,6 +1,7 @@
 #include "sim/closed_loop.h"
 
 #include <array>
+#include <chrono>
 #include <cmath>
 
 #include "model/actuators.h"
@@ -73,17 +74,29 @@ std::vector<Channel> closed_loop_channels() {
   return c;
 }
 
-ClosedLoopResult simulate_closed_loop(const Scenario& s) {
-  ClosedLoopResult res{TimeSeries(closed_loop_channels()), true, 0.0, {}, {}};
+ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  ClosedLoopResult res;
+  if (opt.log) res.series = TimeSeries(closed_loop_channels());
   const model::AircraftParams& ac = s.aircraft;
   res.trim = trim::trim(ac, s.trim);
-  res.ndo = observer::design_ndo(s.controller.ndo);
+  res.ndo = opt.ndo_design ? *opt.ndo_design : observer::design_ndo(s.controller.ndo);
+  Monitor monitor(s.failure, std::min(s.faults.first_onset(), s.duration_s), s.trim.altitude_m);
+  auto finish = [&](double t_end) {
+    res.t_end_s = t_end;
+    res.status = monitor.status();
+    res.t_fail_s = monitor.t_fail();
+    res.reason = monitor.reason();
+    res.metrics = monitor.finish();
+    if (res.status == RunStatus::NonFinite) res.metrics.safety_margin = std::min(res.metrics.safety_margin, 0.0);
+    res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  };
 
   const Variant variant = s.controller.variant;
   const double Ts = 1.0 / s.control_rate_hz;
   const long n_steps = std::lround(s.duration_s * s.control_rate_hz);
   const long log_every = std::max(1L, std::lround(s.control_rate_hz / s.log_rate_hz));
-  res.series.reserve(static_cast<std::size_t>(n_steps / log_every + 2));
+  if (opt.log) res.series.reserve(static_cast<std::size_t>(n_steps / log_every + 2));
 
   // Controller's model: the same aircraft, clean (no icing, no faults).
   const model::AeroCoeffs& C_clean = ac.aero;
@@ -177,7 +190,22 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s) {
     }
     first = false;
 
-    if (k % log_every == 0) {
+    StepSample ms;
+    ms.t = t;
+    ms.Phi = model::euler_from_state(x).segment<3>(6);
+    ms.Phi_d = r.Phi_d;
+    ms.Va = air.Va;
+    ms.alpha = air.alpha;
+    ms.h = -x[model::idx::pd];
+    ms.delta_unsat = unsat;
+    ms.delta_limit = limits;
+    ms.fa_true = Eigen::Vector3d(fa_true[0], fa_true[1], fa_true[2]);
+    ms.fa_est = delta_hat;
+    ms.fs_true = s.faults.gyro_fault(t);
+    ms.fs_est = f_hat;
+    const bool inside = monitor.observe(ms);
+
+    if (opt.log && k % log_every == 0) {
       const model::EulerStateVec xe = model::euler_from_state(x);
       const Eigen::Vector3d fs = s.faults.gyro_fault(t);
       std::array<double, kCount> row{};
@@ -207,6 +235,15 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s) {
       res.series.append(row);
     }
     if (k == n_steps) break;
+    if (!inside && opt.stop_on_failure) {
+      finish(t);
+      return res;
+    }
+    if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > s.failure.wall_time_limit_s) {
+      monitor.mark(RunStatus::Timeout, t, "wall time over " + std::to_string(s.failure.wall_time_limit_s) + " s");
+      finish(t);
+      return res;
+    }
 
     // Plant over [t, t + Ts] with the applied controls held.
     if (s.gusts) env.gust_B = dryden.step(air.Va, Ts, gust_rng);
@@ -224,11 +261,12 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s) {
     }
     if (!x.allFinite()) {
       res.finite = false;
-      res.t_end_s = t + Ts;
+      monitor.mark(RunStatus::NonFinite, t + Ts, "state went non-finite");
+      finish(t + Ts);
       return res;
     }
   }
-  res.t_end_s = n_steps * Ts;
+  finish(n_steps * Ts);
   return res;
 }
 

@@ -15,6 +15,7 @@
 #include "observer/ndo_design.h"
 #include "sensors/sensors.h"
 #include "sim/integrator.h"
+#include "sim/monitor.h"
 #include "sim/timeseries.h"
 #include "trim/trim.h"
 
@@ -53,20 +54,32 @@ struct Scenario {
   model::DrydenParams dryden;
   std::uint64_t seed = 1;
   std::uint64_t run_index = 0;
+  FailureCriteria failure;
+};
+
+struct RunOptions {
+  bool log = true;                                  ///< keep the time history
+  const observer::NdoDesign* ndo_design = nullptr;  ///< precomputed gains (else designed here)
+  bool stop_on_failure = true;                      ///< end the run when a criterion trips
 };
 
 struct ClosedLoopResult {
-  TimeSeries series;
+  TimeSeries series;        ///< empty unless RunOptions::log
   bool finite = true;
   double t_end_s = 0;
   trim::TrimResult trim;
   observer::NdoDesign ndo;  ///< the gains used (designed even for variants without the NDO)
+  RunStatus status = RunStatus::Ok;
+  double t_fail_s = 0;      ///< NaN when ok
+  std::string reason;
+  RunMetricsOnline metrics;
 };
 
 std::vector<Channel> closed_loop_channels();
 
-/// Runs one scenario. Throws SolveError before the run if the trim or the NDO design fails; a run
-/// that goes non-finite ends early with finite = false.
-ClosedLoopResult simulate_closed_loop(const Scenario& s);
+/// Runs one scenario. Throws SolveError before the run if the trim or the NDO design fails. A run that
+/// trips a failure criterion, goes non-finite or exceeds its wall-time limit ends early with its
+/// status; that is a result, not an error.
+ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt = {});
 
 }  // namespace ftcmc::sim

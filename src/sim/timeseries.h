@@ -12,6 +12,7 @@ struct Channel {
 
 class TimeSeries {
  public:
+  TimeSeries() = default;
   explicit TimeSeries(std::vector<Channel> channels) : channels_(std::move(channels)), data_(channels_.size()) {}
   void reserve(std::size_t n) {
     for (auto& c : data_) c.reserve(n);

@@ -1,0 +1,83 @@
+#pragma once
+// Monitors observe the closed-loop trajectory at the control rate (never from inside the controller):
+// they classify a run against the failure criteria and accumulate its metrics, independent of what
+// is logged, so a replay reproduces them bit for bit.
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace ftcmc::sim {
+
+enum class RunStatus : int { Ok = 0, LossOfControl, Stall, Envelope, NonFinite, SolverFailure, Timeout };
+constexpr int kRunStatusCount = 7;
+const char* status_name(RunStatus s);
+
+/// Failure thresholds (defaults: a small UAV's envelope around the paper's 25 m/s trim).
+struct FailureCriteria {
+  double attitude_error_rad = 15 * 3.14159265358979323846 / 180;  ///< |phi - phi_d|, |theta - theta_d|
+  double heading_error_rad = 30 * 3.14159265358979323846 / 180;   ///< |psi - psi_d| (wrapped)
+  double bank_rad = 60 * 3.14159265358979323846 / 180;
+  double pitch_rad = 35 * 3.14159265358979323846 / 180;
+  double alpha_max_rad = 16 * 3.14159265358979323846 / 180;       ///< stall
+  double airspeed_min = 15, airspeed_max = 40;                    ///< [m/s]
+  double altitude_loss_m = 50;                                    ///< below the trim height
+  double recovery_band_rad = 2 * 3.14159265358979323846 / 180;    ///< for the recovery-time metric
+  double wall_time_limit_s = 60;                                  ///< per run (timeout)
+};
+
+/// What the monitor sees at one control step.
+struct StepSample {
+  double t = 0;
+  Eigen::Vector3d Phi, Phi_d;        ///< true attitude and its reference
+  double Va = 0, alpha = 0, h = 0;   ///< true
+  Eigen::Vector3d delta_unsat, delta_limit;  ///< surface commands before saturation, limits
+  Eigen::Vector3d fa_true, fa_est;   ///< actuator faults (rad)
+  Eigen::Vector3d fs_true, fs_est;   ///< gyro faults (rad/s)
+};
+
+/// Per-run metrics (after the first fault onset, unless noted). Angles in rad.
+struct RunMetricsOnline {
+  std::array<double, 3> att_rms{}, att_max{};   ///< phi, theta, psi tracking error
+  double recovery_time_s = 0;                   ///< from the first onset until the error stays inside the band
+  std::array<double, 3> saturation_fraction{};  ///< e, a, r
+  std::array<double, 3> actuator_est_rms{};     ///< delta_hat - delta_fa, e, a, r
+  std::array<double, 3> gyro_est_rms{};         ///< f_hat - f_s, p, q, r
+  double airspeed_min = 0, airspeed_max = 0;    ///< [m/s]
+  double altitude_loss_m = 0;                   ///< trim height minus lowest height (>= 0)
+  double alpha_max = 0;
+  double safety_margin = 0;                     ///< min over the whole run of the normalised distances to the limits
+  double wall_time_s = 0;
+};
+
+class Monitor {
+ public:
+  Monitor(const FailureCriteria& c, double first_onset_s, double h_trim) : c_(c), t0_(first_onset_s), h_trim_(h_trim) {}
+  /// Returns false (and sets status) when a criterion trips.
+  bool observe(const StepSample& s);
+  void mark(RunStatus st, double t, const std::string& reason) {
+    if (status_ == RunStatus::Ok) status_ = st, t_fail_ = t, reason_ = reason;
+  }
+  RunMetricsOnline finish() const;
+  RunStatus status() const { return status_; }
+  double t_fail() const { return t_fail_; }
+  const std::string& reason() const { return reason_; }
+  double margin() const { return margin_; }
+
+ private:
+  FailureCriteria c_;
+  double t0_, h_trim_;
+  RunStatus status_ = RunStatus::Ok;
+  double t_fail_ = std::numeric_limits<double>::quiet_NaN();
+  std::string reason_;
+  double margin_ = std::numeric_limits<double>::infinity();
+  long n_ = 0;
+  std::array<double, 3> att_s2_{}, att_max_{}, sat_n_{}, fa_s2_{}, fs_s2_{};
+  double va_min_ = std::numeric_limits<double>::infinity(), va_max_ = -std::numeric_limits<double>::infinity();
+  double h_min_ = std::numeric_limits<double>::infinity(), alpha_max_ = -std::numeric_limits<double>::infinity();
+  double last_out_of_band_ = -1;
+};
+
+}  // namespace ftcmc::sim
