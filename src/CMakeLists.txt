@@ -17,6 +17,8 @@ add_library(ftcmc STATIC
   sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
   faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
   observer/ndo.cpp observer/ndo_design.cpp io/scenario_file.cpp
+  campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp io/campaign_file.cpp
+  campaign/record.cpp campaign/stats.cpp io/journal.cpp io/campaign_output.cpp campaign/runner.cpp io/run_output.cpp
   trim/trim.cpp solvers/nlopt_minimize.cpp
   io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
 add_library(ftcmc::ftcmc ALIAS ftcmc)

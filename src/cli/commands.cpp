@@ -10,12 +10,17 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <unistd.h>
 
 #include "io/aircraft_file.h"
 #include "io/ini.h"
 #include "io/paths.h"
 #include "io/hdf5_file.h"
 #include "io/scenario_file.h"
+#include "io/run_output.h"
+#include "io/campaign_file.h"
+#include "io/campaign_output.h"
+#include "campaign/runner.h"
 #include "sim/metrics.h"
 #include "io/timeseries_io.h"
 #include "model/plant.h"
@@ -42,7 +47,10 @@ const char* kUsage =
     "  trim      trim the aircraft (wings level, climbing, or in a coordinated turn)\n"
     "  eval      forces, moments, air data and state derivatives at one state\n"
     "  simulate  ftcmc simulate SCENARIO.ini --out RUN.h5: the closed loop of a scenario file;\n"
-    "            ftcmc simulate --inputs TABLE.csv ...: open loop from a table of controls\n\n"
+    "            ftcmc simulate --inputs TABLE.csv ...: open loop from a table of controls\n"
+    "  campaign  ftcmc campaign FILE.ini --out OUT.h5: a Monte Carlo campaign (parallel, resumable)\n"
+    "  summary   ftcmc summary OUT.h5: failure rates with intervals, quantiles, paired comparisons\n"
+    "  replay    ftcmc replay OUT.h5 --run K --out RUN.h5: one campaign run again, with its history\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n";
 
 struct Parsed {
@@ -234,37 +242,13 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   std::string cmdline = "ftcmc simulate";
   for (const auto& a : args) cmdline += " " + a;
   {
-    io::H5Writer w(out);
-    w.group("/timeseries");
-    for (std::size_t i = 0; i < r.series.channels().size(); ++i) {
-      const auto& c = r.series.channels()[i];
-      w.dataset("/timeseries/" + c.name, r.series.column(i), c.units, c.long_name);
-    }
     const std::map<std::string, std::string> attrs = {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
         {"created", utc_now()}, {"command", cmdline}, {"scenario", ls.path}, {"scenario_text", ls.text},
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
         {"variant", sim::variant_name(sc.controller.variant)}, {"status", sim::status_name(r.status)},
         {"reason", r.reason}};
-    for (const auto& [k, v] : attrs) w.attribute("/", k, v);
-    const auto& g = r.ndo.gains;
-    std::vector<double> er, ei;
-    for (const auto& e : r.ndo.eigenvalues) er.push_back(e.real()), ei.push_back(e.imag());
-    w.dataset("/ndo/l1", {g.l1[0], g.l1[1], g.l1[2]}, "1/s", "NDO gain L1 (diagonal)");
-    w.dataset("/ndo/l2", {g.l2[0], g.l2[1], g.l2[2]}, "1/s^2", "NDO gain L2 (diagonal)");
-    w.dataset("/ndo/eigenvalues_real", er, "1/s", "achieved error-system eigenvalues, real part");
-    w.dataset("/ndo/eigenvalues_imag", ei, "1/s", "achieved error-system eigenvalues, imaginary part");
-    w.dataset("/ndo/dc_gain", std::vector<double>(r.ndo.dc_gain.data(), r.ndo.dc_gain.data() + 9), "1", "DC gain -C A^-1 B, column-major 3x3");
-    auto put3 = [&](const std::string& name, const std::array<sim::WindowStats, 3>& a, bool rms, const std::string& units, const std::string& ln) {
-      w.dataset("/summary/" + name, {rms ? a[0].rms : a[0].max, rms ? a[1].rms : a[1].max, rms ? a[2].rms : a[2].max}, units, ln);
-    };
-    put3("tracking_rms", m.tracking, true, "rad", "RMS attitude tracking error phi, theta, psi from the first fault onset");
-    put3("tracking_max", m.tracking, false, "rad", "max attitude tracking error phi, theta, psi from the first fault onset");
-    put3("gyro_fault_est_rms", m.gyro_estimate, true, "rad/s", "RMS gyro-fault estimation error p, q, r from 3 s after onset");
-    put3("actuator_fault_est_rms", m.actuator_estimate, true, "rad", "RMS actuator-fault estimation error e, a, r, 5 s after onset until icing");
-    w.dataset("/summary/actuator_fault_rms", {m.actuator_fault_rms[0], m.actuator_fault_rms[1], m.actuator_fault_rms[2]}, "rad", "RMS of the true actuator fault over the same windows");
-    w.dataset("/summary/max_surface", {m.max_surface[0], m.max_surface[1], m.max_surface[2]}, "rad", "max |applied deflection| e, a, r");
-    w.commit();
+    io::write_run_h5(out, r, m, attrs);
   }
   if (!vm.count("quiet")) {
     const double d = 180.0 / 3.14159265358979323846;
@@ -394,6 +378,164 @@ int cmd_simulate(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+io::Overrides sets_of(const po::variables_map& vm) {
+  io::Overrides ov;
+  if (vm.count("set"))
+    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) ov.push_back(io::split_assignment(kv));
+  return ov;
+}
+
+int cmd_campaign(const std::vector<std::string>& args) {
+  po::options_description d("campaign options");
+  d.add_options()("campaign", po::value<std::string>(), "campaign file (or a shipped name: smoke, paper_robustness, ...)")(
+      "out", po::value<std::string>(), "HDF5 output file (required)")(
+      "threads", po::value<int>()->default_value(0), "worker threads (0 = number of cores)")(
+      "runs", po::value<long>(), "override campaign.runs")("seed", po::value<long long>(), "override campaign.seed")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override a key: campaign.*, dispersions.*, failure.*, output.* of the campaign, or any scenario key (repeatable)")(
+      "resume", "continue an interrupted campaign from its journal")("force", "overwrite an existing output")(
+      "quiet", "no progress and no summary");
+  po::positional_options_description pos;
+  pos.add("campaign", 1);
+  const Parsed p = parse("campaign", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
+  if (!vm.count("out")) throw InputError("", 0, "--out", "required option missing");
+  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
+  io::CampaignOverrides ov;
+  ov.sets = sets_of(vm);
+  if (vm.count("runs")) {
+    ov.runs = vm["runs"].as<long>();
+    if (ov.runs < 1) throw InputError("", 0, "--runs", "must be >= 1");
+  }
+  if (vm.count("seed")) {
+    ov.seed = vm["seed"].as<long long>();
+    if (ov.seed < 0) throw InputError("", 0, "--seed", "must be >= 0");
+  }
+  const int threads = vm["threads"].as<int>();
+  if (threads < 0) throw InputError("", 0, "--threads", "must be >= 0");
+  io::SourceCache cache;
+  const campaign::CampaignSpec c = io::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
+  campaign::RunnerOptions o;
+  o.threads = threads;
+  o.out = vm["out"].as<std::string>();
+  o.resume = vm.count("resume") > 0;
+  o.force = vm.count("force") > 0;
+  o.quiet = vm.count("quiet") > 0;
+  const campaign::RunnerReport r = campaign::run_campaign(c, o, cache);
+  if (r.interrupted && !r.complete) {
+    std::fprintf(stderr, "ftcmc campaign: interrupted; %s holds the completed runs; continue with --resume\n", o.out.c_str());
+    return 130;
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr, "ftcmc campaign: %ld simulations in %.1f s (%.1f sims/s) -> %s\n", r.simulations_done, r.wall_s,
+                 r.simulations_done / std::max(r.wall_s, 1e-9), o.out.c_str());
+    std::cout << io::format_summary(io::read_summary(o.out), false);
+  }
+  return kExitOk;
+}
+
+int cmd_summary(const std::vector<std::string>& args) {
+  po::options_description d("summary options");
+  d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")("json", "print JSON");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  const Parsed p = parse("summary", args, d, &pos);
+  if (p.help) return kExitOk;
+  if (!p.vm.count("file")) throw InputError("", 0, "file", "give the campaign output file");
+  const std::string f = p.vm["file"].as<std::string>();
+  if (!std::filesystem::exists(f)) throw InputError(f, 0, "", "no such file");
+  if (!io::h5_has_object(f, "/summary/variants")) throw InputError(f, 0, "", "not an ftcmc campaign output (no /summary)");
+  std::cout << io::format_summary(io::read_summary(f), p.vm.count("json") > 0);
+  return kExitOk;
+}
+
+int cmd_replay(const std::vector<std::string>& args) {
+  po::options_description d("replay options");
+  d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")("run", po::value<long>(), "run index K (required)")(
+      "variant", po::value<std::string>(), "variant name (default: every variant of the campaign, the first written)")(
+      "out", po::value<std::string>(), "HDF5 output of the replayed run (required)")("force", "overwrite --out");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  const Parsed p = parse("replay", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  for (const char* k : {"file", "run", "out"})
+    if (!vm.count(k)) throw InputError("", 0, std::string("--") + k, "required option missing");
+  const std::string f = vm["file"].as<std::string>(), out = vm["out"].as<std::string>();
+  if (!std::filesystem::exists(f)) throw InputError(f, 0, "", "no such file");
+  if (std::filesystem::exists(out) && !vm.count("force")) throw InputError(out, 0, "--out", "output exists; pass --force");
+  // Rebuild the campaign from the copies stored in the file alone.
+  const auto tmp = std::filesystem::temp_directory_path() / ("ftcmc-replay-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(tmp);
+  struct Cleanup {
+    std::filesystem::path p;
+    ~Cleanup() { std::filesystem::remove_all(p); }
+  } cleanup{tmp};
+  auto dump = [&](const std::string& name, const std::string& attr) {
+    const std::string path = (tmp / name).string();
+    std::ofstream(path) << io::h5_read_string_attribute(f, "/", attr);
+    return path;
+  };
+  const std::string scen = dump("scenario.ini", "scenario_text");
+  const std::string ac = dump("aircraft.ini", "aircraft_text");
+  const std::string kp = dump("kprime.csv", "kprime_text");
+  io::IniDoc doc = io::IniDoc::parse_string(io::h5_read_string_attribute(f, "/", "campaign_effective"), f + ":campaign_effective");
+  doc.set("campaign.scenario", scen);
+  doc.set("aircraft.file", ac);
+  doc.set("aircraft.icing.kprime_file", kp);
+  io::SourceCache cache;
+  const campaign::CampaignSpec c = io::read_campaign(doc, tmp.string(), &cache);
+  const long k = vm["run"].as<long>();
+  if (k < 0 || k >= c.runs) throw InputError(f, 0, "--run", "run " + std::to_string(k) + " is outside 0.." + std::to_string(c.runs - 1));
+  std::uint32_t vi = 0;
+  if (vm.count("variant")) {
+    const std::string v = vm["variant"].as<std::string>();
+    bool found = false;
+    for (std::uint32_t i = 0; i < c.variants.size(); ++i)
+      if (v == sim::variant_name(c.variants[i])) vi = i, found = true;
+    if (!found) throw InputError(f, 0, "--variant", "'" + v + "' is not a variant of this campaign");
+  }
+  sim::ClosedLoopResult full;
+  campaign::RunRecord rec = campaign::simulate_run(c, static_cast<std::uint64_t>(k), vi, cache, true, &full, /*full_rate=*/true);
+  // Compare with the campaign's row.
+  const auto runs = io::h5_read_int_dataset(f, "/runs/run"), vars = io::h5_read_int_dataset(f, "/runs/variant");
+  long row = -1;
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (runs[i] == k && vars[i] == static_cast<std::int64_t>(vi)) row = static_cast<long>(i);
+  int mismatches = 0;
+  if (row >= 0) {
+    for (int i = 0; i < campaign::kMetricCount; ++i) {
+      const auto& fld = campaign::metric_fields()[static_cast<std::size_t>(i)];
+      if (std::string(fld.name) == "wall_time") continue;
+      const double a = io::h5_read_dataset(f, std::string("/runs/") + fld.name)[static_cast<std::size_t>(row)];
+      const double b = rec.metrics[static_cast<std::size_t>(i)];
+      if (!(a == b || (std::isnan(a) && std::isnan(b)))) {
+        ++mismatches;
+        std::fprintf(stderr, "ftcmc replay: %s differs: campaign %.17g, replay %.17g\n", fld.name, a, b);
+      }
+    }
+    const auto st = io::h5_read_int_dataset(f, "/runs/status")[static_cast<std::size_t>(row)];
+    if (st != rec.status) ++mismatches;
+  }
+  if (full.series.size() > 0) {
+    const sim::Scenario s = io::campaign_scenario(c, campaign::run_overrides(c, campaign::DesignSampler(c.design, c.seed, c.dispersions.size(), static_cast<std::size_t>(c.runs)).point(static_cast<std::uint64_t>(k))), c.variants[vi], static_cast<std::uint64_t>(k), &cache);
+    const sim::RunMetrics m = sim::compute_metrics(full.series, s);
+    const std::map<std::string, std::string> attrs = {
+        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"created", utc_now()},
+        {"command", "ftcmc replay " + f + " --run " + std::to_string(k)}, {"scenario", f + " run " + std::to_string(k)},
+        {"scenario_text", io::h5_read_string_attribute(f, "/", "scenario_text")}, {"aircraft", s.aircraft.name},
+        {"variant", sim::variant_name(c.variants[vi])}, {"status", sim::status_name(full.status)}, {"reason", full.reason},
+        {"run", std::to_string(k)}};
+    io::write_run_h5(out, full, m, attrs);
+  }
+  std::printf("replayed run %ld, variant %s: %s%s%s; metrics %s the campaign's row\n", k, sim::variant_name(c.variants[vi]),
+              sim::status_name(static_cast<sim::RunStatus>(rec.status)), rec.reason.empty() ? "" : " - ", rec.reason.c_str(),
+              row < 0 ? "(no row: the run is not in the file)" : mismatches == 0 ? "bit-identical to" : "DIFFER from");
+  return row >= 0 && mismatches > 0 ? 1 : kExitOk;
+}
+
 }  // namespace
 
 int run_cli(const std::vector<std::string>& args) {
@@ -415,6 +557,9 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "trim") return cmd_trim(rest);
     if (cmd == "eval") return cmd_eval(rest);
     if (cmd == "simulate") return cmd_simulate(rest);
+    if (cmd == "campaign") return cmd_campaign(rest);
+    if (cmd == "summary") return cmd_summary(rest);
+    if (cmd == "replay") return cmd_replay(rest);
     std::cerr << "ftcmc: unknown command '" << cmd << "'\n\n" << kUsage;
     return kExitUsage;
   } catch (const InputError& e) {

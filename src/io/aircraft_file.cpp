@@ -66,7 +66,34 @@ model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet
   return k;
 }
 
-model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir) {
+IniDoc SourceCache::aircraft(const std::string& path) {
+  std::lock_guard<std::mutex> lock(m_);
+  auto it = docs_.find(path);
+  if (it == docs_.end()) it = docs_.emplace(path, IniDoc::parse_file(path)).first;
+  return it->second;
+}
+
+model::AeroCoeffs SourceCache::kprime(const std::string& path, model::IcingSet set) {
+  std::lock_guard<std::mutex> lock(m_);
+  const auto key = std::make_pair(path, static_cast<int>(set));
+  auto it = kprime_.find(key);
+  if (it == kprime_.end()) it = kprime_.emplace(key, read_icing_kprime(path, set)).first;
+  return it->second;
+}
+
+std::string SourceCache::text(const std::string& path) {
+  std::lock_guard<std::mutex> lock(m_);
+  auto it = texts_.find(path);
+  if (it == texts_.end()) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    it = texts_.emplace(path, ss.str()).first;
+  }
+  return it->second;
+}
+
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache) {
   IniReader r(doc);
   model::AircraftParams p;
   p.name = r.string("aircraft.name");
@@ -136,7 +163,8 @@ model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_d
     else if (fs::is_regular_file(shipped, ec)) csv_path = shipped.string();
     else r.fail("icing.kprime_file", "file not found (looked in " + local.string() + " and " + shipped.string() + ")");
   }
-  p.icing_kprime = read_icing_kprime(csv_path, p.icing_set);
+  p.icing_kprime = cache ? cache->kprime(csv_path, p.icing_set) : read_icing_kprime(csv_path, p.icing_set);
+  p.icing_kprime_path = csv_path;
   r.finish();
   return p;
 }

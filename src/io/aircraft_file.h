@@ -1,5 +1,7 @@
 #pragma once
 // Aircraft parameter files (INI): reading, validation, and the icing k' table.
+#include <map>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,12 +13,26 @@ namespace ftcmc::io {
 
 using Overrides = std::vector<std::pair<std::string, std::string>>;
 
+/// Parsed aircraft files and icing tables, kept across the many runs of a campaign (thread-safe).
+class SourceCache {
+ public:
+  IniDoc aircraft(const std::string& path);
+  model::AeroCoeffs kprime(const std::string& path, model::IcingSet set);
+  std::string text(const std::string& path);
+
+ private:
+  std::mutex m_;
+  std::map<std::string, IniDoc> docs_;
+  std::map<std::pair<std::string, int>, model::AeroCoeffs> kprime_;
+  std::map<std::string, std::string> texts_;
+};
+
 /// Reads an aircraft by shipped name or path, applies overrides ("aircraft.mass" = "31.5"; any key of
 /// the file, written section.key), validates everything, and loads the icing factors.
 model::AircraftParams load_aircraft(const std::string& name_or_path, const Overrides& overrides = {});
 
 /// Reads a parsed aircraft document; icing CSV paths resolve against base_dir, then the data folder.
-model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir);
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
 
 /// Fills the k' column of one icing set from the CSV (UIUC names, see model/icing.h).
 model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet set);

@@ -103,6 +103,164 @@ void H5Writer::dataset(const std::string& path, const std::vector<double>& data,
   H5Sclose(space);
 }
 
+namespace {
+hid_t make_dcpl(hsize_t chunk_rows, hsize_t chunk_cols, int rank, int deflate) {
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  hsize_t chunk[2] = {chunk_rows, chunk_cols};
+  H5Pset_chunk(dcpl, rank, chunk);
+  H5Pset_shuffle(dcpl);
+  if (deflate > 0) H5Pset_deflate(dcpl, static_cast<unsigned>(deflate));
+  return dcpl;
+}
+
+void parent_groups(H5Writer& w, const std::string& path) {
+  const auto slash = path.rfind('/');
+  if (slash != std::string::npos && slash > 0) w.group(path.substr(0, slash));
+}
+
+hid_t string_type(std::size_t len) {
+  const hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, std::max<std::size_t>(len, 1));
+  H5Tset_strpad(t, H5T_STR_NULLPAD);
+  return t;
+}
+}  // namespace
+
+void H5Writer::dataset_int(const std::string& path, const std::vector<std::int64_t>& data, const std::string& units,
+                           const std::string& long_name) {
+  parent_groups(*this, path);
+  const hsize_t n = data.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t ds = H5Dcreate2(file_, path.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  h5check(ds, "create dataset " + path);
+  if (n > 0) h5check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + path);
+  write_string_attr(ds, "units", units);
+  write_string_attr(ds, "long_name", long_name);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+void H5Writer::dataset_strings(const std::string& path, const std::vector<std::string>& data, const std::string& long_name) {
+  parent_groups(*this, path);
+  std::size_t len = 1;
+  for (const auto& v : data) len = std::max(len, v.size());
+  std::vector<char> buf(len * data.size(), '\0');
+  for (std::size_t i = 0; i < data.size(); ++i) std::copy(data[i].begin(), data[i].end(), buf.begin() + i * len);
+  const hsize_t n = data.size();
+  const hid_t type = string_type(len);
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t ds = H5Dcreate2(file_, path.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  h5check(ds, "create dataset " + path);
+  if (n > 0) h5check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), "write " + path);
+  write_string_attr(ds, "long_name", long_name);
+  H5Dclose(ds);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void H5Writer::dataset_2d(const std::string& path, const std::vector<double>& data, std::size_t rows, std::size_t cols,
+                          const std::string& units, const std::string& long_name) {
+  parent_groups(*this, path);
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(2, dims, nullptr);
+  const hid_t ds = H5Dcreate2(file_, path.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  h5check(ds, "create dataset " + path);
+  if (rows * cols > 0) h5check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + path);
+  write_string_attr(ds, "units", units);
+  write_string_attr(ds, "long_name", long_name);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+H5Writer::Column H5Writer::column(const std::string& path, ColumnType type, const std::string& units,
+                                  const std::string& long_name, std::size_t strlen) {
+  parent_groups(*this, path);
+  Column c;
+  const hsize_t zero = 0, unlimited = H5S_UNLIMITED;
+  const hid_t space = H5Screate_simple(1, &zero, &unlimited);
+  const hid_t dcpl = make_dcpl(4096, 0, 1, 4);
+  hid_t ftype = H5T_IEEE_F64LE;
+  if (type == ColumnType::Int64) ftype = H5T_STD_I64LE;
+  if (type == ColumnType::String) {
+    c.type_ = string_type(strlen);
+    c.strlen_ = std::max<std::size_t>(strlen, 1);
+    ftype = c.type_;
+  } else {
+    c.type_ = H5Tcopy(type == ColumnType::Int64 ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE);
+  }
+  c.ds_ = H5Dcreate2(file_, path.c_str(), ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  h5check(c.ds_, "create column " + path);
+  if (type != ColumnType::String) write_string_attr(c.ds_, "units", units);
+  write_string_attr(c.ds_, "long_name", long_name);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+  return c;
+}
+
+namespace {
+void append_raw(hid_t ds, hid_t memtype, unsigned long long& n, const void* data, std::size_t count) {
+  if (count == 0) return;
+  const hsize_t newsize = n + count;
+  h5check(H5Dset_extent(ds, &newsize), "extend column");
+  const hid_t fspace = H5Dget_space(ds);
+  const hsize_t start = n, cnt = count;
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &start, nullptr, &cnt, nullptr);
+  const hid_t mspace = H5Screate_simple(1, &cnt, nullptr);
+  h5check(H5Dwrite(ds, memtype, mspace, fspace, H5P_DEFAULT, data), "append column");
+  H5Sclose(mspace);
+  H5Sclose(fspace);
+  n = newsize;
+}
+}  // namespace
+
+void H5Writer::Column::append(const double* v, std::size_t n) { append_raw(ds_, type_, n_, v, n); }
+void H5Writer::Column::append_int(const std::int64_t* v, std::size_t n) { append_raw(ds_, type_, n_, v, n); }
+void H5Writer::Column::append_strings(const std::vector<std::string>& v) {
+  std::vector<char> buf(strlen_ * v.size(), '\0');
+  for (std::size_t i = 0; i < v.size(); ++i)
+    std::copy(v[i].begin(), v[i].begin() + std::min(v[i].size(), strlen_), buf.begin() + i * strlen_);
+  append_raw(ds_, type_, n_, buf.data(), v.size());
+}
+void H5Writer::Column::close() {
+  if (ds_ >= 0) H5Dclose(ds_);
+  if (type_ >= 0) H5Tclose(type_);
+  ds_ = type_ = -1;
+}
+
+H5Writer::Table H5Writer::table(const std::string& path, std::size_t cols, const std::string& units,
+                                const std::string& long_name, int deflate) {
+  parent_groups(*this, path);
+  Table t;
+  t.cols_ = cols;
+  const hsize_t dims[2] = {0, cols}, maxd[2] = {H5S_UNLIMITED, cols};
+  const hid_t space = H5Screate_simple(2, dims, maxd);
+  const hid_t dcpl = make_dcpl(1, std::max<hsize_t>(cols, 1), 2, deflate);
+  t.ds_ = H5Dcreate2(file_, path.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  h5check(t.ds_, "create table " + path);
+  write_string_attr(t.ds_, "units", units);
+  write_string_attr(t.ds_, "long_name", long_name);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+  return t;
+}
+
+void H5Writer::Table::append_row(const float* v) {
+  const hsize_t newsize[2] = {n_ + 1, cols_};
+  h5check(H5Dset_extent(ds_, newsize), "extend table");
+  const hid_t fspace = H5Dget_space(ds_);
+  const hsize_t start[2] = {n_, 0}, cnt[2] = {1, cols_};
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, cnt, nullptr);
+  const hid_t mspace = H5Screate_simple(2, cnt, nullptr);
+  h5check(H5Dwrite(ds_, H5T_NATIVE_FLOAT, mspace, fspace, H5P_DEFAULT, v), "append table row");
+  H5Sclose(mspace);
+  H5Sclose(fspace);
+  ++n_;
+}
+void H5Writer::Table::close() {
+  if (ds_ >= 0) H5Dclose(ds_);
+  ds_ = -1;
+}
+
 void H5Writer::attribute(const std::string& object, const std::string& name, const std::string& value) {
   const hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
   h5check(obj, "open " + object);
@@ -122,6 +280,20 @@ void H5Writer::attribute(const std::string& object, const std::string& name, std
   h5check(obj, "open " + object);
   write_scalar_attr(obj, name, H5T_NATIVE_INT64, value);
   H5Oclose(obj);
+}
+
+std::vector<double> H5Writer::read_column(const std::string& path) {
+  H5Fflush(file_, H5F_SCOPE_LOCAL);
+  const hid_t ds = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
+  h5check(ds, "open " + path);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  std::vector<double> out(n);
+  if (n > 0) h5check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path);
+  H5Sclose(space);
+  H5Dclose(ds);
+  return out;
 }
 
 void H5Writer::commit() {
@@ -172,6 +344,71 @@ std::string h5_read_string_attribute(const std::string& file, const std::string&
   H5Fclose(f);
   if (attr < 0) throw std::runtime_error("HDF5: no attribute " + name + " on " + object + " in " + file);
   return out;
+}
+
+std::vector<std::int64_t> h5_read_int_dataset(const std::string& file, const std::string& path) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  h5check(f, "open " + file);
+  const hid_t ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  if (ds < 0) {
+    H5Fclose(f);
+    throw std::runtime_error("HDF5: no dataset " + path + " in " + file);
+  }
+  const hid_t space = H5Dget_space(ds);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  std::vector<std::int64_t> out(n);
+  if (n > 0) H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+  return out;
+}
+
+std::vector<std::string> h5_read_string_dataset(const std::string& file, const std::string& path) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  h5check(f, "open " + file);
+  const hid_t ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  if (ds < 0) {
+    H5Fclose(f);
+    throw std::runtime_error("HDF5: no dataset " + path + " in " + file);
+  }
+  const hid_t type = H5Dget_type(ds);
+  const std::size_t len = H5Tget_size(type);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  std::vector<char> buf(len * n);
+  if (n > 0) H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
+  std::vector<std::string> out(n);
+  for (hsize_t i = 0; i < n; ++i) {
+    std::string s(buf.data() + i * len, len);
+    out[i] = s.substr(0, s.find('\0'));
+  }
+  H5Sclose(space);
+  H5Tclose(type);
+  H5Dclose(ds);
+  H5Fclose(f);
+  return out;
+}
+
+std::vector<std::string> h5_list(const std::string& file, const std::string& group) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  h5check(f, "open " + file);
+  std::vector<std::string> names;
+  const hid_t g = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+  if (g >= 0) {
+    H5G_info_t info;
+    H5Gget_info(g, &info);
+    for (hsize_t i = 0; i < info.nlinks; ++i) {
+      char buf[512];
+      const ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
+      if (len > 0) names.emplace_back(buf, static_cast<std::size_t>(std::min<ssize_t>(len, 511)));
+    }
+    H5Gclose(g);
+  }
+  H5Fclose(f);
+  return names;
 }
 
 bool h5_has_object(const std::string& file, const std::string& path) {

@@ -20,10 +20,73 @@ class H5Writer {
   /// 1-D float64 dataset with CF-style "units" and "long_name" attributes; chunked + shuffle + deflate.
   void dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
                const std::string& long_name);
+  /// 1-D int64 dataset.
+  void dataset_int(const std::string& path, const std::vector<std::int64_t>& data, const std::string& units,
+                   const std::string& long_name);
+  /// 1-D fixed-length string dataset (each string padded to the longest).
+  void dataset_strings(const std::string& path, const std::vector<std::string>& data, const std::string& long_name);
+  /// 2-D float64 dataset, row-major rows x cols.
+  void dataset_2d(const std::string& path, const std::vector<double>& data, std::size_t rows, std::size_t cols,
+                  const std::string& units, const std::string& long_name);
+
+  /// An extendible 1-D column, written in blocks (memory stays flat in the row count).
+  class Column {
+   public:
+    Column() = default;
+    void append(const double* v, std::size_t n);
+    void append_int(const std::int64_t* v, std::size_t n);
+    void append_strings(const std::vector<std::string>& v);
+    void close();
+    ~Column() { close(); }
+    Column(Column&& o) noexcept { *this = std::move(o); }
+    Column& operator=(Column&& o) noexcept {
+      std::swap(ds_, o.ds_);
+      std::swap(type_, o.type_);
+      std::swap(n_, o.n_);
+      std::swap(strlen_, o.strlen_);
+      return *this;
+    }
+
+   private:
+    friend class H5Writer;
+    std::int64_t ds_ = -1, type_ = -1;
+    unsigned long long n_ = 0;
+    std::size_t strlen_ = 0;
+  };
+  enum class ColumnType { Float64, Int64, String };
+  /// Creates an empty extendible column (chunked, shuffle + deflate); strlen for strings.
+  Column column(const std::string& path, ColumnType type, const std::string& units, const std::string& long_name,
+                std::size_t strlen = 0);
+
+  /// An extendible 2-D float32 table [rows x cols] for time histories, one row per append.
+  class Table {
+   public:
+    Table() = default;
+    void append_row(const float* v);
+    void close();
+    ~Table() { close(); }
+    Table(Table&& o) noexcept { *this = std::move(o); }
+    Table& operator=(Table&& o) noexcept {
+      std::swap(ds_, o.ds_);
+      std::swap(cols_, o.cols_);
+      std::swap(n_, o.n_);
+      return *this;
+    }
+
+   private:
+    friend class H5Writer;
+    std::int64_t ds_ = -1;
+    unsigned long long cols_ = 0, n_ = 0;
+  };
+  Table table(const std::string& path, std::size_t cols, const std::string& units, const std::string& long_name,
+              int deflate);
+
   /// String attribute on an object ("/" for the root).
   void attribute(const std::string& object, const std::string& name, const std::string& value);
   void attribute(const std::string& object, const std::string& name, double value);
   void attribute(const std::string& object, const std::string& name, std::int64_t value);
+  /// Reads back a 1-D numeric dataset of this (still open) file, as float64.
+  std::vector<double> read_column(const std::string& path);
   /// Closes and renames into place.
   void commit();
 
@@ -34,6 +97,10 @@ class H5Writer {
 
 /// Reading back, for tests and tools: a 1-D float64 dataset and a string attribute.
 std::vector<double> h5_read_dataset(const std::string& file, const std::string& path);
+std::vector<std::int64_t> h5_read_int_dataset(const std::string& file, const std::string& path);
+std::vector<std::string> h5_read_string_dataset(const std::string& file, const std::string& path);
+/// Names of the members of a group.
+std::vector<std::string> h5_list(const std::string& file, const std::string& group);
 std::string h5_read_string_attribute(const std::string& file, const std::string& object, const std::string& name);
 bool h5_has_object(const std::string& file, const std::string& path);
 

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -97,6 +98,24 @@ const IniEntry* IniDoc::find(const std::string& key) const {
   for (const auto& e : entries_)
     if (e.key == key) return &e;
   return nullptr;
+}
+
+std::string IniDoc::effective_text() const {
+  std::string out, section = "\x01";
+  std::vector<const IniEntry*> sorted;
+  for (const auto& e : entries_)
+    if (e.key.find('.') == std::string::npos) out += e.key + " = " + e.value + "\n";
+  for (const auto& e : entries_)
+    if (e.key.find('.') != std::string::npos) sorted.push_back(&e);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const IniEntry* a, const IniEntry* b) {
+    return a->key.substr(0, a->key.find('.')) < b->key.substr(0, b->key.find('.'));
+  });
+  for (const IniEntry* e : sorted) {
+    const std::string sec = e->key.substr(0, e->key.find('.'));
+    if (sec != section) out += "\n[" + (section = sec) + "]\n";
+    out += e->key.substr(sec.size() + 1) + " = " + e->value + "\n";
+  }
+  return out;
 }
 
 void IniDoc::set(const std::string& key, const std::string& value) {

@@ -26,6 +26,8 @@ class IniDoc {
   const std::string& text() const { return text_; }
   const std::vector<IniEntry>& entries() const { return entries_; }
   const IniEntry* find(const std::string& key) const;
+  /// The entries as INI text ("[section]" + "key = value"), overrides included: what was really used.
+  std::string effective_text() const;
   /// Replaces or adds a key (from --set key=value).
   void set(const std::string& key, const std::string& value);
 

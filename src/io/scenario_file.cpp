@@ -195,7 +195,11 @@ void read_gyro(Reader& R, const std::string& axis, faults::GyroAxisFault& g) {
 
 }  // namespace
 
-sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir) {
+std::string resolve_scenario(const std::string& name_or_path) {
+  return resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
+}
+
+sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, SourceCache* cache) {
   sim::Scenario s;
   // The run length first: every onset is checked against it.
   double duration = 60;
@@ -217,14 +221,14 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir) {
   } catch (const InputError& e) {
     r.fail("aircraft.file", e.what());
   }
-  IniDoc ac_doc = IniDoc::parse_file(path);
+  IniDoc ac_doc = cache ? cache->aircraft(path) : IniDoc::parse_file(path);
   for (const auto& e : doc.entries()) {
     if (e.key.rfind("aircraft.", 0) != 0 || e.key == "aircraft.file") continue;
     const std::string k = e.key.substr(9);
     ac_doc.set(k.find('.') == std::string::npos ? "aircraft." + k : k, e.value);
   }
   try {
-    s.aircraft = read_aircraft(ac_doc, parent_dir(path));
+    s.aircraft = read_aircraft(ac_doc, parent_dir(path), cache);
   } catch (const InputError& e) {
     // Name the scenario line of an override that the aircraft file rejects.
     for (const auto& en : doc.entries())
@@ -366,7 +370,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir) {
 
 LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& overrides) {
   LoadedScenario out;
-  out.path = resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
+  out.path = resolve_scenario(name_or_path);
   IniDoc doc = IniDoc::parse_file(out.path);
   for (const auto& [k, v] : overrides) doc.set(k, v);
   out.scenario = read_scenario(doc, parent_dir(out.path));

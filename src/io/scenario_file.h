@@ -18,6 +18,8 @@ struct LoadedScenario {
 /// Reads a scenario by shipped name (campaigns/scenarios/NAME.ini) or path, applies --set overrides
 /// (section.key=value), validates it, and loads the aircraft it names.
 LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& overrides = {});
-sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir);
+sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
+/// The scenario file a name or path refers to (shipped name: campaigns/scenarios/NAME.ini).
+std::string resolve_scenario(const std::string& name_or_path);
 
 }  // namespace ftcmc::io

@@ -65,6 +65,7 @@ enum class IcingSet { AllIce, WingIce, TailIce };
 struct AircraftParams {
   std::string name;
   std::string source_path;  ///< file it was read from (for provenance in outputs)
+  std::string icing_kprime_path;  ///< the k' table it was read with
   // Mass and inertia
   double mass_kg = 0;
   double Jx = 0, Jy = 0, Jz = 0, Jxz = 0;  ///< [kg m^2]

@@ -1,0 +1,31 @@
+#pragma once
+// Design points u_k in [0, 1)^d for run k. Every point derives from (seed, k) alone (mc, sobol) or
+// from (seed, N) and k (lhs), so any thread count, order, shard or resume gives the same points.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ftcmc::campaign {
+
+enum class Design { MonteCarlo, Lhs, Sobol };
+Design parse_design(const std::string& s);  ///< "mc", "lhs", "sobol"; throws std::invalid_argument
+const char* design_name(Design d);
+
+class DesignSampler {
+ public:
+  /// For LHS, N (the run count) fixes the strata; the permutations derive from the seed.
+  DesignSampler(Design d, std::uint64_t seed, std::size_t dims, std::size_t runs);
+  /// u_k, one coordinate per dispersed key.
+  std::vector<double> point(std::uint64_t k) const;
+  /// The raw (unshifted) Sobol point k, for tests against published values.
+  static std::vector<double> sobol_raw(std::size_t dims, std::uint64_t k);
+
+ private:
+  Design design_;
+  std::uint64_t seed_;
+  std::size_t dims_, runs_;
+  std::vector<std::vector<std::uint32_t>> perm_;  // LHS: per dimension
+  std::vector<double> shift_;                     // Sobol: Cranley-Patterson rotation
+};
+
+}  // namespace ftcmc::campaign

@@ -1,0 +1,34 @@
+#pragma once
+// Dispersion distributions, each mapping a design coordinate u in [0, 1) to a value by its inverse CDF,
+// so that LHS and Sobol designs stratify them: uniform(a,b), normal(mu,sigma),
+// truncnormal(mu,sigma,a,b), loguniform(a,b), choice(v1,...), const(v).
+#include <string>
+#include <vector>
+
+namespace ftcmc::campaign {
+
+struct Distribution {
+  enum class Kind { Uniform, Normal, TruncNormal, LogUniform, Choice, Const } kind = Kind::Const;
+  std::vector<double> p;              ///< parameters in the order written
+  std::vector<std::string> choices;   ///< choice(...) values, as written (numbers or words)
+  bool numeric_choices = true;
+  std::string text;                   ///< as written
+
+  /// The value at u (for choice: the chosen item's text).
+  std::string value_text(double u) const;
+  /// Numeric value at u; for a word choice, the index of the item.
+  double value(double u) const;
+  /// Values at the ends of the support (+/- 6 sigma for a normal): checked against the scenario at load.
+  std::vector<std::string> probe_values() const;
+  double mean() const;      ///< analytic (for tests)
+  double variance() const;  ///< analytic (for tests)
+};
+
+/// Parses "uniform(0, 0.6)" etc.; throws std::invalid_argument with the reason.
+Distribution parse_distribution(const std::string& text);
+
+/// Standard normal quantile.
+double normal_quantile(double u);
+double normal_cdf(double x);
+
+}  // namespace ftcmc::campaign

@@ -1,0 +1,39 @@
+#pragma once
+// The campaign runner: an OpenMP loop over runs (dynamic schedule), one simulation workspace per
+// thread, a bounded queue to one writer thread that owns the output, a journal that survives any
+// kill, and the final HDF5 file assembled from it.
+#include <string>
+
+#include "campaign/spec.h"
+#include "campaign/record.h"
+#include "io/aircraft_file.h"
+
+namespace ftcmc::campaign {
+
+struct RunnerOptions {
+  int threads = 0;  ///< 0 = number of cores
+  std::string out;
+  bool resume = false, force = false, quiet = false;
+};
+
+struct RunnerReport {
+  long simulations_done = 0;  ///< this invocation
+  long failures = 0;
+  long total = 0;             ///< runs x variants
+  bool interrupted = false;
+  bool complete = false;
+  double wall_s = 0;
+};
+
+/// Runs (or resumes) the campaign. Throws InputError for refused invocations (existing output,
+/// journal of another campaign); per-run failures are results.
+RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache);
+
+/// Simulates run k for variant index vi of the campaign, as the runner does (used by replay).
+RunRecord simulate_run(const CampaignSpec& c, std::uint64_t k, std::uint32_t vi, io::SourceCache& cache,
+                       bool keep_history, sim::ClosedLoopResult* full = nullptr, bool full_rate = false);
+
+/// The journal that belongs to an output file.
+std::string journal_path(const std::string& out);
+
+}  // namespace ftcmc::campaign

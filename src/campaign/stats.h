@@ -1,0 +1,16 @@
+#pragma once
+// Campaign statistics: failure rates with exact (Clopper-Pearson) intervals, quantiles, and the exact
+// McNemar test for paired failures.
+#include <utility>
+#include <vector>
+
+namespace ftcmc::campaign {
+
+/// Two-sided Clopper-Pearson interval for k failures in n runs at the given confidence.
+std::pair<double, double> clopper_pearson(long k, long n, double confidence = 0.95);
+/// Quantile p of the finite values (linear interpolation between order statistics, type 7); NaN if none.
+double quantile(std::vector<double> values, double p);
+/// Exact two-sided McNemar p-value from the discordant pairs b (A fails, B passes) and c (the reverse).
+double mcnemar_exact(long b, long c);
+
+}  // namespace ftcmc::campaign

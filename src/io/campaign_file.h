@@ -1,0 +1,29 @@
+#pragma once
+// Campaign files (INI): [campaign], [dispersions], [failure], [output]. Every dispersed key is checked
+// against the scenario at the ends of its distribution's support, so a campaign that would draw an
+// invalid value (LoE >= 1, an onset past the end) is refused before any run.
+#include <string>
+
+#include "campaign/spec.h"
+#include "io/aircraft_file.h"
+
+namespace ftcmc::io {
+
+/// CLI overrides: --set section.key=value (campaign.*, dispersions.*, failure.*, output.* go to the
+/// campaign; anything else is a scenario key set for every run), --runs, --seed.
+struct CampaignOverrides {
+  Overrides sets;
+  long runs = -1;
+  long long seed = -1;
+};
+
+campaign::CampaignSpec load_campaign(const std::string& name_or_path, const CampaignOverrides& ov = {},
+                                     SourceCache* cache = nullptr);
+/// Parses a campaign from text (the stored copy in an output file), resolving its scenario relative to base_dir.
+campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
+
+/// The scenario of run k for one variant, with its overrides applied and parsed.
+sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<std::pair<std::string, std::string>>& ov,
+                                sim::Variant v, std::uint64_t run, SourceCache* cache);
+
+}  // namespace ftcmc::io

@@ -1,0 +1,340 @@
+#include "io/campaign_output.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "campaign/record.h"
+#include "campaign/stats.h"
+#include "io/hdf5_file.h"
+#include "util/json.h"
+#include "version.h"
+
+namespace ftcmc::io {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kLevels[3] = {0.5, 0.9, 0.99};
+
+std::string units_of_key(const std::string& k) {
+  auto ends = [&](const char* s) {
+    const std::string t = s;
+    return k.size() >= t.size() && k.compare(k.size() - t.size(), t.size(), t) == 0;
+  };
+  if (ends("_deg_s2")) return "deg/s^2";
+  if (ends("_deg_s")) return "deg/s";
+  if (ends("_deg")) return "deg";
+  if (ends("onset") || ends("_end") || ends(".end") || ends("transient") || ends("tau") || ends("duration")) return "s";
+  if (ends("airspeed") || ends("airspeed_min") || ends("airspeed_max")) return "m/s";
+  return "1";
+}
+
+std::string status_enum() {
+  std::string s;
+  for (int i = 0; i < sim::kRunStatusCount; ++i)
+    s += (i ? "," : "") + std::to_string(i) + ":" + sim::status_name(static_cast<sim::RunStatus>(i));
+  return s;
+}
+
+using ColumnFn = std::function<std::vector<double>(const std::string&)>;
+
+CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::string>& variant_names, bool complete) {
+  CampaignSummary s;
+  s.complete = complete;
+  const auto run = col("/runs/run"), var = col("/runs/variant"), st = col("/runs/status");
+  const std::size_t V = variant_names.size();
+  s.runs = run.empty() ? 0 : static_cast<long>(*std::max_element(run.begin(), run.end())) + 1;
+  s.variants.resize(V);
+  for (std::size_t v = 0; v < V; ++v) {
+    auto& vs = s.variants[v];
+    vs.variant = variant_names[v];
+    vs.status_counts.assign(sim::kRunStatusCount, 0);
+  }
+  for (std::size_t i = 0; i < var.size(); ++i) {
+    auto& vs = s.variants[static_cast<std::size_t>(var[i])];
+    ++vs.runs;
+    ++vs.status_counts[static_cast<std::size_t>(st[i])];
+    if (st[i] != 0) ++vs.failures;
+  }
+  for (auto& vs : s.variants) {
+    vs.failure_rate = vs.runs ? static_cast<double>(vs.failures) / vs.runs : kNaN;
+    std::tie(vs.ci_low, vs.ci_high) = campaign::clopper_pearson(vs.failures, vs.runs);
+  }
+  for (const auto& m : campaign::metric_fields()) {
+    const auto x = col(std::string("/runs/") + m.name);
+    std::vector<std::vector<double>> per(V);
+    for (std::size_t i = 0; i < x.size(); ++i) per[static_cast<std::size_t>(var[i])].push_back(x[i]);
+    for (std::size_t v = 0; v < V; ++v)
+      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(campaign::quantile(per[v], p));
+    // Paired differences, run by run.
+    for (std::size_t a = 0; a < V; ++a)
+      for (std::size_t b = a + 1; b < V; ++b) {
+        std::vector<double> xa(static_cast<std::size_t>(s.runs), kNaN), xb(static_cast<std::size_t>(s.runs), kNaN), d;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+          auto& dst = static_cast<std::size_t>(var[i]) == a ? xa : xb;
+          if (static_cast<std::size_t>(var[i]) == a || static_cast<std::size_t>(var[i]) == b) dst[static_cast<std::size_t>(run[i])] = x[i];
+        }
+        for (std::size_t k = 0; k < xa.size(); ++k)
+          if (std::isfinite(xa[k]) && std::isfinite(xb[k])) d.push_back(xa[k] - xb[k]);
+        const std::size_t pi = a * V + b;
+        if (s.pairs.size() < V * V) s.pairs.resize(V * V);
+        s.pairs[pi].median_difference[m.name] = campaign::quantile(d, 0.5);
+      }
+  }
+  std::vector<PairComparison> pairs;
+  for (std::size_t a = 0; a < V; ++a)
+    for (std::size_t b = a + 1; b < V; ++b) {
+      PairComparison pc = s.pairs.empty() ? PairComparison{} : s.pairs[a * V + b];
+      pc.a = variant_names[a];
+      pc.b = variant_names[b];
+      std::vector<int> fa(static_cast<std::size_t>(s.runs), -1), fb(static_cast<std::size_t>(s.runs), -1);
+      for (std::size_t i = 0; i < var.size(); ++i) {
+        if (static_cast<std::size_t>(var[i]) == a) fa[static_cast<std::size_t>(run[i])] = st[i] != 0;
+        if (static_cast<std::size_t>(var[i]) == b) fb[static_cast<std::size_t>(run[i])] = st[i] != 0;
+      }
+      for (std::size_t k = 0; k < fa.size(); ++k) {
+        if (fa[k] == 1 && fb[k] == 0) ++pc.a_fail_b_ok;
+        if (fa[k] == 0 && fb[k] == 1) ++pc.b_fail_a_ok;
+      }
+      pc.mcnemar_p = campaign::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
+      pairs.push_back(pc);
+    }
+  s.pairs = pairs;
+  return s;
+}
+
+void write_summary(H5Writer& w, const CampaignSummary& s) {
+  const std::size_t V = s.variants.size();
+  std::vector<std::string> names;
+  std::vector<double> runs, fails, rate, lo, hi, counts;
+  for (const auto& v : s.variants) {
+    names.push_back(v.variant);
+    runs.push_back(static_cast<double>(v.runs));
+    fails.push_back(static_cast<double>(v.failures));
+    rate.push_back(v.failure_rate);
+    lo.push_back(v.ci_low);
+    hi.push_back(v.ci_high);
+    for (long c : v.status_counts) counts.push_back(static_cast<double>(c));
+  }
+  std::vector<std::string> st;
+  for (int i = 0; i < sim::kRunStatusCount; ++i) st.push_back(sim::status_name(static_cast<sim::RunStatus>(i)));
+  w.dataset_strings("/summary/variants", names, "controller variants, the row order of every /summary dataset");
+  w.dataset_strings("/summary/status_names", st, "run status names, the column order of status_counts");
+  w.dataset_2d("/summary/status_counts", counts, V, st.size(), "1", "runs by variant (rows) and status (columns)");
+  w.dataset("/summary/runs", runs, "1", "runs per variant");
+  w.dataset("/summary/failures", fails, "1", "runs whose status is not ok");
+  w.dataset("/summary/failure_rate", rate, "1", "failures / runs");
+  w.dataset("/summary/failure_rate_ci_low", lo, "1", "95 % Clopper-Pearson interval, lower end");
+  w.dataset("/summary/failure_rate_ci_high", hi, "1", "95 % Clopper-Pearson interval, upper end");
+  w.dataset("/summary/quantile_levels", {kLevels[0], kLevels[1], kLevels[2]}, "1", "quantile levels of /summary/quantiles/*");
+  for (const auto& m : campaign::metric_fields()) {
+    std::vector<double> q;
+    for (const auto& v : s.variants)
+      for (double x : v.quantiles.at(m.name)) q.push_back(x);
+    w.dataset_2d(std::string("/summary/quantiles/") + m.name, q, V, 3, m.units,
+                 std::string("50/90/99 % quantiles by variant: ") + m.long_name);
+  }
+  w.attribute("/summary", "complete", std::string(s.complete ? "1" : "0"));
+}
+
+}  // namespace
+
+long assemble_campaign(const std::string& out, const std::string& journal, const campaign::CampaignSpec& c,
+                       const CampaignProvenance& prov, bool complete) {
+  const JournalScan scan = scan_journal(journal);
+  // Sorted by run then variant; a duplicate (possible only after a crash between a write and its
+  // bookkeeping) keeps its first copy.
+  std::vector<JournalEntry> e = scan.entries;
+  std::stable_sort(e.begin(), e.end(), [](const JournalEntry& a, const JournalEntry& b) {
+    return a.run != b.run ? a.run < b.run : a.variant < b.variant;
+  });
+  e.erase(std::unique(e.begin(), e.end(), [](const JournalEntry& a, const JournalEntry& b) {
+            return a.run == b.run && a.variant == b.variant;
+          }), e.end());
+
+  H5Writer w(out);
+  char hash[20];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(prov.hash));
+  std::string vnames, dkeys;
+  for (auto v : c.variants) vnames += (vnames.empty() ? "" : ",") + std::string(sim::variant_name(v));
+  for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
+  const std::map<std::string, std::string> attrs = {
+      {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+      {"campaign", c.path}, {"campaign_text", c.text}, {"campaign_effective", c.effective_text},
+      {"scenario", c.scenario_path}, {"scenario_text", c.scenario_text}, {"aircraft_text", prov.aircraft_text},
+      {"kprime_text", prov.kprime_text}, {"hash", hash}, {"seed", std::to_string(c.seed)},
+      {"design", campaign::design_name(c.design)}, {"runs", std::to_string(c.runs)}, {"variants", vnames},
+      {"dispersed_keys", dkeys}, {"created", prov.created}, {"complete", complete ? "1" : "0"}};
+  w.group("/runs");
+  for (const auto& [k, v] : attrs) w.attribute("/", k, v);
+
+  using CT = H5Writer::ColumnType;
+  auto c_run = w.column("/runs/run", CT::Int64, "1", "run index k");
+  auto c_var = w.column("/runs/variant", CT::Int64, "1", "variant index into /summary/variants");
+  auto c_vname = w.column("/runs/variant_name", CT::String, "", "controller variant", 12);
+  auto c_seed = w.column("/runs/seed", CT::Int64, "1", "campaign seed; streams derive from (seed, run, name)");
+  auto c_status = w.column("/runs/status", CT::Int64, "1", "run status (enum attribute)");
+  w.attribute("/runs/status", "enum", status_enum());
+  auto c_sname = w.column("/runs/status_name", CT::String, "", "run status", 16);
+  auto c_tfail = w.column("/runs/t_fail", CT::Float64, "s", "time the run failed (NaN when ok)");
+  auto c_reason = w.column("/runs/reason", CT::String, "", "why the run failed", 96);
+  std::vector<H5Writer::Column> c_in, c_m;
+  for (const auto& d : c.dispersions) {
+    c_in.push_back(w.column("/runs/" + d.key, CT::Float64, units_of_key(d.key), "dispersed: " + d.dist.text + " (as applied)"));
+    if (d.dist.kind == campaign::Distribution::Kind::Choice && !d.dist.numeric_choices) {
+      std::string m;
+      for (std::size_t i = 0; i < d.dist.choices.size(); ++i) m += (i ? "," : "") + std::to_string(i) + ":" + d.dist.choices[i];
+      w.attribute("/runs/" + d.key, "enum", m);
+    }
+  }
+  for (const auto& m : campaign::metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
+
+  std::ifstream jf(journal, std::ios::binary);
+  constexpr std::size_t kBlock = 2048;
+  std::vector<std::size_t> with_history;
+  std::uint32_t max_samples = 0;
+  for (std::size_t b0 = 0; b0 < e.size(); b0 += kBlock) {
+    const std::size_t n = std::min(kBlock, e.size() - b0);
+    std::vector<std::int64_t> run(n), var(n), seed(n, static_cast<std::int64_t>(c.seed)), st(n);
+    std::vector<std::string> vn(n), sn(n), rs(n);
+    std::vector<double> tf(n);
+    std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(campaign::kMetricCount, std::vector<double>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+      const campaign::RunRecord r = read_record(jf, e[b0 + i]);
+      run[i] = r.run;
+      var[i] = r.variant;
+      vn[i] = sim::variant_name(c.variants[r.variant]);
+      st[i] = r.status;
+      sn[i] = sim::status_name(static_cast<sim::RunStatus>(r.status));
+      tf[i] = r.t_fail;
+      rs[i] = r.reason;
+      for (std::size_t j = 0; j < c.dispersions.size(); ++j) in[j][i] = j < r.inputs.size() ? r.inputs[j] : kNaN;
+      for (int j = 0; j < campaign::kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
+      if (r.samples > 0) {
+        with_history.push_back(b0 + i);
+        max_samples = std::max(max_samples, r.samples);
+      }
+    }
+    c_run.append_int(run.data(), n);
+    c_var.append_int(var.data(), n);
+    c_vname.append_strings(vn);
+    c_seed.append_int(seed.data(), n);
+    c_status.append_int(st.data(), n);
+    c_sname.append_strings(sn);
+    c_tfail.append(tf.data(), n);
+    c_reason.append_strings(rs);
+    for (std::size_t j = 0; j < c_in.size(); ++j) c_in[j].append(in[j].data(), n);
+    for (std::size_t j = 0; j < c_m.size(); ++j) c_m[j].append(mv[j].data(), n);
+  }
+  for (auto* col : {&c_run, &c_var, &c_vname, &c_seed, &c_status, &c_sname, &c_tfail, &c_reason}) col->close();
+  for (auto& col : c_in) col.close();
+  for (auto& col : c_m) col.close();
+
+  // Time histories of the retained runs: one float32 table per channel, a row per (run, variant).
+  const auto channels = sim::closed_loop_channels();
+  w.group("/timeseries");
+  {
+    std::vector<H5Writer::Table> tabs;
+    for (const auto& ch : channels)
+      tabs.push_back(w.table("/timeseries/" + ch.name, max_samples, ch.units, ch.long_name + " (rows: /timeseries/index_*)", c.output.compression));
+    std::vector<std::int64_t> irun, ivar, ilen;
+    std::vector<float> row(max_samples);
+    for (std::size_t idx : with_history) {
+      const campaign::RunRecord r = read_record(jf, e[idx]);
+      irun.push_back(r.run);
+      ivar.push_back(r.variant);
+      ilen.push_back(r.samples);
+      for (std::size_t ch = 0; ch < channels.size(); ++ch) {
+        std::fill(row.begin(), row.end(), std::numeric_limits<float>::quiet_NaN());
+        for (std::uint32_t k = 0; k < r.samples; ++k) row[k] = r.history[k * channels.size() + ch];
+        tabs[ch].append_row(row.data());
+      }
+    }
+    w.dataset_int("/timeseries/index_run", irun, "1", "run index of each history row");
+    w.dataset_int("/timeseries/index_variant", ivar, "1", "variant index of each history row");
+    w.dataset_int("/timeseries/length", ilen, "1", "valid samples in each row (the rest is NaN)");
+    std::vector<std::string> names, units;
+    for (const auto& ch : channels) names.push_back(ch.name), units.push_back(ch.units);
+    w.dataset_strings("/timeseries/channel_names", names, "channels stored");
+    w.dataset_strings("/timeseries/channel_units", units, "units of the channels");
+  }
+
+  std::vector<std::string> vlist;
+  for (auto v : c.variants) vlist.push_back(sim::variant_name(v));
+  const CampaignSummary s = compute_summary([&](const std::string& p) { return w.read_column(p); }, vlist, complete);
+  write_summary(w, s);
+  w.commit();
+  return static_cast<long>(e.size());
+}
+
+CampaignSummary read_summary(const std::string& file) {
+  const std::vector<std::string> vlist = h5_read_string_dataset(file, "/summary/variants");
+  const bool complete = h5_read_string_attribute(file, "/", "complete") == "1";
+  return compute_summary([&](const std::string& p) { return h5_read_dataset(file, p); }, vlist, complete);
+}
+
+std::string format_summary(const CampaignSummary& s, bool json) {
+  static const char* main_metrics[] = {"att_rms_phi", "att_rms_theta", "att_rms_psi", "att_max_phi", "att_max_theta",
+                                       "recovery_time", "safety_margin", "altitude_loss", "alpha_max",
+                                       "actuator_est_rms_e", "gyro_est_rms_p", "wall_time"};
+  std::ostringstream o;
+  if (json) {
+    std::string vs;
+    for (const auto& v : s.variants) {
+      JsonObject j, q, counts;
+      for (int i = 0; i < sim::kRunStatusCount; ++i) counts.num(sim::status_name(static_cast<sim::RunStatus>(i)), static_cast<double>(v.status_counts[static_cast<std::size_t>(i)]));
+      for (const auto& [name, vals] : v.quantiles) q.array(name, vals);
+      j.str("variant", v.variant).num("runs", static_cast<double>(v.runs)).num("failures", static_cast<double>(v.failures));
+      j.num("failure_rate", v.failure_rate).array("failure_rate_ci95", {v.ci_low, v.ci_high}).object("status_counts", counts);
+      j.object("quantiles_50_90_99", q);
+      vs += (vs.empty() ? "" : ", ") + j.str();
+    }
+    std::string ps;
+    for (const auto& p : s.pairs) {
+      JsonObject j, md;
+      for (const auto& [name, v] : p.median_difference) md.num(name, v);
+      j.str("a", p.a).str("b", p.b).num("a_fail_b_ok", static_cast<double>(p.a_fail_b_ok));
+      j.num("b_fail_a_ok", static_cast<double>(p.b_fail_a_ok)).num("mcnemar_p", p.mcnemar_p).object("median_difference_a_minus_b", md);
+      ps += (ps.empty() ? "" : ", ") + j.str();
+    }
+    JsonObject top;
+    top.boolean("complete", s.complete).num("runs", static_cast<double>(s.runs)).raw("variants", "[" + vs + "]").raw("pairs", "[" + ps + "]");
+    return top.str() + "\n";
+  }
+  char b[512];
+  std::snprintf(b, sizeof b, "%s: %ld runs x %zu variants\n\n", s.complete ? "complete" : "INCOMPLETE (resume it)", s.runs, s.variants.size());
+  o << b;
+  o << "variant        runs  failures  rate     95% CI (Clopper-Pearson)   ok / loss_of_control / stall / envelope / non_finite / solver / timeout\n";
+  for (const auto& v : s.variants) {
+    std::snprintf(b, sizeof b, "%-13s %5ld  %8ld  %6.2f%%  [%6.2f%%, %6.2f%%]          ", v.variant.c_str(), v.runs, v.failures,
+                  100 * v.failure_rate, 100 * v.ci_low, 100 * v.ci_high);
+    o << b;
+    for (std::size_t i = 0; i < v.status_counts.size(); ++i) o << (i ? " / " : "") << v.status_counts[i];
+    o << "\n";
+  }
+  o << "\nquantiles 50 / 90 / 99 %  (angles in deg, rates in deg/s)\n";
+  const double d = 180.0 / 3.14159265358979323846;
+  for (const char* m : main_metrics) {
+    const bool ang = std::string(m).find("att_") == 0 || std::string(m) == "alpha_max" || std::string(m).find("_est_") != std::string::npos;
+    o << "  " << m << "\n";
+    for (const auto& v : s.variants) {
+      const auto& q = v.quantiles.at(m);
+      std::snprintf(b, sizeof b, "    %-13s %10.4g %10.4g %10.4g\n", v.variant.c_str(), q[0] * (ang ? d : 1), q[1] * (ang ? d : 1), q[2] * (ang ? d : 1));
+      o << b;
+    }
+  }
+  o << "\npaired comparisons (same runs): McNemar exact test on failures, median difference a - b\n";
+  for (const auto& p : s.pairs) {
+    std::snprintf(b, sizeof b, "  %-12s vs %-12s  a fails/b ok %4ld, b fails/a ok %4ld, p = %.3g;  median d(att_rms_theta) %+.4f deg, d(safety_margin) %+.4f\n",
+                  p.a.c_str(), p.b.c_str(), p.a_fail_b_ok, p.b_fail_a_ok, p.mcnemar_p, p.median_difference.at("att_rms_theta") * d,
+                  p.median_difference.at("safety_margin"));
+    o << b;
+  }
+  return o.str();
+}
+
+}  // namespace ftcmc::io
