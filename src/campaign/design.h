@@ -17,7 +17,8 @@ class DesignSampler {
   DesignSampler(Design d, std::uint64_t seed, std::size_t dims, std::size_t runs);
   /// u_k, one coordinate per dispersed key.
   std::vector<double> point(std::uint64_t k) const;
-  /// The raw (unshifted) Sobol point k, for tests against published values.
+  /// The raw (unshifted) Sobol point k, for tests against published values. Boost omits the origin:
+  /// this is the sequence's point k + 1.
   static std::vector<double> sobol_raw(std::size_t dims, std::uint64_t k);
 
  private:
