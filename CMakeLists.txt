@@ -12,6 +12,7 @@ endif()
 option(FTCMC_BUILD_TESTS "Build the test suite" ON)
 option(FTCMC_BUILD_BENCH "Build the benchmarks" ON)
 option(FTCMC_NATIVE "Compile with -march=native (binaries are not portable)" OFF)
+option(FTCMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(GNUInstallDirs)
 
@@ -36,6 +37,10 @@ endif()
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic>")
 if(FTCMC_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(FTCMC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 add_subdirectory(src)

@@ -61,7 +61,7 @@ class Reader {
     const auto n = get<std::uint32_t>();
     if (i_ + n * sizeof(T) > n_) throw std::runtime_error("journal record too short");
     std::vector<T> v(n);
-    std::memcpy(v.data(), p_ + i_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), p_ + i_, n * sizeof(T));
     i_ += n * sizeof(T);
     return v;
   }

@@ -89,7 +89,9 @@ TEST(ClosedLoop, StableRbfLawConvergesPrintedSignDoesNot) {
   const sim::Scenario printed = elevator_only(sim::Variant::NdiRbf, control::RbfLaw::PaperPrinted);
   const sim::ClosedLoopResult r0 = sim::simulate_closed_loop(base_ndi);
   const sim::ClosedLoopResult r1 = sim::simulate_closed_loop(stable);
-  const sim::ClosedLoopResult r2 = sim::simulate_closed_loop(printed);
+  sim::RunOptions keep_flying;  // let the printed law run its course instead of stopping at the first trip
+  keep_flying.stop_on_failure = false;
+  const sim::ClosedLoopResult r2 = sim::simulate_closed_loop(printed, keep_flying);
   const sim::RunMetrics m0 = sim::compute_metrics(r0.series, base_ndi);
   const sim::RunMetrics m1 = sim::compute_metrics(r1.series, stable);
   const double fault = std::abs(r1.series.column("actuator_fault_e").back());
