@@ -51,7 +51,7 @@ add_custom_target(ftcmc_data ALL
           ${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}
   COMMENT "Copying shipped aircraft and campaign data")
 install(DIRECTORY campaigns/ DESTINATION ${FTCMC_DATA_SUBDIR})
-install(PROGRAMS analysis/plot_timeseries.py analysis/plot_run.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
+install(PROGRAMS analysis/plot_timeseries.py analysis/plot_run.py analysis/campaign_report.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
 
 if(FTCMC_BUILD_TESTS)
   enable_testing()
@@ -71,19 +71,18 @@ install(FILES ${PROJECT_BINARY_DIR}/ftcmcConfig.cmake ${PROJECT_BINARY_DIR}/ftcm
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
 install(EXPORT ftcmcTargets NAMESPACE ftcmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
 
-# The README's first Quick-start command: the paper scenario (closed loop) with its figures, and a
-# trim plus open-loop doublet of the bare plant.
+# The README's first Quick-start command: the paper scenario with its figures, then a few hundred
+# runs of the paper_robustness campaign on 2 threads with its summary and report.
 find_program(FTCMC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(qs ${PROJECT_BINARY_DIR}/quickstart)
+set(FTCMC_QUICKSTART_RUNS 300 CACHE STRING "Runs of paper_robustness in the quickstart target")
 add_custom_target(quickstart
   COMMAND ${CMAKE_COMMAND} -E make_directory ${qs}
   COMMAND $<TARGET_FILE:ftcmc_cli> simulate paper --out ${qs}/paper.h5 --force
   COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/plot_run.py ${qs}/paper.h5 --out ${qs}/paper
-  COMMAND $<TARGET_FILE:ftcmc_cli> trim --aircraft aerosonde --airspeed 25
-  COMMAND $<TARGET_FILE:ftcmc_cli> simulate --aircraft aerosonde --trim-airspeed 25 --relative-inputs
-          --inputs ${PROJECT_SOURCE_DIR}/campaigns/inputs/doublet.csv --duration 10
-          --out ${qs}/doublet.h5 --csv ${qs}/doublet.csv --force
-  COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/plot_timeseries.py ${qs}/doublet.h5 --out ${qs}/doublet.png
+  COMMAND $<TARGET_FILE:ftcmc_cli> campaign paper_robustness --runs ${FTCMC_QUICKSTART_RUNS} --threads 2
+          --out ${qs}/paper_robustness.h5 --force
+  COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/campaign_report.py ${qs}/paper_robustness.h5 --out ${qs}/report
   DEPENDS ftcmc_cli ftcmc_data
   USES_TERMINAL
-  COMMENT "Quick start: the paper scenario to ${qs}/paper.h5 and ${qs}/paper/*.png; a trim and doublet to ${qs}/doublet.*")
+  COMMENT "Quick start: the paper scenario (${qs}/paper.h5, ${qs}/paper/*.png) and paper_robustness (${qs}/paper_robustness.h5, ${qs}/report/)")
