@@ -204,3 +204,20 @@ TEST(CampaignCli, BadCampaignFilesAreRefusedAndNothingIsWritten) {
   std::ofstream(out) << "x";
   EXPECT_EQ(sh("campaign smoke --out " + out).code, 2);
 }
+
+TEST(CampaignCli, SolverFailuresAreResultsNotCrashes) {
+  const std::string path = tmp("slow_campaign.ini"), out = tmp("slow.h5");
+  std::ofstream(path) << "[campaign]\nscenario = " << data("scenarios/paper.ini")
+                      << "\nruns = 4\nseed = 3\ndesign = lhs\nvariants = ndi\n\n[dispersions]\ntrim.airspeed = uniform(6, 30)\n";
+  const Out r = sh("campaign " + path + " --out " + out + " --force --quiet");
+  ASSERT_EQ(r.code, 0) << r.text;
+  const auto st = ftcmc::io::h5_read_string_dataset(out, "/runs/status_name");
+  const auto reason = ftcmc::io::h5_read_string_dataset(out, "/runs/reason");
+  int solver = 0;
+  for (std::size_t i = 0; i < st.size(); ++i)
+    if (st[i] == "solver_failure") {
+      ++solver;
+      EXPECT_NE(reason[i].find("no trim"), std::string::npos) << reason[i];
+    }
+  EXPECT_GE(solver, 1);  // the LHS puts one run in each quarter of [6, 30]: the lowest cannot trim
+}

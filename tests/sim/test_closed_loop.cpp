@@ -101,3 +101,26 @@ TEST(ClosedLoop, StableRbfLawConvergesPrintedSignDoesNot) {
   const bool ran_away = !r2.finite || est_error_at_end(r2) > fault;
   EXPECT_TRUE(ran_away) << "printed-sign estimate error " << est_error_at_end(r2) << " vs fault " << fault;
 }
+
+TEST(ClosedLoop, WallTimeLimitGivesTimeout) {
+  sim::Scenario s = paper(20);
+  s.failure.wall_time_limit_s = 1e-6;
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
+  EXPECT_EQ(r.status, sim::RunStatus::Timeout);
+  EXPECT_LT(r.t_end_s, 20.0);
+  EXPECT_NE(r.reason.find("wall time"), std::string::npos);
+}
+
+TEST(ClosedLoop, CriteriaTripWithTheirStatusAndTheMarginCrossesZero) {
+  sim::Scenario s = paper(30);
+  s.faults.surface[0].loe = 0.95;  // the elevator all but gone at 10 s
+  s.controller.variant = sim::Variant::Ndi;
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
+  EXPECT_NE(r.status, sim::RunStatus::Ok);
+  EXPECT_GT(r.t_fail_s, 10.0);
+  EXPECT_LE(r.metrics.safety_margin, 0.0);
+  const sim::ClosedLoopResult ok = sim::simulate_closed_loop(paper(30));
+  EXPECT_EQ(ok.status, sim::RunStatus::Ok);
+  EXPECT_GT(ok.metrics.safety_margin, 0.0);
+  EXPECT_TRUE(std::isnan(ok.t_fail_s));
+}
