@@ -19,9 +19,16 @@ RbfFeatures RbfCompensator::features(const Eigen::Vector3d& z_command, const Eig
   for (int j = 0; j < 3; ++j) {
     int k = 0;
     if (p_.input == RbfInput::Command) {
+      // Evenly spaced centres: g_{i+1} = g_i r_i with r_{i+1} = r_i q, so two exponentials serve all
+      // n kernels (d_i = z - c_i, g_i = exp(-d_i^2 a), r_i = exp(a (2 d_i h - h^2)), q = exp(-2 a h^2)).
+      const double d0 = z_command[j] - p_.centre_min;
+      double g = std::exp(-d0 * d0 * inv2w2);
+      double r = std::exp(inv2w2 * (2 * d0 * step - step * step));
+      const double q = std::exp(-2 * inv2w2 * step * step);
       for (int i = 0; i < n; ++i, ++k) {
-        const double d = z_command[j] - (p_.centre_min + i * step);
-        phi(k, j) = std::exp(-d * d * inv2w2);
+        phi(k, j) = g;
+        g *= r;
+        r *= q;
       }
     } else {
       const double zr = omega[axis[j]] / p_.rate_scale_rad_s;
@@ -38,7 +45,7 @@ RbfFeatures RbfCompensator::features(const Eigen::Vector3d& z_command, const Eig
 }
 
 Eigen::Vector3d RbfCompensator::estimate(const RbfFeatures& phi) const {
-  return (W_.cwiseProduct(phi)).colwise().sum().transpose();
+  return (W_.topRows(n_).cwiseProduct(phi.topRows(n_))).colwise().sum().transpose();
 }
 
 void RbfCompensator::adapt(const RbfFeatures& phi, const Eigen::Vector3d& e_omega, const Eigen::Matrix3d& M_adelta,
@@ -49,13 +56,16 @@ void RbfCompensator::adapt(const RbfFeatures& phi, const Eigen::Vector3d& e_omeg
   const double en = e_omega.norm();
   for (int j = 0; j < 3; ++j) {
     if (frozen[j]) continue;
-    Eigen::Matrix<double, kMaxRbfFeatures, 1> wd = sign * phi.col(j) * g[j];
-    if (p_.modification == RbfModification::Sigma) wd -= p_.sigma * W_.col(j);
-    if (p_.modification == RbfModification::E) wd -= p_.e_mod * en * W_.col(j);
-    W_.col(j) += dt * p_.gamma[j] * wd;
+    auto w = W_.col(j).head(n_);
+    const auto f = phi.col(j).head(n_);
+    double leak = 0;
+    if (p_.modification == RbfModification::Sigma) leak = p_.sigma;
+    if (p_.modification == RbfModification::E) leak = p_.e_mod * en;
+    const double gj = dt * p_.gamma[j];
+    w = (1 - gj * leak) * w + (gj * sign * g[j]) * f;
     if (p_.projection_bound > 0) {
-      const double nrm = W_.col(j).norm();
-      if (nrm > p_.projection_bound) W_.col(j) *= p_.projection_bound / nrm;
+      const double nrm = w.norm();
+      if (nrm > p_.projection_bound) w *= p_.projection_bound / nrm;
     }
   }
 }

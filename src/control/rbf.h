@@ -40,7 +40,7 @@ struct RbfParams {
 
 class RbfCompensator {
  public:
-  explicit RbfCompensator(const RbfParams& p) : p_(p) { W_.setZero(); }
+  explicit RbfCompensator(const RbfParams& p) : p_(p), n_(p.features()) { W_.setZero(); }
   void reset() { W_.setZero(); }
 
   /// Kernel values for each surface, from the normalised nominal command and the rates.
@@ -54,6 +54,7 @@ class RbfCompensator {
 
  private:
   RbfParams p_;
+  int n_;  ///< active rows of W_ (features per surface)
   Eigen::Matrix<double, kMaxRbfFeatures, 3> W_;
 };
 

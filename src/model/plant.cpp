@@ -21,8 +21,11 @@ AeroCoeffs iced_coefficients(const AircraftParams& p, double eta) {
 }
 
 AirData air_data(const StateVec& x, const Environment& env) {
-  const Eigen::Matrix3d R = rotation_body_to_ned(Eigen::Vector4d(x.segment<4>(idx::e0)));
-  const Eigen::Vector3d v_air_B = x.segment<3>(idx::u) - R.transpose() * env.wind_NED - env.gust_B;
+  Eigen::Vector3d v_air_B = x.segment<3>(idx::u) - env.gust_B;
+  if (!env.wind_NED.isZero(0.0)) {  // the rotation only matters when there is steady wind
+    const Eigen::Matrix3d R = rotation_body_to_ned(Eigen::Vector4d(x.segment<4>(idx::e0)));
+    v_air_B -= R.transpose() * env.wind_NED;
+  }
   AirData a;
   a.Va = v_air_B.norm();
   a.alpha = std::atan2(v_air_B[2], v_air_B[0]);
@@ -37,9 +40,12 @@ double stall_blend(double M, double alpha0, double alpha) {
 }
 
 double lift_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha) {
+  return lift_coefficient_alpha(p, C, alpha, std::sin(alpha), std::cos(alpha));
+}
+
+double lift_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha, double sa, double ca) {
   const double s = stall_blend(p.M, p.alpha0, alpha);
-  const double sa = std::sin(alpha);
-  return (1 - s) * (C.C_L_0 + C.C_L_alpha * alpha) + s * 2 * sign(alpha) * sa * sa * std::cos(alpha);
+  return (1 - s) * (C.C_L_0 + C.C_L_alpha * alpha) + s * 2 * sign(alpha) * sa * sa * ca;
 }
 
 double drag_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha, double eta) {
@@ -92,11 +98,25 @@ ForcesMoments forces_moments(const AircraftParams& p, const StateVec& x, const C
   const double bp = Va > kMinVa ? p.b * pr / (2 * Va) : 0.0;
   const double br = Va > kMinVa ? p.b * rr / (2 * Va) : 0.0;
 
-  const double lift = qbar * p.S_wing *
-                      (lift_coefficient_alpha(p, C, alpha) + C.C_L_q * cq + C.C_L_delta_e * u.delta_e);
+
   const double drag = qbar * p.S_wing * (drag_coefficient_alpha(p, C, alpha, env.eta_ice) +
                                          C.C_D_q * cq + C.C_D_delta_e * u.delta_e);
-  const double ca = std::cos(alpha), sa = std::sin(alpha);
+  // cos and sin of alpha from the air-relative velocity: the same values as cos(atan2(w, u)), without
+  // the transcendental calls (this runs at every integrator stage).
+  double ca = 1, sa = 0;
+  {
+    const Eigen::Vector3d v_air = x.segment<3>(idx::u) - env.gust_B;
+    const double uw = std::sqrt(v_air[0] * v_air[0] + v_air[2] * v_air[2]);
+    if (env.wind_NED.isZero(0.0) && uw > 0) {
+      ca = v_air[0] / uw;
+      sa = v_air[2] / uw;
+    } else {
+      ca = std::cos(alpha);
+      sa = std::sin(alpha);
+    }
+  }
+  const double lift = qbar * p.S_wing *
+                      (lift_coefficient_alpha(p, C, alpha, sa, ca) + C.C_L_q * cq + C.C_L_delta_e * u.delta_e);
 
   const Eigen::Vector4d e = x.segment<4>(idx::e0).normalized();
   const double mg = p.mass_kg * p.gravity;

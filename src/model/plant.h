@@ -43,6 +43,8 @@ AirData air_data(const StateVec& x, const Environment& env);
 double stall_blend(double M, double alpha0, double alpha);
 /// Lift coefficient C_L(alpha) with flat-plate blending past stall.
 double lift_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha);
+/// The same with sin(alpha) and cos(alpha) already known.
+double lift_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha, double sa, double ca);
 /// Drag coefficient C_D(alpha): quadratic (default) or linear; includes icing's added parasitic drag.
 double drag_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha, double eta);
 

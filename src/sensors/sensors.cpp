@@ -11,12 +11,16 @@ SensorSuite::SensorSuite(const SensorParams& p, double rho, std::uint64_t seed, 
 
 Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
                                  const faults::FaultSet& f) {
+  return sample(t, dt, x, model::euler_from_state(x).segment<3>(6), air, f);
+}
+
+Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, const Eigen::Vector3d& Phi,
+                                 const model::AirData& air, const faults::FaultSet& f) {
   Measurements m;
   const Eigen::Vector3d omega = x.segment<3>(model::idx::p);
   const Eigen::Vector3d fs = f.gyro_fault(t);
   m.omega_m = omega + fs + p_.gyro_bias_rad_s;
-  const model::EulerStateVec xe = model::euler_from_state(x);
-  m.Phi_m = xe.segment<3>(6);
+  m.Phi_m = Phi;
   double dp = 0.5 * rho_ * air.Va * air.Va;
   m.alpha_m = air.alpha;
   m.beta_m = air.beta;

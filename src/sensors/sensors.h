@@ -33,6 +33,9 @@ class SensorSuite {
   /// Samples every sensor at time t, for sample period dt (noise sigma = density / sqrt(dt)).
   Measurements sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
                       const faults::FaultSet& f);
+  /// The same, with the true Euler angles already computed by the caller.
+  Measurements sample(double t, double dt, const model::StateVec& x, const Eigen::Vector3d& Phi,
+                      const model::AirData& air, const faults::FaultSet& f);
 
  private:
   SensorParams p_;

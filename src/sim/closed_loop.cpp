@@ -131,7 +131,8 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
   for (long k = 0; k <= n_steps; ++k) {
     const double t = k * Ts;
     const model::AirData air = model::air_data(x, env);
-    const sensors::Measurements m = sens.sample(t, Ts, x, air, s.faults);
+    const model::EulerStateVec xe = model::euler_from_state(x);  // once per step: sensors, monitor, log
+    const sensors::Measurements m = sens.sample(t, Ts, x, xe.segment<3>(6), air, s.faults);
 
     // NDO: gyro-fault estimate and corrected rates.
     if (first) ndo.reset(m.Phi_m);
@@ -192,7 +193,7 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
 
     StepSample ms;
     ms.t = t;
-    ms.Phi = model::euler_from_state(x).segment<3>(6);
+    ms.Phi = xe.segment<3>(6);
     ms.Phi_d = r.Phi_d;
     ms.Va = air.Va;
     ms.alpha = air.alpha;
@@ -206,7 +207,6 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
     const bool inside = monitor.observe(ms);
 
     if (opt.log && k % log_every == 0) {
-      const model::EulerStateVec xe = model::euler_from_state(x);
       const Eigen::Vector3d fs = s.faults.gyro_fault(t);
       std::array<double, kCount> row{};
       row[kTime] = t;
