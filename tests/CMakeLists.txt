@@ -21,6 +21,14 @@ add_dependencies(ftcmc_tests ftcmc_cli ftcmc_data)
 gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
 
+# Allocation counting replaces the global operator new: its own executable.
+add_executable(ftcmc_alloc_tests sim/test_allocations.cpp)
+target_link_libraries(ftcmc_alloc_tests PRIVATE ftcmc GTest::gtest_main)
+target_compile_definitions(ftcmc_alloc_tests PRIVATE FTCMC_TEST_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+add_dependencies(ftcmc_alloc_tests ftcmc_data)
+gtest_discover_tests(ftcmc_alloc_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+
 # Analysis scripts' tests, with Debian's interpreter (the python3 first on PATH may lack h5py).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME install.find_package

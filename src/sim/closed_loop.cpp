@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "model/actuators.h"
 
@@ -240,7 +241,9 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
       return res;
     }
     if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > s.failure.wall_time_limit_s) {
-      monitor.mark(RunStatus::Timeout, t, "wall time over " + std::to_string(s.failure.wall_time_limit_s) + " s");
+      char why[64];
+      std::snprintf(why, sizeof why, "wall time over %g s", s.failure.wall_time_limit_s);
+      monitor.mark(RunStatus::Timeout, t, why);
       finish(t);
       return res;
     }

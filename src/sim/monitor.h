@@ -4,6 +4,7 @@
 // is logged, so a replay reproduces them bit for bit.
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -57,13 +58,16 @@ class Monitor {
   Monitor(const FailureCriteria& c, double first_onset_s, double h_trim) : c_(c), t0_(first_onset_s), h_trim_(h_trim) {}
   /// Returns false (and sets status) when a criterion trips.
   bool observe(const StepSample& s);
-  void mark(RunStatus st, double t, const std::string& reason) {
-    if (status_ == RunStatus::Ok) status_ = st, t_fail_ = t, reason_ = reason;
+  void mark(RunStatus st, double t, const char* reason) {
+    if (status_ != RunStatus::Ok) return;
+    status_ = st;
+    t_fail_ = t;
+    std::snprintf(reason_, sizeof reason_, "%s", reason);
   }
   RunMetricsOnline finish() const;
   RunStatus status() const { return status_; }
   double t_fail() const { return t_fail_; }
-  const std::string& reason() const { return reason_; }
+  std::string reason() const { return reason_; }
   double margin() const { return margin_; }
 
  private:
@@ -71,7 +75,7 @@ class Monitor {
   double t0_, h_trim_;
   RunStatus status_ = RunStatus::Ok;
   double t_fail_ = std::numeric_limits<double>::quiet_NaN();
-  std::string reason_;
+  char reason_[160] = {};  // fixed: no allocation inside the run loop, even when a run trips
   double margin_ = std::numeric_limits<double>::infinity();
   long n_ = 0;
   std::array<double, 3> att_s2_{}, att_max_{}, sat_n_{}, fa_s2_{}, fs_s2_{};

@@ -1,0 +1,65 @@
+// Zero heap allocations inside the run loop, proved with a counting global operator new: a 60-s run
+// allocates exactly as often as a 5-s run (set-up, trim, NDO design and the history reserve are the
+// same), with and without logging, passing and failing. Its own executable, so the replaced
+// operator new counts nothing else.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "io/scenario_file.h"
+#include "sim/closed_loop.h"
+
+namespace {
+std::atomic<long> g_allocs{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace ftcmc;
+
+namespace {
+long allocations(const sim::Scenario& base, double duration, bool log) {
+  sim::Scenario s = base;
+  s.duration_s = duration;
+  sim::RunOptions o;
+  o.log = log;
+  const long before = g_allocs.load();
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(s, o);
+  const long n = g_allocs.load() - before;
+  EXPECT_TRUE(r.finite);
+  return n;
+}
+}  // namespace
+
+TEST(Allocations, NoneInsideTheRunLoop) {
+  const sim::Scenario paper = io::load_scenario(std::string(FTCMC_TEST_DATA_DIR) + "/scenarios/paper.ini").scenario;
+  for (bool log : {false, true}) {
+    const long short_run = allocations(paper, 5, log), long_run = allocations(paper, 60, log);
+    EXPECT_GT(short_run, 0);  // the counter works: set-up allocates
+    EXPECT_EQ(long_run, short_run) << (log ? "with" : "without") << " logging: " << long_run - short_run
+                                   << " allocations grow with the run length";
+  }
+  // A run that trips a criterion and stops.
+  sim::Scenario failing = paper;
+  failing.faults.surface[0].loe = 0.95;
+  failing.controller.variant = sim::Variant::Ndi;
+  failing.duration_s = 30;
+  sim::RunOptions o;
+  o.log = false;
+  long before = g_allocs.load();
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(failing, o);
+  const long n_fail = g_allocs.load() - before;
+  ASSERT_NE(r.status, sim::RunStatus::Ok);
+  EXPECT_LE(n_fail, allocations(paper, 5, false) + 1);  // + the reason string, copied out after the loop
+}
