@@ -18,7 +18,7 @@ add_library(ftcmc STATIC
   faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
   observer/ndo.cpp observer/ndo_design.cpp io/scenario_file.cpp
   campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp io/campaign_file.cpp
-  campaign/record.cpp campaign/stats.cpp io/journal.cpp io/campaign_output.cpp campaign/runner.cpp io/run_output.cpp
+  campaign/record.cpp campaign/stats.cpp io/journal.cpp io/campaign_output.cpp campaign/runner.cpp io/run_output.cpp perf/bench.cpp
   trim/trim.cpp solvers/nlopt_minimize.cpp
   io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
@@ -29,6 +29,9 @@ target_include_directories(ftcmc PUBLIC
 target_link_libraries(ftcmc PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE ${sundials_targets} NLopt::nlopt hdf5::hdf5 Boost::program_options)
 target_compile_definitions(ftcmc PUBLIC EIGEN_MPL2_ONLY)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+set_source_files_properties(perf/bench.cpp PROPERTIES COMPILE_DEFINITIONS
+  "FTCMC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";FTCMC_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}\"")
 
 add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp)
 set_target_properties(ftcmc_cli PROPERTIES OUTPUT_NAME ftcmc)

@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -96,7 +97,22 @@ RunRecord simulate_run(const CampaignSpec& c, std::uint64_t k, std::uint32_t vi,
     if (full_rate) s.log_rate_hz = s.control_rate_hz;  // the monitors, not the log, give the metrics
     sim::RunOptions opt;
     opt.log = keep_history;
-    sim::ClosedLoopResult r = sim::simulate_closed_loop(s, opt);
+    // The NDO gains depend only on the requested poles: design them once per thread and poles.
+    thread_local std::vector<std::pair<observer::NdoDesignRequest, observer::NdoDesign>> designs;
+    const auto& rq = s.controller.ndo;
+    const auto same = [&](const observer::NdoDesignRequest& a) {
+      return a.poles_per_channel == rq.poles_per_channel && a.match == rq.match && a.tolerance == rq.tolerance;
+    };
+    auto it = std::find_if(designs.begin(), designs.end(), [&](const auto& d) { return same(d.first); });
+    if (it == designs.end()) {
+      designs.emplace_back(rq, observer::design_ndo(rq));
+      it = designs.end() - 1;
+    }
+    opt.ndo_design = &it->second;
+    // A thread's workspace: the result and its history buffers are reused run after run.
+    thread_local sim::ClosedLoopResult workspace;
+    sim::ClosedLoopResult& r = full ? *full : workspace;
+    sim::simulate_closed_loop(s, opt, r);
     rec.status = static_cast<std::int32_t>(r.status);
     rec.t_fail = r.t_fail_s;
     rec.reason = r.reason;
@@ -113,7 +129,6 @@ RunRecord simulate_run(const CampaignSpec& c, std::uint64_t k, std::uint32_t vi,
         for (std::size_t i = 0; i < rec.samples; ++i) rec.history[i * nch + ch] = static_cast<float>(col[i]);
       }
     }
-    if (full) *full = std::move(r);
   } catch (const std::exception& e) {
     // Trim or NDO design failed, or the drawn scenario is invalid: a result, not a crash.
     rec.status = static_cast<std::int32_t>(sim::RunStatus::SolverFailure);
@@ -124,6 +139,34 @@ RunRecord simulate_run(const CampaignSpec& c, std::uint64_t k, std::uint32_t vi,
   return rec;
 }
 
+namespace {
+// The same parallel loop and queue, with a writer that only counts: for benchmarks of the output cost.
+RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache, RunnerReport rep,
+                                std::chrono::steady_clock::time_point wall0) {
+  const long V = static_cast<long>(c.variants.size());
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
+  std::atomic<long> n{0}, failed{0};
+  std::thread writer([&] {
+    RunRecord r;
+    while (queue.pop(r)) {
+      ++n;
+      if (r.status != 0) ++failed;
+    }
+  });
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (long k = 0; k < c.runs; ++k)
+    for (long v = 0; v < V; ++v) queue.push(simulate_run(c, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, false));
+  queue.close();
+  writer.join();
+  rep.simulations_done = n.load();
+  rep.failures = failed.load();
+  rep.complete = true;
+  rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return rep;
+}
+}  // namespace
+
 RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache) {
   namespace fs = std::filesystem;
   RunnerReport rep;
@@ -132,6 +175,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   const long V = static_cast<long>(c.variants.size());
   rep.total = c.runs * V;
 
+  if (!o.write_output) return run_without_output(c, o, cache, rep, wall0);
   if (o.force) {
     fs::remove(o.out);
     fs::remove(jpath);

@@ -14,6 +14,7 @@ struct RunnerOptions {
   int threads = 0;  ///< 0 = number of cores
   std::string out;
   bool resume = false, force = false, quiet = false;
+  bool write_output = true;  ///< false: results are produced and dropped (to measure the output's cost)
 };
 
 struct RunnerReport {

@@ -31,8 +31,8 @@ struct Retention {
 
 struct OutputOptions {
   Retention retention;
-  double log_rate_hz = 50;
-  int compression = 4;  ///< deflate level 0..9 (with shuffle)
+  double log_rate_hz = 20;  ///< stored histories: an overview; replay gives any run at the full rate
+  int compression = 1;  ///< deflate level 0..9 (with shuffle); 1: most of the gain at a third of level 4's CPU
 };
 
 struct CampaignSpec {

@@ -21,6 +21,7 @@
 #include "io/campaign_file.h"
 #include "io/campaign_output.h"
 #include "campaign/runner.h"
+#include "perf/bench.h"
 #include "sim/metrics.h"
 #include "io/timeseries_io.h"
 #include "model/plant.h"
@@ -50,7 +51,8 @@ const char* kUsage =
     "            ftcmc simulate --inputs TABLE.csv ...: open loop from a table of controls\n"
     "  campaign  ftcmc campaign FILE.ini --out OUT.h5: a Monte Carlo campaign (parallel, resumable)\n"
     "  summary   ftcmc summary OUT.h5: failure rates with intervals, quantiles, paired comparisons\n"
-    "  replay    ftcmc replay OUT.h5 --run K --out RUN.h5: one campaign run again, with its history\n\n"
+    "  replay    ftcmc replay OUT.h5 --run K --out RUN.h5: one campaign run again, with its history\n"
+    "  bench     controller throughput: ns per control step, real-time factor, campaign sims/s\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n";
 
 struct Parsed {
@@ -436,6 +438,22 @@ int cmd_campaign(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+int cmd_bench(const std::vector<std::string>& args) {
+  po::options_description d("bench options");
+  d.add_options()("threads", po::value<int>()->default_value(0), "campaign threads (0 = number of cores)")(
+      "runs", po::value<long>()->default_value(50), "runs of paper_robustness (x 4 variants) for the campaign figure")(
+      "json", "print JSON");
+  const Parsed p = parse("bench", args, d);
+  if (p.help) return kExitOk;
+  perf::BenchOptions o;
+  o.threads = p.vm["threads"].as<int>();
+  o.campaign_runs = p.vm["runs"].as<long>();
+  if (o.threads < 0) throw InputError("", 0, "--threads", "must be >= 0");
+  if (o.campaign_runs < 1) throw InputError("", 0, "--runs", "must be >= 1");
+  std::cout << perf::format_bench(perf::run_bench(o), p.vm.count("json") > 0);
+  return kExitOk;
+}
+
 int cmd_summary(const std::vector<std::string>& args) {
   po::options_description d("summary options");
   d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")("json", "print JSON");
@@ -560,6 +578,7 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "campaign") return cmd_campaign(rest);
     if (cmd == "summary") return cmd_summary(rest);
     if (cmd == "replay") return cmd_replay(rest);
+    if (cmd == "bench") return cmd_bench(rest);
     std::cerr << "ftcmc: unknown command '" << cmd << "'\n\n" << kUsage;
     return kExitUsage;
   } catch (const InputError& e) {

@@ -238,22 +238,33 @@ long assemble_campaign(const std::string& out, const std::string& journal, const
   const auto channels = sim::closed_loop_channels();
   w.group("/timeseries");
   {
+    // Rows go out in blocks of kRows (one chunk each): few HDF5 calls, bounded memory.
+    constexpr std::size_t kRows = 16;
+    const std::size_t nch = channels.size();
     std::vector<H5Writer::Table> tabs;
     for (const auto& ch : channels)
-      tabs.push_back(w.table("/timeseries/" + ch.name, max_samples, ch.units, ch.long_name + " (rows: /timeseries/index_*)", c.output.compression));
+      tabs.push_back(w.table("/timeseries/" + ch.name, max_samples, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
+                             c.output.compression, std::min<std::size_t>(kRows, std::max<std::size_t>(with_history.size(), 1))));
     std::vector<std::int64_t> irun, ivar, ilen;
-    std::vector<float> row(max_samples);
+    std::vector<float> block(kRows * nch * max_samples);
+    std::size_t in_block = 0;
+    auto flush = [&] {
+      for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_rows(block.data() + ch * kRows * max_samples, in_block);
+      in_block = 0;
+    };
     for (std::size_t idx : with_history) {
       const campaign::RunRecord r = read_record(jf, e[idx]);
       irun.push_back(r.run);
       ivar.push_back(r.variant);
       ilen.push_back(r.samples);
-      for (std::size_t ch = 0; ch < channels.size(); ++ch) {
-        std::fill(row.begin(), row.end(), std::numeric_limits<float>::quiet_NaN());
-        for (std::uint32_t k = 0; k < r.samples; ++k) row[k] = r.history[k * channels.size() + ch];
-        tabs[ch].append_row(row.data());
+      for (std::size_t ch = 0; ch < nch; ++ch) {
+        float* row = block.data() + (ch * kRows + in_block) * max_samples;
+        std::fill(row, row + max_samples, std::numeric_limits<float>::quiet_NaN());
+        for (std::uint32_t k = 0; k < r.samples; ++k) row[k] = r.history[k * nch + ch];
       }
+      if (++in_block == kRows) flush();
     }
+    flush();
     w.dataset_int("/timeseries/index_run", irun, "1", "run index of each history row");
     w.dataset_int("/timeseries/index_variant", ivar, "1", "variant index of each history row");
     w.dataset_int("/timeseries/length", ilen, "1", "valid samples in each row (the rest is NaN)");

@@ -228,13 +228,13 @@ void H5Writer::Column::close() {
 }
 
 H5Writer::Table H5Writer::table(const std::string& path, std::size_t cols, const std::string& units,
-                                const std::string& long_name, int deflate) {
+                                const std::string& long_name, int deflate, std::size_t chunk_rows) {
   parent_groups(*this, path);
   Table t;
   t.cols_ = cols;
   const hsize_t dims[2] = {0, cols}, maxd[2] = {H5S_UNLIMITED, cols};
   const hid_t space = H5Screate_simple(2, dims, maxd);
-  const hid_t dcpl = make_dcpl(1, std::max<hsize_t>(cols, 1), 2, deflate);
+  const hid_t dcpl = make_dcpl(std::max<hsize_t>(chunk_rows, 1), std::max<hsize_t>(cols, 1), 2, deflate);
   t.ds_ = H5Dcreate2(file_, path.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
   h5check(t.ds_, "create table " + path);
   write_string_attr(t.ds_, "units", units);
@@ -244,17 +244,18 @@ H5Writer::Table H5Writer::table(const std::string& path, std::size_t cols, const
   return t;
 }
 
-void H5Writer::Table::append_row(const float* v) {
-  const hsize_t newsize[2] = {n_ + 1, cols_};
+void H5Writer::Table::append_rows(const float* v, std::size_t rows) {
+  if (rows == 0 || cols_ == 0) return;
+  const hsize_t newsize[2] = {n_ + rows, cols_};
   h5check(H5Dset_extent(ds_, newsize), "extend table");
   const hid_t fspace = H5Dget_space(ds_);
-  const hsize_t start[2] = {n_, 0}, cnt[2] = {1, cols_};
+  const hsize_t start[2] = {n_, 0}, cnt[2] = {rows, cols_};
   H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, cnt, nullptr);
   const hid_t mspace = H5Screate_simple(2, cnt, nullptr);
-  h5check(H5Dwrite(ds_, H5T_NATIVE_FLOAT, mspace, fspace, H5P_DEFAULT, v), "append table row");
+  h5check(H5Dwrite(ds_, H5T_NATIVE_FLOAT, mspace, fspace, H5P_DEFAULT, v), "append table rows");
   H5Sclose(mspace);
   H5Sclose(fspace);
-  ++n_;
+  n_ += rows;
 }
 void H5Writer::Table::close() {
   if (ds_ >= 0) H5Dclose(ds_);

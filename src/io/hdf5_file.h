@@ -62,7 +62,9 @@ class H5Writer {
   class Table {
    public:
     Table() = default;
-    void append_row(const float* v);
+    void append_row(const float* v) { append_rows(v, 1); }
+    /// Appends `rows` rows at once (row-major), one extend and one write.
+    void append_rows(const float* v, std::size_t rows);
     void close();
     ~Table() { close(); }
     Table(Table&& o) noexcept { *this = std::move(o); }
@@ -78,8 +80,9 @@ class H5Writer {
     std::int64_t ds_ = -1;
     unsigned long long cols_ = 0, n_ = 0;
   };
+  /// chunk_rows rows per chunk (a block of histories is written in one call).
   Table table(const std::string& path, std::size_t cols, const std::string& units, const std::string& long_name,
-              int deflate);
+              int deflate, std::size_t chunk_rows = 1);
 
   /// String attribute on an object ("/" for the root).
   void attribute(const std::string& object, const std::string& name, const std::string& value);

@@ -94,8 +94,17 @@ std::vector<char> header_bytes(const JournalHeader& h) {
 }  // namespace
 
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
+  // FNV-1a over 8-byte words (then the tail bytes): the same avalanche per step, 8x fewer steps, so
+  // checksumming the journal's histories stays cheap.
   const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ULL;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p + i, 8);
+    h = (h ^ w) * 0x100000001B3ULL;
+    h ^= h >> 29;
+  }
+  for (; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ULL;
   return h;
 }
 

@@ -48,7 +48,7 @@ struct JournalScan {
 JournalScan scan_journal(const std::string& path);
 campaign::RunRecord read_record(std::ifstream& journal, const JournalEntry& e);
 
-/// FNV-1a 64 of a byte string (the journal's checksum and the campaign hash).
+/// A 64-bit FNV-1a-style hash over 8-byte words (the journal's checksum and the campaign hash).
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h = 0xCBF29CE484222325ULL);
 
 }  // namespace ftcmc::io

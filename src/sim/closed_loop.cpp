@@ -76,9 +76,18 @@ std::vector<Channel> closed_loop_channels() {
 }
 
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {
-  const auto wall0 = std::chrono::steady_clock::now();
   ClosedLoopResult res;
-  if (opt.log) res.series = TimeSeries(closed_loop_channels());
+  simulate_closed_loop(s, opt, res);
+  return res;
+}
+
+void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopResult& res) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  res.finite = true;
+  res.t_end_s = 0;
+  if (!opt.log) res.series = TimeSeries();
+  else if (res.series.channels().size() != static_cast<std::size_t>(kCount)) res.series = TimeSeries(closed_loop_channels());
+  else res.series.clear();
   const model::AircraftParams& ac = s.aircraft;
   res.trim = trim::trim(ac, s.trim);
   res.ndo = opt.ndo_design ? *opt.ndo_design : observer::design_ndo(s.controller.ndo);
@@ -238,14 +247,14 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
     if (k == n_steps) break;
     if (!inside && opt.stop_on_failure) {
       finish(t);
-      return res;
+      return;
     }
     if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > s.failure.wall_time_limit_s) {
       char why[64];
       std::snprintf(why, sizeof why, "wall time over %g s", s.failure.wall_time_limit_s);
       monitor.mark(RunStatus::Timeout, t, why);
       finish(t);
-      return res;
+      return;
     }
 
     // Plant over [t, t + Ts] with the applied controls held.
@@ -266,11 +275,10 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
       res.finite = false;
       monitor.mark(RunStatus::NonFinite, t + Ts, "state went non-finite");
       finish(t + Ts);
-      return res;
+      return;
     }
   }
   finish(n_steps * Ts);
-  return res;
 }
 
 }  // namespace ftcmc::sim

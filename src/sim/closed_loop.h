@@ -81,5 +81,7 @@ std::vector<Channel> closed_loop_channels();
 /// trips a failure criterion, goes non-finite or exceeds its wall-time limit ends early with its
 /// status; that is a result, not an error.
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt = {});
+/// The same into a result reused across runs (a thread's workspace): its history keeps its memory.
+void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopResult& res);
 
 }  // namespace ftcmc::sim

@@ -14,6 +14,10 @@ class TimeSeries {
  public:
   TimeSeries() = default;
   explicit TimeSeries(std::vector<Channel> channels) : channels_(std::move(channels)), data_(channels_.size()) {}
+  /// Empties the columns but keeps their memory, so a reused series does not allocate again.
+  void clear() {
+    for (auto& c : data_) c.clear();
+  }
   void reserve(std::size_t n) {
     for (auto& c : data_) c.reserve(n);
   }

@@ -1,0 +1,31 @@
+#pragma once
+// The user-facing throughput report of `ftcmc bench`: closed-loop steps per second, the real-time
+// factor, and campaign simulations per second on N threads, with the machine and build.
+#include <string>
+
+namespace ftcmc::perf {
+
+struct BenchOptions {
+  int threads = 0;       ///< campaign threads (0 = cores)
+  long campaign_runs = 50;  ///< runs of paper_robustness (x 4 variants)
+  int repeats = 7;       ///< single-run timings; the median is reported
+};
+
+struct BenchReport {
+  std::string machine, cpu, compiler, build_type, flags, commit, version;
+  int cores = 0, threads = 0;
+  double run_ms_median = 0;        ///< one 60-s paper run, no logging, metrics included
+  double run_ms_logged_median = 0; ///< the same with the full 200 Hz history
+  double ns_per_step = 0;          ///< run time / control steps
+  double steps_per_s = 0;
+  double realtime_factor = 0;      ///< simulated / wall time
+  long campaign_sims = 0;
+  double campaign_sims_per_s = 0;  ///< with the HDF5 output
+  double campaign_sims_per_s_no_output = 0;
+  double campaign_s = 0, campaign_no_output_s = 0;
+};
+
+BenchReport run_bench(const BenchOptions& o);
+std::string format_bench(const BenchReport& r, bool json);
+
+}  // namespace ftcmc::perf
