@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-add_executable(ftcmc_bench bench_plant.cpp)
-target_link_libraries(ftcmc_bench PRIVATE ftcmc benchmark::benchmark)
+add_executable(ftcmc_bench bench_plant.cpp bench_closed_loop.cpp)
+target_link_libraries(ftcmc_bench PRIVATE ftcmc benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(ftcmc_bench PRIVATE FTCMC_BENCH_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
 add_dependencies(ftcmc_bench ftcmc_data)

@@ -68,4 +68,4 @@ static void BM_Trim(benchmark::State& st) {
 }
 BENCHMARK(BM_Trim)->Arg(0)->Arg(1)->ArgName("mavsim");
 
-BENCHMARK_MAIN();
+// main() comes from benchmark::benchmark_main.

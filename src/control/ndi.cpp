@@ -35,10 +35,23 @@ Eigen::Matrix3d inertia_matrix(const model::AircraftParams& p) {
 
 Eigen::Vector3d ndi_outer(const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi_d, const Eigen::Vector3d& Phi_dot_d,
                           const NdiGains& g) {
+  return ndi_outer(euler_rate_matrix_inverse(Phi[0], Phi[1]), Phi, Phi_d, Phi_dot_d, g);
+}
+
+Eigen::Vector3d ndi_outer(const Eigen::Matrix3d& Cn_inv, const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi_d,
+                          const Eigen::Vector3d& Phi_dot_d, const NdiGains& g) {
   Eigen::Vector3d e = Phi_d - Phi;
   e[2] = wrap_pi(e[2]);
   const Eigen::Vector3d v = Phi_dot_d + g.lambda_Phi.cwiseProduct(e);
-  return euler_rate_matrix_inverse(Phi[0], Phi[1]) * v;
+  return Cn_inv * v;
+}
+
+EulerRateMatrices euler_rate_matrices(double phi, double theta) {
+  const double sp = std::sin(phi), cp = std::cos(phi), st = std::sin(theta), ct = std::cos(theta), tt = st / ct;
+  EulerRateMatrices m;
+  m.Cn << 1, sp * tt, cp * tt, 0, cp, -sp, 0, sp / ct, cp / ct;
+  m.Cn_inv << 1, 0, -st, 0, cp, sp * ct, 0, -sp, cp * ct;
+  return m;
 }
 
 Eigen::Vector3d ndi_inner(const Eigen::Matrix3d& I, const model::MomentModel& mm, const Eigen::Vector3d& omega,

@@ -26,6 +26,15 @@ Eigen::Matrix3d inertia_matrix(const model::AircraftParams& p);
 
 Eigen::Vector3d ndi_outer(const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi_d,
                           const Eigen::Vector3d& Phi_dot_d, const NdiGains& g);
+/// The same with C_n^-1 at Phi already computed (it is shared with the NDO in the loop).
+Eigen::Vector3d ndi_outer(const Eigen::Matrix3d& Cn_inv, const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi_d,
+                          const Eigen::Vector3d& Phi_dot_d, const NdiGains& g);
+
+/// C_n and C_n^-1 from one sin/cos evaluation.
+struct EulerRateMatrices {
+  Eigen::Matrix3d Cn, Cn_inv;
+};
+EulerRateMatrices euler_rate_matrices(double phi, double theta);
 
 /// Nominal surface command [de, da, dr] before any fault compensation (unsaturated).
 Eigen::Vector3d ndi_inner(const Eigen::Matrix3d& I, const model::MomentModel& mm, const Eigen::Vector3d& omega,

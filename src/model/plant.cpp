@@ -90,7 +90,9 @@ ForcesMoments forces_moments(const AircraftParams& p, const StateVec& x, const C
   ForcesMoments fm;
   fm.air = air_data(x, env);
   const double Va = fm.air.Va, alpha = fm.air.alpha, beta = fm.air.beta;
-  const AeroCoeffs C = iced_coefficients(p, env.eta_ice);
+  AeroCoeffs iced;
+  if (env.eta_ice != 0) iced = iced_coefficients(p, env.eta_ice);
+  const AeroCoeffs& C = env.eta_ice != 0 ? iced : p.aero;  // no copy when clean
   const double pr = x[idx::p], qr = x[idx::q], rr = x[idx::r];
 
   const double qbar = 0.5 * p.rho * Va * Va;
@@ -145,7 +147,10 @@ ForcesMoments forces_moments(const AircraftParams& p, const StateVec& x, const C
 }
 
 StateVec derivatives(const AircraftParams& p, const StateVec& x, const ForcesMoments& fm) {
-  const InertiaGammas G = inertia_gammas(p);
+  return derivatives(p, inertia_gammas(p), x, fm);
+}
+
+StateVec derivatives(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const ForcesMoments& fm) {
   const Eigen::Vector4d e = x.segment<4>(idx::e0);
   const Eigen::Matrix3d R = rotation_body_to_ned(e);
   const double u = x[idx::u], v = x[idx::v], w = x[idx::w];

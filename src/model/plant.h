@@ -59,11 +59,17 @@ ForcesMoments forces_moments(const AircraftParams& p, const StateVec& x, const C
 
 /// Rigid-body kinematics and dynamics (Beard & McLain eq. 3.14-3.17, quaternion form).
 StateVec derivatives(const AircraftParams& p, const StateVec& x, const ForcesMoments& fm);
+/// The same with the inertia combinations computed once by the caller (the hot loop).
+StateVec derivatives(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const ForcesMoments& fm);
 
 /// dx/dt of the whole plant.
 inline StateVec dynamics(const AircraftParams& p, const StateVec& x, const Controls& u,
                          const Environment& env) {
   return derivatives(p, x, forces_moments(p, x, u, env));
+}
+inline StateVec dynamics(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const Controls& u,
+                         const Environment& env) {
+  return derivatives(p, G, x, forces_moments(p, x, u, env));
 }
 
 /// Aerodynamic + propulsive moment, affine in the surfaces: m_B = M_a0 + M_adelta [de, da, dr].

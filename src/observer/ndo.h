@@ -22,8 +22,11 @@ class Ndo {
   }
   /// Advances the observer over dt with the measurements held (forward Euler: |lambda| dt << 1).
   void step(const Eigen::Vector3d& Phi_m, const Eigen::Vector3d& omega_m, double dt);
+  /// The same with C_n(Phi_m) already computed.
+  void step(const Eigen::Matrix3d& Cn, const Eigen::Vector3d& Phi_m, const Eigen::Vector3d& omega_m, double dt);
   /// Estimated gyro fault f_hat_s [rad/s] at the attitude Phi.
   Eigen::Vector3d fault_estimate(const Eigen::Vector3d& Phi) const;
+  Eigen::Vector3d fault_estimate(const Eigen::Matrix3d& Cn_inv) const { return -Cn_inv * z2_; }
   const Eigen::Vector3d& z2() const { return z2_; }
 
  private:

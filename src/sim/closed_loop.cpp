@@ -111,6 +111,8 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   // Controller's model: the same aircraft, clean (no icing, no faults).
   const model::AeroCoeffs& C_clean = ac.aero;
   const Eigen::Matrix3d I = control::inertia_matrix(ac);
+  const model::InertiaGammas gammas = model::inertia_gammas(ac);
+  const model::ServoFactors servo = model::servo_factors(ac.actuators, 1.0 / s.control_rate_hz);
   const Eigen::Vector3d limits(ac.actuators.elevator.max_rad, ac.actuators.aileron.max_rad, ac.actuators.rudder.max_rad);
 
   IntegratorOptions iopt;
@@ -147,12 +149,13 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     // NDO: gyro-fault estimate and corrected rates.
     if (first) ndo.reset(m.Phi_m);
     Eigen::Vector3d f_hat = Eigen::Vector3d::Zero();
-    if (uses_ndo(variant)) f_hat = ndo.fault_estimate(m.Phi_m);
+    const control::EulerRateMatrices Cm = control::euler_rate_matrices(m.Phi_m[0], m.Phi_m[1]);  // shared
+    if (uses_ndo(variant)) f_hat = ndo.fault_estimate(Cm.Cn_inv);
     const Eigen::Vector3d omega_hat = m.omega_m - f_hat;
 
     // Reference and NDI.
     const control::AttitudeReference r = ref.step(t, Ts);
-    const Eigen::Vector3d omega_c = control::ndi_outer(m.Phi_m, r.Phi_d, r.Phi_dot_d, s.controller.ndi);
+    const Eigen::Vector3d omega_c = control::ndi_outer(Cm.Cn_inv, m.Phi_m, r.Phi_d, r.Phi_dot_d, s.controller.ndi);
     if (s.controller.omega_c_dot_feedforward && !first) {
       const double a = Ts / (s.controller.omega_c_dot_tau_s + Ts);
       omega_c_dot += a * ((omega_c - omega_c_prev) / Ts - omega_c_dot);
@@ -178,7 +181,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
       rbf.adapt(phi, omega_c - omega_hat, mm.M_adelta, Ts, frozen);
     }
     delta_t_cmd = hold.step(m.Va_m, Ts);
-    if (uses_ndo(variant)) ndo.step(m.Phi_m, m.omega_m, Ts);
+    if (uses_ndo(variant)) ndo.step(Cm.Cn, m.Phi_m, m.omega_m, Ts);
 
     // Actuator faults, then the servos.
     const model::Controls cmd{delta_cmd[0], delta_cmd[1], delta_cmd[2], delta_t_cmd};
@@ -186,7 +189,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
                                  s.faults.surface[1].effective_command(t, cmd.delta_a),
                                  s.faults.surface[2].effective_command(t, cmd.delta_r),
                                  s.faults.throttle_command(t, cmd.delta_t)};
-    applied = first ? model::clamp_controls(ac.actuators, applied) : model::servo_step(ac.actuators, applied, faulty, Ts);
+    applied = first ? model::clamp_controls(ac.actuators, applied) : model::servo_step(ac.actuators, servo, applied, faulty, Ts);
     double* pos[3] = {&applied.delta_e, &applied.delta_a, &applied.delta_r};
     const double faulty_v[3] = {faulty.delta_e, faulty.delta_a, faulty.delta_r};
     double fa_true[3];
@@ -263,7 +266,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     auto rhs = [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
       model::Environment e = env;
       e.eta_ice = s.icing.eta(tt);
-      xd = model::dynamics(ac, xs, u, e);
+      xd = model::dynamics(ac, gammas, xs, u, e);
     };
     try {
       if (other) other->integrate(t, t + Ts, x, rhs);

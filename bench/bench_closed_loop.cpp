@@ -1,0 +1,142 @@
+// Controller and campaign benchmarks (Release build): NDI, RBF forward and update, NDO, sensors and
+// faults, one full 60-s paper run with and without logging (and so one control step), and campaign
+// throughput on 1 and 2 threads with and without the HDF5 output.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "campaign/runner.h"
+#include "control/ndi.h"
+#include "control/rbf.h"
+#include "io/campaign_file.h"
+#include "io/scenario_file.h"
+#include "observer/ndo.h"
+#include "observer/ndo_design.h"
+#include "sensors/sensors.h"
+#include "sim/closed_loop.h"
+
+using namespace ftcmc;
+
+namespace {
+const sim::Scenario& paper() {
+  static const sim::Scenario s = io::load_scenario(std::string(FTCMC_BENCH_DATA_DIR) + "/scenarios/paper.ini").scenario;
+  return s;
+}
+const trim::TrimResult& paper_trim() {
+  static const trim::TrimResult t = trim::trim(paper().aircraft, paper().trim);
+  return t;
+}
+}  // namespace
+
+static void BM_Ndi(benchmark::State& st) {
+  const auto& p = paper().aircraft;
+  const auto& t = paper_trim();
+  const Eigen::Matrix3d I = control::inertia_matrix(p);
+  const model::AirData air = model::air_data(t.state, model::Environment{});
+  Eigen::Vector3d Phi(0.1, 0.08, 0.3), Phi_d(0.12, 0.09, 0.31), omega(0.01, 0.02, -0.01);
+  control::NdiGains g;
+  for (auto _ : st) {
+    const Eigen::Vector3d wc = control::ndi_outer(Phi, Phi_d, Eigen::Vector3d::Zero(), g);
+    const model::MomentModel mm = model::moment_model(p, p.aero, air, omega, t.controls.delta_t);
+    Eigen::Vector3d d = control::ndi_inner(I, mm, omega, wc, Eigen::Vector3d::Zero(), g);
+    benchmark::DoNotOptimize(d);
+    Phi[0] += 1e-12;
+  }
+}
+BENCHMARK(BM_Ndi);
+
+static void BM_RbfForward(benchmark::State& st) {
+  control::RbfCompensator rbf(paper().controller.rbf);
+  Eigen::Vector3d z(-0.25, 0.01, 0.02), w(0.01, 0.02, 0.0);
+  for (auto _ : st) {
+    const control::RbfFeatures phi = rbf.features(z, w);
+    Eigen::Vector3d e = rbf.estimate(phi);
+    benchmark::DoNotOptimize(e);
+    z[0] += 1e-12;
+  }
+}
+BENCHMARK(BM_RbfForward);
+
+static void BM_RbfUpdate(benchmark::State& st) {
+  control::RbfCompensator rbf(paper().controller.rbf);
+  const control::RbfFeatures phi = rbf.features(Eigen::Vector3d(-0.25, 0.01, 0.02), Eigen::Vector3d::Zero());
+  Eigen::Matrix3d M;
+  M << 0, 50, 66, -20, 0, 0, 0, 38, -20;
+  const bool frozen[3] = {false, false, false};
+  for (auto _ : st) {
+    rbf.adapt(phi, Eigen::Vector3d(0.01, -0.02, 0.005), M, 0.005, frozen);
+    benchmark::DoNotOptimize(rbf.weights());
+  }
+}
+BENCHMARK(BM_RbfUpdate);
+
+static void BM_Ndo(benchmark::State& st) {
+  const observer::NdoDesign d = observer::design_ndo(paper().controller.ndo);
+  observer::Ndo ndo(d.gains);
+  Eigen::Vector3d Phi(0.1, 0.08, 0.3), w(0.01, 0.02, 0.0);
+  ndo.reset(Phi);
+  for (auto _ : st) {
+    Eigen::Vector3d f = ndo.fault_estimate(Phi);
+    ndo.step(Phi, w, 0.005);
+    benchmark::DoNotOptimize(f);
+  }
+}
+BENCHMARK(BM_Ndo);
+
+static void BM_NdoDesign(benchmark::State& st) {
+  for (auto _ : st) benchmark::DoNotOptimize(observer::design_ndo(paper().controller.ndo));
+}
+BENCHMARK(BM_NdoDesign);
+
+static void BM_SensorsAndFaults(benchmark::State& st) {
+  sensors::SensorSuite s(paper().sensors, paper().aircraft.rho, 1, 0);
+  const auto& t = paper_trim();
+  const model::AirData air = model::air_data(t.state, model::Environment{});
+  const Eigen::Vector3d Phi = model::euler_from_state(t.state).segment<3>(6);
+  double time = 0;
+  for (auto _ : st) {
+    sensors::Measurements m = s.sample(time, 0.005, t.state, Phi, air, paper().faults);
+    const double fe = paper().faults.surface[0].effective_command(time, -0.1);
+    benchmark::DoNotOptimize(m);
+    benchmark::DoNotOptimize(fe);
+    time += 0.005;
+  }
+}
+BENCHMARK(BM_SensorsAndFaults);
+
+// One 60-s paper run (12,000 control steps), metrics included; the counter gives ns per control step.
+static void BM_PaperRun(benchmark::State& st) {
+  const observer::NdoDesign d = observer::design_ndo(paper().controller.ndo);
+  sim::RunOptions o;
+  o.log = st.range(0) != 0;
+  o.ndo_design = &d;
+  sim::ClosedLoopResult r;
+  for (auto _ : st) {
+    sim::simulate_closed_loop(paper(), o, r);
+    benchmark::DoNotOptimize(r.metrics);
+  }
+  const double steps = paper().duration_s * paper().control_rate_hz;
+  st.counters["ns_per_step"] = benchmark::Counter(steps * st.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PaperRun)->Arg(0)->Arg(1)->ArgName("log")->Unit(benchmark::kMillisecond);
+
+// Campaign throughput: paper_robustness, 30 runs x 4 variants; args: threads, HDF5 output on/off.
+static void BM_Campaign(benchmark::State& st) {
+  io::SourceCache cache;
+  io::CampaignOverrides ov;
+  ov.runs = 30;
+  const campaign::CampaignSpec c = io::load_campaign(std::string(FTCMC_BENCH_DATA_DIR) + "/paper_robustness.ini", ov, &cache);
+  campaign::RunnerOptions o;
+  o.threads = static_cast<int>(st.range(0));
+  o.write_output = st.range(1) != 0;
+  o.quiet = true;
+  o.force = true;
+  o.out = (std::filesystem::temp_directory_path() / ("ftcmc-bench-campaign-" + std::to_string(::getpid()) + ".h5")).string();
+  long sims = 0;
+  for (auto _ : st) sims += campaign::run_campaign(c, o, cache).simulations_done;
+  std::filesystem::remove(o.out);
+  st.counters["sims_per_s"] = benchmark::Counter(static_cast<double>(sims), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Campaign)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->ArgNames({"threads", "output"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
