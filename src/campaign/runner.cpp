@@ -176,6 +176,15 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   rep.total = c.runs * V;
 
   if (!o.write_output) return run_without_output(c, o, cache, rep, wall0);
+  {  // temporary files of an assembly that a kill interrupted: never read, so removed
+    const fs::path p(o.out);
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    const std::string stem = p.filename().string() + ".tmp-";
+    std::error_code ec;
+    if (fs::is_directory(dir, ec))
+      for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.path().filename().string().rfind(stem, 0) == 0) fs::remove(e.path(), ec);
+  }
   if (o.force) {
     fs::remove(o.out);
     fs::remove(jpath);

@@ -17,8 +17,13 @@ void h5check(long long rc, const std::string& what) {
 }
 
 // HDF5 prints its error stack to stderr by default; failures are reported by exceptions instead.
+// Its internal free lists keep every block they ever held (heaptrack: ~10 MB after 12,000
+// simulations, growing with the file); bounded lists keep memory flat in the number of runs.
 struct SilenceErrors {
-  SilenceErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  SilenceErrors() {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    H5set_free_list_limits(1 << 20, 1 << 18, 1 << 20, 1 << 18, 1 << 20, 1 << 18);
+  }
 };
 const SilenceErrors silence_errors;
 
@@ -53,7 +58,19 @@ void write_scalar_attr(hid_t obj, const std::string& name, hid_t type, T value) 
 
 H5Writer::H5Writer(const std::string& path) : path_(path) {
   tmp_ = path + ".tmp-" + std::to_string(::getpid());
-  file_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  // A bounded metadata cache (HDF5's adaptive default may grow to 32 MiB with the file): memory then
+  // stays flat in the number of runs written.
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5AC_cache_config_t mdc;
+  mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  H5Pget_mdc_config(fapl, &mdc);
+  mdc.set_initial_size = 1;
+  mdc.initial_size = 1 << 20;
+  mdc.max_size = 4 << 20;
+  mdc.min_size = 1 << 20;
+  H5Pset_mdc_config(fapl, &mdc);
+  file_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
   if (file_ < 0) throw std::runtime_error("cannot create HDF5 file '" + tmp_ + "'");
 }
 
@@ -235,7 +252,11 @@ H5Writer::Table H5Writer::table(const std::string& path, std::size_t cols, const
   const hsize_t dims[2] = {0, cols}, maxd[2] = {H5S_UNLIMITED, cols};
   const hid_t space = H5Screate_simple(2, dims, maxd);
   const hid_t dcpl = make_dcpl(std::max<hsize_t>(chunk_rows, 1), std::max<hsize_t>(cols, 1), 2, deflate);
-  t.ds_ = H5Dcreate2(file_, path.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  // Rows arrive as whole chunks: no chunk cache, each block is compressed and written straight away.
+  const hid_t dapl = H5Pcreate(H5P_DATASET_ACCESS);
+  H5Pset_chunk_cache(dapl, 0, 0, 1.0);
+  t.ds_ = H5Dcreate2(file_, path.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, dapl);
+  H5Pclose(dapl);
   h5check(t.ds_, "create table " + path);
   write_string_attr(t.ds_, "units", units);
   write_string_attr(t.ds_, "long_name", long_name);
