@@ -59,12 +59,14 @@ BenchReport run_bench(const BenchOptions& o) {
   const observer::NdoDesign design = observer::design_ndo(ls.scenario.controller.ndo);
   auto time_run = [&](bool log) {
     std::vector<double> t;
-    for (int i = 0; i < o.repeats; ++i) {
+    sim::ClosedLoopResult res;  // reused, as a campaign worker's workspace is
+    for (int i = 0; i < o.repeats + 1; ++i) {
       sim::RunOptions opt;
       opt.log = log;
       opt.ndo_design = &design;
       const auto t0 = std::chrono::steady_clock::now();
-      const sim::ClosedLoopResult res = sim::simulate_closed_loop(ls.scenario, opt);
+      sim::simulate_closed_loop(ls.scenario, opt, res);
+      if (i == 0) continue;  // warm-up: first touch of the buffers
       t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       if (res.status != sim::RunStatus::Ok) throw std::runtime_error("bench: the paper scenario did not fly ok");
     }
