@@ -1,4 +1,9 @@
-configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/version.h @ONLY)
+# version.h carries the git commit of the build, refreshed at every build (not only at configure).
+add_custom_target(ftcmc_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/generated/version.h
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/version.h
+  COMMENT "Stamping the git commit")
 
 set(sundials_targets)
 foreach(t arkode cvode nvecserial sunnonlinsolfixedpoint)
@@ -22,6 +27,7 @@ add_library(ftcmc STATIC
   trim/trim.cpp solvers/nlopt_minimize.cpp
   io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
+add_dependencies(ftcmc ftcmc_version)
 target_include_directories(ftcmc PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
