@@ -85,11 +85,15 @@ void add_aircraft_options(po::options_description& d) {
       "override a parameter, e.g. --set aircraft.mass=31.5 (repeatable)");
 }
 
-model::AircraftParams aircraft_from(const po::variables_map& vm) {
+io::Overrides sets_of(const po::variables_map& vm) {
   io::Overrides ov;
   if (vm.count("set"))
     for (const auto& kv : vm["set"].as<std::vector<std::string>>()) ov.push_back(io::split_assignment(kv));
-  return io::load_aircraft(vm["aircraft"].as<std::string>(), ov);
+  return ov;
+}
+
+model::AircraftParams aircraft_from(const po::variables_map& vm) {
+  return io::load_aircraft(vm["aircraft"].as<std::string>(), sets_of(vm));
 }
 
 std::vector<double> parse_list(const std::string& text, std::size_t n, const std::string& option) {
@@ -233,10 +237,8 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   const std::string out = vm["out"].as<std::string>();
   if (std::filesystem::exists(out) && !vm.count("force"))
     throw InputError(out, 0, "--out", "output exists; pass --force to overwrite");
-  io::Overrides ov;
-  if (vm.count("set"))
-    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) ov.push_back(io::split_assignment(kv));
-  const io::LoadedScenario ls = io::load_scenario(vm["scenario"].as<std::string>(), ov);
+  if (!vm.count("scenario")) throw InputError("", 0, "scenario", "give the scenario file");
+  const io::LoadedScenario ls = io::load_scenario(vm["scenario"].as<std::string>(), sets_of(vm));
   const sim::Scenario& sc = ls.scenario;
   const sim::ClosedLoopResult r = sim::simulate_closed_loop(sc);
   const sim::RunMetrics m = sim::compute_metrics(r.series, sc);
@@ -378,13 +380,6 @@ int cmd_simulate(const std::vector<std::string>& args) {
   }
   std::cerr << "ftcmc simulate: " << r.series.size() << " samples to " << out << "\n";
   return kExitOk;
-}
-
-io::Overrides sets_of(const po::variables_map& vm) {
-  io::Overrides ov;
-  if (vm.count("set"))
-    for (const auto& kv : vm["set"].as<std::vector<std::string>>()) ov.push_back(io::split_assignment(kv));
-  return ov;
 }
 
 int cmd_campaign(const std::vector<std::string>& args) {

@@ -329,23 +329,47 @@ void H5Writer::commit() {
   }
 }
 
-std::vector<double> h5_read_dataset(const std::string& file, const std::string& path) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  h5check(f, "open " + file);
-  const hid_t ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+namespace {
+// Opens file and dataset, hands them to f, closes both (also when f throws).
+template <class F>
+auto with_dataset(const std::string& file, const std::string& path, F&& f) {
+  const hid_t fh = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  h5check(fh, "open " + file);
+  const hid_t ds = H5Dopen2(fh, path.c_str(), H5P_DEFAULT);
   if (ds < 0) {
-    H5Fclose(f);
+    H5Fclose(fh);
     throw std::runtime_error("HDF5: no dataset " + path + " in " + file);
   }
+  struct Close {
+    hid_t f, d;
+    ~Close() {
+      H5Dclose(d);
+      H5Fclose(f);
+    }
+  } close{fh, ds};
+  return f(ds);
+}
+
+hsize_t extent(hid_t ds) {
   const hid_t space = H5Dget_space(ds);
   hsize_t n = 0;
   H5Sget_simple_extent_dims(space, &n, nullptr);
-  std::vector<double> out(n);
-  if (n > 0) H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
   H5Sclose(space);
-  H5Dclose(ds);
-  H5Fclose(f);
-  return out;
+  return n;
+}
+
+template <class T>
+std::vector<T> read_numeric(const std::string& file, const std::string& path, hid_t memtype) {
+  return with_dataset(file, path, [&](hid_t ds) {
+    std::vector<T> out(extent(ds));
+    if (!out.empty()) h5check(H5Dread(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path);
+    return out;
+  });
+}
+}  // namespace
+
+std::vector<double> h5_read_dataset(const std::string& file, const std::string& path) {
+  return read_numeric<double>(file, path, H5T_NATIVE_DOUBLE);
 }
 
 std::string h5_read_string_attribute(const std::string& file, const std::string& object, const std::string& name) {
@@ -369,49 +393,24 @@ std::string h5_read_string_attribute(const std::string& file, const std::string&
 }
 
 std::vector<std::int64_t> h5_read_int_dataset(const std::string& file, const std::string& path) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  h5check(f, "open " + file);
-  const hid_t ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
-  if (ds < 0) {
-    H5Fclose(f);
-    throw std::runtime_error("HDF5: no dataset " + path + " in " + file);
-  }
-  const hid_t space = H5Dget_space(ds);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space, &n, nullptr);
-  std::vector<std::int64_t> out(n);
-  if (n > 0) H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
-  H5Sclose(space);
-  H5Dclose(ds);
-  H5Fclose(f);
-  return out;
+  return read_numeric<std::int64_t>(file, path, H5T_NATIVE_INT64);
 }
 
 std::vector<std::string> h5_read_string_dataset(const std::string& file, const std::string& path) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  h5check(f, "open " + file);
-  const hid_t ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
-  if (ds < 0) {
-    H5Fclose(f);
-    throw std::runtime_error("HDF5: no dataset " + path + " in " + file);
-  }
-  const hid_t type = H5Dget_type(ds);
-  const std::size_t len = H5Tget_size(type);
-  const hid_t space = H5Dget_space(ds);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space, &n, nullptr);
-  std::vector<char> buf(len * n);
-  if (n > 0) H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
-  std::vector<std::string> out(n);
-  for (hsize_t i = 0; i < n; ++i) {
-    std::string s(buf.data() + i * len, len);
-    out[i] = s.substr(0, s.find('\0'));
-  }
-  H5Sclose(space);
-  H5Tclose(type);
-  H5Dclose(ds);
-  H5Fclose(f);
-  return out;
+  return with_dataset(file, path, [&](hid_t ds) {
+    const hid_t type = H5Dget_type(ds);
+    const std::size_t len = H5Tget_size(type);
+    const hsize_t n = extent(ds);
+    std::vector<char> buf(len * n);
+    if (n > 0) H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
+    H5Tclose(type);
+    std::vector<std::string> out(n);
+    for (hsize_t i = 0; i < n; ++i) {
+      const std::string v(buf.data() + i * len, len);
+      out[i] = v.substr(0, v.find('\0'));
+    }
+    return out;
+  });
 }
 
 std::vector<std::string> h5_list(const std::string& file, const std::string& group) {

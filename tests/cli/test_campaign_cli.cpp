@@ -18,25 +18,14 @@
 #include <thread>
 
 #include "io/hdf5_file.h"
+#include "support/run_cli.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Out {
-  int code;
-  std::string text;
-};
-
-Out sh(const std::string& args) {
-  const std::string cmd = std::string(FTCMC_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using Out = ftcmc::test::CliOut;
+Out sh(const std::string& args) { return ftcmc::test::run_ftcmc(args); }
 
 std::string tmp(const std::string& n) { return ::testing::TempDir() + "/" + n; }
 std::string data(const std::string& n) { return std::string(FTCMC_TEST_DATA_DIR) + "/" + n; }

@@ -8,23 +8,12 @@
 #include <string>
 
 #include "io/hdf5_file.h"
+#include "support/run_cli.h"
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out;  // stdout and stderr
-};
-
-CliRun cli(const std::string& args) {
-  const std::string cmd = std::string(FTCMC_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return CliRun{WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using CliRun = ftcmc::test::CliOut;
+CliRun cli(const std::string& args) { return ftcmc::test::run_ftcmc(args); }
 
 std::string tmp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
 
@@ -32,10 +21,10 @@ std::string tmp(const std::string& name) { return ::testing::TempDir() + "/" + n
 
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(cli("--version").code, 0);
-  EXPECT_NE(cli("--version").out.find("ftcmc "), std::string::npos);
+  EXPECT_NE(cli("--version").text.find("ftcmc "), std::string::npos);
   const CliRun h = cli("--help");
   EXPECT_EQ(h.code, 0);
-  for (const char* c : {"trim", "eval", "simulate"}) EXPECT_NE(h.out.find(c), std::string::npos);
+  for (const char* c : {"trim", "eval", "simulate"}) EXPECT_NE(h.text.find(c), std::string::npos);
   EXPECT_EQ(cli("trim --help").code, 0);
   EXPECT_EQ(cli("bogus").code, 2);
   EXPECT_EQ(cli("").code, 2);
@@ -43,22 +32,22 @@ TEST(Cli, VersionAndHelp) {
 
 TEST(Cli, TrimJsonKeys) {
   const CliRun r = cli("trim --aircraft aerosonde_mavsim --airspeed 25 --json");
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.code, 0) << r.text;
   for (const char* k : {"\"Va\"", "\"alpha\"", "\"beta\"", "\"phi\"", "\"theta\"", "\"delta_e\"", "\"delta_a\"",
                         "\"delta_r\"", "\"delta_t\"", "\"residual\""})
-    EXPECT_NE(r.out.find(k), std::string::npos) << k;
+    EXPECT_NE(r.text.find(k), std::string::npos) << k;
   const CliRun stall = cli("trim --aircraft aerosonde --airspeed 8");
   EXPECT_EQ(stall.code, 2);
-  EXPECT_NE(stall.out.find("no trim"), std::string::npos) << stall.out;
+  EXPECT_NE(stall.text.find("no trim"), std::string::npos) << stall.text;
 }
 
 TEST(Cli, EvalJsonKeys) {
   const CliRun r = cli("eval --aircraft aerosonde_mavsim --state 0,0,-100,25,0,0,0,0,0,0,0,0 --controls -0.2,0,0.005,0.5 --json");
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.code, 0) << r.text;
   for (const char* k : {"\"forces\"", "\"moments\"", "\"airdata\"", "\"derivatives\"", "\"Va\"", "\"alpha\"", "\"beta\"",
                         "\"pn\"", "\"psi\"", "\"r\""})
-    EXPECT_NE(r.out.find(k), std::string::npos) << k;
-  EXPECT_NE(r.out.find("-12.1097170010065"), std::string::npos) << r.out;  // mavsim fx
+    EXPECT_NE(r.text.find(k), std::string::npos) << k;
+  EXPECT_NE(r.text.find("-12.1097170010065"), std::string::npos) << r.text;  // mavsim fx
   EXPECT_EQ(cli("eval --state 1,2,3 --controls 0,0,0,0").code, 2);
 }
 
@@ -70,10 +59,10 @@ TEST(Cli, BadAircraftFileGivesExit2WithFileLineKey) {
   std::ofstream(path) << text;
   const CliRun r = cli("trim --aircraft " + path + " --airspeed 25");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find(path + ":8"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("aircraft.mass"), std::string::npos) << r.out;
+  EXPECT_NE(r.text.find(path + ":8"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("aircraft.mass"), std::string::npos) << r.text;
   const CliRun s = cli("trim --airspeed 25 --set aircraft.mass=31.5 --json");
-  EXPECT_EQ(s.code, 0) << s.out;
+  EXPECT_EQ(s.code, 0) << s.text;
   EXPECT_EQ(cli("trim --airspeed 25 --set nosuch.key=1").code, 2);
 }
 
@@ -85,7 +74,7 @@ TEST(Cli, SimulateWritesHdf5AndCsvAndRefusesToOverwrite) {
   const std::string args = "simulate --aircraft aerosonde --trim-airspeed 25 --relative-inputs --inputs " + csv_in +
                            " --duration 3 --out " + out + " --csv " + csv;
   const CliRun r = cli(args);
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.code, 0) << r.text;
   for (const char* ch : {"time", "pn", "pe", "pd", "u", "v", "w", "phi", "theta", "psi", "p", "q", "r", "Va", "alpha",
                          "beta", "delta_e", "delta_a", "delta_r", "delta_t"}) {
     const std::string ds = std::string("/timeseries/") + ch;
@@ -97,7 +86,7 @@ TEST(Cli, SimulateWritesHdf5AndCsvAndRefusesToOverwrite) {
   EXPECT_TRUE(std::filesystem::exists(csv));
   const CliRun again = cli(args);
   EXPECT_EQ(again.code, 2);
-  EXPECT_NE(again.out.find("--force"), std::string::npos);
+  EXPECT_NE(again.text.find("--force"), std::string::npos);
   EXPECT_EQ(cli(args + " --force --integrator cvode").code, 0);
 }
 
@@ -108,8 +97,8 @@ TEST(Cli, SimulateRejectsBadInputsWithoutWriting) {
   std::filesystem::remove(out);
   const CliRun r = cli("simulate --trim-airspeed 25 --inputs " + csv_in + " --duration 2 --out " + out);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find(csv_in + ":3"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("delta_e"), std::string::npos) << r.out;
+  EXPECT_NE(r.text.find(csv_in + ":3"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("delta_e"), std::string::npos) << r.text;
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_EQ(cli("simulate --trim-airspeed 25 --inputs " + csv_in + " --duration 2 --out " + out + " --integrator euler").code, 2);
 }
