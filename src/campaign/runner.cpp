@@ -81,9 +81,12 @@ std::string fmt_time(double s) {
 
 std::string journal_path(const std::string& out) { return out + ".journal"; }
 
-RunRecord simulate_run(const CampaignSpec& c, std::uint64_t k, std::uint32_t vi, io::SourceCache& cache, bool keep_history,
-                       sim::ClosedLoopResult* full, bool full_rate) {
-  const DesignSampler sampler(c.design, c.seed, c.dispersions.size(), static_cast<std::size_t>(c.runs));
+DesignSampler campaign_sampler(const CampaignSpec& c) {
+  return DesignSampler(c.design, c.seed, c.dispersions.size(), static_cast<std::size_t>(c.runs));
+}
+
+RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
+                       io::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate) {
   const std::vector<double> u = sampler.point(k);
   RunRecord rec;
   rec.run = static_cast<std::uint32_t>(k);
@@ -146,6 +149,7 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, i
   const long V = static_cast<long>(c.variants.size());
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
+  const DesignSampler sampler = campaign_sampler(c);
   std::atomic<long> n{0}, failed{0};
   std::thread writer([&] {
     RunRecord r;
@@ -156,7 +160,8 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, i
   });
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (long k = 0; k < c.runs; ++k)
-    for (long v = 0; v < V; ++v) queue.push(simulate_run(c, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, false));
+    for (long v = 0; v < V; ++v)
+      queue.push(simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, false));
   queue.close();
   writer.join();
   rep.simulations_done = n.load();
@@ -240,6 +245,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
 
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
+  const DesignSampler sampler = campaign_sampler(c);
   io::JournalWriter journal(jpath, hdr, resuming, valid_end);
 
   g_stop.store(false);
@@ -295,7 +301,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
       // failures are retained and drop it from passing runs.
       const bool may_keep = c.output.retention.all || c.output.retention.failures || k < c.output.retention.first ||
                             (c.output.retention.every > 0 && k % c.output.retention.every == 0);
-      RunRecord r = simulate_run(c, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, may_keep);
+      RunRecord r = simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, may_keep);
       if (!c.output.retention.keep(k, r.status != 0)) {
         r.samples = 0;
         r.history.clear();

@@ -30,9 +30,12 @@ struct RunnerReport {
 /// journal of another campaign); per-run failures are results.
 RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache);
 
-/// Simulates run k for variant index vi of the campaign, as the runner does (used by replay).
-RunRecord simulate_run(const CampaignSpec& c, std::uint64_t k, std::uint32_t vi, io::SourceCache& cache,
-                       bool keep_history, sim::ClosedLoopResult* full = nullptr, bool full_rate = false);
+/// Simulates run k for variant index vi of the campaign, as the runner does (used by replay). The
+/// sampler is the campaign's (built once: an LHS sampler holds N permutations).
+RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
+                       io::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
+                       bool full_rate = false);
+DesignSampler campaign_sampler(const CampaignSpec& c);
 
 /// The journal that belongs to an output file.
 std::string journal_path(const std::string& out);

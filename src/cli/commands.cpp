@@ -511,7 +511,8 @@ int cmd_replay(const std::vector<std::string>& args) {
     if (!found) throw InputError(f, 0, "--variant", "'" + v + "' is not a variant of this campaign");
   }
   sim::ClosedLoopResult full;
-  campaign::RunRecord rec = campaign::simulate_run(c, static_cast<std::uint64_t>(k), vi, cache, true, &full, /*full_rate=*/true);
+  const campaign::DesignSampler sampler = campaign::campaign_sampler(c);
+  campaign::RunRecord rec = campaign::simulate_run(c, sampler, static_cast<std::uint64_t>(k), vi, cache, true, &full, /*full_rate=*/true);
   // Compare with the campaign's row.
   const auto runs = io::h5_read_int_dataset(f, "/runs/run"), vars = io::h5_read_int_dataset(f, "/runs/variant");
   long row = -1;
@@ -533,7 +534,7 @@ int cmd_replay(const std::vector<std::string>& args) {
     if (st != rec.status) ++mismatches;
   }
   if (full.series.size() > 0) {
-    const sim::Scenario s = io::campaign_scenario(c, campaign::run_overrides(c, campaign::DesignSampler(c.design, c.seed, c.dispersions.size(), static_cast<std::size_t>(c.runs)).point(static_cast<std::uint64_t>(k))), c.variants[vi], static_cast<std::uint64_t>(k), &cache);
+    const sim::Scenario s = io::campaign_scenario(c, campaign::run_overrides(c, sampler.point(static_cast<std::uint64_t>(k))), c.variants[vi], static_cast<std::uint64_t>(k), &cache);
     const sim::RunMetrics m = sim::compute_metrics(full.series, s);
     const std::map<std::string, std::string> attrs = {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"created", utc_now()},

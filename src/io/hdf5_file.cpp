@@ -205,7 +205,13 @@ H5Writer::Column H5Writer::column(const std::string& path, ColumnType type, cons
   } else {
     c.type_ = H5Tcopy(type == ColumnType::Int64 ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE);
   }
-  c.ds_ = H5Dcreate2(file_, path.c_str(), ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  // Cache only the chunk being filled (two chunks of room): HDF5's default 1 MiB per dataset kept
+  // every chunk of a column until 1 MiB, so memory grew with the number of rows.
+  const std::size_t elem = type == ColumnType::String ? c.strlen_ : 8;
+  const hid_t dapl = H5Pcreate(H5P_DATASET_ACCESS);
+  H5Pset_chunk_cache(dapl, 521, 2 * 4096 * elem, 1.0);
+  c.ds_ = H5Dcreate2(file_, path.c_str(), ftype, space, H5P_DEFAULT, dcpl, dapl);
+  H5Pclose(dapl);
   h5check(c.ds_, "create column " + path);
   if (type != ColumnType::String) write_string_attr(c.ds_, "units", units);
   write_string_attr(c.ds_, "long_name", long_name);
