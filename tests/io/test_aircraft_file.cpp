@@ -2,7 +2,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "io/aircraft_file.h"
@@ -42,7 +41,10 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 const BadCase kBad[] = {
     {"unknown key", [](std::string s) { return replace(s, "[aircraft]\n", "[aircraft]\nwingspan = 3\n"); },
      "aircraft.wingspan", "wingspan = 3", "unknown key"},
-    {"missing key", [](std::string s) { return std::regex_replace(s, std::regex("\nJy[^\n]*"), ""); },
+    {"missing key", [](std::string s) {
+       const auto b = s.find("\nJy"), e = s.find('\n', b + 1);
+       return b == std::string::npos ? s : s.erase(b, e - b);
+     },
      "aircraft.Jy", "", "missing"},
     {"non-number", [](std::string s) { return replace(s, "mass    = 13.5", "mass    = 13.5kg"); },
      "aircraft.mass", "mass    = 13.5kg", "not a number"},
