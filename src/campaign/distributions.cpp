@@ -11,11 +11,6 @@
 namespace ftcmc::campaign {
 
 namespace {
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-}
 std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.17g", v);
@@ -31,16 +26,16 @@ double normal_quantile(double u) {
 
 Distribution parse_distribution(const std::string& raw) {
   Distribution d;
-  d.text = trim(raw);
+  d.text = io::trim(raw);
   const auto open = d.text.find('(');
   if (open == std::string::npos || d.text.back() != ')')
     throw std::invalid_argument("expected a distribution such as uniform(a, b), got '" + d.text + "'");
-  const std::string name = trim(d.text.substr(0, open));
+  const std::string name = io::trim(d.text.substr(0, open));
   std::vector<std::string> args;
   std::string inner = d.text.substr(open + 1, d.text.size() - open - 2);
   for (std::size_t pos = 0;;) {
     const auto c = inner.find(',', pos);
-    args.push_back(trim(inner.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
+    args.push_back(io::trim(inner.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
     if (c == std::string::npos) break;
     pos = c + 1;
   }

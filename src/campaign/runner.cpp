@@ -21,6 +21,7 @@
 #include "io/paths.h"
 #include "io/scenario_file.h"
 #include "util/error.h"
+#include "util/utc_time.h"
 
 namespace ftcmc::campaign {
 
@@ -61,13 +62,6 @@ class BoundedQueue {
   std::deque<RunRecord> q_;
   bool closed_ = false;
 };
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return b;
-}
 
 std::string fmt_time(double s) {
   char b[32];

@@ -28,6 +28,7 @@
 #include "sim/open_loop.h"
 #include "trim/trim.h"
 #include "util/error.h"
+#include "util/utc_time.h"
 #include "util/json.h"
 #include "version.h"
 
@@ -135,13 +136,6 @@ std::string overrides_text(const po::variables_map& vm) {
   if (vm.count("set"))
     for (const auto& kv : vm["set"].as<std::vector<std::string>>()) s += (s.empty() ? "" : "\n") + kv;
   return s;
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return b;
 }
 
 int cmd_trim(const std::vector<std::string>& args) {

@@ -11,12 +11,6 @@ namespace ftcmc::io {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-}
-
 bool is_campaign_key(const std::string& k) {
   for (const char* p : {"campaign.", "dispersions.", "failure.", "output."})
     if (k.rfind(p, 0) == 0) return true;

@@ -16,13 +16,6 @@ namespace po = boost::program_options;
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
-
 struct ScannedKey {
   std::string key;
   int line;
@@ -127,6 +120,13 @@ void IniDoc::set(const std::string& key, const std::string& value) {
       return;
     }
   entries_.push_back({key, trim(value), "--set", 0});
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
 }
 
 std::pair<std::string, std::string> split_assignment(const std::string& kv) {

@@ -36,6 +36,9 @@ class IniDoc {
   std::vector<IniEntry> entries_;
 };
 
+/// Without leading and trailing blanks (space, tab, CR, LF).
+std::string trim(const std::string& s);
+
 /// Splits "key=value" (from --set) into its parts; throws InputError if there is no '='.
 std::pair<std::string, std::string> split_assignment(const std::string& kv);
 

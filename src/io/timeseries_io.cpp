@@ -13,11 +13,6 @@
 namespace ftcmc::io {
 
 namespace {
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
 }  // namespace
 
 sim::InputTable read_input_table(const std::string& path) {
