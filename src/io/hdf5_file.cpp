@@ -54,6 +54,54 @@ void write_scalar_attr(hid_t obj, const std::string& name, hid_t type, T value) 
   H5Sclose(space);
 }
 
+hid_t make_dcpl(hsize_t chunk_rows, hsize_t chunk_cols, int rank, int deflate) {
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  hsize_t chunk[2] = {chunk_rows, chunk_cols};
+  H5Pset_chunk(dcpl, rank, chunk);
+  H5Pset_shuffle(dcpl);
+  if (deflate > 0) H5Pset_deflate(dcpl, static_cast<unsigned>(deflate));
+  return dcpl;
+}
+
+void parent_groups(H5Writer& w, const std::string& path) {
+  const auto slash = path.rfind('/');
+  if (slash != std::string::npos && slash > 0) w.group(path.substr(0, slash));
+}
+
+hid_t string_type(std::size_t len) {
+  const hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, std::max<std::size_t>(len, 1));
+  H5Tset_strpad(t, H5T_STR_NULLPAD);
+  return t;
+}
+
+// A 1-D numeric dataset with units and long_name; `compress`: chunked with shuffle + deflate 4 when
+// not empty, else contiguous.
+template <class T>
+void write_1d(hid_t file, H5Writer& w, const std::string& path, hid_t file_type, hid_t mem_type, const std::vector<T>& data,
+              const std::string& units, const std::string& long_name, bool compress) {
+  parent_groups(w, path);
+  const hsize_t n = data.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t dcpl = compress && n > 0 ? make_dcpl(std::min<hsize_t>(n, 8192), 0, 1, 4) : H5Pcreate(H5P_DATASET_CREATE);
+  const hid_t ds = H5Dcreate2(file, path.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  h5check(ds, "create dataset " + path);
+  if (n > 0) h5check(H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + path);
+  write_string_attr(ds, "units", units);
+  write_string_attr(ds, "long_name", long_name);
+  H5Dclose(ds);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+}
+
+// Opens an object of the file ("/" for the root), hands it to f, closes it.
+template <class F>
+void with_object(hid_t file, const std::string& object, F&& f) {
+  const hid_t obj = H5Oopen(file, object.c_str(), H5P_DEFAULT);
+  h5check(obj, "open " + object);
+  f(obj);
+  H5Oclose(obj);
+}
 }  // namespace
 
 H5Writer::H5Writer(const std::string& path) : path_(path) {
@@ -99,62 +147,13 @@ void H5Writer::group(const std::string& path) {
 
 void H5Writer::dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
                        const std::string& long_name) {
-  const auto slash = path.rfind('/');
-  if (slash != std::string::npos && slash > 0) group(path.substr(0, slash));
-  const hsize_t n = data.size();
-  const hid_t space = H5Screate_simple(1, &n, nullptr);
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  if (n > 0) {
-    const hsize_t chunk = std::min<hsize_t>(n, 8192);  // 64 KiB of float64
-    H5Pset_chunk(dcpl, 1, &chunk);
-    H5Pset_shuffle(dcpl);
-    H5Pset_deflate(dcpl, 4);
-  }
-  const hid_t ds = H5Dcreate2(file_, path.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  h5check(ds, "create dataset " + path);
-  if (n > 0) h5check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + path);
-  write_string_attr(ds, "units", units);
-  write_string_attr(ds, "long_name", long_name);
-  H5Dclose(ds);
-  H5Pclose(dcpl);
-  H5Sclose(space);
+  write_1d(file_, *this, path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, units, long_name, true);
 }
 
-namespace {
-hid_t make_dcpl(hsize_t chunk_rows, hsize_t chunk_cols, int rank, int deflate) {
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  hsize_t chunk[2] = {chunk_rows, chunk_cols};
-  H5Pset_chunk(dcpl, rank, chunk);
-  H5Pset_shuffle(dcpl);
-  if (deflate > 0) H5Pset_deflate(dcpl, static_cast<unsigned>(deflate));
-  return dcpl;
-}
-
-void parent_groups(H5Writer& w, const std::string& path) {
-  const auto slash = path.rfind('/');
-  if (slash != std::string::npos && slash > 0) w.group(path.substr(0, slash));
-}
-
-hid_t string_type(std::size_t len) {
-  const hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, std::max<std::size_t>(len, 1));
-  H5Tset_strpad(t, H5T_STR_NULLPAD);
-  return t;
-}
-}  // namespace
 
 void H5Writer::dataset_int(const std::string& path, const std::vector<std::int64_t>& data, const std::string& units,
                            const std::string& long_name) {
-  parent_groups(*this, path);
-  const hsize_t n = data.size();
-  const hid_t space = H5Screate_simple(1, &n, nullptr);
-  const hid_t ds = H5Dcreate2(file_, path.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  h5check(ds, "create dataset " + path);
-  if (n > 0) h5check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + path);
-  write_string_attr(ds, "units", units);
-  write_string_attr(ds, "long_name", long_name);
-  H5Dclose(ds);
-  H5Sclose(space);
+  write_1d(file_, *this, path, H5T_STD_I64LE, H5T_NATIVE_INT64, data, units, long_name, false);
 }
 
 void H5Writer::dataset_strings(const std::string& path, const std::vector<std::string>& data, const std::string& long_name) {
@@ -290,24 +289,15 @@ void H5Writer::Table::close() {
 }
 
 void H5Writer::attribute(const std::string& object, const std::string& name, const std::string& value) {
-  const hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
-  h5check(obj, "open " + object);
-  write_string_attr(obj, name, value);
-  H5Oclose(obj);
+  with_object(file_, object, [&](hid_t obj) { write_string_attr(obj, name, value); });
 }
 
 void H5Writer::attribute(const std::string& object, const std::string& name, double value) {
-  const hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
-  h5check(obj, "open " + object);
-  write_scalar_attr(obj, name, H5T_NATIVE_DOUBLE, value);
-  H5Oclose(obj);
+  with_object(file_, object, [&](hid_t obj) { write_scalar_attr(obj, name, H5T_NATIVE_DOUBLE, value); });
 }
 
 void H5Writer::attribute(const std::string& object, const std::string& name, std::int64_t value) {
-  const hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
-  h5check(obj, "open " + object);
-  write_scalar_attr(obj, name, H5T_NATIVE_INT64, value);
-  H5Oclose(obj);
+  with_object(file_, object, [&](hid_t obj) { write_scalar_attr(obj, name, H5T_NATIVE_INT64, value); });
 }
 
 std::vector<double> H5Writer::read_column(const std::string& path) {
