@@ -64,46 +64,48 @@ CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::stri
     vs.failure_rate = vs.runs ? static_cast<double>(vs.failures) / vs.runs : kNaN;
     std::tie(vs.ci_low, vs.ci_high) = campaign::clopper_pearson(vs.failures, vs.runs);
   }
-  for (const auto& m : campaign::metric_fields()) {
-    const auto x = col(std::string("/runs/") + m.name);
-    std::vector<std::vector<double>> per(V);
-    for (std::size_t i = 0; i < x.size(); ++i) per[static_cast<std::size_t>(var[i])].push_back(x[i]);
-    for (std::size_t v = 0; v < V; ++v)
-      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(campaign::quantile(per[v], p));
-    // Paired differences, run by run.
+  // Every (run, variant) value laid out by variant and run, so the paired comparisons index it directly.
+  const std::size_t R = static_cast<std::size_t>(s.runs);
+  auto by_variant_and_run = [&](const std::vector<double>& x) {
+    std::vector<std::vector<double>> t(V, std::vector<double>(R, kNaN));
+    for (std::size_t i = 0; i < x.size(); ++i) t[static_cast<std::size_t>(var[i])][static_cast<std::size_t>(run[i])] = x[i];
+    return t;
+  };
+  for (std::size_t a = 0; a < V; ++a)
+    for (std::size_t b = a + 1; b < V; ++b) {
+      PairComparison pc;
+      pc.a = variant_names[a];
+      pc.b = variant_names[b];
+      s.pairs.push_back(pc);
+    }
+  {
+    std::vector<double> failed(st.size());
+    for (std::size_t i = 0; i < st.size(); ++i) failed[i] = st[i] != 0;
+    const auto f = by_variant_and_run(failed);
+    std::size_t pi = 0;
     for (std::size_t a = 0; a < V; ++a)
-      for (std::size_t b = a + 1; b < V; ++b) {
-        std::vector<double> xa(static_cast<std::size_t>(s.runs), kNaN), xb(static_cast<std::size_t>(s.runs), kNaN), d;
-        for (std::size_t i = 0; i < x.size(); ++i) {
-          auto& dst = static_cast<std::size_t>(var[i]) == a ? xa : xb;
-          if (static_cast<std::size_t>(var[i]) == a || static_cast<std::size_t>(var[i]) == b) dst[static_cast<std::size_t>(run[i])] = x[i];
+      for (std::size_t b = a + 1; b < V; ++b, ++pi) {
+        auto& pc = s.pairs[pi];
+        for (std::size_t k = 0; k < R; ++k) {
+          if (f[a][k] == 1 && f[b][k] == 0) ++pc.a_fail_b_ok;
+          if (f[a][k] == 0 && f[b][k] == 1) ++pc.b_fail_a_ok;
         }
-        for (std::size_t k = 0; k < xa.size(); ++k)
-          if (std::isfinite(xa[k]) && std::isfinite(xb[k])) d.push_back(xa[k] - xb[k]);
-        const std::size_t pi = a * V + b;
-        if (s.pairs.size() < V * V) s.pairs.resize(V * V);
+        pc.mcnemar_p = campaign::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
+      }
+  }
+  for (const auto& m : campaign::metric_fields()) {
+    const auto t = by_variant_and_run(col(std::string("/runs/") + m.name));
+    for (std::size_t v = 0; v < V; ++v)
+      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(campaign::quantile(t[v], p));
+    std::size_t pi = 0;
+    for (std::size_t a = 0; a < V; ++a)
+      for (std::size_t b = a + 1; b < V; ++b, ++pi) {
+        std::vector<double> d;  // paired differences, run by run
+        for (std::size_t k = 0; k < R; ++k)
+          if (std::isfinite(t[a][k]) && std::isfinite(t[b][k])) d.push_back(t[a][k] - t[b][k]);
         s.pairs[pi].median_difference[m.name] = campaign::quantile(d, 0.5);
       }
   }
-  std::vector<PairComparison> pairs;
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = a + 1; b < V; ++b) {
-      PairComparison pc = s.pairs.empty() ? PairComparison{} : s.pairs[a * V + b];
-      pc.a = variant_names[a];
-      pc.b = variant_names[b];
-      std::vector<int> fa(static_cast<std::size_t>(s.runs), -1), fb(static_cast<std::size_t>(s.runs), -1);
-      for (std::size_t i = 0; i < var.size(); ++i) {
-        if (static_cast<std::size_t>(var[i]) == a) fa[static_cast<std::size_t>(run[i])] = st[i] != 0;
-        if (static_cast<std::size_t>(var[i]) == b) fb[static_cast<std::size_t>(run[i])] = st[i] != 0;
-      }
-      for (std::size_t k = 0; k < fa.size(); ++k) {
-        if (fa[k] == 1 && fb[k] == 0) ++pc.a_fail_b_ok;
-        if (fa[k] == 0 && fb[k] == 1) ++pc.b_fail_a_ok;
-      }
-      pc.mcnemar_p = campaign::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
-      pairs.push_back(pc);
-    }
-  s.pairs = pairs;
   return s;
 }
 
