@@ -23,7 +23,7 @@ add_library(ftcmc STATIC
   faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
   observer/ndo.cpp observer/ndo_design.cpp io/scenario_file.cpp
   campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp io/campaign_file.cpp
-  campaign/record.cpp campaign/stats.cpp io/journal.cpp io/campaign_output.cpp campaign/runner.cpp io/run_output.cpp perf/bench.cpp
+  campaign/record.cpp campaign/stats.cpp io/journal.cpp io/campaign_output.cpp campaign/runner.cpp campaign/replay.cpp io/run_output.cpp perf/bench.cpp
   trim/trim.cpp solvers/nlopt_minimize.cpp
   io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
@@ -39,7 +39,7 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set_source_files_properties(perf/bench.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTCMC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";FTCMC_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}\"")
 
-add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp)
+add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp cli/options.cpp cli/cmd_plant.cpp cli/cmd_campaign.cpp)
 set_target_properties(ftcmc_cli PROPERTIES OUTPUT_NAME ftcmc)
 target_link_libraries(ftcmc_cli PRIVATE ftcmc Boost::program_options)
 add_dependencies(ftcmc_cli ftcmc_data)

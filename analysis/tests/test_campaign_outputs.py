@@ -56,7 +56,8 @@ class CampaignOutputs(unittest.TestCase):
             self.assertTrue(ts["phi"].shuffle)
             s = f["summary"]
             self.assertEqual([text(v) for v in s["variants"][()]], ["ndi", "ndi_rbf_ndo"])
-            self.assertEqual(s["status_counts"].shape, (2, 7))
+            self.assertEqual(s["status_counts"].shape, (2, 8))
+            self.assertEqual(text(s["status_names"][()][-1]), "invalid_input")
             self.assertTrue(np.all(s["failure_rate_ci_low"][()] <= s["failure_rate"][()]))
             self.assertTrue(np.all(s["failure_rate"][()] <= s["failure_rate_ci_high"][()]))
             self.assertEqual(s["quantiles/att_rms_phi"].shape, (2, 3))

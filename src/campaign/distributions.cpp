@@ -24,6 +24,61 @@ double normal_quantile(double u) {
   return -std::sqrt(2.0) * boost::math::erfc_inv(2 * u);
 }
 
+namespace {
+constexpr double kLogSqrt2Pi = 0.91893853320467274178;  // log sqrt(2 pi)
+
+double log_phi(double x) { return -0.5 * x * x - kLogSqrt2Pi; }
+
+// log Q(x) = log P(Z > x), accurate far into the tail where Q underflows: erfc up to x = 35, then
+// the asymptotic series Q(x) = phi(x)/x (1 - 1/x^2 + 3/x^4 - 15/x^6 + 105/x^8) (Abramowitz &
+// Stegun 26.2.12), whose next term is below 3e-13 relative there.
+double log_upper_tail(double x) {
+  if (x < 35) return std::log(0.5 * std::erfc(x / std::sqrt(2.0)));
+  const double r = 1 / (x * x);
+  return log_phi(x) - std::log(x) + std::log1p(r * (-1 + r * (3 + r * (-15 + r * 105))));
+}
+
+// The x >= 0 with log Q(x) = L: erfc_inv where the probability is representable, then Newton steps
+// on log Q (d/dx log Q = -phi/Q), which converge in a few steps from the asymptotic start.
+double inverse_log_upper_tail(double L) {
+  double x = L > -700 ? -normal_quantile(std::exp(L)) : std::sqrt(-2 * L - std::log(-4 * 3.14159265358979323846 * L));
+  for (int i = 0; i < 50; ++i) {
+    const double f = log_upper_tail(x) - L;
+    const double step = f / std::exp(log_phi(x) - log_upper_tail(x));
+    x += step;
+    if (std::abs(step) <= 1e-15 * std::max(1.0, x)) break;
+  }
+  return x;
+}
+
+// Quantile u of the standard normal truncated to [a, b], a >= 0: inverse CDF in log space,
+// log Q(x) = log Q(a) + log(1 - u (1 - Q(b)/Q(a))), so that a window 80 sigma out is sampled as
+// correctly as one at the mean.
+double truncated_upper_quantile(double a, double b, double u) {
+  const double la = log_upper_tail(a), lb = std::isfinite(b) ? log_upper_tail(b) : -INFINITY;
+  return inverse_log_upper_tail(la + std::log1p(-u * -std::expm1(lb - la)));
+}
+
+// E[X] and Var[X] of the standard normal truncated to [a, b], a >= 0, from the Mills ratios
+// phi(x)/Q(x) computed in log space.
+std::pair<double, double> truncated_upper_moments(double a, double b) {
+  const double la = log_upper_tail(a), lb = log_upper_tail(b);
+  const double Z = -std::expm1(lb - la);  // (Q(a) - Q(b)) / Q(a)
+  const double pa = std::exp(log_phi(a) - la), pb = std::exp(log_phi(b) - la);  // phi / Q(a)
+  const double t2 = (pa - pb) / Z;
+  const double t1 = (a * pa - b * pb) / Z;
+  return {t2, 1 + t1 - t2 * t2};
+}
+}  // namespace
+
+double truncated_normal_quantile(double a, double b, double u) {
+  if (a >= 0) return truncated_upper_quantile(a, b, u);
+  if (b <= 0) return -truncated_upper_quantile(-b, -a, 1 - u);
+  // The window holds the mode: plain CDF differences are accurate (Phi(b) >= 0.5).
+  const double Fa = normal_cdf(a), Fb = normal_cdf(b);
+  return normal_quantile(Fa + u * (Fb - Fa));
+}
+
 Distribution parse_distribution(const std::string& raw) {
   Distribution d;
   d.text = io::trim(raw);
@@ -75,6 +130,11 @@ Distribution parse_distribution(const std::string& raw) {
     d.kind = K::Choice;
     if (args.empty() || (args.size() == 1 && args[0].empty())) throw std::invalid_argument("choice() needs values");
     d.choices = args;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      if (args[i].empty()) throw std::invalid_argument("choice(): empty value at position " + std::to_string(i + 1));
+      for (std::size_t j = 0; j < i; ++j)
+        if (args[j] == args[i]) throw std::invalid_argument("choice(): '" + args[i] + "' is listed twice");
+    }
     d.numeric_choices = std::all_of(args.begin(), args.end(), [](const std::string& a) { return io::parse_number(a).has_value(); });
     if (d.numeric_choices)
       for (const auto& a : args) d.p.push_back(*io::parse_number(a));
@@ -90,10 +150,8 @@ double Distribution::value(double u) const {
   switch (kind) {
     case K::Uniform: return p[0] + (p[1] - p[0]) * u;
     case K::Normal: return p[0] + p[1] * normal_quantile(u);
-    case K::TruncNormal: {
-      const double a = normal_cdf((p[2] - p[0]) / p[1]), b = normal_cdf((p[3] - p[0]) / p[1]);
-      return std::clamp(p[0] + p[1] * normal_quantile(a + u * (b - a)), p[2], p[3]);
-    }
+    case K::TruncNormal:
+      return std::clamp(p[0] + p[1] * truncated_normal_quantile((p[2] - p[0]) / p[1], (p[3] - p[0]) / p[1], u), p[2], p[3]);
     case K::LogUniform: return std::exp(std::log(p[0]) + u * (std::log(p[1]) - std::log(p[0])));
     case K::Choice: {
       const std::size_t i = std::min(choices.size() - 1, static_cast<std::size_t>(u * choices.size()));
@@ -124,17 +182,25 @@ std::vector<std::string> Distribution::probe_values() const {
   return {};
 }
 
+std::pair<double, double> Distribution::truncated_moments() const {
+  const double a = (p[2] - p[0]) / p[1], b = (p[3] - p[0]) / p[1];
+  if (a >= 0) return truncated_upper_moments(a, b);
+  if (b <= 0) {
+    const auto [m, v] = truncated_upper_moments(-b, -a);
+    return {-m, v};
+  }
+  const double Z = normal_cdf(b) - normal_cdf(a);
+  const double phia = std::exp(log_phi(a)), phib = std::exp(log_phi(b));
+  const double t1 = (a * phia - b * phib) / Z, t2 = (phia - phib) / Z;
+  return {t2, 1 + t1 - t2 * t2};
+}
+
 double Distribution::mean() const {
   using K = Kind;
   switch (kind) {
     case K::Uniform: return 0.5 * (p[0] + p[1]);
     case K::Normal: return p[0];
-    case K::TruncNormal: {
-      const double a = (p[2] - p[0]) / p[1], b = (p[3] - p[0]) / p[1];
-      const double Z = normal_cdf(b) - normal_cdf(a);
-      const double phia = std::exp(-a * a / 2) / std::sqrt(2 * M_PI), phib = std::exp(-b * b / 2) / std::sqrt(2 * M_PI);
-      return p[0] + p[1] * (phia - phib) / Z;
-    }
+    case K::TruncNormal: return p[0] + p[1] * truncated_moments().first;
     case K::LogUniform: return (p[1] - p[0]) / (std::log(p[1]) - std::log(p[0]));
     case K::Choice: {
       double s = 0;
@@ -151,13 +217,7 @@ double Distribution::variance() const {
   switch (kind) {
     case K::Uniform: return std::pow(p[1] - p[0], 2) / 12;
     case K::Normal: return p[1] * p[1];
-    case K::TruncNormal: {
-      const double a = (p[2] - p[0]) / p[1], b = (p[3] - p[0]) / p[1];
-      const double Z = normal_cdf(b) - normal_cdf(a);
-      const double phia = std::exp(-a * a / 2) / std::sqrt(2 * M_PI), phib = std::exp(-b * b / 2) / std::sqrt(2 * M_PI);
-      const double t1 = (a * phia - b * phib) / Z, t2 = (phia - phib) / Z;
-      return p[1] * p[1] * (1 + t1 - t2 * t2);
-    }
+    case K::TruncNormal: return p[1] * p[1] * truncated_moments().second;
     case K::LogUniform: {
       const double L = std::log(p[1]) - std::log(p[0]);
       const double m = (p[1] - p[0]) / L;

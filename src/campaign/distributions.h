@@ -2,6 +2,7 @@
 // Dispersion distributions, each mapping a design coordinate u in [0, 1) to a value by its inverse CDF,
 // so that LHS and Sobol designs stratify them: uniform(a,b), normal(mu,sigma),
 // truncnormal(mu,sigma,a,b), loguniform(a,b), choice(v1,...), const(v).
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -22,10 +23,16 @@ struct Distribution {
   std::vector<std::string> probe_values() const;
   double mean() const;      ///< analytic (for tests)
   double variance() const;  ///< analytic (for tests)
+
+ private:
+  std::pair<double, double> truncated_moments() const;  ///< of the standardised truncnormal
 };
 
 /// Parses "uniform(0, 0.6)" etc.; throws std::invalid_argument with the reason.
 Distribution parse_distribution(const std::string& text);
+
+/// Quantile u of the standard normal truncated to [a, b], accurate however far [a, b] lies in a tail.
+double truncated_normal_quantile(double a, double b, double u);
 
 /// Standard normal quantile.
 double normal_quantile(double u);

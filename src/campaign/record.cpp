@@ -1,5 +1,7 @@
 #include "campaign/record.h"
 
+#include "util/hash.h"
+
 namespace ftcmc::campaign {
 
 const std::array<MetricField, kMetricCount>& metric_fields() {
@@ -39,6 +41,20 @@ std::array<double, kMetricCount> metric_values(const sim::RunMetricsOnline& m) {
           m.actuator_est_rms[1], m.actuator_est_rms[2], m.gyro_est_rms[0], m.gyro_est_rms[1], m.gyro_est_rms[2],
           m.airspeed_min, m.airspeed_max, m.altitude_loss_m, m.alpha_max, m.safety_margin, m.wall_time_s,
           0.0, 0.0, 0.0};
+}
+
+}  // namespace ftcmc::campaign
+
+namespace ftcmc::campaign {
+
+std::uint64_t record_schema_hash() {
+  std::string s = "metrics:";
+  for (const auto& f : metric_fields()) s.append(f.name).append("[").append(f.units).append("],");
+  s += "status:";
+  for (int i = 0; i < sim::kRunStatusCount; ++i) s.append(sim::status_name(static_cast<sim::RunStatus>(i))).append(",");
+  s += "channels:";
+  for (const auto& c : sim::closed_loop_channels()) s.append(c.name).append(",");
+  return fnv1a64(s.data(), s.size());
 }
 
 }  // namespace ftcmc::campaign

@@ -17,6 +17,9 @@ struct MetricField {
 constexpr int kMetricCount = 25;
 const std::array<MetricField, kMetricCount>& metric_fields();
 std::array<double, kMetricCount> metric_values(const sim::RunMetricsOnline& m);
+/// A hash of the record layout: the metric names and units, the status names and the history
+/// channels. A journal or file written by a build with another layout carries another hash.
+std::uint64_t record_schema_hash();
 
 struct RunRecord {
   std::uint32_t run = 0;

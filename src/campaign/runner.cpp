@@ -12,15 +12,18 @@
 #include <deque>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
 #include "io/campaign_file.h"
+#include "io/hdf5_file.h"
 #include "io/campaign_output.h"
 #include "io/journal.h"
 #include "io/paths.h"
 #include "io/scenario_file.h"
 #include "util/error.h"
+#include "util/hash.h"
 #include "util/utc_time.h"
 
 namespace ftcmc::campaign {
@@ -126,11 +129,18 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
         for (std::size_t i = 0; i < rec.samples; ++i) rec.history[i * nch + ch] = static_cast<float>(col[i]);
       }
     }
+  } catch (const InputError& e) {
+    // The drawn scenario breaks the scenario's rules (jointly, where the load-time probes of each
+    // dispersion and pair could not see it): not flown, and not a failure of the law.
+    rec.status = static_cast<std::int32_t>(sim::RunStatus::InvalidInput);
+    rec.t_fail = 0;
+    rec.reason = escaped_excerpt((e.key().empty() ? "" : e.key() + ": ") + e.message(), 95);
+    rec.metrics[21] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } catch (const std::exception& e) {
-    // Trim or NDO design failed, or the drawn scenario is invalid: a result, not a crash.
+    // Trim or NDO design failed: a result, not a crash.
     rec.status = static_cast<std::int32_t>(sim::RunStatus::SolverFailure);
     rec.t_fail = 0;
-    rec.reason = std::string(e.what()).substr(0, 95);
+    rec.reason = escaped_excerpt(e.what(), 95);
     rec.metrics[21] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return rec;
@@ -149,7 +159,7 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, i
     RunRecord r;
     while (queue.pop(r)) {
       ++n;
-      if (r.status != 0) ++failed;
+      if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
     }
   });
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
@@ -166,6 +176,73 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, i
 }
 }  // namespace
 
+namespace {
+
+// SIGINT/SIGTERM ask the campaign to stop: workers finish the run in hand, the writer records it, and
+// the completed runs are assembled into a partial file. The handler stays installed until the file
+// is written, so a second signal during the assembly cannot cut it short; it is only acknowledged.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop.store(false);
+    g_signals.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  static void on_stop_signal(int) {
+    g_stop.store(true);
+    if (g_signals.fetch_add(1) >= 1) {
+      static const char msg[] = "\nftcmc campaign: still writing the completed runs; it stops once they are safe\n";
+      if (::write(2, msg, sizeof msg - 1) < 0) {
+      }
+    }
+  }
+  static inline std::atomic<int> g_signals{0};
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// Rewrites a partial output file's rows as a journal (a temporary name, then renamed), so that a
+// partial file whose journal is gone can be resumed. A kill during the rewrite leaves no journal.
+void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const io::JournalHeader& h) {
+  io::H5CampaignSource src(out, c);
+  const std::string tmp = io::temporary_path(jpath);
+  {
+    io::JournalWriter w(tmp, h, false, 0);
+    std::vector<RunRecord> block;
+    for (std::size_t i = 0; i < src.size(); i += 1024) {
+      src.read(i, 1024, block);
+      for (const auto& r : block) w.append(r);
+    }
+    w.sync();
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, jpath, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw IoError("cannot rename " + tmp + " to " + jpath);
+  }
+}
+
+std::string run_list(const std::vector<long>& runs, std::size_t max_shown = 20) {
+  std::string s;
+  for (std::size_t i = 0; i < runs.size() && i < max_shown; ++i) s += (i ? ", " : "") + std::to_string(runs[i]);
+  if (runs.size() > max_shown) s += ", ... (" + std::to_string(runs.size()) + " in all)";
+  return s;
+}
+
+}  // namespace
+
+std::string lock_path(const std::string& out) { return out + ".lock"; }
+
 RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache) {
   namespace fs = std::filesystem;
   RunnerReport rep;
@@ -173,57 +250,89 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   const std::string jpath = journal_path(o.out);
   const long V = static_cast<long>(c.variants.size());
   rep.total = c.runs * V;
-
   if (!o.write_output) return run_without_output(c, o, cache, rep, wall0);
-  {  // temporary files of an assembly that a kill interrupted: never read, so removed
-    const fs::path p(o.out);
-    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-    const std::string stem = p.filename().string() + ".tmp-";
-    std::error_code ec;
-    if (fs::is_directory(dir, ec))
-      for (const auto& e : fs::directory_iterator(dir, ec))
-        if (e.path().filename().string().rfind(stem, 0) == 0) fs::remove(e.path(), ec);
-  }
-  if (o.force) {
-    fs::remove(o.out);
-    fs::remove(jpath);
-  } else if (!o.resume && (fs::exists(o.out) || fs::exists(jpath))) {
-    throw InputError(o.out, 0, "--out", "output exists; pass --resume to continue it or --force to overwrite");
-  }
-  if (fs::exists(o.out) && !fs::exists(jpath) && o.resume) {
-    rep.complete = true;  // assembled earlier and its journal removed: nothing left to run
-    if (!o.quiet) std::fprintf(stderr, "ftcmc campaign: %s is complete; nothing to resume\n", o.out.c_str());
-    return rep;
-  }
-  {  // the output must be writable before any run starts
-    const fs::path dir = fs::path(o.out).parent_path();
-    if (!dir.empty() && !fs::is_directory(dir)) throw InputError(o.out, 0, "--out", "folder does not exist");
-    if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0) throw InputError(o.out, 0, "--out", "folder is not writable");
-  }
 
   // Provenance: the campaign hash binds the journal to the effective campaign and scenario.
   io::CampaignProvenance prov;
   const std::string hashed = c.effective_text + "\n--scenario--\n" + c.scenario_text;
-  prov.hash = io::fnv1a64(hashed.data(), hashed.size());
+  prov.hash = fnv1a64(hashed.data(), hashed.size());
+  std::vector<std::string> inputs{c.path, c.scenario_path};
   {
     io::IniDoc sd = io::IniDoc::parse_string(c.scenario_text, c.scenario_path);
     const sim::Scenario base = io::read_scenario(sd, io::parent_dir(c.scenario_path), &cache);
     prov.aircraft_text = cache.text(base.aircraft.source_path);
     prov.kprime_text = cache.text(base.aircraft.icing_kprime_path);
+    inputs.push_back(base.aircraft.source_path);
+    inputs.push_back(base.aircraft.icing_kprime_path);
   }
 
+  // Nothing is removed or written before the paths are checked and the output is ours alone.
+  for (const std::string& p : {o.out, jpath, lock_path(o.out)}) io::check_output_path(p, inputs, "--out");
+  const io::FileLock lock(lock_path(o.out), o.out, "--out");
+  io::remove_stale_temporaries(o.out);
+  io::remove_stale_temporaries(jpath);
+
+  io::JournalHeader hdr;
+  hdr.campaign_hash = prov.hash;
+  hdr.schema_hash = record_schema_hash();
+  hdr.created = utc_now();
+  hdr.dims = static_cast<std::uint32_t>(c.dispersions.size());
+  hdr.variants = static_cast<std::uint32_t>(V);
+  hdr.channels = static_cast<std::uint32_t>(sim::closed_loop_channels().size());
+  hdr.run_begin = 0;
+  hdr.run_end = static_cast<std::uint64_t>(c.runs);
+
+  std::error_code ec;
+  auto journal_state = [&]() -> std::optional<io::JournalScan> {
+    if (!fs::exists(jpath, ec)) return std::nullopt;
+    io::JournalScan js = io::scan_journal(jpath);
+    if (js.empty) return std::nullopt;  // killed or out of space before its header: holds nothing
+    return js;
+  };
+  if (o.force) {
+    fs::remove(o.out, ec);
+    fs::remove(jpath, ec);
+  }
+  std::optional<io::JournalScan> js = journal_state();
+  if (!js) fs::remove(jpath, ec);
+  const bool out_exists = fs::exists(o.out, ec);
+  if (!o.resume && (out_exists || js))
+    throw InputError(o.out, 0, "--out", "output exists; pass --resume to continue it or --force to overwrite");
+  if (o.resume && !js && out_exists) {
+    // Assembled earlier: complete (its journal removed), or partial with its journal lost.
+    const io::H5Reader f(o.out);
+    char hash[20];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(prov.hash));
+    const auto fh = f.attribute_if("/", "hash");
+    if (!fh) throw InputError(o.out, 0, "--resume", "is not an ftcmc campaign file (no hash attribute)");
+    if (*fh != hash)
+      throw InputError(o.out, 0, "--resume", "belongs to another campaign (its hash " + escaped_excerpt(*fh) + ", this one " + hash +
+                                                 "): another campaign file, --runs, --seed or --set");
+    if (f.attribute("/", "complete") == "1") {
+      rep.complete = true;
+      rep.already_complete = true;
+      if (!o.quiet) std::fprintf(stderr, "ftcmc campaign: %s is complete; nothing to resume\n", o.out.c_str());
+      return rep;
+    }
+    hdr.created = f.attribute("/", "created");
+    journal_from_output(o.out, jpath, c, hdr);
+    js = journal_state();
+  }
   std::set<std::pair<std::uint32_t, std::uint32_t>> done;
-  io::JournalHeader hdr{prov.hash, utc_now(), static_cast<std::uint32_t>(c.dispersions.size()), static_cast<std::uint32_t>(V),
-                        static_cast<std::uint32_t>(sim::closed_loop_channels().size())};
   std::uint64_t valid_end = 0;
-  const bool resuming = o.resume && fs::exists(jpath);
+  const bool resuming = o.resume && js.has_value();
   if (resuming) {
-    const io::JournalScan js = io::scan_journal(jpath);
-    if (js.header.campaign_hash != prov.hash)
+    const io::JournalHeader& jh = js->header;
+    if (jh.campaign_hash != prov.hash)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath + " belongs to a different campaign (hash differs)");
-    hdr.created = js.header.created;
-    valid_end = js.valid_end;
-    for (const auto& e : js.entries) done.insert({e.run, e.variant});
+    if (jh.schema_hash != hdr.schema_hash)
+      throw InputError(o.out, 0, "--resume", "the journal " + jpath + " was written by an ftcmc build with other metrics; resume it with that build");
+    if (jh.dims != hdr.dims || jh.variants != hdr.variants || jh.channels != hdr.channels || jh.run_begin != hdr.run_begin ||
+        jh.run_end != hdr.run_end)
+      throw InputError(o.out, 0, "--resume", "the journal " + jpath + " describes another layout of runs");
+    hdr.created = jh.created;
+    valid_end = js->valid_end;
+    for (const auto& e : js->entries) done.insert({e.run, e.variant});
   }
   prov.created = hdr.created;
 
@@ -235,33 +344,50 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
         pending.push_back(k);
         break;
       }
+  if (resuming && !js->damaged.empty()) {
+    std::uint64_t bytes = 0;
+    for (const auto& d : js->damaged) bytes += d.end - d.begin;
+    std::fprintf(stderr,
+                 "ftcmc campaign: the journal %s has %zu damaged region(s), %llu bytes, skipped; every intact record is kept. "
+                 "Runs without an intact record, flown again: %s\n",
+                 jpath.c_str(), js->damaged.size(), static_cast<unsigned long long>(bytes), run_list(pending).c_str());
+  }
   const long already = static_cast<long>(done.size());
 
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
   const DesignSampler sampler = campaign_sampler(c);
-  io::JournalWriter journal(jpath, hdr, resuming, valid_end);
+  std::optional<io::JournalWriter> journal;
+  journal.emplace(jpath, hdr, resuming, valid_end);
+  const StopSignals signals;
 
-  g_stop.store(false);
-  struct sigaction sa {}, old_int {}, old_term {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-
-  // The writer: the only thread that touches the output.
+  // The writer: the only thread that touches the journal. A write that fails (disk full) stops the
+  // campaign; the records written before it stay intact.
   std::atomic<long> written{0}, failed{0};
+  std::string writer_error;
   std::thread writer([&] {
     RunRecord r;
     auto last_sync = std::chrono::steady_clock::now(), last_line = last_sync;
     const bool tty = ::isatty(2);
     while (queue.pop(r)) {
-      journal.append(r);
+      if (!writer_error.empty()) continue;  // drain, so that no worker blocks
+      try {
+        journal->append(r);
+      } catch (const std::exception& e) {
+        writer_error = e.what();
+        g_stop.store(true);
+        continue;
+      }
       ++written;
-      if (r.status != 0) ++failed;
+      if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
       const auto now = std::chrono::steady_clock::now();
       if (now - last_sync > std::chrono::seconds(1)) {
-        journal.sync();
+        try {
+          journal->sync();
+        } catch (const std::exception& e) {
+          writer_error = e.what();
+          g_stop.store(true);
+        }
         last_sync = now;
       }
       if (!o.quiet && (tty ? now - last_line > std::chrono::milliseconds(200) : now - last_line > std::chrono::seconds(10))) {
@@ -280,7 +406,13 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
         std::fflush(stderr);
       }
     }
-    journal.sync();
+    if (writer_error.empty()) {
+      try {
+        journal->sync();
+      } catch (const std::exception& e) {
+        writer_error = e.what();
+      }
+    }
   });
 
   // The workers: dynamic schedule over runs; each run flies every missing variant on the same draw.
@@ -296,7 +428,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
       const bool may_keep = c.output.retention.all || c.output.retention.failures || k < c.output.retention.first ||
                             (c.output.retention.every > 0 && k % c.output.retention.every == 0);
       RunRecord r = simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, may_keep);
-      if (!c.output.retention.keep(k, r.status != 0)) {
+      if (!c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(r.status)))) {
         r.samples = 0;
         r.history.clear();
       }
@@ -305,17 +437,29 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   }
   queue.close();
   writer.join();
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  journal.reset();
   if (!o.quiet && ::isatty(2)) std::fprintf(stderr, "\n");
 
   rep.simulations_done = written.load();
   rep.failures = failed.load();
-  rep.interrupted = g_stop.load();
-  rep.complete = already + rep.simulations_done >= rep.total;
-  // Assemble the HDF5 file (also, partial, after an interrupt, so the completed runs can be read).
-  io::assemble_campaign(o.out, jpath, c, prov, rep.complete);
-  if (rep.complete) fs::remove(jpath);
+  rep.interrupted = g_stop.load() && writer_error.empty();
+  if (!writer_error.empty())
+    throw IoError(writer_error + ". The " + std::to_string(already + rep.simulations_done) + " runs recorded before are kept in " +
+                  jpath + "; free some space and continue with --resume");
+
+  // Assemble the HDF5 file from what the journal really holds (also, partial, after an interrupt, so
+  // the completed runs can be read). Complete only if every (run, variant) is there exactly once.
+  try {
+    const io::JournalScan final_scan = io::scan_journal(jpath);
+    io::JournalSource src(jpath, final_scan);
+    const io::AssemblyReport ar = io::assemble_campaign(o.out, src, c, prov);
+    rep.complete = ar.complete;
+    rep.records = ar.records;
+  } catch (const std::exception& e) {
+    throw IoError(std::string("cannot write ") + o.out + ": " + e.what() + ". Every completed run is kept in " + jpath +
+                  "; free some space and run the same command with --resume to write it");
+  }
+  if (rep.complete) fs::remove(jpath, ec);
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }

@@ -23,11 +23,15 @@ struct RunnerReport {
   long total = 0;             ///< runs x variants
   bool interrupted = false;
   bool complete = false;
+  bool already_complete = false;  ///< --resume of a complete file: nothing was done
+  long records = 0;               ///< (run, variant) rows in the file written
   double wall_s = 0;
 };
 
 /// Runs (or resumes) the campaign. Throws InputError for refused invocations (existing output,
-/// journal of another campaign); per-run failures are results.
+/// journal of another campaign, an output another process is writing) before anything is written,
+/// and IoError when the journal or the file cannot be written (the completed runs stay in the
+/// journal); per-run failures are results.
 RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache);
 
 /// Simulates run k for variant index vi of the campaign, as the runner does (used by replay). The
@@ -37,7 +41,8 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
                        bool full_rate = false);
 DesignSampler campaign_sampler(const CampaignSpec& c);
 
-/// The journal that belongs to an output file.
+/// The journal and the lock file that belong to an output file.
 std::string journal_path(const std::string& out);
+std::string lock_path(const std::string& out);
 
 }  // namespace ftcmc::campaign

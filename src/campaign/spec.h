@@ -11,10 +11,17 @@
 
 namespace ftcmc::campaign {
 
+/// Run indices fit the journal's 32-bit fields, with room: 10^8 runs is weeks of a large cluster.
+constexpr long kMaxRuns = 100000000;
+/// A run's retained history travels through the journal and the writer's queue in memory (float32):
+/// 64 MiB is 5.5 h of the 41 channels at 20 Hz.
+constexpr std::size_t kMaxRunHistoryBytes = std::size_t{64} << 20;
+
 struct Dispersion {
   std::string key;  ///< scenario key, e.g. faults.elevator.loe
   Distribution dist;
-  int line = 0;     ///< in the campaign file
+  std::string origin;  ///< the campaign file, or --set
+  int line = 0;        ///< in origin
 };
 
 /// Which (run, variant) histories go to /timeseries: any that matches.
@@ -35,11 +42,18 @@ struct OutputOptions {
   int compression = 1;  ///< deflate level 0..9 (with shuffle); 1: most of the gain at a third of level 4's CPU
 };
 
+/// A scenario key set for a run, with where it was written (campaign file and line, or --set), so
+/// that a scenario's refusal of it points there.
+struct ScenarioOverride {
+  std::string key, value, origin;
+  int line = 0;
+};
+
 struct CampaignSpec {
   std::string path, text;                   ///< the campaign file and its text (with --set lines as comments)
   std::string effective_text;               ///< the campaign as run, overrides applied (parseable)
   std::string scenario_path, scenario_text;
-  std::vector<std::pair<std::string, std::string>> scenario_overrides;  ///< failure.* and --set scenario keys
+  std::vector<ScenarioOverride> scenario_overrides;  ///< failure.* and --set scenario keys
   long runs = 0;
   std::uint64_t seed = 0;
   Design design = Design::MonteCarlo;
@@ -49,6 +63,6 @@ struct CampaignSpec {
 };
 
 /// The scenario overrides of run k: each dispersed key at its design coordinate, in the key's units.
-std::vector<std::pair<std::string, std::string>> run_overrides(const CampaignSpec& c, const std::vector<double>& u);
+std::vector<ScenarioOverride> run_overrides(const CampaignSpec& c, const std::vector<double>& u);
 
 }  // namespace ftcmc::campaign

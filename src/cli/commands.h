@@ -8,4 +8,12 @@ namespace ftcmc::cli {
 
 int run_cli(const std::vector<std::string>& args);
 
+int cmd_trim(const std::vector<std::string>& args);
+int cmd_eval(const std::vector<std::string>& args);
+int cmd_simulate(const std::vector<std::string>& args);
+int cmd_campaign(const std::vector<std::string>& args);
+int cmd_summary(const std::vector<std::string>& args);
+int cmd_replay(const std::vector<std::string>& args);
+int cmd_bench(const std::vector<std::string>& args);
+
 }  // namespace ftcmc::cli

@@ -15,20 +15,26 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-double positive(IniReader& r, const std::string& key) {
+// Every value has a physical range: wide enough for any fixed-wing aircraft (an An-225 weighs 6.4e5
+// kg), narrow enough that an overflowing or meaningless value (1e308 kg) never reaches the model.
+constexpr double kMaxCoefficient = 1e4;  // [-] aerodynamic and propeller coefficients
+
+double positive(IniReader& r, const std::string& key, double max) {
   const double v = r.number(key);
   if (!(v > 0)) r.fail(key, "must be > 0, got " + std::to_string(v));
+  if (v > max) r.fail(key, "must be at most " + std::to_string(max) + ", got " + std::to_string(v));
   return v;
 }
+
+double coefficient(IniReader& r, const std::string& key) { return r.number_in(key, -kMaxCoefficient, kMaxCoefficient); }
 
 model::Servo read_servo(IniReader& r, const std::string& surface, const model::Servo& d) {
   model::Servo s;
   const std::string k = "actuators." + surface;
-  s.tau_s = r.number_or(k + "_tau", d.tau_s);
-  if (s.tau_s < 0) r.fail(k + "_tau", "time constant must be >= 0");
-  s.max_rad = r.number_or(k + "_limit_deg", d.max_rad / kDeg) * kDeg;
+  s.tau_s = r.number_in_or(k + "_tau", 0, 100, d.tau_s);
+  s.max_rad = r.number_in_or(k + "_limit_deg", 0, 90, d.max_rad / kDeg) * kDeg;
   if (!(s.max_rad > 0)) r.fail(k + "_limit_deg", "limit must be > 0");
-  s.max_rate_rad_s = r.number_or(k + "_rate_limit_deg_s", d.max_rate_rad_s / kDeg) * kDeg;
+  s.max_rate_rad_s = r.number_in_or(k + "_rate_limit_deg_s", 0, 1e5, d.max_rate_rad_s / kDeg) * kDeg;
   if (!(s.max_rate_rad_s > 0)) r.fail(k + "_rate_limit_deg_s", "rate limit must be > 0");
   return s;
 }
@@ -57,9 +63,10 @@ model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet
     if (cells.size() < 5) throw InputError(csv_path, n, cells.empty() ? "" : cells[0], "expected 5 columns");
     bool known = false;
     const auto targets = model::icing_targets(cells[0], &known);
-    if (!known) throw InputError(csv_path, n, cells[0], "unknown icing coefficient name");
+    if (!known) throw InputError(csv_path, n, escaped_excerpt(cells[0]), "unknown icing coefficient name");
     const auto v = parse_number(cells[col]);
-    if (!v) throw InputError(csv_path, n, cells[0], "not a number: '" + cells[col] + "'");
+    if (!v) throw InputError(csv_path, n, cells[0], "not a number: '" + escaped_excerpt(cells[col]) + "'");
+    if (std::abs(*v) > kMaxCoefficient) throw InputError(csv_path, n, cells[0], "k' must be within +/-1e4");
     for (auto m : targets) k.*m = *v;
   }
   if (!header) throw InputError(csv_path, 0, "", "no header line");
@@ -97,58 +104,57 @@ model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_d
   IniReader r(doc);
   model::AircraftParams p;
   p.name = r.string("aircraft.name");
-  p.mass_kg = positive(r, "aircraft.mass");
-  p.Jx = positive(r, "aircraft.Jx");
-  p.Jy = positive(r, "aircraft.Jy");
-  p.Jz = positive(r, "aircraft.Jz");
-  p.Jxz = r.number("aircraft.Jxz");
+  p.mass_kg = positive(r, "aircraft.mass", 1e6);
+  p.Jx = positive(r, "aircraft.Jx", 1e8);
+  p.Jy = positive(r, "aircraft.Jy", 1e8);
+  p.Jz = positive(r, "aircraft.Jz", 1e8);
+  p.Jxz = r.number_in("aircraft.Jxz", -1e8, 1e8);
   if (!(p.Jx * p.Jz - p.Jxz * p.Jxz > 0)) r.fail("aircraft.Jxz", "inertia matrix not positive definite (Jx Jz - Jxz^2 <= 0)");
-  p.S_wing = positive(r, "aircraft.S_wing");
-  p.b = positive(r, "aircraft.b");
-  p.c = positive(r, "aircraft.c");
-  p.rho = positive(r, "aircraft.rho");
-  p.e = positive(r, "aircraft.e");
-  p.gravity = positive(r, "aircraft.gravity");
+  p.S_wing = positive(r, "aircraft.S_wing", 1e4);
+  p.b = positive(r, "aircraft.b", 1e3);
+  p.c = positive(r, "aircraft.c", 1e3);
+  p.rho = positive(r, "aircraft.rho", 10);
+  p.e = positive(r, "aircraft.e", 1);
+  p.gravity = positive(r, "aircraft.gravity", 100);
 
   const std::string drag = r.choice_or("aero.drag_model", {"quadratic", "linear"}, "quadratic");
   p.drag = drag == "linear" ? model::DragModel::Linear : model::DragModel::Quadratic;
-  p.M = positive(r, "aero.M");
-  p.alpha0 = positive(r, "aero.alpha0");
-  p.epsilon = r.number("aero.epsilon");
-  for (const auto& f : model::aero_coeff_fields()) p.aero.*f.member = r.number(std::string("aero.") + f.name);
+  p.M = positive(r, "aero.M", 1e4);
+  p.alpha0 = positive(r, "aero.alpha0", 1.5708);
+  p.epsilon = coefficient(r, "aero.epsilon");
+  for (const auto& f : model::aero_coeff_fields()) p.aero.*f.member = coefficient(r, std::string("aero.") + f.name);
 
   const std::string prop = r.choice("propulsion.model", {"simple", "motor"});
   if (prop == "simple") {
     p.propulsion = model::PropulsionModel::Simple;
-    p.simple.S_prop = positive(r, "propulsion.S_prop");
-    p.simple.C_prop = r.number("propulsion.C_prop");
-    p.simple.k_motor = r.number("propulsion.k_motor");
-    p.simple.k_T_p = r.number("propulsion.k_T_p");
-    p.simple.k_Omega = r.number("propulsion.k_Omega");
+    p.simple.S_prop = positive(r, "propulsion.S_prop", 1e3);
+    p.simple.C_prop = coefficient(r, "propulsion.C_prop");
+    p.simple.k_motor = r.number_in("propulsion.k_motor", 0, 1e4);
+    p.simple.k_T_p = coefficient(r, "propulsion.k_T_p");
+    p.simple.k_Omega = coefficient(r, "propulsion.k_Omega");
   } else {
     p.propulsion = model::PropulsionModel::MotorProp;
     auto& m = p.motor;
-    m.D_prop = positive(r, "propulsion.D_prop");
-    m.KV = positive(r, "propulsion.KV");
-    m.KQ = positive(r, "propulsion.KQ");
-    m.R_motor = positive(r, "propulsion.R_motor");
-    m.i0 = r.number("propulsion.i0");
-    m.V_max = positive(r, "propulsion.V_max");
-    m.C_Q0 = r.number("propulsion.C_Q0");
+    m.D_prop = positive(r, "propulsion.D_prop", 100);
+    m.KV = positive(r, "propulsion.KV", 1e3);
+    m.KQ = positive(r, "propulsion.KQ", 1e3);
+    m.R_motor = positive(r, "propulsion.R_motor", 1e3);
+    m.i0 = r.number_in("propulsion.i0", 0, 1e4);
+    m.V_max = positive(r, "propulsion.V_max", 1e5);
+    m.C_Q0 = coefficient(r, "propulsion.C_Q0");
     if (!(m.C_Q0 > 0)) r.fail("propulsion.C_Q0", "must be > 0 (the motor speed equation needs a > 0)");
-    m.C_Q1 = r.number("propulsion.C_Q1");
-    m.C_Q2 = r.number("propulsion.C_Q2");
-    m.C_T0 = r.number("propulsion.C_T0");
-    m.C_T1 = r.number("propulsion.C_T1");
-    m.C_T2 = r.number("propulsion.C_T2");
+    m.C_Q1 = coefficient(r, "propulsion.C_Q1");
+    m.C_Q2 = coefficient(r, "propulsion.C_Q2");
+    m.C_T0 = coefficient(r, "propulsion.C_T0");
+    m.C_T1 = coefficient(r, "propulsion.C_T1");
+    m.C_T2 = coefficient(r, "propulsion.C_T2");
   }
 
   const model::Actuators defaults;
   p.actuators.elevator = read_servo(r, "elevator", defaults.elevator);
   p.actuators.aileron = read_servo(r, "aileron", defaults.aileron);
   p.actuators.rudder = read_servo(r, "rudder", defaults.rudder);
-  p.actuators.throttle_tau_s = r.number_or("actuators.throttle_tau", defaults.throttle_tau_s);
-  if (p.actuators.throttle_tau_s < 0) r.fail("actuators.throttle_tau", "time constant must be >= 0");
+  p.actuators.throttle_tau_s = r.number_in_or("actuators.throttle_tau", 0, 100, defaults.throttle_tau_s);
 
   const std::string set = r.choice_or("icing.kprime_set", {"all", "wing", "tail"}, "all");
   p.icing_set = set == "wing" ? model::IcingSet::WingIce : set == "tail" ? model::IcingSet::TailIce : model::IcingSet::AllIce;

@@ -1,6 +1,7 @@
 #include "io/campaign_file.h"
 
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "io/paths.h"
@@ -22,16 +23,30 @@ sim::Variant parse_variant(const std::string& v, IniReader& r) {
   if (v == "ndi_rbf") return sim::Variant::NdiRbf;
   if (v == "ndi_ndo") return sim::Variant::NdiNdo;
   if (v == "ndi_rbf_ndo") return sim::Variant::NdiRbfNdo;
-  r.fail("campaign.variants", "'" + v + "' is not one of: ndi, ndi_rbf, ndi_ndo, ndi_rbf_ndo");
+  r.fail("campaign.variants", "'" + escaped_excerpt(v) + "' is not one of: ndi, ndi_rbf, ndi_ndo, ndi_rbf_ndo");
+}
+
+// The scenario text with the given overrides applied, each keeping its origin.
+IniDoc scenario_doc(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov) {
+  IniDoc doc = IniDoc::parse_string(c.scenario_text, c.scenario_path);
+  for (const auto& o : ov) doc.set(o.key, o.value, o.origin, o.line);
+  return doc;
+}
+
+// A refused scenario, re-located to the campaign entry that set the key it names (the scenario's
+// own key, or failure.* written in [failure]).
+[[noreturn]] void relocate(const InputError& e, const IniDoc& campaign_doc, const std::string& what) {
+  for (const auto& en : campaign_doc.entries())
+    if (!e.key().empty() && (en.key == e.key() || en.key == "failure." + e.key() || en.key == "dispersions." + e.key()))
+      throw InputError(en.origin, en.line, en.key, what + e.message());
+  throw InputError(campaign_doc.name(), 0, "campaign.scenario", "the scenario is invalid: " + std::string(e.what()));
 }
 
 }  // namespace
 
-sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<std::pair<std::string, std::string>>& ov,
+sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
                                 sim::Variant v, std::uint64_t run, SourceCache* cache) {
-  IniDoc doc = IniDoc::parse_string(c.scenario_text, c.scenario_path);
-  for (const auto& [k, val] : ov) doc.set(k, val);
-  sim::Scenario s = read_scenario(doc, parent_dir(c.scenario_path), cache);
+  sim::Scenario s = read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
   s.controller.variant = v;
   s.seed = c.seed;
   s.run_index = run;
@@ -45,6 +60,15 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   c.path = doc.name();
   c.text = doc.text();
   c.effective_text = doc.effective_text();
+  {  // The stored text must read back as this campaign, or replay would fly another one.
+    const IniDoc back = IniDoc::parse_string(c.effective_text, doc.name());
+    bool same = back.entries().size() == doc.entries().size();
+    for (const auto& e : doc.entries()) {
+      const IniEntry* b = back.find(e.key);
+      same = same && b && b->value == e.value;
+    }
+    if (!same) throw InputError(doc.name(), 0, "", "the campaign does not survive being written out and read back (a key or value an INI file cannot hold)");
+  }
 
   const std::string scen = r.string("campaign.scenario");
   try {
@@ -59,12 +83,9 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.scenario_text = sd.text();
   }
 
-  const double runs = r.number("campaign.runs");
-  if (!(runs >= 1) || runs != std::floor(runs) || runs > 1e8) r.fail("campaign.runs", "must be a whole number >= 1");
-  c.runs = static_cast<long>(runs);
-  const double seed = r.number("campaign.seed");
-  if (seed < 0 || seed != std::floor(seed) || seed > 9.007e15) r.fail("campaign.seed", "must be a whole number >= 0");
-  c.seed = static_cast<std::uint64_t>(seed);
+  // Runs are indexed by 32-bit journal fields and laid out per variant in memory by the summary.
+  c.runs = static_cast<long>(r.integer("campaign.runs", 1, campaign::kMaxRuns));
+  c.seed = static_cast<std::uint64_t>(r.integer("campaign.seed", 0, std::numeric_limits<long long>::max()));
   try {
     c.design = campaign::parse_design(r.string("campaign.design"));
   } catch (const std::invalid_argument& e) {
@@ -74,7 +95,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     std::stringstream ss(r.string("campaign.variants"));
     for (std::string v; std::getline(ss, v, ',');) {
       v = trim(v);
-      if (v.empty()) continue;
+      if (v.empty()) r.fail("campaign.variants", "empty name in the list (two commas, or a trailing comma)");
       const sim::Variant var = parse_variant(v, r);
       for (auto x : c.variants)
         if (x == var) r.fail("campaign.variants", "variant '" + v + "' listed twice");
@@ -95,31 +116,24 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     else if (item == "all") o.retention.all = true;
     else if (item == "none") continue;
     else if (item.rfind("first:", 0) == 0 || item.rfind("every:", 0) == 0) {
-      const auto v = parse_number(item.substr(6));
-      if (!v || *v < 1 || *v != std::floor(*v)) r.fail("output.histories", "'" + item + "': expects a whole number >= 1");
+      const auto v = parse_integer(item.substr(6));
+      if (!v || *v < 1 || *v > campaign::kMaxRuns)
+        r.fail("output.histories", "'" + escaped_excerpt(item) + "': expects a whole number in [1, " + std::to_string(campaign::kMaxRuns) + "]");
       (item[0] == 'f' ? o.retention.first : o.retention.every) = static_cast<long>(*v);
     } else {
-      r.fail("output.histories", "'" + item + "' is not one of: failures, all, none, first:K, every:M");
+      r.fail("output.histories", "'" + escaped_excerpt(item) + "' is not one of: failures, all, none, first:K, every:M");
     }
   }
   o.log_rate_hz = r.number_or("output.log_rate", o.log_rate_hz);
-  if (!(o.log_rate_hz > 0)) r.fail("output.log_rate", "must be > 0");
-  const double comp = r.number_or("output.compression", o.compression);
-  if (comp < 0 || comp > 9 || comp != std::floor(comp)) r.fail("output.compression", "deflate level must be 0..9");
-  o.compression = static_cast<int>(comp);
+  if (!(o.log_rate_hz > 0 && o.log_rate_hz <= 1e5)) r.fail("output.log_rate", "must be in (0, 1e5] Hz");
+  o.compression = static_cast<int>(r.integer_or("output.compression", 0, 9, o.compression));
   const std::string f32 = r.string_or("output.float32", "true");
   if (f32 != "true") r.fail("output.float32", "histories are stored as float32; only 'true' is supported");
 
-  // [failure]: scenario keys failure.* for every run.
+  // Scenario keys for every run: [failure] and --set of a non-campaign key.
   for (const auto& e : doc.entries())
-    if (e.key.rfind("failure.", 0) == 0) {
-      c.scenario_overrides.emplace_back(e.key, e.value);
-      (void)r.string(e.key);
-    }
-  // Scenario keys set for every run (--set of a non-campaign key).
-  for (const auto& e : doc.entries())
-    if (!is_campaign_key(e.key)) {
-      c.scenario_overrides.emplace_back(e.key, e.value);
+    if (e.key.rfind("failure.", 0) == 0 || !is_campaign_key(e.key)) {
+      c.scenario_overrides.push_back({e.key, e.value, e.origin, e.line});
       (void)r.string(e.key);
     }
 
@@ -128,9 +142,14 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     if (e.key.rfind("dispersions.", 0) != 0) continue;
     campaign::Dispersion d;
     d.key = e.key.substr(12);
+    d.origin = e.origin;
     d.line = e.line;
     if (d.key == "aircraft.file" || d.key.rfind("seeds.", 0) == 0 || d.key == "controller.variant")
       r.fail(e.key, "this key cannot be dispersed (the variants and seeds are the campaign's own)");
+    for (const auto& so : c.scenario_overrides)
+      if (so.key == d.key)
+        r.fail(e.key, "is also set to '" + so.value + "' (" + so.origin + (so.line ? ":" + std::to_string(so.line) : "") +
+                          "): a key is either set or dispersed");
     try {
       d.dist = campaign::parse_distribution(e.value);
     } catch (const std::invalid_argument& ex) {
@@ -141,32 +160,50 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   }
   r.finish();
 
-  // Probe: the base scenario with the campaign's own overrides, then each dispersion at the ends of
-  // its support, must all be valid scenarios.
+  // Probes, before any run: the base scenario with the campaign's own overrides, each dispersion at
+  // the ends of its support, and every pair of dispersions at the corners of their supports (an onset
+  // and an end dispersed across each other), must all be valid scenarios. A history too large for the
+  // journal is refused too.
+  auto probe = [&](const std::vector<campaign::ScenarioOverride>& extra) {
+    std::vector<campaign::ScenarioOverride> ov = c.scenario_overrides;
+    ov.insert(ov.end(), extra.begin(), extra.end());
+    sim::Scenario s = read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
+    s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);
+    IniReader hr(doc);
+    check_history_size(s, campaign::kMaxRunHistoryBytes, sizeof(float), hr, "output.log_rate");
+  };
   try {
-    IniDoc sd = IniDoc::parse_string(c.scenario_text, c.scenario_path);
-    for (const auto& [k, v] : c.scenario_overrides) sd.set(k, v);
-    (void)read_scenario(sd, parent_dir(c.scenario_path), cache);
+    probe({});
   } catch (const InputError& e) {
-    for (const auto& en : doc.entries())
-      if (en.key == e.key() || en.key == "failure." + e.key()) throw InputError(en.origin, en.line, en.key, e.what());
-    throw InputError(c.path, 0, "campaign.scenario", std::string("the scenario is invalid: ") + e.what());
+    relocate(e, doc, "");
   }
-  for (const auto& d : c.dispersions) {
+  auto at = [&](const campaign::Dispersion& d, const std::string& v) { return campaign::ScenarioOverride{d.key, v, d.origin, d.line}; };
+  for (const auto& d : c.dispersions)
     for (const std::string& v : d.dist.probe_values()) {
-      IniDoc sd = IniDoc::parse_string(c.scenario_text, c.scenario_path);
-      for (const auto& [k, val] : c.scenario_overrides) sd.set(k, val);
-      sd.set(d.key, v);
       try {
-        (void)read_scenario(sd, parent_dir(c.scenario_path), cache);
+        probe({at(d, v)});
       } catch (const InputError& e) {
-        const IniEntry* en = doc.find("dispersions." + d.key);
-        const std::string what = e.key() == d.key ? e.what() : std::string(e.what());
-        throw InputError(en ? en->origin : c.path, en ? en->line : 0, "dispersions." + d.key,
-                         d.dist.text + " reaches " + v + ", which the scenario refuses: " + what);
+        throw InputError(d.origin, d.line, "dispersions." + d.key,
+                         d.dist.text + " reaches " + v + ", which the scenario refuses: " +
+                             (e.key() == d.key || e.key().empty() ? "" : "key '" + e.key() + "': ") + e.message());
       }
     }
-  }
+  for (std::size_t i = 0; i < c.dispersions.size(); ++i)
+    for (std::size_t j = i + 1; j < c.dispersions.size(); ++j) {
+      const auto &a = c.dispersions[i], &b = c.dispersions[j];
+      for (const std::string& va : a.dist.probe_values())
+        for (const std::string& vb : b.dist.probe_values()) {
+          try {
+            probe({at(a, va), at(b, vb)});
+          } catch (const InputError& e) {
+            throw InputError(b.origin, b.line, "dispersions." + b.key,
+                             b.dist.text + " and dispersions." + a.key + " = " + a.dist.text + " (line " + std::to_string(a.line) +
+                                 ") can draw " + b.key + " = " + vb + " with " + a.key + " = " + va +
+                                 ", which the scenario refuses: " + (e.key().empty() ? "" : "key '" + e.key() + "': ") + e.message() +
+                                 "; narrow them so that every draw is valid");
+          }
+        }
+    }
   return c;
 }
 
@@ -179,11 +216,11 @@ campaign::CampaignSpec load_campaign(const std::string& name_or_path, const Camp
     extra += "\n# --set " + k + "=" + v;
   }
   if (ov.runs >= 0) {
-    doc.set("campaign.runs", std::to_string(ov.runs));
+    doc.set("campaign.runs", std::to_string(ov.runs), "--runs");
     extra += "\n# --runs " + std::to_string(ov.runs);
   }
   if (ov.seed >= 0) {
-    doc.set("campaign.seed", std::to_string(ov.seed));
+    doc.set("campaign.seed", std::to_string(ov.seed), "--seed");
     extra += "\n# --seed " + std::to_string(ov.seed);
   }
   campaign::CampaignSpec c = read_campaign(doc, parent_dir(path), cache);

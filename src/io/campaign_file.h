@@ -23,7 +23,7 @@ campaign::CampaignSpec load_campaign(const std::string& name_or_path, const Camp
 campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
 
 /// The scenario of run k for one variant, with its overrides applied and parsed.
-sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<std::pair<std::string, std::string>>& ov,
+sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
                                 sim::Variant v, std::uint64_t run, SourceCache* cache);
 
 }  // namespace ftcmc::io

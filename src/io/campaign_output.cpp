@@ -10,6 +10,8 @@
 #include "campaign/record.h"
 #include "campaign/stats.h"
 #include "io/hdf5_file.h"
+#include "io/ini.h"
+#include "util/error.h"
 #include "util/json.h"
 #include "version.h"
 
@@ -42,67 +44,89 @@ std::string status_enum() {
 
 using ColumnFn = std::function<std::vector<double>(const std::string&)>;
 
-CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::string>& variant_names, bool complete) {
+// The summary of the rows, after checking every index, length and enum read: a file whose
+// /runs/variant holds -5, whose status is 99, or whose columns differ in length is refused with the
+// dataset named, never indexed.
+CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::string>& variant_names, bool complete,
+                                long runs_declared, const std::string& file) {
+  auto bad = [&](const std::string& what) { throw InputError(file, 0, "", what); };
   CampaignSummary s;
   s.complete = complete;
   const auto run = col("/runs/run"), var = col("/runs/variant"), st = col("/runs/status");
-  const std::size_t V = variant_names.size();
-  s.runs = run.empty() ? 0 : static_cast<long>(*std::max_element(run.begin(), run.end())) + 1;
+  const std::size_t V = variant_names.size(), n = run.size();
+  if (V == 0) bad("no variants in /summary/variants");
+  if (var.size() != n || st.size() != n)
+    bad("/runs/run, /runs/variant and /runs/status differ in length (" + std::to_string(n) + ", " + std::to_string(var.size()) +
+        ", " + std::to_string(st.size()) + ")");
+  if (static_cast<double>(n) > static_cast<double>(runs_declared) * static_cast<double>(V))
+    bad("/runs holds " + std::to_string(n) + " rows, more than its " + std::to_string(runs_declared) + " runs x " + std::to_string(V) + " variants");
+  auto index = [&](double x, double limit, const char* name, std::size_t i) {
+    if (!(x >= 0 && x < limit && x == std::floor(x)))
+      bad(std::string("/runs/") + name + "[" + std::to_string(i) + "] = " + JsonObject::number(x) + " is outside 0.." +
+          JsonObject::number(limit - 1));
+    return static_cast<std::size_t>(x);
+  };
+  s.runs = runs_declared;
   s.variants.resize(V);
   for (std::size_t v = 0; v < V; ++v) {
     auto& vs = s.variants[v];
     vs.variant = variant_names[v];
     vs.status_counts.assign(sim::kRunStatusCount, 0);
   }
-  for (std::size_t i = 0; i < var.size(); ++i) {
-    auto& vs = s.variants[static_cast<std::size_t>(var[i])];
+  // Every (run, variant) laid out by variant and run, so the paired comparisons index it directly;
+  // the layout also finds a (run, variant) listed twice.
+  const std::size_t R = static_cast<std::size_t>(runs_declared);
+  std::vector<std::vector<std::int32_t>> row_of(V, std::vector<std::int32_t>(R, -1));
+  std::vector<sim::RunStatus> status(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t k = index(run[i], static_cast<double>(R), "run", i), v = index(var[i], static_cast<double>(V), "variant", i);
+    status[i] = static_cast<sim::RunStatus>(index(st[i], sim::kRunStatusCount, "status", i));
+    if (row_of[v][k] >= 0) bad("run " + std::to_string(k) + ", variant " + variant_names[v] + " appears twice in /runs");
+    row_of[v][k] = static_cast<std::int32_t>(i);
+    auto& vs = s.variants[v];
     ++vs.runs;
-    ++vs.status_counts[static_cast<std::size_t>(st[i])];
-    if (st[i] != 0) ++vs.failures;
+    ++vs.status_counts[static_cast<std::size_t>(status[i])];
+    if (status[i] == sim::RunStatus::InvalidInput) ++vs.invalid;
+    else if (sim::is_failure(status[i])) ++vs.failures;
   }
   for (auto& vs : s.variants) {
-    vs.failure_rate = vs.runs ? static_cast<double>(vs.failures) / vs.runs : kNaN;
-    std::tie(vs.ci_low, vs.ci_high) = campaign::clopper_pearson(vs.failures, vs.runs);
+    const long valid = vs.runs - vs.invalid;
+    vs.failure_rate = valid ? static_cast<double>(vs.failures) / valid : kNaN;
+    std::tie(vs.ci_low, vs.ci_high) = campaign::clopper_pearson(vs.failures, valid);
   }
-  // Every (run, variant) value laid out by variant and run, so the paired comparisons index it directly.
-  const std::size_t R = static_cast<std::size_t>(s.runs);
-  auto by_variant_and_run = [&](const std::vector<double>& x) {
-    std::vector<std::vector<double>> t(V, std::vector<double>(R, kNaN));
-    for (std::size_t i = 0; i < x.size(); ++i) t[static_cast<std::size_t>(var[i])][static_cast<std::size_t>(run[i])] = x[i];
-    return t;
-  };
   for (std::size_t a = 0; a < V; ++a)
     for (std::size_t b = a + 1; b < V; ++b) {
       PairComparison pc;
       pc.a = variant_names[a];
       pc.b = variant_names[b];
+      for (std::size_t k = 0; k < R; ++k) {
+        const auto ia = row_of[a][k], ib = row_of[b][k];
+        if (ia < 0 || ib < 0) continue;
+        const auto sa = status[static_cast<std::size_t>(ia)], sb = status[static_cast<std::size_t>(ib)];
+        if (sa == sim::RunStatus::InvalidInput || sb == sim::RunStatus::InvalidInput) continue;
+        if (sim::is_failure(sa) && !sim::is_failure(sb)) ++pc.a_fail_b_ok;
+        if (!sim::is_failure(sa) && sim::is_failure(sb)) ++pc.b_fail_a_ok;
+      }
+      pc.mcnemar_p = campaign::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
       s.pairs.push_back(pc);
     }
-  {
-    std::vector<double> failed(st.size());
-    for (std::size_t i = 0; i < st.size(); ++i) failed[i] = st[i] != 0;
-    const auto f = by_variant_and_run(failed);
-    std::size_t pi = 0;
-    for (std::size_t a = 0; a < V; ++a)
-      for (std::size_t b = a + 1; b < V; ++b, ++pi) {
-        auto& pc = s.pairs[pi];
-        for (std::size_t k = 0; k < R; ++k) {
-          if (f[a][k] == 1 && f[b][k] == 0) ++pc.a_fail_b_ok;
-          if (f[a][k] == 0 && f[b][k] == 1) ++pc.b_fail_a_ok;
-        }
-        pc.mcnemar_p = campaign::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
-      }
-  }
   for (const auto& m : campaign::metric_fields()) {
-    const auto t = by_variant_and_run(col(std::string("/runs/") + m.name));
+    const auto x = col(std::string("/runs/") + m.name);
+    if (x.size() != n) bad(std::string("/runs/") + m.name + " has " + std::to_string(x.size()) + " rows, /runs/run " + std::to_string(n));
+    std::vector<std::vector<double>> by_variant(V);
+    for (std::size_t i = 0; i < n; ++i) by_variant[static_cast<std::size_t>(var[i])].push_back(x[i]);
     for (std::size_t v = 0; v < V; ++v)
-      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(campaign::quantile(t[v], p));
+      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(campaign::quantile(by_variant[v], p));
     std::size_t pi = 0;
     for (std::size_t a = 0; a < V; ++a)
       for (std::size_t b = a + 1; b < V; ++b, ++pi) {
         std::vector<double> d;  // paired differences, run by run
-        for (std::size_t k = 0; k < R; ++k)
-          if (std::isfinite(t[a][k]) && std::isfinite(t[b][k])) d.push_back(t[a][k] - t[b][k]);
+        for (std::size_t k = 0; k < R; ++k) {
+          const auto ia = row_of[a][k], ib = row_of[b][k];
+          if (ia < 0 || ib < 0) continue;
+          const double xa = x[static_cast<std::size_t>(ia)], xb = x[static_cast<std::size_t>(ib)];
+          if (std::isfinite(xa) && std::isfinite(xb)) d.push_back(xa - xb);
+        }
         s.pairs[pi].median_difference[m.name] = campaign::quantile(d, 0.5);
       }
   }
@@ -145,18 +169,137 @@ void write_summary(H5Writer& w, const CampaignSummary& s) {
 
 }  // namespace
 
-long assemble_campaign(const std::string& out, const std::string& journal, const campaign::CampaignSpec& c,
-                       const CampaignProvenance& prov, bool complete) {
-  const JournalScan scan = scan_journal(journal);
-  // Sorted by run then variant; a duplicate (possible only after a crash between a write and its
-  // bookkeeping) keeps its first copy.
-  std::vector<JournalEntry> e = scan.entries;
-  std::stable_sort(e.begin(), e.end(), [](const JournalEntry& a, const JournalEntry& b) {
+JournalSource::JournalSource(const std::string& path, const JournalScan& scan) : reader_(path, scan.header), entries_(scan.entries) {
+  std::stable_sort(entries_.begin(), entries_.end(), [](const JournalEntry& a, const JournalEntry& b) {
     return a.run != b.run ? a.run < b.run : a.variant < b.variant;
   });
-  e.erase(std::unique(e.begin(), e.end(), [](const JournalEntry& a, const JournalEntry& b) {
-            return a.run == b.run && a.variant == b.variant;
-          }), e.end());
+  entries_.erase(std::unique(entries_.begin(), entries_.end(), [](const JournalEntry& a, const JournalEntry& b) {
+                   return a.run == b.run && a.variant == b.variant;
+                 }), entries_.end());
+}
+
+void JournalSource::read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) {
+  out.clear();
+  for (std::size_t i = first; i < first + count && i < entries_.size(); ++i) out.push_back(reader_.read(entries_[i]));
+}
+
+struct H5CampaignSource::Impl {
+  H5Reader f;
+  const campaign::CampaignSpec& c;
+  std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> history_row;  // (run, variant) -> table row
+  std::vector<std::int64_t> history_len;
+  std::size_t history_cols = 0;
+  std::int64_t last_key = -1;
+  std::size_t next_row = 0;  // rows before it were read in order, and their order checked
+  Impl(const std::string& file, const campaign::CampaignSpec& spec) : f(file), c(spec) {}
+  [[noreturn]] void bad(const std::string& what) const { throw InputError(f.path(), 0, "", what); }
+};
+
+H5CampaignSource::H5CampaignSource(const std::string& file, const campaign::CampaignSpec& c) : impl_(new Impl(file, c)) {
+  try {
+    Impl& m = *impl_;
+    const auto version = m.f.attribute_if("/", "format_version");
+    if (!version || *version != kCampaignFormatVersion) m.bad("not an ftcmc campaign file of format version 1");
+    std::string dkeys;
+    for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
+    if (m.f.attribute("/", "dispersed_keys") != dkeys) m.bad("its dispersed keys differ from the campaign's");
+    rows_ = m.f.length("/runs/run");
+    if (rows_ > static_cast<std::size_t>(c.runs) * c.variants.size()) m.bad("/runs holds more rows than the campaign has runs");
+    for (const auto& fld : campaign::metric_fields())
+      if (m.f.length(std::string("/runs/") + fld.name) != rows_) m.bad(std::string("/runs/") + fld.name + " is missing or of another length");
+    for (const auto& d : c.dispersions)
+      if (m.f.length("/runs/" + d.key) != rows_) m.bad("/runs/" + d.key + " is missing or of another length");
+    for (const char* col : {"/runs/variant", "/runs/status", "/runs/t_fail", "/runs/reason"})
+      if (m.f.length(col) != rows_) m.bad(std::string(col) + " is missing or of another length");
+    if (m.f.has("/timeseries/index_run")) {
+      const auto ir = m.f.ints("/timeseries/index_run"), iv = m.f.ints("/timeseries/index_variant");
+      m.history_len = m.f.ints("/timeseries/length");
+      if (iv.size() != ir.size() || m.history_len.size() != ir.size()) m.bad("/timeseries indices differ in length");
+      const auto channels = sim::closed_loop_channels();
+      for (const auto& ch : channels) {
+        const auto [r, cols] = m.f.shape2("/timeseries/" + ch.name);
+        if (r != ir.size()) m.bad("/timeseries/" + ch.name + " does not have a row per index");
+        m.history_cols = cols;
+      }
+      for (std::size_t i = 0; i < ir.size(); ++i) {
+        if (m.history_len[i] < 0 || static_cast<std::size_t>(m.history_len[i]) > m.history_cols) m.bad("/timeseries/length is out of range");
+        if (!m.history_row.emplace(std::make_pair(ir[i], iv[i]), i).second) m.bad("/timeseries holds a (run, variant) twice");
+      }
+    }
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+H5CampaignSource::~H5CampaignSource() { delete impl_; }
+
+void H5CampaignSource::read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) {
+  Impl& m = *impl_;
+  count = std::min(count, rows_ - std::min(first, rows_));
+  std::vector<double> run(count), var(count), st(count), tf(count);
+  m.f.read_doubles("/runs/run", first, count, run.data());
+  m.f.read_doubles("/runs/variant", first, count, var.data());
+  m.f.read_doubles("/runs/status", first, count, st.data());
+  m.f.read_doubles("/runs/t_fail", first, count, tf.data());
+  const auto reason = m.f.read_strings("/runs/reason", first, count);
+  std::vector<std::vector<double>> in(m.c.dispersions.size(), std::vector<double>(count));
+  for (std::size_t j = 0; j < m.c.dispersions.size(); ++j) m.f.read_doubles("/runs/" + m.c.dispersions[j].key, first, count, in[j].data());
+  std::vector<std::vector<double>> mv(campaign::kMetricCount, std::vector<double>(count));
+  for (int j = 0; j < campaign::kMetricCount; ++j)
+    m.f.read_doubles(std::string("/runs/") + campaign::metric_fields()[static_cast<std::size_t>(j)].name, first, count,
+                     mv[static_cast<std::size_t>(j)].data());
+  const auto channels = sim::closed_loop_channels();
+  const std::size_t V = m.c.variants.size();
+  const bool in_order = first == m.next_row;
+  if (in_order) m.next_row = first + count;
+  out.assign(count, {});
+  std::vector<float> row(m.history_cols);
+  for (std::size_t i = 0; i < count; ++i) {
+    campaign::RunRecord& r = out[i];
+    const auto whole = [&](double x, double limit, const char* what) {
+      if (!(x >= 0 && x < limit && x == std::floor(x)))
+        m.bad(std::string("/runs/") + what + "[" + std::to_string(first + i) + "] = " + JsonObject::number(x) + " is out of range");
+      return static_cast<std::uint32_t>(x);
+    };
+    r.run = whole(run[i], static_cast<double>(m.c.runs), "run");
+    r.variant = whole(var[i], static_cast<double>(V), "variant");
+    r.status = static_cast<std::int32_t>(whole(st[i], sim::kRunStatusCount, "status"));
+    const std::int64_t key = static_cast<std::int64_t>(r.run) * static_cast<std::int64_t>(V) + r.variant;
+    if (in_order) {
+      if (key <= m.last_key) m.bad("/runs is not sorted by run and variant, or holds a row twice (row " + std::to_string(first + i) + ")");
+      m.last_key = key;
+    }
+    r.t_fail = tf[i];
+    r.reason = reason[i];
+    for (std::size_t j = 0; j < in.size(); ++j) r.inputs.push_back(in[j][i]);
+    for (int j = 0; j < campaign::kMetricCount; ++j) r.metrics[static_cast<std::size_t>(j)] = mv[static_cast<std::size_t>(j)][i];
+    const auto h = m.history_row.find({r.run, r.variant});
+    if (h != m.history_row.end()) {
+      r.samples = static_cast<std::uint32_t>(m.history_len[h->second]);
+      r.history.resize(static_cast<std::size_t>(r.samples) * channels.size());
+      for (std::size_t ch = 0; ch < channels.size(); ++ch) {
+        m.f.read_row("/timeseries/" + channels[ch].name, h->second, m.history_cols, row.data());
+        for (std::uint32_t k = 0; k < r.samples; ++k) r.history[k * channels.size() + ch] = row[k];
+      }
+    }
+  }
+}
+
+AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, const campaign::CampaignSpec& c,
+                                 const CampaignProvenance& prov) {
+  // Complete means each (run, variant) exactly once: the source is sorted and has no duplicates,
+  // so every record in range and the full count make the whole grid. Checked while writing.
+  AssemblyReport rep;
+  const std::size_t V = c.variants.size();
+  const std::uint64_t expected = static_cast<std::uint64_t>(c.runs) * V;
+  std::int64_t prev = -1;
+  auto check_order = [&](const campaign::RunRecord& r) {
+    const std::int64_t key = static_cast<std::int64_t>(r.run) * static_cast<std::int64_t>(V) + r.variant;
+    if (r.run >= static_cast<std::uint64_t>(c.runs) || r.variant >= V || key <= prev)
+      throw std::logic_error("assembly: records out of order or out of range");
+    prev = key;
+  };
 
   H5Writer w(out);
   char hash[20];
@@ -164,6 +307,7 @@ long assemble_campaign(const std::string& out, const std::string& journal, const
   std::string vnames, dkeys;
   for (auto v : c.variants) vnames += (vnames.empty() ? "" : ",") + std::string(sim::variant_name(v));
   for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
+  const bool complete = src.size() == expected;
   const std::map<std::string, std::string> attrs = {
       {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
       {"campaign", c.path}, {"campaign_text", c.text}, {"campaign_effective", c.effective_text},
@@ -195,18 +339,20 @@ long assemble_campaign(const std::string& out, const std::string& journal, const
   }
   for (const auto& m : campaign::metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
 
-  std::ifstream jf(journal, std::ios::binary);
   constexpr std::size_t kBlock = 2048;
   std::vector<std::size_t> with_history;
   std::uint32_t max_samples = 0;
-  for (std::size_t b0 = 0; b0 < e.size(); b0 += kBlock) {
-    const std::size_t n = std::min(kBlock, e.size() - b0);
+  std::vector<campaign::RunRecord> recs;
+  for (std::size_t b0 = 0; b0 < src.size(); b0 += kBlock) {
+    const std::size_t n = std::min(kBlock, src.size() - b0);
+    src.read(b0, n, recs);
     std::vector<std::int64_t> run(n), var(n), seed(n, static_cast<std::int64_t>(c.seed)), st(n);
     std::vector<std::string> vn(n), sn(n), rs(n);
     std::vector<double> tf(n);
     std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(campaign::kMetricCount, std::vector<double>(n));
     for (std::size_t i = 0; i < n; ++i) {
-      const campaign::RunRecord r = read_record(jf, e[b0 + i]);
+      const campaign::RunRecord& r = recs[i];
+      check_order(r);
       run[i] = r.run;
       var[i] = r.variant;
       vn[i] = sim::variant_name(c.variants[r.variant]);
@@ -255,7 +401,8 @@ long assemble_campaign(const std::string& out, const std::string& journal, const
       in_block = 0;
     };
     for (std::size_t idx : with_history) {
-      const campaign::RunRecord r = read_record(jf, e[idx]);
+      src.read(idx, 1, recs);
+      const campaign::RunRecord& r = recs.at(0);
       irun.push_back(r.run);
       ivar.push_back(r.variant);
       ilen.push_back(r.samples);
@@ -278,16 +425,29 @@ long assemble_campaign(const std::string& out, const std::string& journal, const
 
   std::vector<std::string> vlist;
   for (auto v : c.variants) vlist.push_back(sim::variant_name(v));
-  const CampaignSummary s = compute_summary([&](const std::string& p) { return w.read_column(p); }, vlist, complete);
+  const CampaignSummary s = compute_summary([&](const std::string& p) { return w.read_column(p); }, vlist, complete, c.runs, out);
   write_summary(w, s);
   w.commit();
-  return static_cast<long>(e.size());
+  rep.records = static_cast<long>(src.size());
+  rep.complete = complete;
+  return rep;
 }
 
 CampaignSummary read_summary(const std::string& file) {
-  const std::vector<std::string> vlist = h5_read_string_dataset(file, "/summary/variants");
-  const bool complete = h5_read_string_attribute(file, "/", "complete") == "1";
-  return compute_summary([&](const std::string& p) { return h5_read_dataset(file, p); }, vlist, complete);
+  const H5Reader f(file);
+  const auto version = f.attribute_if("/", "format_version");
+  if (!version || !f.has("/summary/variants") || !f.has("/runs/run"))
+    throw InputError(file, 0, "", "not an ftcmc campaign output (no format_version, /runs or /summary)");
+  if (*version != kCampaignFormatVersion)
+    throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version " +
+                                      kCampaignFormatVersion);
+  const std::vector<std::string> vlist = f.strings("/summary/variants");
+  if (vlist.empty() || vlist.size() > 64) throw InputError(file, 0, "", "/summary/variants lists " + std::to_string(vlist.size()) + " variants");
+  const auto runs = parse_integer(f.attribute("/", "runs"));
+  if (!runs || *runs < 1 || *runs > campaign::kMaxRuns) throw InputError(file, 0, "", "the root attribute 'runs' is not a run count");
+  const std::string complete = f.attribute("/", "complete");
+  if (complete != "0" && complete != "1") throw InputError(file, 0, "", "the root attribute 'complete' is neither 0 nor 1");
+  return compute_summary([&](const std::string& p) { return f.doubles(p); }, vlist, complete == "1", static_cast<long>(*runs), file);
 }
 
 std::string format_summary(const CampaignSummary& s, bool json) {
@@ -302,6 +462,7 @@ std::string format_summary(const CampaignSummary& s, bool json) {
       for (int i = 0; i < sim::kRunStatusCount; ++i) counts.num(sim::status_name(static_cast<sim::RunStatus>(i)), static_cast<double>(v.status_counts[static_cast<std::size_t>(i)]));
       for (const auto& [name, vals] : v.quantiles) q.array(name, vals);
       j.str("variant", v.variant).num("runs", static_cast<double>(v.runs)).num("failures", static_cast<double>(v.failures));
+      j.num("invalid_input", static_cast<double>(v.invalid));
       j.num("failure_rate", v.failure_rate).array("failure_rate_ci95", {v.ci_low, v.ci_high}).object("status_counts", counts);
       j.object("quantiles_50_90_99", q);
       vs += (vs.empty() ? "" : ", ") + j.str();
@@ -321,7 +482,7 @@ std::string format_summary(const CampaignSummary& s, bool json) {
   char b[512];
   std::snprintf(b, sizeof b, "%s: %ld runs x %zu variants\n\n", s.complete ? "complete" : "INCOMPLETE (resume it)", s.runs, s.variants.size());
   o << b;
-  o << "variant        runs  failures  rate     95% CI (Clopper-Pearson)   ok / loss_of_control / stall / envelope / non_finite / solver / timeout\n";
+  o << "variant        runs  failures  rate     95% CI (Clopper-Pearson)   ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
   for (const auto& v : s.variants) {
     std::snprintf(b, sizeof b, "%-13s %5ld  %8ld  %6.2f%%  [%6.2f%%, %6.2f%%]          ", v.variant.c_str(), v.runs, v.failures,
                   100 * v.failure_rate, 100 * v.ci_low, 100 * v.ci_high);

@@ -1,26 +1,65 @@
 #include "io/hdf5_file.h"
 
 #include <hdf5.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
+
+#include "io/paths.h"
+#include "util/error.h"
 
 namespace ftcmc::io {
 
 namespace {
 
+// The innermost message on HDF5's error stack: it carries errno's text ("No space left on device")
+// where the failure was the system's.
+herr_t innermost(unsigned n, const H5E_error2_t* e, void* out) {
+  auto* s = static_cast<std::string*>(out);
+  if (n == 0 && e->desc) *s = e->desc;
+  return 0;
+}
+std::string h5_error_text() {
+  std::string s;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, innermost, &s);
+  H5Eclear2(H5E_DEFAULT);
+  return s.empty() ? "" : " (" + s + ")";
+}
+
+std::string free_space_note(const std::string& path) {
+  struct statvfs st {};
+  const std::string dir = std::filesystem::path(path).parent_path().empty() ? "." : std::filesystem::path(path).parent_path().string();
+  if (::statvfs(dir.c_str(), &st) != 0) return "";
+  const double free_b = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+  if (free_b > 64.0 * (1 << 20)) return "";
+  char b[96];
+  std::snprintf(b, sizeof b, "; %.0f kB free on the disk holding it", free_b / 1e3);
+  return b;
+}
+
+// Writing: a failure is the disk's or the system's (IoError, exit code 4 in the CLI).
 void h5check(long long rc, const std::string& what) {
-  if (rc < 0) throw std::runtime_error("HDF5: " + what + " failed");
+  if (rc < 0) throw IoError("HDF5: " + what + " failed" + h5_error_text());
+}
+
+// Reading: a failure means the file is not what it should be.
+void h5read_check(long long rc, const std::string& file, const std::string& what) {
+  if (rc < 0) throw InputError(file, 0, "", "cannot read " + what + h5_error_text());
 }
 
 // HDF5 prints its error stack to stderr by default; failures are reported by exceptions instead.
 // Its internal free lists keep every block they ever held (heaptrack: ~10 MB after 12,000
 // simulations, growing with the file); bounded lists keep memory flat in the number of runs.
+// HDF5's exit-time cleanup flushes every file still open; after a failed close (disk full) that
+// flush crashes the process (seen with 1.10.8), so it is turned off: every handle is closed here.
 struct SilenceErrors {
   SilenceErrors() {
+    H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     H5set_free_list_limits(1 << 20, 1 << 18, 1 << 20, 1 << 18, 1 << 20, 1 << 18);
   }
@@ -105,7 +144,7 @@ void with_object(hid_t file, const std::string& object, F&& f) {
 }  // namespace
 
 H5Writer::H5Writer(const std::string& path) : path_(path) {
-  tmp_ = path + ".tmp-" + std::to_string(::getpid());
+  tmp_ = temporary_path(path);
   // A bounded metadata cache (HDF5's adaptive default may grow to 32 MiB with the file): memory then
   // stays flat in the number of runs written.
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
@@ -119,12 +158,13 @@ H5Writer::H5Writer(const std::string& path) : path_(path) {
   H5Pset_mdc_config(fapl, &mdc);
   file_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   H5Pclose(fapl);
-  if (file_ < 0) throw std::runtime_error("cannot create HDF5 file '" + tmp_ + "'");
+  if (file_ < 0) throw IoError("cannot create HDF5 file '" + tmp_ + "'" + h5_error_text() + free_space_note(tmp_));
 }
 
 H5Writer::~H5Writer() {
   if (file_ >= 0) {
-    H5Fclose(file_);
+    H5Fclose(file_);  // once, whatever it returns: a second close of a failed handle crashes HDF5
+    file_ = -1;
     std::remove(tmp_.c_str());
   }
 }
@@ -315,125 +355,235 @@ std::vector<double> H5Writer::read_column(const std::string& path) {
 }
 
 void H5Writer::commit() {
-  h5check(H5Fclose(file_), "close " + tmp_);
+  const herr_t rc = H5Fclose(file_);
   file_ = -1;
+  if (rc < 0) {
+    const std::string why = h5_error_text() + free_space_note(path_);  // before the space is freed
+    std::remove(tmp_.c_str());
+    throw IoError("cannot write '" + path_ + "': closing it failed" + why);
+  }
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) {
     std::remove(tmp_.c_str());
-    throw std::runtime_error("cannot rename '" + tmp_ + "' to '" + path_ + "': " + ec.message());
+    throw IoError("cannot rename '" + tmp_ + "' to '" + path_ + "': " + ec.message());
   }
+}
+
+// ---- Reading ----------------------------------------------------------------------------------
+// Every file read is untrusted: it may be truncated, foreign, or edited. Each read checks that the
+// object exists, has the rank and type class asked for, and a size that fits memory, and says which
+// file and object it was when not.
+
+namespace {
+constexpr hsize_t kMaxReadElements = hsize_t{1} << 31;
+
+struct Handle {
+  hid_t id = -1;
+  herr_t (*close)(hid_t) = nullptr;
+  Handle(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
+  ~Handle() {
+    if (id >= 0) close(id);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+};
+}  // namespace
+
+H5Reader::H5Reader(const std::string& path) : path_(path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path, 0, "", "no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, 0, "", "not a regular file");
+  const htri_t is = H5Fis_hdf5(path.c_str());
+  H5Eclear2(H5E_DEFAULT);
+  if (is <= 0) throw InputError(path, 0, "", "not an HDF5 file, or truncated (no HDF5 signature)");
+  file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_ < 0) throw InputError(path, 0, "", "truncated or damaged HDF5 file: it cannot be opened" + h5_error_text());
+}
+
+H5Reader::~H5Reader() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+bool H5Reader::has(const std::string& path) const {
+  // H5Lexists needs every parent to exist: walk the path down.
+  std::size_t pos = 0;
+  while ((pos = path.find('/', pos + 1)) != std::string::npos)
+    if (H5Lexists(file_, path.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return H5Eclear2(H5E_DEFAULT), false;
+  const bool ok = path == "/" || H5Lexists(file_, path.c_str(), H5P_DEFAULT) > 0;
+  H5Eclear2(H5E_DEFAULT);
+  return ok;
+}
+
+hid_t H5Reader::open_dataset(const std::string& path, int rank, hsize_t* dims) const {
+  if (!has(path)) throw InputError(path_, 0, "", "no dataset " + path);
+  const hid_t ds = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
+  h5read_check(ds, path_, path);
+  const Handle space(H5Dget_space(ds), H5Sclose);
+  const int r = H5Sget_simple_extent_ndims(space.id);
+  if (r != rank) {
+    H5Dclose(ds);
+    throw InputError(path_, 0, "", path + " has rank " + std::to_string(r) + ", expected " + std::to_string(rank));
+  }
+  H5Sget_simple_extent_dims(space.id, dims, nullptr);
+  hsize_t n = 1;
+  for (int i = 0; i < rank; ++i) n *= dims[i];
+  if (n > kMaxReadElements) {
+    H5Dclose(ds);
+    throw InputError(path_, 0, "", path + " claims " + std::to_string(n) + " elements, more than any ftcmc file holds");
+  }
+  return ds;
+}
+
+std::size_t H5Reader::length(const std::string& path) const {
+  hsize_t n = 0;
+  const Handle ds(open_dataset(path, 1, &n), H5Dclose);
+  return static_cast<std::size_t>(n);
 }
 
 namespace {
-// Opens file and dataset, hands them to f, closes both (also when f throws).
-template <class F>
-auto with_dataset(const std::string& file, const std::string& path, F&& f) {
-  const hid_t fh = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  h5check(fh, "open " + file);
-  const hid_t ds = H5Dopen2(fh, path.c_str(), H5P_DEFAULT);
-  if (ds < 0) {
-    H5Fclose(fh);
-    throw std::runtime_error("HDF5: no dataset " + path + " in " + file);
-  }
-  struct Close {
-    hid_t f, d;
-    ~Close() {
-      H5Dclose(d);
-      H5Fclose(f);
-    }
-  } close{fh, ds};
-  return f(ds);
-}
-
-hsize_t extent(hid_t ds) {
-  const hid_t space = H5Dget_space(ds);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space, &n, nullptr);
-  H5Sclose(space);
-  return n;
-}
-
 template <class T>
-std::vector<T> read_numeric(const std::string& file, const std::string& path, hid_t memtype) {
-  return with_dataset(file, path, [&](hid_t ds) {
-    std::vector<T> out(extent(ds));
-    if (!out.empty()) h5check(H5Dread(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path);
-    return out;
-  });
+void read_numeric_block(hid_t ds, const std::string& file, const std::string& path, hid_t memtype, hsize_t offset,
+                        hsize_t count, T* out) {
+  const Handle type(H5Dget_type(ds), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.id);
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw InputError(file, 0, "", path + " is not numeric");
+  if (count == 0) return;
+  const Handle fspace(H5Dget_space(ds), H5Sclose);
+  H5Sselect_hyperslab(fspace.id, H5S_SELECT_SET, &offset, nullptr, &count, nullptr);
+  const Handle mspace(H5Screate_simple(1, &count, nullptr), H5Sclose);
+  h5read_check(H5Dread(ds, memtype, mspace.id, fspace.id, H5P_DEFAULT, out), file, path);
 }
 }  // namespace
 
-std::vector<double> h5_read_dataset(const std::string& file, const std::string& path) {
-  return read_numeric<double>(file, path, H5T_NATIVE_DOUBLE);
-}
-
-std::string h5_read_string_attribute(const std::string& file, const std::string& object, const std::string& name) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  h5check(f, "open " + file);
-  const hid_t obj = H5Oopen(f, object.c_str(), H5P_DEFAULT);
-  const hid_t attr = obj >= 0 ? H5Aopen(obj, name.c_str(), H5P_DEFAULT) : -1;
-  std::string out;
-  if (attr >= 0) {
-    const hid_t type = H5Aget_type(attr);
-    out.resize(H5Tget_size(type));
-    H5Aread(attr, type, out.data());
-    H5Tclose(type);
-    H5Aclose(attr);
-    out.resize(out.find('\0') == std::string::npos ? out.size() : out.find('\0'));
-  }
-  if (obj >= 0) H5Oclose(obj);
-  H5Fclose(f);
-  if (attr < 0) throw std::runtime_error("HDF5: no attribute " + name + " on " + object + " in " + file);
+std::vector<double> H5Reader::doubles(const std::string& path) const {
+  hsize_t n = 0;
+  const Handle ds(open_dataset(path, 1, &n), H5Dclose);
+  std::vector<double> out(n);
+  read_numeric_block(ds.id, path_, path, H5T_NATIVE_DOUBLE, 0, n, out.data());
   return out;
 }
 
-std::vector<std::int64_t> h5_read_int_dataset(const std::string& file, const std::string& path) {
-  return read_numeric<std::int64_t>(file, path, H5T_NATIVE_INT64);
+std::vector<std::int64_t> H5Reader::ints(const std::string& path) const {
+  hsize_t n = 0;
+  const Handle ds(open_dataset(path, 1, &n), H5Dclose);
+  // Integers only: a float column converted to int64 would silently truncate 2.5 to 2.
+  const Handle type(H5Dget_type(ds.id), H5Tclose);
+  if (H5Tget_class(type.id) != H5T_INTEGER) throw InputError(path_, 0, "", path + " is not an integer dataset");
+  std::vector<std::int64_t> out(n);
+  read_numeric_block(ds.id, path_, path, H5T_NATIVE_INT64, 0, n, out.data());
+  return out;
 }
 
-std::vector<std::string> h5_read_string_dataset(const std::string& file, const std::string& path) {
-  return with_dataset(file, path, [&](hid_t ds) {
-    const hid_t type = H5Dget_type(ds);
-    const std::size_t len = H5Tget_size(type);
-    const hsize_t n = extent(ds);
-    std::vector<char> buf(len * n);
-    if (n > 0) H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
-    H5Tclose(type);
-    std::vector<std::string> out(n);
-    for (hsize_t i = 0; i < n; ++i) {
-      const std::string v(buf.data() + i * len, len);
-      out[i] = v.substr(0, v.find('\0'));
-    }
-    return out;
-  });
+void H5Reader::read_doubles(const std::string& path, std::size_t offset, std::size_t count, double* out) const {
+  hsize_t n = 0;
+  const Handle ds(open_dataset(path, 1, &n), H5Dclose);
+  if (offset + count > n) throw InputError(path_, 0, "", path + " is shorter than the rows asked for");
+  read_numeric_block(ds.id, path_, path, H5T_NATIVE_DOUBLE, offset, count, out);
 }
 
-std::vector<std::string> h5_list(const std::string& file, const std::string& group) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  h5check(f, "open " + file);
-  std::vector<std::string> names;
-  const hid_t g = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
-  if (g >= 0) {
-    H5G_info_t info;
-    H5Gget_info(g, &info);
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      char buf[512];
-      const ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
-      if (len > 0) names.emplace_back(buf, static_cast<std::size_t>(std::min<ssize_t>(len, 511)));
-    }
-    H5Gclose(g);
+std::vector<std::string> H5Reader::strings(const std::string& path) const { return read_strings(path, 0, length(path)); }
+
+std::vector<std::string> H5Reader::read_strings(const std::string& path, std::size_t offset, std::size_t count) const {
+  hsize_t n = 0;
+  const Handle ds(open_dataset(path, 1, &n), H5Dclose);
+  const Handle type(H5Dget_type(ds.id), H5Tclose);
+  if (H5Tget_class(type.id) != H5T_STRING || H5Tis_variable_str(type.id) > 0)
+    throw InputError(path_, 0, "", path + " is not a fixed-length string dataset");
+  if (offset + count > n) throw InputError(path_, 0, "", path + " is shorter than the rows asked for");
+  const std::size_t len = H5Tget_size(type.id);
+  if (len == 0 || len > (1u << 20) || count * len > kMaxReadElements) throw InputError(path_, 0, "", path + " has an implausible string size");
+  std::vector<char> buf(len * count);
+  if (count > 0) {
+    const Handle fspace(H5Dget_space(ds.id), H5Sclose);
+    const hsize_t off = offset, cnt = count;
+    H5Sselect_hyperslab(fspace.id, H5S_SELECT_SET, &off, nullptr, &cnt, nullptr);
+    const Handle mspace(H5Screate_simple(1, &cnt, nullptr), H5Sclose);
+    h5read_check(H5Dread(ds.id, type.id, mspace.id, fspace.id, H5P_DEFAULT, buf.data()), path_, path);
   }
-  H5Fclose(f);
+  std::vector<std::string> out(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const char* p = buf.data() + i * len;
+    out[i].assign(p, std::find(p, p + len, '\0'));
+  }
+  return out;
+}
+
+std::pair<std::size_t, std::size_t> H5Reader::shape2(const std::string& path) const {
+  hsize_t d[2] = {0, 0};
+  const Handle ds(open_dataset(path, 2, d), H5Dclose);
+  return {static_cast<std::size_t>(d[0]), static_cast<std::size_t>(d[1])};
+}
+
+void H5Reader::read_row(const std::string& path, std::size_t row, std::size_t cols, float* out) const {
+  hsize_t d[2] = {0, 0};
+  const Handle ds(open_dataset(path, 2, d), H5Dclose);
+  if (row >= d[0] || cols != d[1]) throw InputError(path_, 0, "", path + " has no row " + std::to_string(row) + " of " + std::to_string(cols) + " values");
+  const Handle type(H5Dget_type(ds.id), H5Tclose);
+  if (H5Tget_class(type.id) != H5T_FLOAT) throw InputError(path_, 0, "", path + " is not a float table");
+  if (cols == 0) return;
+  const Handle fspace(H5Dget_space(ds.id), H5Sclose);
+  const hsize_t off[2] = {row, 0}, cnt[2] = {1, cols};
+  H5Sselect_hyperslab(fspace.id, H5S_SELECT_SET, off, nullptr, cnt, nullptr);
+  const Handle mspace(H5Screate_simple(2, cnt, nullptr), H5Sclose);
+  h5read_check(H5Dread(ds.id, H5T_NATIVE_FLOAT, mspace.id, fspace.id, H5P_DEFAULT, out), path_, path);
+}
+
+std::optional<std::string> H5Reader::attribute_if(const std::string& object, const std::string& name) const {
+  if (!has(object)) return std::nullopt;
+  const Handle obj(H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose);
+  h5read_check(obj.id, path_, object);
+  const htri_t ex = H5Aexists(obj.id, name.c_str());
+  H5Eclear2(H5E_DEFAULT);
+  if (ex <= 0) return std::nullopt;
+  const Handle attr(H5Aopen(obj.id, name.c_str(), H5P_DEFAULT), H5Aclose);
+  h5read_check(attr.id, path_, "attribute " + name);
+  const Handle type(H5Aget_type(attr.id), H5Tclose);
+  const Handle space(H5Aget_space(attr.id), H5Sclose);
+  if (H5Tget_class(type.id) != H5T_STRING || H5Tis_variable_str(type.id) > 0 || H5Sget_simple_extent_npoints(space.id) != 1)
+    throw InputError(path_, 0, "", "attribute " + name + " of " + object + " is not a fixed-length string");
+  const std::size_t len = H5Tget_size(type.id);
+  if (len == 0 || len > (std::size_t{64} << 20)) throw InputError(path_, 0, "", "attribute " + name + " has an implausible size");
+  std::string out(len, '\0');
+  h5read_check(H5Aread(attr.id, type.id, out.data()), path_, "attribute " + name);
+  out.resize(std::min(out.size(), out.find('\0')));
+  return out;
+}
+
+std::string H5Reader::attribute(const std::string& object, const std::string& name) const {
+  auto v = attribute_if(object, name);
+  if (!v) throw InputError(path_, 0, "", "no attribute '" + name + "' on " + object);
+  return *v;
+}
+
+std::vector<std::string> H5Reader::list(const std::string& group) const {
+  std::vector<std::string> names;
+  if (!has(group)) return names;
+  const Handle g(H5Gopen2(file_, group.c_str(), H5P_DEFAULT), H5Gclose);
+  if (g.id < 0) return H5Eclear2(H5E_DEFAULT), names;
+  H5G_info_t info;
+  h5read_check(H5Gget_info(g.id, &info), path_, group);
+  for (hsize_t i = 0; i < info.nlinks && i < 100000; ++i) {
+    char buf[512];
+    const ssize_t len = H5Lget_name_by_idx(g.id, ".", H5_INDEX_NAME, H5_ITER_INC, i, buf, sizeof buf, H5P_DEFAULT);
+    if (len > 0) names.emplace_back(buf, static_cast<std::size_t>(std::min<ssize_t>(len, 511)));
+  }
   return names;
 }
 
+std::vector<double> h5_read_dataset(const std::string& file, const std::string& path) { return H5Reader(file).doubles(path); }
+std::vector<std::int64_t> h5_read_int_dataset(const std::string& file, const std::string& path) { return H5Reader(file).ints(path); }
+std::vector<std::string> h5_read_string_dataset(const std::string& file, const std::string& path) { return H5Reader(file).strings(path); }
+std::vector<std::string> h5_list(const std::string& file, const std::string& group) { return H5Reader(file).list(group); }
+std::string h5_read_string_attribute(const std::string& file, const std::string& object, const std::string& name) {
+  return H5Reader(file).attribute(object, name);
+}
 bool h5_has_object(const std::string& file, const std::string& path) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return false;
-  const bool ok = H5Lexists(f, path.c_str(), H5P_DEFAULT) > 0;
-  H5Fclose(f);
-  return ok;
+  try {
+    return H5Reader(file).has(path);
+  } catch (const InputError&) {
+    return false;
+  }
 }
 
 }  // namespace ftcmc::io

@@ -2,7 +2,9 @@
 // The one adapter that sees HDF5. Files are written to a temporary name and renamed on commit(), so a
 // reader never sees a partial file and a failed run leaves none.
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ftcmc::io {
@@ -95,6 +97,43 @@ class H5Writer {
 
  private:
   std::string path_, tmp_;
+  std::int64_t file_ = -1;
+};
+
+/// A file opened for reading, validated at every step: InputError names the file and the object
+/// when it is missing, truncated, not HDF5, or holds an object of another rank, type or size.
+class H5Reader {
+ public:
+  explicit H5Reader(const std::string& path);
+  ~H5Reader();
+  H5Reader(const H5Reader&) = delete;
+  H5Reader& operator=(const H5Reader&) = delete;
+
+  const std::string& path() const { return path_; }
+  bool has(const std::string& object) const;
+  /// Rows of a 1-D dataset.
+  std::size_t length(const std::string& dataset) const;
+  /// 1-D numeric dataset as float64 (any numeric class converts).
+  std::vector<double> doubles(const std::string& dataset) const;
+  /// 1-D integer dataset (a float dataset is refused: no silent truncation).
+  std::vector<std::int64_t> ints(const std::string& dataset) const;
+  /// count values of a 1-D numeric dataset from row offset.
+  void read_doubles(const std::string& dataset, std::size_t offset, std::size_t count, double* out) const;
+  /// 1-D fixed-length string dataset; read_strings: count values from row offset.
+  std::vector<std::string> strings(const std::string& dataset) const;
+  std::vector<std::string> read_strings(const std::string& dataset, std::size_t offset, std::size_t count) const;
+  /// Shape of a 2-D dataset (rows, cols), and one of its rows as float32.
+  std::pair<std::size_t, std::size_t> shape2(const std::string& dataset) const;
+  void read_row(const std::string& dataset, std::size_t row, std::size_t cols, float* out) const;
+  /// A scalar fixed-length string attribute ("/" for the root); attribute_if: nullopt if absent.
+  std::string attribute(const std::string& object, const std::string& name) const;
+  std::optional<std::string> attribute_if(const std::string& object, const std::string& name) const;
+  /// Member names of a group (empty if it does not exist).
+  std::vector<std::string> list(const std::string& group) const;
+
+ private:
+  std::int64_t open_dataset(const std::string& path, int rank, unsigned long long* dims) const;
+  std::string path_;
   std::int64_t file_ = -1;
 };
 

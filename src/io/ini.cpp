@@ -3,8 +3,11 @@
 #include <boost/program_options/parsers.hpp>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -30,17 +33,22 @@ std::vector<ScannedKey> scan_lines(const std::string& text, const std::string& n
   int line = 0;
   while (std::getline(in, raw)) {
     ++line;
+    for (char ch : raw) {
+      const auto c = static_cast<unsigned char>(ch);
+      if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f)
+        throw InputError(name, line, "", "control character in the text (not an INI file?): '" + escaped_excerpt(raw) + "'");
+    }
     std::string s = raw;
     if (const auto h = s.find('#'); h != std::string::npos) s.resize(h);
     s = trim(s);
     if (s.empty()) continue;
     if (s.front() == '[') {
-      if (s.back() != ']' || s.size() < 3) throw InputError(name, line, "", "malformed section header '" + s + "'");
+      if (s.back() != ']' || s.size() < 3) throw InputError(name, line, "", "malformed section header '" + escaped_excerpt(s) + "'");
       section = trim(s.substr(1, s.size() - 2));
       continue;
     }
     const auto eq = s.find('=');
-    if (eq == std::string::npos) throw InputError(name, line, "", "expected 'key = value', got '" + s + "'");
+    if (eq == std::string::npos) throw InputError(name, line, "", "expected 'key = value', got '" + escaped_excerpt(s) + "'");
     const std::string k = trim(s.substr(0, eq));
     if (k.empty()) throw InputError(name, line, "", "missing key before '='");
     keys.push_back({section.empty() ? k : section + "." + k, line});
@@ -51,11 +59,16 @@ std::vector<ScannedKey> scan_lines(const std::string& text, const std::string& n
 }  // namespace
 
 IniDoc IniDoc::parse_file(const std::string& path) {
-  std::ifstream f(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, 0, "", "is a folder, not a file");
+  std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(path, 0, "", "cannot open file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_string(ss.str(), path);
+  std::string text(kMaxIniBytes + 1, '\0');
+  f.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(f.gcount()));
+  if (text.size() > kMaxIniBytes)
+    throw InputError(path, 0, "", "larger than " + std::to_string(kMaxIniBytes >> 20) + " MiB: not a configuration file");
+  return parse_string(text, path);
 }
 
 IniDoc IniDoc::parse_string(const std::string& text, const std::string& name) {
@@ -69,7 +82,7 @@ IniDoc IniDoc::parse_string(const std::string& text, const std::string& name) {
   try {
     parsed = po::parse_config_file(in, po::options_description(), /*allow_unregistered=*/true);
   } catch (const po::error& e) {
-    throw InputError(name, 0, "", e.what());
+    throw InputError(name, 0, "", escaped_excerpt(e.what(), 200));
   }
   if (parsed.options.size() != scanned.size())
     throw InputError(name, 0, "", "internal: config parser and line scanner disagree on the key count");
@@ -111,15 +124,29 @@ std::string IniDoc::effective_text() const {
   return out;
 }
 
-void IniDoc::set(const std::string& key, const std::string& value) {
+void IniDoc::set(const std::string& key, const std::string& value, const std::string& origin, int line) {
+  check_assignment(key, value, origin, line);
   for (auto& e : entries_)
     if (e.key == key) {
       e.value = trim(value);
-      e.origin = "--set";
-      e.line = 0;
+      e.origin = origin;
+      e.line = line;
       return;
     }
-  entries_.push_back({key, trim(value), "--set", 0});
+  entries_.push_back({key, trim(value), origin, line});
+}
+
+void check_assignment(const std::string& key, const std::string& value, const std::string& origin, int line) {
+  const auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  bool ok = !key.empty() && key.front() != '.' && key.back() != '.';
+  for (std::size_t i = 0; ok && i < key.size(); ++i) ok = word(key[i]) || (key[i] == '.' && key[i + 1] != '.');
+  if (!ok) throw InputError(origin, line, escaped_excerpt(key), "a key is section.name, of letters, digits, '_' and '-'");
+  for (char ch : value) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f)
+      throw InputError(origin, line, key, "control character in the value: '" + escaped_excerpt(value) + "'");
+    if (c == '#') throw InputError(origin, line, key, "'#' in a value would start a comment in the stored campaign text");
+  }
 }
 
 std::string trim(const std::string& s) {
@@ -132,8 +159,11 @@ std::string trim(const std::string& s) {
 std::pair<std::string, std::string> split_assignment(const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos || trim(kv.substr(0, eq)).empty())
-    throw InputError("--set", 0, kv, "expected key=value");
-  return {trim(kv.substr(0, eq)), trim(kv.substr(eq + 1))};
+    throw InputError("--set", 0, escaped_excerpt(kv), "expected key=value");
+  std::pair<std::string, std::string> out{trim(kv.substr(0, eq)), kv.substr(eq + 1)};
+  check_assignment(out.first, out.second, "--set", 0);
+  out.second = trim(out.second);
+  return out;
 }
 
 std::optional<double> parse_number(const std::string& text) {
@@ -153,6 +183,22 @@ std::optional<double> parse_number(const std::string& text) {
   return v * scale;
 }
 
+std::optional<long long> parse_integer(const std::string& text) {
+  const std::string s = trim(text);
+  if (s.empty()) return std::nullopt;
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (*b == '+') ++b;
+  long long v = 0;
+  const auto r = std::from_chars(b, e, v);
+  if (r.ec == std::errc() && r.ptr == e) return v;
+  if (r.ec == std::errc::result_out_of_range) return std::nullopt;
+  const auto d = parse_number(s);
+  constexpr double kExact = 9007199254740992.0;  // 2^53: every whole double below it is exact
+  if (!d || *d != std::floor(*d) || std::abs(*d) >= kExact || s.rfind("deg(", 0) == 0) return std::nullopt;
+  return static_cast<long long>(*d);
+}
+
 const IniEntry& IniReader::require(const std::string& key) {
   const IniEntry* e = doc_.find(key);
   if (!e) throw InputError(doc_.name(), 0, key, "missing required key");
@@ -169,12 +215,44 @@ void IniReader::fail(const std::string& key, const std::string& message) const {
 double IniReader::number(const std::string& key) {
   const IniEntry& e = require(key);
   const auto v = parse_number(e.value);
-  if (!v) throw InputError(e.origin, e.line, key, "not a number: '" + e.value + "'");
+  if (!v) throw InputError(e.origin, e.line, key, "not a number: '" + escaped_excerpt(e.value) + "'");
   return *v;
 }
 
 double IniReader::number_or(const std::string& key, double fallback) {
   return has(key) ? number(key) : fallback;
+}
+
+namespace {
+std::string fmt_bound(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+}  // namespace
+
+double IniReader::number_in(const std::string& key, double lo, double hi) {
+  const double v = number(key);
+  if (!(v >= lo && v <= hi))
+    fail(key, "must be in [" + fmt_bound(lo) + ", " + fmt_bound(hi) + "], got " + fmt_bound(v));
+  return v;
+}
+
+double IniReader::number_in_or(const std::string& key, double lo, double hi, double fallback) {
+  return has(key) ? number_in(key, lo, hi) : fallback;
+}
+
+long long IniReader::integer(const std::string& key, long long lo, long long hi) {
+  const IniEntry& e = require(key);
+  const auto v = parse_integer(e.value);
+  if (!v || *v < lo || *v > hi)
+    throw InputError(e.origin, e.line, key, "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                                "], got '" + escaped_excerpt(e.value) + "'");
+  return *v;
+}
+
+long long IniReader::integer_or(const std::string& key, long long lo, long long hi, long long fallback) {
+  return has(key) ? integer(key, lo, hi) : fallback;
 }
 
 std::string IniReader::string(const std::string& key) {
@@ -193,7 +271,7 @@ std::string IniReader::choice(const std::string& key, const std::vector<std::str
     if (v == a) return v;
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-  fail(key, "'" + v + "' is not one of: " + list);
+  fail(key, "'" + escaped_excerpt(v) + "' is not one of: " + list);
 }
 
 std::string IniReader::choice_or(const std::string& key, const std::vector<std::string>& allowed,

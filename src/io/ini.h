@@ -28,8 +28,10 @@ class IniDoc {
   const IniEntry* find(const std::string& key) const;
   /// The entries as INI text ("[section]" + "key = value"), overrides included: what was really used.
   std::string effective_text() const;
-  /// Replaces or adds a key (from --set key=value).
-  void set(const std::string& key, const std::string& value);
+  /// Replaces or adds a key. origin/line say where the value comes from (a --set, or a campaign
+  /// file's line), so that an error about it points there. Throws InputError for a key or value that
+  /// the INI text could not hold (see check_assignment).
+  void set(const std::string& key, const std::string& value, const std::string& origin = "--set", int line = 0);
 
  private:
   std::string name_, text_;
@@ -39,8 +41,14 @@ class IniDoc {
 /// Without leading and trailing blanks (space, tab, CR, LF).
 std::string trim(const std::string& s);
 
-/// Splits "key=value" (from --set) into its parts; throws InputError if there is no '='.
+/// Splits "key=value" (from --set) into its parts; throws InputError if there is no '=' or if the
+/// key or value is refused by check_assignment.
 std::pair<std::string, std::string> split_assignment(const std::string& kv);
+
+/// Refuses what an INI line cannot hold unchanged: a key that is not section.name of letters, digits,
+/// '_' and '-', and a value with a control character or a '#' (which would start a comment when the
+/// effective text is read back), so that the stored text always parses to what was run.
+void check_assignment(const std::string& key, const std::string& value, const std::string& origin, int line);
 
 /// Typed, checked access to an IniDoc. Every key read is marked used; finish() rejects the rest.
 class IniReader {
@@ -49,6 +57,12 @@ class IniReader {
 
   double number(const std::string& key);
   double number_or(const std::string& key, double fallback);
+  /// A finite number in [lo, hi].
+  double number_in(const std::string& key, double lo, double hi);
+  double number_in_or(const std::string& key, double lo, double hi, double fallback);
+  /// A whole number in [lo, hi] (digits, or a decimal/exponent form whose value is exact and whole).
+  long long integer(const std::string& key, long long lo, long long hi);
+  long long integer_or(const std::string& key, long long lo, long long hi, long long fallback);
   std::string string(const std::string& key);
   std::string string_or(const std::string& key, const std::string& fallback);
   /// One of the listed words.
@@ -70,5 +84,11 @@ class IniReader {
 
 /// Strict number parsing: the whole text must be a finite number. Accepts "deg(x)" for x degrees.
 std::optional<double> parse_number(const std::string& text);
+/// Strict whole-number parsing: digits with an optional sign, or a number such as 1e6 whose value is
+/// whole and below 2^53 (exactly representable). Nothing else: 1.5, 1e30 and "7 apples" are refused.
+std::optional<long long> parse_integer(const std::string& text);
+
+/// The INI files read are configuration, not data: larger files are refused unread.
+constexpr std::size_t kMaxIniBytes = 4u << 20;
 
 }  // namespace ftcmc::io

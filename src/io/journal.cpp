@@ -4,19 +4,26 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <stdexcept>
+
+#include "util/error.h"
 
 namespace ftcmc::io {
 
 namespace {
 
-constexpr char kMagic[8] = {'F', 'T', 'C', 'M', 'C', 'J', '0', '1'};
-constexpr std::uint32_t kRecordMagic = 0x31434552;  // "REC1"
+constexpr char kMagic[8] = {'F', 'T', 'C', 'M', 'C', 'J', '0', '2'};
+constexpr char kOldMagicPrefix[7] = {'F', 'T', 'C', 'M', 'C', 'J', '0'};
+constexpr std::uint32_t kRecordMagic = 0x32434552;  // "REC2"
+constexpr std::uint32_t kMaxPayload = 1u << 30;      // a record's history is bounded far below this
+constexpr std::uint32_t kMaxReason = 4096;
+constexpr std::size_t kFrame = 8, kSum = 8;          // magic + length, checksum
 
 class Buf {
  public:
+  explicit Buf(std::vector<char>& b) : b_(b) { b_.clear(); }
   template <class T>
   void put(const T& v) {
     const auto* p = reinterpret_cast<const char*>(&v);
@@ -32,96 +39,230 @@ class Buf {
     const auto* p = reinterpret_cast<const char*>(v.data());
     b_.insert(b_.end(), p, p + v.size() * sizeof(T));
   }
-  const std::vector<char>& bytes() const { return b_; }
 
  private:
-  std::vector<char> b_;
+  std::vector<char>& b_;
 };
 
+// Bounds-checked decoding: any length field that points past the payload makes the record invalid.
 class Reader {
  public:
   Reader(const char* p, std::size_t n) : p_(p), n_(n) {}
+  bool ok() const { return ok_; }
+  bool at_end() const { return i_ == n_; }
   template <class T>
   T get() {
-    if (i_ + sizeof(T) > n_) throw std::runtime_error("journal record too short");
-    T v;
+    T v{};
+    if (!ok_ || n_ - i_ < sizeof(T)) return ok_ = false, v;
     std::memcpy(&v, p_ + i_, sizeof(T));
     i_ += sizeof(T);
     return v;
   }
-  std::string str() {
+  void str(std::string& s, std::size_t max) {
     const auto n = get<std::uint32_t>();
-    if (i_ + n > n_) throw std::runtime_error("journal record too short");
-    std::string s(p_ + i_, n);
+    if (!ok_ || n > max || n_ - i_ < n) return void(ok_ = false);
+    s.assign(p_ + i_, n);
     i_ += n;
-    return s;
   }
   template <class T>
-  std::vector<T> vec() {
+  void vec(std::vector<T>& v) {
     const auto n = get<std::uint32_t>();
-    if (i_ + n * sizeof(T) > n_) throw std::runtime_error("journal record too short");
-    std::vector<T> v(n);
+    if (!ok_ || (n_ - i_) / sizeof(T) < n) return void(ok_ = false);
+    v.resize(n);
     if (n > 0) std::memcpy(v.data(), p_ + i_, n * sizeof(T));
     i_ += n * sizeof(T);
-    return v;
   }
 
  private:
   const char* p_;
   std::size_t n_, i_ = 0;
+  bool ok_ = true;
 };
+
+std::string errno_text() { return std::strerror(errno); }
 
 void write_all(int fd, const char* p, std::size_t n, const std::string& path) {
   while (n > 0) {
     const ssize_t w = ::write(fd, p, n);
-    if (w < 0) throw std::runtime_error("cannot write journal " + path + ": " + std::strerror(errno));
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) throw IoError("cannot write the journal " + path + ": " + (w < 0 ? errno_text() : "no progress"));
     p += w;
     n -= static_cast<std::size_t>(w);
   }
 }
 
-std::vector<char> header_bytes(const JournalHeader& h) {
-  Buf b;
-  for (char c : kMagic) b.put(c);
+bool read_at(int fd, std::uint64_t off, char* p, std::size_t n) {
+  while (n > 0) {
+    const ssize_t r = ::pread(fd, p, n, static_cast<off_t>(off));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    p += r;
+    n -= static_cast<std::size_t>(r);
+    off += static_cast<std::uint64_t>(r);
+  }
+  return true;
+}
+
+void header_payload(const JournalHeader& h, std::vector<char>& out) {
+  Buf b(out);
   b.put(h.campaign_hash);
+  b.put(h.schema_hash);
   b.str(h.created);
   b.put(h.dims);
   b.put(h.variants);
   b.put(h.channels);
-  return b.bytes();
+  b.put(h.run_begin);
+  b.put(h.run_end);
 }
+
+// Decodes and validates a record payload against the header: every field in range, and exactly the
+// payload's bytes used. False for anything else.
+bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunRecord& r) {
+  Reader in(p, n);
+  r.run = in.get<std::uint32_t>();
+  r.variant = in.get<std::uint32_t>();
+  r.status = in.get<std::int32_t>();
+  r.t_fail = in.get<double>();
+  in.str(r.reason, kMaxReason);
+  in.vec(r.inputs);
+  for (double& m : r.metrics) m = in.get<double>();
+  r.samples = in.get<std::uint32_t>();
+  in.vec(r.history);
+  return in.ok() && in.at_end() && r.run >= h.run_begin && r.run < h.run_end && r.variant < h.variants && r.status >= 0 &&
+         r.status < sim::kRunStatusCount && r.inputs.size() == h.dims &&
+         r.history.size() == static_cast<std::uint64_t>(r.samples) * h.channels;
+}
+
+class Fd {
+ public:
+  explicit Fd(int fd) : fd_(fd) {}
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
 
 }  // namespace
 
-std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
-  // FNV-1a over 8-byte words (then the tail bytes): the same avalanche per step, 8x fewer steps, so
-  // checksumming the journal's histories stays cheap.
-  const auto* p = static_cast<const unsigned char*>(data);
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, p + i, 8);
-    h = (h ^ w) * 0x100000001B3ULL;
-    h ^= h >> 29;
+JournalScan scan_journal(const std::string& path) {
+  const Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) throw IoError("cannot open the journal " + path + ": " + errno_text());
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0 || !S_ISREG(st.st_mode)) throw InputError(path, 0, "", "the journal is not a regular file");
+  const std::uint64_t size = static_cast<std::uint64_t>(st.st_size);
+  JournalScan s;
+
+  // Header: magic, length, payload, checksum. Shorter than that (a kill before it was complete, or
+  // a disk full at start): the journal holds nothing.
+  char head[12];
+  if (size < sizeof head || !read_at(fd.get(), 0, head, sizeof head)) return s.empty = true, s;
+  if (std::memcmp(head, kMagic, 8) != 0) {
+    if (std::memcmp(head, kOldMagicPrefix, 7) == 0)
+      throw InputError(path, 0, "", "a journal of an older ftcmc format: resume it with that build, or start again with --force");
+    throw InputError(path, 0, "", "not an ftcmc journal");
   }
-  for (; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ULL;
-  return h;
+  std::uint32_t hlen;
+  std::memcpy(&hlen, head + 8, 4);
+  if (hlen > 4096) throw InputError(path, 0, "", "damaged journal header (length " + std::to_string(hlen) + ")");
+  if (size < 12 + hlen + kSum) return s.empty = true, s;
+  std::vector<char> buf(hlen + kSum);
+  if (!read_at(fd.get(), 12, buf.data(), buf.size())) return s.empty = true, s;
+  std::uint64_t sum;
+  std::memcpy(&sum, buf.data() + hlen, 8);
+  if (sum != fnv1a64(buf.data(), hlen))
+    throw InputError(path, 0, "", "damaged journal header (checksum): its campaign cannot be told; start again with --force");
+  {
+    Reader hr(buf.data(), hlen);
+    s.header.campaign_hash = hr.get<std::uint64_t>();
+    s.header.schema_hash = hr.get<std::uint64_t>();
+    hr.str(s.header.created, 64);
+    s.header.dims = hr.get<std::uint32_t>();
+    s.header.variants = hr.get<std::uint32_t>();
+    s.header.channels = hr.get<std::uint32_t>();
+    s.header.run_begin = hr.get<std::uint64_t>();
+    s.header.run_end = hr.get<std::uint64_t>();
+    if (!hr.ok() || !hr.at_end()) throw InputError(path, 0, "", "damaged journal header (layout)");
+  }
+  const std::uint64_t first = 12 + hlen + kSum;
+  s.valid_end = first;
+
+  // An intact record at pos: its frame, a plausible length, the checksum and a valid payload.
+  campaign::RunRecord rec;
+  std::uint32_t len = 0;
+  auto intact = [&](std::uint64_t pos) {
+    char frame[kFrame];
+    if (size - pos < kFrame + kSum || !read_at(fd.get(), pos, frame, kFrame)) return false;
+    std::uint32_t magic;
+    std::memcpy(&magic, frame, 4);
+    std::memcpy(&len, frame + 4, 4);
+    if (magic != kRecordMagic || len > kMaxPayload || size - pos - kFrame - kSum < len) return false;
+    buf.resize(len + kSum);
+    if (!read_at(fd.get(), pos + kFrame, buf.data(), buf.size())) return false;
+    std::memcpy(&sum, buf.data() + len, 8);
+    return sum == fnv1a64(buf.data(), len) && decode(buf.data(), len, s.header, rec);
+  };
+  // The next position after from where an intact record starts (size if none): a search for the
+  // frame's magic word, 1 MiB at a time.
+  auto resync = [&](std::uint64_t from) {
+    std::vector<char> win(1 << 20);
+    char m[4];
+    std::memcpy(m, &kRecordMagic, 4);
+    for (std::uint64_t at = from; at + 4 <= size; at += win.size() - 3) {
+      const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(win.size(), size - at));
+      if (!read_at(fd.get(), at, win.data(), n)) break;
+      for (const char* p = win.data(); (p = static_cast<const char*>(::memmem(p, n - static_cast<std::size_t>(p - win.data()), m, 4)));
+           ++p) {
+        const std::uint64_t cand = at + static_cast<std::uint64_t>(p - win.data());
+        if (intact(cand)) return cand;
+      }
+      if (n < win.size()) break;
+    }
+    return size;
+  };
+
+  std::uint64_t pos = first;
+  while (pos < size) {
+    if (intact(pos)) {
+      s.entries.push_back({rec.run, rec.variant, pos + kFrame, len});
+      pos += kFrame + len + kSum;
+      s.valid_end = pos;
+      continue;
+    }
+    const std::uint64_t next = resync(pos + 1);
+    if (next >= size) {
+      s.torn_tail = size - pos;
+      break;
+    }
+    s.damaged.push_back({pos, next});
+    pos = next;
+  }
+  return s;
 }
 
 JournalWriter::JournalWriter(const std::string& path, const JournalHeader& h, bool resume, std::uint64_t valid_end)
     : path_(path) {
   if (resume) {
-    fd_ = ::open(path.c_str(), O_WRONLY);
-    if (fd_ < 0) throw std::runtime_error("cannot open journal " + path + ": " + std::strerror(errno));
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) throw IoError("cannot open the journal " + path + ": " + errno_text());
     if (::ftruncate(fd_, static_cast<off_t>(valid_end)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
-      throw std::runtime_error("cannot truncate journal " + path);
-  } else {
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot create journal " + path + ": " + std::strerror(errno));
-    const auto hb = header_bytes(h);
-    write_all(fd_, hb.data(), hb.size(), path_);
-    sync();
+      throw IoError("cannot truncate the journal " + path + ": " + errno_text());
+    return;
   }
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw IoError("cannot create the journal " + path + ": " + errno_text());
+  std::vector<char> payload;
+  header_payload(h, payload);
+  std::vector<char> all(kMagic, kMagic + 8);
+  const auto n = static_cast<std::uint32_t>(payload.size());
+  const std::uint64_t sum = fnv1a64(payload.data(), payload.size());
+  all.insert(all.end(), reinterpret_cast<const char*>(&n), reinterpret_cast<const char*>(&n) + 4);
+  all.insert(all.end(), payload.begin(), payload.end());
+  all.insert(all.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  write_all(fd_, all.data(), all.size(), path_);
+  sync();
 }
 
 JournalWriter::~JournalWriter() {
@@ -132,92 +273,47 @@ JournalWriter::~JournalWriter() {
 }
 
 void JournalWriter::append(const campaign::RunRecord& r) {
-  Buf p;
+  // Frame and payload in one buffer, so that one write(2) hands the whole record to the kernel.
+  Buf p(buf_);
+  p.put(kRecordMagic);
+  p.put(std::uint32_t{0});  // length, filled below
   p.put(r.run);
   p.put(r.variant);
   p.put(r.status);
   p.put(r.t_fail);
-  p.str(r.reason);
+  p.str(r.reason.size() > kMaxReason ? r.reason.substr(0, kMaxReason) : r.reason);
   p.vec(r.inputs);
   for (double m : r.metrics) p.put(m);
   p.put(r.samples);
   p.vec(r.history);
-  const auto& payload = p.bytes();
-  Buf frame;
-  frame.put(kRecordMagic);
-  frame.put(static_cast<std::uint32_t>(payload.size()));
-  std::vector<char> all = frame.bytes();
-  all.insert(all.end(), payload.begin(), payload.end());
-  const std::uint64_t sum = fnv1a64(payload.data(), payload.size());
-  const auto* sp = reinterpret_cast<const char*>(&sum);
-  all.insert(all.end(), sp, sp + sizeof sum);
-  write_all(fd_, all.data(), all.size(), path_);  // one write: the kernel has it even if we die next
+  const auto len = static_cast<std::uint32_t>(buf_.size() - kFrame);
+  std::memcpy(buf_.data() + 4, &len, 4);
+  const std::uint64_t sum = fnv1a64(buf_.data() + kFrame, len);
+  buf_.insert(buf_.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  write_all(fd_, buf_.data(), buf_.size(), path_);
 }
 
-void JournalWriter::sync() { ::fdatasync(fd_); }
-
-JournalScan scan_journal(const std::string& path) {
-  // Streams through the file: memory is one record, whatever the journal's size.
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error("cannot open journal " + path);
-  JournalScan s;
-  std::vector<char> head(4096);
-  f.read(head.data(), static_cast<std::streamsize>(head.size()));
-  const std::size_t got = static_cast<std::size_t>(f.gcount());
-  if (got < 8 || std::memcmp(head.data(), kMagic, 8) != 0) throw std::runtime_error(path + " is not an ftcmc journal");
-  Reader hr(head.data() + 8, got - 8);
-  s.header.campaign_hash = hr.get<std::uint64_t>();
-  s.header.created = hr.str();
-  s.header.dims = hr.get<std::uint32_t>();
-  s.header.variants = hr.get<std::uint32_t>();
-  s.header.channels = hr.get<std::uint32_t>();
-  std::uint64_t pos = header_bytes(s.header).size();
-  s.valid_end = pos;
-  f.clear();
-  std::vector<char> buf;
-  for (;;) {
-    f.seekg(static_cast<std::streamoff>(pos));
-    char frame[8];
-    if (!f.read(frame, 8)) break;
-    std::uint32_t magic, len;
-    std::memcpy(&magic, frame, 4);
-    std::memcpy(&len, frame + 4, 4);
-    if (magic != kRecordMagic || len > (1u << 30)) break;
-    buf.resize(len + 8);
-    if (!f.read(buf.data(), static_cast<std::streamsize>(buf.size()))) break;
-    std::uint64_t sum;
-    std::memcpy(&sum, buf.data() + len, 8);
-    if (sum != fnv1a64(buf.data(), len) || len < 8) break;
-    JournalEntry e;
-    std::memcpy(&e.run, buf.data(), 4);
-    std::memcpy(&e.variant, buf.data() + 4, 4);
-    e.offset = pos + 8;
-    e.length = len;
-    s.entries.push_back(e);
-    pos += 8 + len + 8;
-    s.valid_end = pos;
-  }
-  return s;
+void JournalWriter::sync() {
+  if (::fdatasync(fd_) != 0) throw IoError("cannot flush the journal " + path_ + ": " + errno_text());
 }
 
-campaign::RunRecord read_record(std::ifstream& f, const JournalEntry& e) {
-  f.clear();
-  f.seekg(static_cast<std::streamoff>(e.offset));
-  std::vector<char> buf(e.length);
-  f.read(buf.data(), e.length);
-  if (!f) throw std::runtime_error("cannot read a journal record");
-  Reader r(buf.data(), buf.size());
-  campaign::RunRecord rec;
-  rec.run = r.get<std::uint32_t>();
-  rec.variant = r.get<std::uint32_t>();
-  rec.status = r.get<std::int32_t>();
-  rec.t_fail = r.get<double>();
-  rec.reason = r.str();
-  rec.inputs = r.vec<double>();
-  for (double& m : rec.metrics) m = r.get<double>();
-  rec.samples = r.get<std::uint32_t>();
-  rec.history = r.vec<float>();
-  return rec;
+JournalReader::JournalReader(const std::string& path, const JournalHeader& h) : path_(path), header_(h) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw IoError("cannot open the journal " + path + ": " + errno_text());
+}
+
+JournalReader::~JournalReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+campaign::RunRecord JournalReader::read(const JournalEntry& e) {
+  buf_.resize(e.length + kSum);
+  campaign::RunRecord r;
+  std::uint64_t sum = 0;
+  if (read_at(fd_, e.offset, buf_.data(), buf_.size())) std::memcpy(&sum, buf_.data() + e.length, 8);
+  if (sum != fnv1a64(buf_.data(), e.length) || !decode(buf_.data(), e.length, header_, r))
+    throw InputError(path_, 0, "", "a record changed since the journal was scanned (is another process writing it?)");
+  return r;
 }
 
 }  // namespace ftcmc::io

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "io/paths.h"
@@ -13,6 +15,7 @@ namespace ftcmc::io {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kMaxDuration = 1e7;  // [s], 116 days: past any flight, and control steps stay in range
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -39,14 +42,17 @@ class Reader {
   IniReader& raw() { return r_; }
 
   double num(const std::string& key, double fallback) { return r_.number_or(key, fallback); }
-  double nonneg(const std::string& key, double fallback) {
-    const double v = num(key, fallback);
-    if (v < 0) r_.fail(key, "must be >= 0");
-    return v;
-  }
   double positive(const std::string& key, double fallback) {
     const double v = num(key, fallback);
     if (!(v > 0)) r_.fail(key, "must be > 0");
+    return v;
+  }
+  /// In [lo, hi]; the bounds keep physically meaningless values (1e308 kg) out of the run.
+  double in(const std::string& key, double lo, double hi, double fallback) { return r_.number_in_or(key, lo, hi, fallback); }
+  /// In (0, hi].
+  double positive_upto(const std::string& key, double hi, double fallback) {
+    const double v = positive(key, fallback);
+    if (v > hi) r_.fail(key, "must be at most " + std::to_string(hi));
     return v;
   }
   /// A time within the run: 0 <= t <= duration.
@@ -59,7 +65,7 @@ class Reader {
   faults::Window window(const std::string& prefix) {
     faults::Window w;
     w.onset_s = onset(prefix + "onset", 0.0);
-    w.end_s = num(prefix + "end", faults::kNever);
+    w.end_s = in(prefix + "end", 0, kMaxDuration, faults::kNever);
     if (!(w.end_s > w.onset_s)) r_.fail(prefix + "end", "end must be after onset");
     return w;
   }
@@ -108,6 +114,7 @@ class Reader {
           a[i] = *v;
         }
         if (!(a[2] > 0)) r_.fail(key, "doublet width must be > 0");
+        if (!(a[0] >= 0 && a[0] <= kMaxDuration) || std::abs(a[1]) > 360) r_.fail(key, "doublet time must be in [0, 1e7] s and its amplitude within +/-360 deg");
         s.points.push_back({a[0], a[1] * kDeg});
         s.points.push_back({a[0] + a[2], -a[1] * kDeg});
         s.points.push_back({a[0] + 2 * a[2], 0.0});
@@ -119,6 +126,7 @@ class Reader {
       const auto v = parse_number(item.substr(colon + 1));
       if (!t || !v) r_.fail(key, "not a number in '" + item + "'");
       if (*t < 0) r_.fail(key, "time " + item.substr(0, colon) + " is negative");
+      if (*t > kMaxDuration || std::abs(*v) > 360) r_.fail(key, "'" + item + "': time at most 1e7 s, offset within +/-360 deg");
       s.points.push_back({*t, *v * kDeg});
     }
     for (std::size_t i = 1; i < s.points.size(); ++i)
@@ -156,7 +164,7 @@ std::complex<double> parse_complex(const std::string& text, IniReader& r, const 
 
 void read_surface(Reader& R, const std::string& name, faults::SurfaceFault& f) {
   const std::string p = "faults." + name + ".";
-  f.loe = R.num(p + "loe", 0.0);
+  f.loe = R.in(p + "loe", 0, 1, 0.0);
   if (f.loe < 0 || f.loe >= 1) R.raw().fail(p + "loe", "loss of effectiveness gamma must be in [0, 1)");
   f.loe_window = R.window(p + "loe_");
   const std::string shape = R.choice(p + "bias", {"none", "constant", "ramp", "sine"}, "none");
@@ -164,30 +172,45 @@ void read_surface(Reader& R, const std::string& name, faults::SurfaceFault& f) {
                : shape == "ramp"     ? faults::BiasShape::Ramp
                : shape == "sine"     ? faults::BiasShape::Sine
                                      : faults::BiasShape::None;
-  f.bias_rad = R.num(p + "bias_deg", 0.0) * kDeg;
-  f.bias_rate_rad_s = R.num(p + "bias_rate_deg_s", 0.0) * kDeg;
-  f.bias_freq_hz = R.nonneg(p + "bias_freq_hz", 0.0);
+  f.bias_rad = R.in(p + "bias_deg", -180, 180, 0.0) * kDeg;
+  f.bias_rate_rad_s = R.in(p + "bias_rate_deg_s", -1e4, 1e4, 0.0) * kDeg;
+  f.bias_freq_hz = R.in(p + "bias_freq_hz", 0, 1e4, 0.0);
   if (f.bias_shape == faults::BiasShape::Sine && !(f.bias_freq_hz > 0)) R.raw().fail(p + "bias_freq_hz", "a sine bias needs a frequency > 0");
   f.bias_window = R.window(p + "bias_");
   f.stuck = R.raw().has(p + "stuck_onset");
   f.stuck_window = R.window(p + "stuck_");
   f.hardover = R.raw().has(p + "hardover_deg");
-  f.hardover_rad = R.num(p + "hardover_deg", 0.0) * kDeg;
+  f.hardover_rad = R.in(p + "hardover_deg", -180, 180, 0.0) * kDeg;
   f.hardover_window = R.window(p + "hardover_");
 }
 
 void read_gyro(Reader& R, const std::string& axis, faults::GyroAxisFault& g) {
   const std::string p = "faults.gyro_" + axis + ".";
-  g.bias_rad_s = R.num(p + "bias_deg_s", 0.0) * kDeg;
+  g.bias_rad_s = R.in(p + "bias_deg_s", -1e4, 1e4, 0.0) * kDeg;
   g.bias_window = R.window(p + "bias_");
-  g.drift_rate_rad_s2 = R.num(p + "drift_deg_s2", 0.0) * kDeg;
-  g.drift_cap_rad_s = R.nonneg(p + "drift_cap_deg_s", 0.0) * kDeg;
+  g.drift_rate_rad_s2 = R.in(p + "drift_deg_s2", -1e4, 1e4, 0.0) * kDeg;
+  g.drift_cap_rad_s = R.in(p + "drift_cap_deg_s", 0, 1e4, 0.0) * kDeg;
   g.drift_window = R.window(p + "drift_");
-  g.noise_multiplier = R.nonneg(p + "noise_multiplier", 1.0);
+  g.noise_multiplier = R.in(p + "noise_multiplier", 0, 1e6, 1.0);
   g.noise_window = R.window(p + "noise_");
 }
 
 }  // namespace
+
+void check_history_size(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value, IniReader& r,
+                        const std::string& rate_key) {
+  const std::size_t channels = sim::closed_loop_channels().size();
+  const double samples = static_cast<double>(sim::history_samples(s));
+  const double bytes = samples * static_cast<double>(channels * bytes_per_value);
+  if (bytes <= static_cast<double>(max_bytes)) return;
+  char b[480];
+  std::snprintf(b, sizeof b,
+                "a %.6g s run logged at %.6g Hz keeps %.4g samples x %zu channels = %.4g MB of history, above the %zu MiB "
+                "limit; lower %s, set simulation.log = bounded (the whole run in simulation.log_max_samples samples) or "
+                "simulation.log = none",
+                s.duration_s, s.log_rate_hz, samples, channels, bytes / 1e6, max_bytes >> 20, rate_key.c_str());
+  r.fail(r.has(rate_key) && !r.has("simulation.duration") ? rate_key : "simulation.duration", b);
+}
 
 std::string resolve_scenario(const std::string& name_or_path) {
   return resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
@@ -200,7 +223,8 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
   {
     IniReader pre(doc);
     duration = pre.number_or("simulation.duration", 60.0);
-    if (!(duration > 0)) pre.fail("simulation.duration", "must be > 0");
+    if (!(duration > 0 && duration <= kMaxDuration))
+      pre.fail("simulation.duration", "must be in (0, " + std::to_string(static_cast<long>(kMaxDuration)) + "] s");
   }
   Reader R(doc, duration);
   IniReader& r = R.raw();
@@ -228,7 +252,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
     for (const auto& en : doc.entries())
       if (en.key.rfind("aircraft.", 0) == 0) {
         const std::string k = en.key.substr(9);
-        if (e.key() == k || e.key() == "aircraft." + k) throw InputError(en.origin, en.line, en.key, e.what());
+        if (e.key() == k || e.key() == "aircraft." + k) throw InputError(en.origin, en.line, en.key, e.message());
       }
     throw;
   }
@@ -236,17 +260,23 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
   for (const auto& e : doc.entries())
     if (e.key.rfind("aircraft.", 0) == 0 && e.key != "aircraft.file") r.string(e.key);  // mark used
 
-  s.trim.Va = R.positive("trim.airspeed", 25.0);
-  s.trim.altitude_m = R.num("trim.altitude", 100.0);
-  s.trim.gamma = R.num("trim.gamma", 0.0);
+  s.trim.Va = R.positive_upto("trim.airspeed", 1000.0, 25.0);
+  s.trim.altitude_m = R.in("trim.altitude", -1e3, 1e5, 100.0);
+  s.trim.gamma = R.in("trim.gamma", -1.2, 1.2, 0.0);
 
   s.duration_s = duration;
   (void)R.num("simulation.duration", duration);
-  s.control_rate_hz = R.positive("simulation.control_rate", 200.0);
-  s.plant_steps_per_period = static_cast<int>(R.positive("simulation.plant_steps", 1.0));
+  s.control_rate_hz = R.positive_upto("simulation.control_rate", 1e5, 200.0);
+  s.plant_steps_per_period = static_cast<int>(r.integer_or("simulation.plant_steps", 1, 1000, 1));
   s.integrator = sim::parse_integrator(R.choice("simulation.integrator", {"rk4", "arkode", "arkode-adaptive", "cvode"}, "rk4"));
   s.log_rate_hz = R.positive("simulation.log_rate", s.control_rate_hz);
   if (s.log_rate_hz > s.control_rate_hz) r.fail("simulation.log_rate", "cannot exceed the control rate");
+  const std::string log_mode = R.choice("simulation.log", {"full", "bounded", "none"}, "full");
+  s.log_mode = log_mode == "bounded" ? sim::LogMode::Bounded : log_mode == "none" ? sim::LogMode::None : sim::LogMode::Full;
+  s.log_max_samples = static_cast<long>(r.integer_or("simulation.log_max_samples", 2, 10000000, s.log_max_samples));
+  if (r.has("simulation.log_max_samples") && s.log_mode != sim::LogMode::Bounded)
+    r.fail("simulation.log_max_samples", "applies only with simulation.log = bounded");
+  check_history_size(s, kMaxHistoryBytes, sizeof(double), r, "simulation.log_rate");
 
   // Reference.
   s.reference.roll = R.schedule("reference.roll_deg");
@@ -255,14 +285,14 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
   s.reference.yaw_coordinated = R.choice("reference.yaw", {"coordinated", "schedule"}, "coordinated") == "coordinated";
   s.reference.smoothing = R.choice("reference.smoothing", {"prefilter", "none"}, "prefilter") == "prefilter"
                               ? control::Smoothing::Prefilter : control::Smoothing::None;
-  s.reference.prefilter_wn = R.positive("reference.prefilter_wn", s.reference.prefilter_wn);
-  s.reference.prefilter_zeta = R.positive("reference.prefilter_zeta", s.reference.prefilter_zeta);
+  s.reference.prefilter_wn = R.positive_upto("reference.prefilter_wn", 1e3, s.reference.prefilter_wn);
+  s.reference.prefilter_zeta = R.positive_upto("reference.prefilter_zeta", 100, s.reference.prefilter_zeta);
 
   // Faults.
   read_surface(R, "elevator", s.faults.surface[0]);
   read_surface(R, "aileron", s.faults.surface[1]);
   read_surface(R, "rudder", s.faults.surface[2]);
-  s.faults.throttle_loe = R.num("faults.throttle.loe", 0.0);
+  s.faults.throttle_loe = R.in("faults.throttle.loe", 0, 1, 0.0);
   if (s.faults.throttle_loe < 0 || s.faults.throttle_loe >= 1) r.fail("faults.throttle.loe", "must be in [0, 1)");
   s.faults.throttle_window = R.window("faults.throttle.");
   read_gyro(R, "p", s.faults.gyro[0]);
@@ -273,22 +303,23 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
                       : pitot == "frozen"        ? faults::PitotMode::Frozen
                                                  : faults::PitotMode::None;
   s.faults.pitot.onset_s = R.onset("faults.pitot.onset", s.faults.pitot.mode == faults::PitotMode::None ? faults::kNever : 0.0);
-  s.faults.pitot.tau_s = R.positive("faults.pitot.tau", 1.0);
+  s.faults.pitot.tau_s = R.positive_upto("faults.pitot.tau", 1e6, 1.0);
 
   // Icing of the airframe.
-  s.icing.eta_final = R.nonneg("icing.eta_final", 0.0);
+  s.icing.eta_final = R.in("icing.eta_final", 0, 1, 0.0);
   s.icing.onset_s = R.onset("icing.onset", 0.0);
-  s.icing.transient_s = R.nonneg("icing.transient", 0.0);
-  const double kscale = R.nonneg("icing.kprime_scale", 1.0);
+  s.icing.transient_s = R.in("icing.transient", 0, kMaxDuration, 0.0);
+  const double kscale = R.in("icing.kprime_scale", 0, 100, 1.0);
   for (const auto& f : model::aero_coeff_fields()) s.aircraft.icing_kprime.*f.member *= kscale;
 
   // Sensors.
   s.sensors.noise = R.boolean("sensors.noise", true);
-  s.sensors.gyro_noise_density_rad_s_rthz = R.nonneg("sensors.gyro_noise_density_deg_s_rthz", s.sensors.gyro_noise_density_rad_s_rthz / kDeg) * kDeg;
+  s.sensors.gyro_noise_density_rad_s_rthz = R.in("sensors.gyro_noise_density_deg_s_rthz", 0, 1e3, s.sensors.gyro_noise_density_rad_s_rthz / kDeg) * kDeg;
   s.sensors.gyro_bias_rad_s = R.vec3("sensors.gyro_bias_deg_s", Eigen::Vector3d::Zero(), kDeg);
-  s.sensors.attitude_noise_rad = R.nonneg("sensors.attitude_noise_deg", s.sensors.attitude_noise_rad / kDeg) * kDeg;
-  s.sensors.pitot_noise_pa = R.nonneg("sensors.pitot_noise_pa", s.sensors.pitot_noise_pa);
-  s.sensors.airdata_angle_noise_rad = R.nonneg("sensors.airdata_noise_deg", s.sensors.airdata_angle_noise_rad / kDeg) * kDeg;
+  if ((s.sensors.gyro_bias_rad_s.array().abs() > 1e4 * kDeg).any()) r.fail("sensors.gyro_bias_deg_s", "must be within +/-10000 deg/s");
+  s.sensors.attitude_noise_rad = R.in("sensors.attitude_noise_deg", 0, 180, s.sensors.attitude_noise_rad / kDeg) * kDeg;
+  s.sensors.pitot_noise_pa = R.in("sensors.pitot_noise_pa", 0, 1e5, s.sensors.pitot_noise_pa);
+  s.sensors.airdata_angle_noise_rad = R.in("sensors.airdata_noise_deg", 0, 180, s.sensors.airdata_angle_noise_rad / kDeg) * kDeg;
 
   // Controller.
   auto& c = s.controller;
@@ -296,66 +327,69 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
   c.variant = v == "ndi" ? sim::Variant::Ndi : v == "ndi_rbf" ? sim::Variant::NdiRbf : v == "ndi_ndo" ? sim::Variant::NdiNdo : sim::Variant::NdiRbfNdo;
   c.ndi.lambda_Phi = R.vec3("controller.lambda_phi", c.ndi.lambda_Phi);
   c.ndi.lambda_omega = R.vec3("controller.lambda_omega", c.ndi.lambda_omega);
-  if ((c.ndi.lambda_Phi.array() <= 0).any()) r.fail("controller.lambda_phi", "gains must be > 0");
-  if ((c.ndi.lambda_omega.array() <= 0).any()) r.fail("controller.lambda_omega", "gains must be > 0");
+  if ((c.ndi.lambda_Phi.array() <= 0).any() || (c.ndi.lambda_Phi.array() > 1e4).any()) r.fail("controller.lambda_phi", "gains must be in (0, 1e4]");
+  if ((c.ndi.lambda_omega.array() <= 0).any() || (c.ndi.lambda_omega.array() > 1e4).any()) r.fail("controller.lambda_omega", "gains must be in (0, 1e4]");
   c.omega_c_dot_feedforward = R.boolean("controller.omega_c_dot_feedforward", false);
-  c.omega_c_dot_tau_s = R.nonneg("controller.omega_c_dot_tau", c.omega_c_dot_tau_s);
-  c.airspeed.kp = R.nonneg("airspeed.kp", c.airspeed.kp);
-  c.airspeed.ki = R.nonneg("airspeed.ki", c.airspeed.ki);
+  c.omega_c_dot_tau_s = R.in("controller.omega_c_dot_tau", 0, 1e3, c.omega_c_dot_tau_s);
+  c.airspeed.kp = R.in("airspeed.kp", 0, 1e3, c.airspeed.kp);
+  c.airspeed.ki = R.in("airspeed.ki", 0, 1e3, c.airspeed.ki);
 
   auto& b = c.rbf;
   b.law = R.choice("rbf.law", {"stable", "paper_printed"}, "stable") == "stable" ? control::RbfLaw::Stable : control::RbfLaw::PaperPrinted;
   b.input = R.choice("rbf.input", {"command", "command_rate"}, "command") == "command" ? control::RbfInput::Command : control::RbfInput::CommandRate;
-  b.centres = static_cast<int>(R.positive("rbf.centres", b.centres));
-  b.centre_min = R.num("rbf.centre_min", b.centre_min);
-  b.centre_max = R.num("rbf.centre_max", b.centre_max);
+  // The kernel count is centres^dims (+1): bounding centres first keeps that product small.
+  b.centres = static_cast<int>(r.integer_or("rbf.centres", 1, control::kMaxRbfFeatures, b.centres));
+  b.centre_min = R.in("rbf.centre_min", -1e3, 1e3, b.centre_min);
+  b.centre_max = R.in("rbf.centre_max", -1e3, 1e3, b.centre_max);
   if (!(b.centre_max >= b.centre_min)) r.fail("rbf.centre_max", "must be >= centre_min");
-  b.width = R.positive("rbf.width", b.width);
-  b.rate_scale_rad_s = R.positive("rbf.rate_scale", b.rate_scale_rad_s);
+  b.width = R.positive_upto("rbf.width", 1e3, b.width);
+  b.rate_scale_rad_s = R.positive_upto("rbf.rate_scale", 1e3, b.rate_scale_rad_s);
   b.constant_unit = R.boolean("rbf.constant_unit", b.constant_unit);
   if (b.features() > control::kMaxRbfFeatures) r.fail("rbf.centres", "too many kernels: at most " + std::to_string(control::kMaxRbfFeatures) + " per surface");
   b.gamma = R.vec3("rbf.gamma", b.gamma);
-  if ((b.gamma.array() < 0).any()) r.fail("rbf.gamma", "adaptation gains must be >= 0");
+  if ((b.gamma.array() < 0).any() || (b.gamma.array() > 1e6).any()) r.fail("rbf.gamma", "adaptation gains must be in [0, 1e6]");
   const std::string mod = R.choice("rbf.modification", {"none", "sigma", "e"}, "sigma");
   b.modification = mod == "sigma" ? control::RbfModification::Sigma : mod == "e" ? control::RbfModification::E : control::RbfModification::None;
-  b.sigma = R.nonneg("rbf.sigma", b.sigma);
-  b.e_mod = R.nonneg("rbf.e_mod", b.e_mod);
-  b.projection_bound = R.nonneg("rbf.projection_bound", b.projection_bound);
+  b.sigma = R.in("rbf.sigma", 0, 1e6, b.sigma);
+  b.e_mod = R.in("rbf.e_mod", 0, 1e6, b.e_mod);
+  b.projection_bound = R.in("rbf.projection_bound", 0, 1e3, b.projection_bound);
 
   auto& n = c.ndo;
   if (r.has("ndo.poles")) {
     const auto parts = split(r.string("ndo.poles"), ',');
     if (parts.size() != 2) r.fail("ndo.poles", "give two eigenvalues per channel, e.g. -4, -5 or -4+2j, -4-2j");
     n.poles_per_channel = {parse_complex(parts[0], r, "ndo.poles"), parse_complex(parts[1], r, "ndo.poles")};
+    for (const auto& p : n.poles_per_channel)
+      if (std::abs(p) > 1e4) r.fail("ndo.poles", "eigenvalues must be within 1e4 of the origin");
   }
   n.match = R.choice("ndo.match", {"polynomial", "sorted"}, "polynomial") == "polynomial" ? observer::EigenMatch::Polynomial : observer::EigenMatch::Sorted;
-  n.tolerance = R.positive("ndo.tolerance", n.tolerance);
+  n.tolerance = R.positive_upto("ndo.tolerance", 1.0, n.tolerance);
 
   // Failure criteria (a campaign's [failure] section lands here too).
   auto& f = s.failure;
-  f.attitude_error_rad = R.positive("failure.attitude_error_deg", f.attitude_error_rad / kDeg) * kDeg;
-  f.heading_error_rad = R.positive("failure.heading_error_deg", f.heading_error_rad / kDeg) * kDeg;
-  f.bank_rad = R.positive("failure.bank_deg", f.bank_rad / kDeg) * kDeg;
-  f.pitch_rad = R.positive("failure.pitch_deg", f.pitch_rad / kDeg) * kDeg;
-  f.alpha_max_rad = R.positive("failure.alpha_deg", f.alpha_max_rad / kDeg) * kDeg;
-  f.airspeed_min = R.positive("failure.airspeed_min", f.airspeed_min);
-  f.airspeed_max = R.positive("failure.airspeed_max", f.airspeed_max);
+  f.attitude_error_rad = R.positive_upto("failure.attitude_error_deg", 180, f.attitude_error_rad / kDeg) * kDeg;
+  f.heading_error_rad = R.positive_upto("failure.heading_error_deg", 180, f.heading_error_rad / kDeg) * kDeg;
+  f.bank_rad = R.positive_upto("failure.bank_deg", 180, f.bank_rad / kDeg) * kDeg;
+  f.pitch_rad = R.positive_upto("failure.pitch_deg", 90, f.pitch_rad / kDeg) * kDeg;
+  f.alpha_max_rad = R.positive_upto("failure.alpha_deg", 90, f.alpha_max_rad / kDeg) * kDeg;
+  f.airspeed_min = R.positive_upto("failure.airspeed_min", 1000.0, f.airspeed_min);
+  f.airspeed_max = R.positive_upto("failure.airspeed_max", 1000.0, f.airspeed_max);
   if (!(f.airspeed_max > f.airspeed_min)) r.fail("failure.airspeed_max", "must exceed failure.airspeed_min");
-  f.altitude_loss_m = R.positive("failure.altitude_loss", f.altitude_loss_m);
-  f.recovery_band_rad = R.positive("failure.recovery_band_deg", f.recovery_band_rad / kDeg) * kDeg;
-  f.wall_time_limit_s = R.positive("failure.wall_time_limit", f.wall_time_limit_s);
+  f.altitude_loss_m = R.positive_upto("failure.altitude_loss", 1e5, f.altitude_loss_m);
+  f.recovery_band_rad = R.positive_upto("failure.recovery_band_deg", 180, f.recovery_band_rad / kDeg) * kDeg;
+  f.wall_time_limit_s = R.positive_upto("failure.wall_time_limit", 1e6, f.wall_time_limit_s);
 
   // Wind and seeds.
   s.wind_NED = R.vec3("wind.steady_ned", Eigen::Vector3d::Zero());
   s.gusts = R.boolean("wind.gusts", false);
-  const double gscale = R.nonneg("wind.gust_scale", 1.0);
+  if ((s.wind_NED.array().abs() > 200).any()) r.fail("wind.steady_ned", "must be within +/-200 m/s");
+  const double gscale = R.in("wind.gust_scale", 0, 100, 1.0);
   s.dryden.sigma_u *= gscale;
   s.dryden.sigma_v *= gscale;
   s.dryden.sigma_w *= gscale;
-  const double seed = R.nonneg("seeds.seed", 1.0);
-  if (seed != std::floor(seed)) r.fail("seeds.seed", "must be a non-negative integer");
-  s.seed = static_cast<std::uint64_t>(seed);
-  s.run_index = static_cast<std::uint64_t>(R.nonneg("seeds.run", 0.0));
+  constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
+  s.seed = static_cast<std::uint64_t>(r.integer_or("seeds.seed", 0, kMaxSeed, 1));
+  s.run_index = static_cast<std::uint64_t>(r.integer_or("seeds.run", 0, kMaxSeed, 0));
   (void)r.string_or("scenario.name", "");
   (void)r.string_or("scenario.description", "");
   R.finish();

@@ -19,6 +19,13 @@ struct LoadedScenario {
 /// (section.key=value), validates it, and loads the aircraft it names.
 LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& overrides = {});
 sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
+/// A run's history is held in memory: a log that would exceed this is refused up front.
+constexpr std::size_t kMaxHistoryBytes = std::size_t{1} << 30;
+/// Refuses (on simulation.duration, or on rate_key if only that is set) a history above max_bytes,
+/// stored with bytes_per_value per sample and channel.
+void check_history_size(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value, IniReader& r,
+                        const std::string& rate_key);
+
 /// The scenario file a name or path refers to (shipped name: campaigns/scenarios/NAME.ini).
 std::string resolve_scenario(const std::string& name_or_path);
 

@@ -75,6 +75,24 @@ std::vector<Channel> closed_loop_channels() {
   return c;
 }
 
+namespace {
+long control_steps(const Scenario& s) { return std::lround(s.duration_s * s.control_rate_hz); }
+}  // namespace
+
+long log_every_steps(const Scenario& s) {
+  long every = std::max(1L, std::lround(s.control_rate_hz / s.log_rate_hz));
+  if (s.log_mode == LogMode::Bounded && s.log_max_samples > 0) {
+    const long n = control_steps(s) + 1;
+    every = std::max(every, (n + s.log_max_samples - 1) / s.log_max_samples);
+  }
+  return every;
+}
+
+long history_samples(const Scenario& s) {
+  if (s.log_mode == LogMode::None) return 0;
+  return control_steps(s) / log_every_steps(s) + 1;
+}
+
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {
   ClosedLoopResult res;
   simulate_closed_loop(s, opt, res);
@@ -88,6 +106,8 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   if (!opt.log) res.series = TimeSeries();
   else if (res.series.channels().size() != static_cast<std::size_t>(kCount)) res.series = TimeSeries(closed_loop_channels());
   else res.series.clear();
+  const bool log = opt.log && s.log_mode != LogMode::None;
+  if (!log) res.series = TimeSeries();
   const model::AircraftParams& ac = s.aircraft;
   res.trim = trim::trim(ac, s.trim);
   res.ndo = opt.ndo_design ? *opt.ndo_design : observer::design_ndo(s.controller.ndo);
@@ -104,9 +124,9 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
 
   const Variant variant = s.controller.variant;
   const double Ts = 1.0 / s.control_rate_hz;
-  const long n_steps = std::lround(s.duration_s * s.control_rate_hz);
-  const long log_every = std::max(1L, std::lround(s.control_rate_hz / s.log_rate_hz));
-  if (opt.log) res.series.reserve(static_cast<std::size_t>(n_steps / log_every + 2));
+  const long n_steps = control_steps(s);
+  const long log_every = log_every_steps(s);
+  if (log) res.series.reserve(static_cast<std::size_t>(history_samples(s) + 1));
 
   // Controller's model: the same aircraft, clean (no icing, no faults).
   const model::AeroCoeffs& C_clean = ac.aero;
@@ -219,7 +239,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     ms.fs_est = f_hat;
     const bool inside = monitor.observe(ms);
 
-    if (opt.log && k % log_every == 0) {
+    if (log && k % log_every == 0) {
       const Eigen::Vector3d fs = s.faults.gyro_fault(t);
       std::array<double, kCount> row{};
       row[kTime] = t;

@@ -36,6 +36,10 @@ struct ControllerParams {
   control::AirspeedHoldGains airspeed;
 };
 
+/// What a run keeps of its history: every log_rate sample, the whole run thinned to at most
+/// log_max_samples samples (for long runs), or nothing (the metrics come from the monitors anyway).
+enum class LogMode { Full, Bounded, None };
+
 struct Scenario {
   model::AircraftParams aircraft;  ///< the true aircraft; the controller uses its clean copy
   trim::TrimRequest trim;          ///< initial trim (Va, gamma, altitude)
@@ -44,6 +48,8 @@ struct Scenario {
   int plant_steps_per_period = 1;  ///< RK4/ARKODE-fixed steps inside each control period
   IntegratorKind integrator = IntegratorKind::Rk4;
   double log_rate_hz = 200;
+  LogMode log_mode = LogMode::Full;
+  long log_max_samples = 100000;  ///< Bounded mode
   control::ReferenceParams reference;
   faults::FaultSet faults;
   model::IcingSchedule icing;
@@ -76,6 +82,11 @@ struct ClosedLoopResult {
 };
 
 std::vector<Channel> closed_loop_channels();
+
+/// Control steps between two logged samples, and the samples a logged run keeps (0 for LogMode::None):
+/// the loop and the up-front size checks use the same numbers.
+long log_every_steps(const Scenario& s);
+long history_samples(const Scenario& s);
 
 /// Runs one scenario. Throws SolveError before the run if the trim or the NDO design fails. A run that
 /// trips a failure criterion, goes non-finite or exceeds its wall-time limit ends early with its

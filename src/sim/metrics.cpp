@@ -30,6 +30,7 @@ WindowStats stats(const std::vector<double>& t, const std::vector<double>& a, co
 
 RunMetrics compute_metrics(const TimeSeries& ts, const Scenario& s) {
   RunMetrics m;
+  if (ts.channels().empty()) return m;  // no history kept (simulation.log = none): nothing to window
   const auto& t = ts.column("time");
   const double t_end = t.empty() ? 0.0 : t.back();
   const double onset = std::min(s.faults.first_onset(), t_end);

@@ -16,6 +16,7 @@ const char* status_name(RunStatus s) {
     case RunStatus::NonFinite: return "non_finite";
     case RunStatus::SolverFailure: return "solver_failure";
     case RunStatus::Timeout: return "timeout";
+    case RunStatus::InvalidInput: return "invalid_input";
   }
   return "?";
 }

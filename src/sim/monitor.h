@@ -12,9 +12,13 @@
 
 namespace ftcmc::sim {
 
-enum class RunStatus : int { Ok = 0, LossOfControl, Stall, Envelope, NonFinite, SolverFailure, Timeout };
-constexpr int kRunStatusCount = 7;
+/// InvalidInput: the drawn scenario breaks the scenario's own rules (an onset after its end), so the
+/// run was not flown. It is not a failure of the law and is left out of the failure rates.
+enum class RunStatus : int { Ok = 0, LossOfControl, Stall, Envelope, NonFinite, SolverFailure, Timeout, InvalidInput };
+constexpr int kRunStatusCount = 8;
 const char* status_name(RunStatus s);
+/// A failure of the flight: every status but ok and invalid_input.
+inline bool is_failure(RunStatus s) { return s != RunStatus::Ok && s != RunStatus::InvalidInput; }
 
 /// Failure thresholds (defaults: a small UAV's envelope around the paper's 25 m/s trim).
 struct FailureCriteria {

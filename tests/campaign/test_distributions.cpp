@@ -60,3 +60,43 @@ TEST(Distributions, BadTextIsRefusedWithAReason) {
                           "loguniform(0, 1)", "truncnormal(0, 1, 2, 1)", "uniform 0 1", "choice()", "uniform(a, b)"})
     EXPECT_THROW(parse_distribution(bad), std::invalid_argument) << bad;
 }
+
+TEST(Distributions, TruncatedNormalTailsMatchScipy) {
+  // Reference quantiles from scipy 1.10 (scipy.stats.truncnorm.ppf, which works in log space), for
+  // windows at the mode, 5 sigma out and 86 sigma out (where Q(a) underflows a double).
+  struct Case {
+    double a, b;
+    double q[5];  // at u = 1e-9, 0.1, 0.5, 0.9, 1 - 1e-9
+  };
+  const Case cases[] = {
+      {86.5, 87.5, {86.50000000001158, 86.50121786934686, 86.50801182072541, 86.52661183209723, 86.7392126428834}},
+      {-87.5, -86.5, {-86.73921264255739, -86.52661183209723, -86.50801182072541, -86.50121786934686, -86.50000000001158}},
+      {5, 6, {5.000000000192144, 5.020202578936887, 5.131371763283919, 5.421484350937918, 5.999999952983799}},
+      {-1, 2, {-0.9999999966169687, -0.7046478210947453, 0.17116391801782455, 1.2557153641502148, 1.9999999848383003}},
+      {-40, -38, {-38.54112466953623, -38.060504366902954, -38.018223745586276, -38.00277062814434, -38.0000000000263}},
+  };
+  const double u[5] = {1e-9, 0.1, 0.5, 0.9, 1 - 1e-9};
+  constexpr double kTol = 1e-9;  // scipy's own two tails agree to ~3e-12 relative here
+  for (const Case& c : cases)
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(truncated_normal_quantile(c.a, c.b, u[i]), c.q[i], kTol * std::abs(c.q[i])) << c.a << " " << u[i];
+}
+
+TEST(Distributions, FarTailTruncNormalIsSampledNotPinnedToTheBound) {
+  // truncnormal(13.5, 1, 100, 101): the window starts 86.5 sigma above the mean. Its samples must
+  // spread over the window like the tail they are (x - a ~ exponential with rate 86.5), with the
+  // analytic mean scipy gives (13.5 + 86.51155760559435).
+  const Distribution d = parse_distribution("truncnormal(13.5, 1, 100, 101)");
+  EXPECT_NEAR(d.mean(), 13.5 + 86.51155760559435, 1e-9);
+  const auto [m, v] = sample_moments(d, 20000);
+  EXPECT_NEAR(m, d.mean(), 5 * std::sqrt(d.variance() / 20000));
+  EXPECT_GT(v, 0.5 * d.variance());
+  EXPECT_GT(d.value(0.5), 100.0 + 1e-3);
+  EXPECT_LT(d.value(0.5), 101.0);
+  EXPECT_LT(d.value(0.1), d.value(0.2));
+}
+
+TEST(Distributions, ChoiceRefusesDuplicatesAndEmptyValues) {
+  EXPECT_THROW(parse_distribution("choice(none, none)"), std::invalid_argument);
+  EXPECT_THROW(parse_distribution("choice(1, 2, 1)"), std::invalid_argument);
+  EXPECT_THROW(parse_distribution("choice(a, , b)"), std::invalid_argument);
+}

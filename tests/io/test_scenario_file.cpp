@@ -73,7 +73,7 @@ TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
   const Bad cases[] = {
       {"loe = 0.4", "loe = 1.0", "faults.elevator.loe", "[0, 1)"},
       {"loe_onset = 10", "loe_onset = 75", "faults.elevator.loe_onset", "after the end"},
-      {"transient = 15", "transient = -1", "icing.transient", ">= 0"},
+      {"transient = 15", "transient = -1", "icing.transient", "must be in [0, "},
       {"variant = ndi_rbf_ndo", "variant = pid", "controller.variant", "not one of"},
       {"control_rate = 200", "control_rate = fast", "simulation.control_rate", "not a number"},
       {"[rbf]\n", "[rbf]\nlearning_rate = 3\n", "rbf.learning_rate", "unknown key"},
@@ -81,6 +81,19 @@ TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
       {"poles = -4, -5", "poles = -4", "ndo.poles", "two eigenvalues"},
       {"roll_deg = 5:20", "roll_deg = 5=20", "reference.roll_deg", "time:value"},
       {"file = aerosonde", "file = aerosonde\nmass = heavy", "aircraft.mass", "not a number"},
+      // Whole-number keys take whole numbers in range, nothing that a cast would bend.
+      {"plant_steps = 1 ", "plant_steps = 1.5 ", "simulation.plant_steps", "whole number in [1, 1000]"},
+      {"plant_steps = 1 ", "plant_steps = 0.5 ", "simulation.plant_steps", "whole number"},
+      {"plant_steps = 1 ", "plant_steps = 1e12 ", "simulation.plant_steps", "whole number"},
+      {"centres = 7", "centres = 65536", "rbf.centres", "whole number in [1, 32]"},
+      {"centres = 7", "centres = 1e10", "rbf.centres", "whole number"},
+      {"seed = 1", "seed = 1e30", "seeds.seed", "whole number"},
+      {"seed = 1", "seed = -1", "seeds.seed", "whole number"},
+      // Physically meaningless values are out of range, not flown.
+      {"file = aerosonde", "file = aerosonde\nmass = 1e308", "aircraft.mass", "at most"},
+      {"duration = 60 ", "duration = 1e9 ", "simulation.duration", "must be in (0, "},
+      // A history that would not fit in memory is refused up front, with its size.
+      {"duration = 60 ", "duration = 1e6 ", "simulation.duration", "MB of history"},
   };
   const std::string base = paper_text();
   const std::string path = ::testing::TempDir() + "/bad_scenario.ini";

@@ -1,0 +1,126 @@
+// campaign, summary, replay and bench.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "campaign/replay.h"
+#include "campaign/runner.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "io/campaign_file.h"
+#include "io/campaign_output.h"
+#include "io/run_output.h"
+#include "perf/bench.h"
+#include "sim/metrics.h"
+#include "util/error.h"
+#include "util/utc_time.h"
+#include "version.h"
+
+namespace ftcmc::cli {
+
+int cmd_campaign(const std::vector<std::string>& args) {
+  po::options_description d("campaign options");
+  d.add_options()("campaign", po::value<std::string>(), "campaign file (or a shipped name: smoke, paper_robustness, ...)")(
+      "out", po::value<std::string>(), "HDF5 output file (required)")(
+      "threads", number_value("0"), "worker threads (0 = number of cores)")(
+      "runs", number_value(), "override campaign.runs")("seed", number_value(), "override campaign.seed")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override a key: campaign.*, dispersions.*, failure.*, output.* of the campaign, or any scenario key (repeatable)")(
+      "resume", "continue an interrupted campaign from its journal")("force", "overwrite an existing output")(
+      "quiet", "no progress and no summary");
+  po::positional_options_description pos;
+  pos.add("campaign", 1);
+  const Parsed p = parse("campaign", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
+  if (!vm.count("out")) throw InputError("", 0, "--out", "required option missing");
+  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
+  io::CampaignOverrides ov;
+  ov.sets = sets_of(vm);
+  if (const auto r = integer_option(vm, "runs", 1, campaign::kMaxRuns)) ov.runs = static_cast<long>(*r);
+  if (const auto s = integer_option(vm, "seed", 0, std::numeric_limits<long long>::max())) ov.seed = *s;
+  const int threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
+  io::SourceCache cache;
+  const campaign::CampaignSpec c = io::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
+  campaign::RunnerOptions o;
+  o.threads = threads;
+  o.out = vm["out"].as<std::string>();
+  o.resume = vm.count("resume") > 0;
+  o.force = vm.count("force") > 0;
+  o.quiet = vm.count("quiet") > 0;
+  const campaign::RunnerReport r = campaign::run_campaign(c, o, cache);
+  if (r.interrupted && !r.complete) {
+    std::fprintf(stderr, "ftcmc campaign: interrupted; %s holds the %ld completed runs; continue with --resume\n", o.out.c_str(), r.records);
+    return kExitInterrupted;
+  }
+  if (!o.quiet && !r.already_complete) {
+    std::fprintf(stderr, "ftcmc campaign: %ld simulations in %.1f s (%.1f sims/s) -> %s\n", r.simulations_done, r.wall_s,
+                 r.simulations_done / std::max(r.wall_s, 1e-9), o.out.c_str());
+    std::cout << io::format_summary(io::read_summary(o.out), false);
+  }
+  return kExitOk;
+}
+
+int cmd_bench(const std::vector<std::string>& args) {
+  po::options_description d("bench options");
+  d.add_options()("threads", number_value("0"), "campaign threads (0 = number of cores)")(
+      "runs", number_value("50"), "runs of paper_robustness (x 4 variants) for the campaign figure")("json", "print JSON");
+  const Parsed p = parse("bench", args, d);
+  if (p.help) return kExitOk;
+  perf::BenchOptions o;
+  o.threads = static_cast<int>(*integer_option(p.vm, "threads", 0, 1024));
+  o.campaign_runs = static_cast<long>(*integer_option(p.vm, "runs", 1, 1000000));
+  std::cout << perf::format_bench(perf::run_bench(o), p.vm.count("json") > 0);
+  return kExitOk;
+}
+
+int cmd_summary(const std::vector<std::string>& args) {
+  po::options_description d("summary options");
+  d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")("json", "print JSON");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  const Parsed p = parse("summary", args, d, &pos);
+  if (p.help) return kExitOk;
+  if (!p.vm.count("file")) throw InputError("", 0, "file", "give the campaign output file");
+  std::cout << io::format_summary(io::read_summary(p.vm["file"].as<std::string>()), p.vm.count("json") > 0);
+  return kExitOk;
+}
+
+int cmd_replay(const std::vector<std::string>& args) {
+  po::options_description d("replay options");
+  d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")("run", number_value(), "run index K (required)")(
+      "variant", po::value<std::string>(), "variant name (default: the campaign's first)")(
+      "out", po::value<std::string>(), "HDF5 output of the replayed run (required)")("force", "overwrite --out");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  const Parsed p = parse("replay", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  const std::string f = required_string(vm, "file"), out = required_string(vm, "out");
+  const auto run = integer_option(vm, "run", 0, campaign::kMaxRuns - 1);
+  if (!run) throw InputError("", 0, "--run", "required option missing");
+  const long k = static_cast<long>(*run);
+  check_output(out, vm.count("force") > 0, {f});
+  const std::optional<std::string> variant = vm.count("variant") ? std::optional<std::string>(vm["variant"].as<std::string>()) : std::nullopt;
+  const campaign::ReplayResult rr = campaign::replay_run(f, k, variant);
+  if (rr.full.series.size() > 0) {
+    const sim::RunMetrics m = sim::compute_metrics(rr.full.series, rr.scenario);
+    const std::map<std::string, std::string> attrs = {
+        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"created", utc_now()},
+        {"command", command_line("replay", args)}, {"scenario", f + " run " + std::to_string(k)},
+        {"scenario_text", rr.scenario_text}, {"aircraft", rr.scenario.aircraft.name}, {"variant", rr.variant},
+        {"status", sim::status_name(rr.full.status)}, {"reason", rr.full.reason}, {"run", std::to_string(k)}};
+    io::write_run_h5(out, rr.full, m, attrs);
+  }
+  for (const auto& diff : rr.differences) std::fprintf(stderr, "ftcmc replay: %s differs: %s\n", rr.variant.c_str(), diff.c_str());
+  std::printf("replayed run %ld, variant %s: %s%s%s; inputs and metrics %s the campaign's row\n", k, rr.variant.c_str(),
+              sim::status_name(static_cast<sim::RunStatus>(rr.record.status)), rr.record.reason.empty() ? "" : " - ",
+              rr.record.reason.c_str(),
+              !rr.row_found ? "(no row: the run is not in the file)" : rr.differences.empty() ? "bit-identical to" : "DIFFER from");
+  return rr.row_found && !rr.differences.empty() ? kExitMismatch : kExitOk;
+}
+
+}  // namespace ftcmc::cli
