@@ -34,6 +34,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   if (*version != io::kCampaignFormatVersion)
     throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version " +
                                       io::kCampaignFormatVersion);
+  (void)io::read_summary(file);  // every index, length and enum of /runs checked before a row is looked up
   const std::string effective = f.attribute("/", "campaign_effective"), scenario_text = f.attribute("/", "scenario_text");
   {  // The stored texts are what was flown only if they still hash to the campaign's hash.
     const std::string hashed = effective + "\n--scenario--\n" + scenario_text;

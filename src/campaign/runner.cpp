@@ -349,7 +349,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
     for (const auto& d : js->damaged) bytes += d.end - d.begin;
     std::fprintf(stderr,
                  "ftcmc campaign: the journal %s has %zu damaged region(s), %llu bytes, skipped; every intact record is kept. "
-                 "Runs without an intact record, flown again: %s\n",
+                 "Runs without an intact record (lost in the damage, or not flown before the stop), flown now: %s\n",
                  jpath.c_str(), js->damaged.size(), static_cast<unsigned long long>(bytes), run_list(pending).c_str());
   }
   const long already = static_cast<long>(done.size());
@@ -444,7 +444,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   rep.failures = failed.load();
   rep.interrupted = g_stop.load() && writer_error.empty();
   if (!writer_error.empty())
-    throw IoError(writer_error + ". The " + std::to_string(already + rep.simulations_done) + " runs recorded before are kept in " +
+    throw IoError(writer_error + io::free_space_note(jpath) + ". The " + std::to_string(already + rep.simulations_done) + " runs recorded before are kept in " +
                   jpath + "; free some space and continue with --resume");
 
   // Assemble the HDF5 file from what the journal really holds (also, partial, after an interrupt, so
@@ -456,7 +456,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
     rep.complete = ar.complete;
     rep.records = ar.records;
   } catch (const std::exception& e) {
-    throw IoError(std::string("cannot write ") + o.out + ": " + e.what() + ". Every completed run is kept in " + jpath +
+    throw IoError(std::string("cannot write ") + o.out + ": " + e.what() + io::free_space_note(o.out) + ". Every completed run is kept in " + jpath +
                   "; free some space and run the same command with --resume to write it");
   }
   if (rep.complete) fs::remove(jpath, ec);

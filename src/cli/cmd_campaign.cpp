@@ -53,7 +53,7 @@ int cmd_campaign(const std::vector<std::string>& args) {
   o.quiet = vm.count("quiet") > 0;
   const campaign::RunnerReport r = campaign::run_campaign(c, o, cache);
   if (r.interrupted && !r.complete) {
-    std::fprintf(stderr, "ftcmc campaign: interrupted; %s holds the %ld completed runs; continue with --resume\n", o.out.c_str(), r.records);
+    std::fprintf(stderr, "ftcmc campaign: interrupted; %s holds the %ld completed simulations; continue with --resume\n", o.out.c_str(), r.records);
     return kExitInterrupted;
   }
   if (!o.quiet && !r.already_complete) {

@@ -21,8 +21,8 @@ constexpr double kMaxCoefficient = 1e4;  // [-] aerodynamic and propeller coeffi
 
 double positive(IniReader& r, const std::string& key, double max) {
   const double v = r.number(key);
-  if (!(v > 0)) r.fail(key, "must be > 0, got " + std::to_string(v));
-  if (v > max) r.fail(key, "must be at most " + std::to_string(max) + ", got " + std::to_string(v));
+  if (!(v > 0)) r.fail(key, "must be > 0, got " + format_number(v));
+  if (v > max) r.fail(key, "must be at most " + format_number(max) + ", got " + format_number(v));
   return v;
 }
 

@@ -1,7 +1,6 @@
 #include "io/hdf5_file.h"
 
 #include <hdf5.h>
-#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,17 +28,6 @@ std::string h5_error_text() {
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, innermost, &s);
   H5Eclear2(H5E_DEFAULT);
   return s.empty() ? "" : " (" + s + ")";
-}
-
-std::string free_space_note(const std::string& path) {
-  struct statvfs st {};
-  const std::string dir = std::filesystem::path(path).parent_path().empty() ? "." : std::filesystem::path(path).parent_path().string();
-  if (::statvfs(dir.c_str(), &st) != 0) return "";
-  const double free_b = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
-  if (free_b > 64.0 * (1 << 20)) return "";
-  char b[96];
-  std::snprintf(b, sizeof b, "; %.0f kB free on the disk holding it", free_b / 1e3);
-  return b;
 }
 
 // Writing: a failure is the disk's or the system's (IoError, exit code 4 in the CLI).

@@ -223,18 +223,16 @@ double IniReader::number_or(const std::string& key, double fallback) {
   return has(key) ? number(key) : fallback;
 }
 
-namespace {
-std::string fmt_bound(double v) {
+std::string format_number(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
 }
-}  // namespace
 
 double IniReader::number_in(const std::string& key, double lo, double hi) {
   const double v = number(key);
   if (!(v >= lo && v <= hi))
-    fail(key, "must be in [" + fmt_bound(lo) + ", " + fmt_bound(hi) + "], got " + fmt_bound(v));
+    fail(key, "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " + format_number(v));
   return v;
 }
 

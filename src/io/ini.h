@@ -88,6 +88,9 @@ std::optional<double> parse_number(const std::string& text);
 /// whole and below 2^53 (exactly representable). Nothing else: 1.5, 1e30 and "7 apples" are refused.
 std::optional<long long> parse_integer(const std::string& text);
 
+/// A number for a message: up to 10 significant digits, no trailing zeros.
+std::string format_number(double v);
+
 /// The INI files read are configuration, not data: larger files are refused unread.
 constexpr std::size_t kMaxIniBytes = 4u << 20;
 

@@ -4,9 +4,11 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -105,6 +107,17 @@ FileLock::~FileLock() {
   if (fd_ < 0) return;
   ::unlink(path_.c_str());  // while still held: nobody can lock this file after it is gone
   ::close(fd_);
+}
+
+std::string free_space_note(const std::string& path) {
+  struct statvfs st {};
+  const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  if (::statvfs(dir.c_str(), &st) != 0) return "";
+  const double free_b = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+  if (free_b > 64.0 * (1 << 20)) return "";
+  char b[96];
+  std::snprintf(b, sizeof b, "; %.0f kB free on that disk now", free_b / 1e3);
+  return b;
 }
 
 std::string temporary_path(const std::string& path) { return path + ".tmp-" + std::to_string(::getpid()); }

@@ -45,6 +45,10 @@ class FileLock {
 /// live writer's temporary file is never touched.
 void remove_stale_temporaries(const std::string& path);
 
+/// "; N kB free on the disk holding it" when that disk has little space left, else "": for the
+/// message of a failed write.
+std::string free_space_note(const std::string& path);
+
 /// "<path>.tmp-<pid>" of this process.
 std::string temporary_path(const std::string& path);
 

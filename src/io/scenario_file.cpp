@@ -52,14 +52,14 @@ class Reader {
   /// In (0, hi].
   double positive_upto(const std::string& key, double hi, double fallback) {
     const double v = positive(key, fallback);
-    if (v > hi) r_.fail(key, "must be at most " + std::to_string(hi));
+    if (v > hi) r_.fail(key, "must be at most " + format_number(hi) + ", got " + format_number(v));
     return v;
   }
   /// A time within the run: 0 <= t <= duration.
   double onset(const std::string& key, double fallback) {
     const double v = num(key, fallback);
     if (v < 0) r_.fail(key, "onset must be >= 0");
-    if (r_.has(key) && v > duration_) r_.fail(key, "onset " + std::to_string(v) + " s is after the end of the run (" + std::to_string(duration_) + " s)");
+    if (r_.has(key) && v > duration_) r_.fail(key, "onset " + format_number(v) + " s is after the end of the run (" + format_number(duration_) + " s)");
     return v;
   }
   faults::Window window(const std::string& prefix) {
@@ -224,7 +224,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
     IniReader pre(doc);
     duration = pre.number_or("simulation.duration", 60.0);
     if (!(duration > 0 && duration <= kMaxDuration))
-      pre.fail("simulation.duration", "must be in (0, " + std::to_string(static_cast<long>(kMaxDuration)) + "] s");
+      pre.fail("simulation.duration", "must be in (0, " + format_number(kMaxDuration) + "] s");
   }
   Reader R(doc, duration);
   IniReader& r = R.raw();
