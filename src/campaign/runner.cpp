@@ -269,8 +269,6 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   // Nothing is removed or written before the paths are checked and the output is ours alone.
   for (const std::string& p : {o.out, jpath, lock_path(o.out)}) io::check_output_path(p, inputs, "--out");
   const io::FileLock lock(lock_path(o.out), o.out, "--out");
-  io::remove_stale_temporaries(o.out);
-  io::remove_stale_temporaries(jpath);
 
   io::JournalHeader hdr;
   hdr.campaign_hash = prov.hash;
@@ -294,10 +292,10 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
     fs::remove(jpath, ec);
   }
   std::optional<io::JournalScan> js = journal_state();
-  if (!js) fs::remove(jpath, ec);
   const bool out_exists = fs::exists(o.out, ec);
   if (!o.resume && (out_exists || js))
     throw InputError(o.out, 0, "--out", "output exists; pass --resume to continue it or --force to overwrite");
+  if (!js) fs::remove(jpath, ec);
   if (o.resume && !js && out_exists) {
     // Assembled earlier: complete (its journal removed), or partial with its journal lost.
     const io::H5Reader f(o.out);
@@ -318,6 +316,10 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
     journal_from_output(o.out, jpath, c, hdr);
     js = journal_state();
   }
+  // Accepted: only now is anything removed. Temporary files of writers that died (kill -9 during an
+  // assembly) are never read; a live writer's are never touched.
+  io::remove_stale_temporaries(o.out);
+  io::remove_stale_temporaries(jpath);
   std::set<std::pair<std::uint32_t, std::uint32_t>> done;
   std::uint64_t valid_end = 0;
   const bool resuming = o.resume && js.has_value();
