@@ -13,6 +13,7 @@ option(FTCMC_BUILD_TESTS "Build the test suite" ON)
 option(FTCMC_BUILD_BENCH "Build the benchmarks" ON)
 option(FTCMC_NATIVE "Compile with -march=native (binaries are not portable)" OFF)
 option(FTCMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FTCMC_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan + coverage)" OFF)
 
 include(GNUInstallDirs)
 
@@ -37,6 +38,13 @@ if(FTCMC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(FTCMC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FTCMC_FUZZ needs clang: CC=clang CXX=clang++ cmake -DFTCMC_FUZZ=ON ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
 
@@ -54,6 +62,9 @@ if(FTCMC_BUILD_TESTS)
 endif()
 if(FTCMC_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(FTCMC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Package config so another project can find_package(ftcmc) and link ftcmc::ftcmc.

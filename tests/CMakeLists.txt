@@ -10,7 +10,7 @@ add_executable(ftcmc_tests
   cli/test_cli.cpp
   control/test_ndi.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
-  io/test_scenario_file.cpp io/test_journal.cpp campaign/test_distributions.cpp campaign/test_design.cpp
+  io/test_scenario_file.cpp io/test_journal.cpp io/test_campaign_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp
   campaign/test_stats.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
 target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -34,6 +34,10 @@ find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 600)
+
+add_test(NAME cli.hostile_files COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hostile_files.py -v)
+set_tests_properties(cli.hostile_files PROPERTIES
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)
 
 add_test(NAME analysis.python
   COMMAND ${DEBIAN_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis/tests -t ${PROJECT_SOURCE_DIR}/analysis -v)

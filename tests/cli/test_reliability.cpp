@@ -49,7 +49,8 @@ std::vector<std::string> campaign_args(const std::string& out, std::vector<std::
 // The clean reference run, flown once for the whole file.
 const std::string& clean_reference() {
   static const std::string path = [] {
-    const std::string p = ::testing::TempDir() + "/reliability_clean.h5";
+    // One per test process: ctest runs the tests of this file in parallel processes.
+    const std::string p = ::testing::TempDir() + "/reliability_clean-" + std::to_string(getpid()) + ".h5";
     const auto r = run(campaign_args(p, {"--force"}));
     if (r.code != 0) ADD_FAILURE() << r.text;
     return p;

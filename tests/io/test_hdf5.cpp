@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+
+#include "util/error.h"
 
 #include "io/hdf5_file.h"
 
@@ -33,4 +36,50 @@ TEST(Hdf5, UncommittedFileLeavesNothing) {
   EXPECT_FALSE(std::filesystem::exists(path));
   for (const auto& e : std::filesystem::directory_iterator(::testing::TempDir()))
     EXPECT_EQ(e.path().filename().string().find("t_hdf5_abandoned.h5.tmp"), std::string::npos);
+}
+
+TEST(Hdf5, TheReaderNamesWhatIsWrongInsteadOfReadingIt) {
+  const std::string dir = ::testing::TempDir();
+  const std::string good = dir + "/t_reader.h5";
+  {
+    H5Writer w(good);
+    w.dataset("/a", {1.0, 2.5}, "1", "floats");
+    w.dataset_int("/i", {1, 2, 3}, "1", "ints");
+    w.dataset_strings("/s", {"x", "yy"}, "strings");
+    w.dataset_2d("/m", {1, 2, 3, 4, 5, 6}, 2, 3, "1", "matrix");
+    w.attribute("/", "note", std::string("hello"));
+    w.attribute("/", "num", 2.5);
+    w.commit();
+  }
+  const H5Reader r(good);
+  EXPECT_EQ(r.ints("/i"), (std::vector<std::int64_t>{1, 2, 3}));
+  EXPECT_EQ(r.strings("/s"), (std::vector<std::string>{"x", "yy"}));
+  EXPECT_EQ(r.read_strings("/s", 1, 1), (std::vector<std::string>{"yy"}));
+  EXPECT_EQ(r.shape2("/m"), (std::pair<std::size_t, std::size_t>{2, 3}));
+  EXPECT_THROW(r.ints("/a"), ftcmc::InputError);       // a float column is not read as int
+  EXPECT_THROW(r.doubles("/m"), ftcmc::InputError);    // wrong rank
+  EXPECT_THROW(r.doubles("/s"), ftcmc::InputError);    // wrong class
+  EXPECT_THROW(r.doubles("/nope/x"), ftcmc::InputError);
+  EXPECT_FALSE(r.has("/nope/x"));
+  EXPECT_THROW(r.attribute("/", "num"), ftcmc::InputError);  // not a string
+  EXPECT_FALSE(r.attribute_if("/", "absent").has_value());
+  std::vector<double> v(3);
+  EXPECT_THROW(r.read_doubles("/a", 1, 2, v.data()), ftcmc::InputError);  // past the end
+  // Not HDF5, truncated, missing, a folder: each said as such.
+  const std::string text = dir + "/t_reader.txt", cut = dir + "/t_reader_cut.h5";
+  std::ofstream(text) << "plain text";
+  std::filesystem::copy_file(good, cut, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(cut, 600);
+  auto message = [](const std::string& p) {
+    try {
+      H5Reader x(p);
+    } catch (const ftcmc::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(text).find("not an HDF5 file"), std::string::npos);
+  EXPECT_NE(message(cut).find("truncated"), std::string::npos) << message(cut);
+  EXPECT_NE(message(dir + "/t_none.h5").find("no such file"), std::string::npos);
+  EXPECT_NE(message(dir).find("not a regular file"), std::string::npos);
 }

@@ -79,3 +79,53 @@ TEST(Ini, OverridesReplaceAndAdd) {
   EXPECT_EQ(split_assignment("aircraft.mass=31.5"), std::make_pair(std::string("aircraft.mass"), std::string("31.5")));
   EXPECT_THROW(split_assignment("novalue"), InputError);
 }
+
+TEST(Ini, WholeNumbersAreWholeAndExact) {
+  EXPECT_EQ(parse_integer("42"), 42);
+  EXPECT_EQ(parse_integer("+7"), 7);
+  EXPECT_EQ(parse_integer("-3"), -3);
+  EXPECT_EQ(parse_integer("1e6"), 1000000);
+  EXPECT_EQ(parse_integer("9223372036854775807"), 9223372036854775807LL);
+  for (const char* bad : {"1.5", "0.5", "1e30", "1e16", "9223372036854775808", "nan", "inf", "", "7 apples", "deg(1)", "0x10"})
+    EXPECT_FALSE(parse_integer(bad).has_value()) << bad;
+  const IniDoc d = IniDoc::parse_string("[s]\nn = 1.5\nm = 12\n", "i.ini");
+  IniReader r(d);
+  EXPECT_EQ(r.integer("s.m", 1, 100), 12);
+  try {
+    r.integer("s.n", 1, 100);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("whole number in [1, 100]"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(r.integer("s.m", 1, 10), InputError);
+}
+
+TEST(Ini, OverridesThatTheTextCouldNotHoldAreRefused) {
+  IniDoc d = IniDoc::parse_string("[a]\nx = 1\n", "o.ini");
+  EXPECT_THROW(d.set("a.x", "1\n[b]\ny = 2"), InputError);
+  EXPECT_THROW(d.set("a.x", "1 # two"), InputError);
+  EXPECT_THROW(d.set("a b.x", "1"), InputError);
+  EXPECT_THROW(d.set("a..x", "1"), InputError);
+  EXPECT_THROW(split_assignment("a.x=\x01"), InputError);
+  d.set("a.y", "deg(5), 3", "campaign.ini", 9);
+  EXPECT_EQ(d.find("a.y")->origin, "campaign.ini");
+  EXPECT_EQ(d.find("a.y")->line, 9);
+  // What is accepted survives the stored text.
+  const IniDoc back = IniDoc::parse_string(d.effective_text(), "back");
+  EXPECT_EQ(back.find("a.y")->value, "deg(5), 3");
+  EXPECT_EQ(back.find("a.x")->value, "1");
+}
+
+TEST(Ini, BinaryTextIsRefusedWithAnEscapedExcerpt) {
+  try {
+    static const char text[] = "[a]\nx = 1\n\x01\x02\x1b[31mred\xff\n";
+    IniDoc::parse_string(std::string(text, sizeof text - 1), "bin.ini");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    const std::string m = e.what();
+    EXPECT_NE(m.find("\\x01\\x02\\x1b[31mred\\xff"), std::string::npos) << m;
+    for (char c : m) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << static_cast<int>(c);
+  }
+}

@@ -116,3 +116,19 @@ TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
     }
   }
 }
+
+TEST(ScenarioFile, ABoundedLogFliesLongRunsInFixedMemory) {
+  // A run too long to log in full is refused with its size; bounded keeps the whole run in at most
+  // log_max_samples samples; none keeps nothing.
+  EXPECT_THROW(io::load_scenario("paper", {{"simulation.duration", "1e6"}}), InputError);
+  const auto b = io::load_scenario("paper", {{"simulation.duration", "1e6"}, {"simulation.log", "bounded"}, {"simulation.log_max_samples", "5000"}});
+  EXPECT_LE(sim::history_samples(b.scenario), 5000);
+  EXPECT_GE(sim::history_samples(b.scenario), 4900);
+  const auto n = io::load_scenario("paper", {{"simulation.duration", "1e6"}, {"simulation.log", "none"}});
+  EXPECT_EQ(sim::history_samples(n.scenario), 0);
+  EXPECT_THROW(io::load_scenario("paper", {{"simulation.log_max_samples", "5000"}}), InputError);  // only with bounded
+  // Bounded and full agree where both fit: the same samples.
+  const auto f = io::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}});
+  auto g = io::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}, {"simulation.log", "bounded"}});
+  EXPECT_EQ(sim::history_samples(f.scenario), sim::history_samples(g.scenario));
+}
