@@ -45,7 +45,9 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   }
   // Rebuild the campaign from the copies stored in the file alone.
   const auto tmp = fs::temp_directory_path() / ("ftcmc-replay-" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
+  std::error_code ec;
+  fs::create_directories(tmp, ec);
+  if (ec) throw IoError("cannot create " + tmp.string() + ": " + ec.message());
   struct Cleanup {
     fs::path p;
     ~Cleanup() {

@@ -122,7 +122,8 @@ std::string command_line(const std::string& cmd, const std::vector<std::string>&
 
 void check_output(const std::string& out, bool force, const std::vector<std::string>& inputs) {
   io::check_output_path(out, inputs, "--out");
-  if (std::filesystem::exists(out) && !force) throw InputError(escaped_excerpt(out, 200), 0, "--out", "output exists; pass --force to overwrite");
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec) && !force) throw InputError(escaped_excerpt(out, 200), 0, "--out", "output exists; pass --force to overwrite");
 }
 
 }  // namespace ftcmc::cli

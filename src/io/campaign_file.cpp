@@ -73,7 +73,8 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   const std::string scen = r.string("campaign.scenario");
   try {
     const std::string local = (std::filesystem::path(base_dir) / scen).string();
-    c.scenario_path = std::filesystem::exists(local) && !std::filesystem::is_directory(local) ? local : resolve_scenario(scen);
+    std::error_code ec;
+    c.scenario_path = std::filesystem::is_regular_file(local, ec) ? local : resolve_scenario(scen);
   } catch (const InputError& e) {
     r.fail("campaign.scenario", std::string("scenario not found: ") + e.what());
   }

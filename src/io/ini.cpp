@@ -19,6 +19,15 @@ namespace po = boost::program_options;
 
 namespace {
 
+// A key is section.name of letters, digits, '_' and '-' (dots between words): what effective_text()
+// writes back as "[section]" and "name = value" and reads back as the same key.
+void check_key(const std::string& key, const std::string& origin, int line) {
+  const auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  bool ok = !key.empty() && key.front() != '.' && key.back() != '.';
+  for (std::size_t i = 0; ok && i < key.size(); ++i) ok = word(key[i]) || (key[i] == '.' && key[i + 1] != '.');
+  if (!ok) throw InputError(origin, line, escaped_excerpt(key), "a key is section.name, of letters, digits, '_' and '-'");
+}
+
 struct ScannedKey {
   std::string key;
   int line;
@@ -51,7 +60,9 @@ std::vector<ScannedKey> scan_lines(const std::string& text, const std::string& n
     if (eq == std::string::npos) throw InputError(name, line, "", "expected 'key = value', got '" + escaped_excerpt(s) + "'");
     const std::string k = trim(s.substr(0, eq));
     if (k.empty()) throw InputError(name, line, "", "missing key before '='");
-    keys.push_back({section.empty() ? k : section + "." + k, line});
+    const std::string full = section.empty() ? k : section + "." + k;
+    check_key(full, name, line);
+    keys.push_back({full, line});
   }
   return keys;
 }
@@ -137,10 +148,7 @@ void IniDoc::set(const std::string& key, const std::string& value, const std::st
 }
 
 void check_assignment(const std::string& key, const std::string& value, const std::string& origin, int line) {
-  const auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
-  bool ok = !key.empty() && key.front() != '.' && key.back() != '.';
-  for (std::size_t i = 0; ok && i < key.size(); ++i) ok = word(key[i]) || (key[i] == '.' && key[i + 1] != '.');
-  if (!ok) throw InputError(origin, line, escaped_excerpt(key), "a key is section.name, of letters, digits, '_' and '-'");
+  check_key(key, origin, line);
   for (char ch : value) {
     const auto c = static_cast<unsigned char>(ch);
     if (c < 0x20 || c == 0x7f)

@@ -235,7 +235,8 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
   std::string path;
   try {
     const std::string local = base_dir.empty() ? file : base_dir + "/" + file;
-    path = resolve_data_file(std::filesystem::exists(local) ? local : file, "aircraft", ".ini", "aircraft");
+    std::error_code ec;
+    path = resolve_data_file(std::filesystem::is_regular_file(local, ec) ? local : file, "aircraft", ".ini", "aircraft");
   } catch (const InputError& e) {
     r.fail("aircraft.file", e.what());
   }

@@ -1,5 +1,8 @@
 #include "io/timeseries_io.h"
 
+#include "io/paths.h"
+#include "util/error.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -81,23 +84,31 @@ void write_timeseries_h5(const std::string& path, const sim::TimeSeries& ts,
 }
 
 void write_timeseries_csv(const std::string& path, const sim::TimeSeries& ts) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  const std::string tmp = temporary_path(path);
+  bool ok = true;
   {
     std::ofstream f(tmp);
-    if (!f) throw std::runtime_error("cannot create '" + tmp + "'");
+    if (!f) throw IoError("cannot create '" + tmp + "'" + free_space_note(tmp));
     for (std::size_t i = 0; i < ts.channels().size(); ++i) f << (i ? "," : "") << ts.channels()[i].name;
     f << '\n';
     char buf[32];
-    for (std::size_t r = 0; r < ts.size(); ++r) {
+    for (std::size_t r = 0; r < ts.size() && f; ++r) {
       for (std::size_t i = 0; i < ts.channels().size(); ++i) {
         std::snprintf(buf, sizeof buf, "%.17g", ts.column(i)[r]);
         f << (i ? "," : "") << buf;
       }
       f << '\n';
     }
-    if (!f) throw std::runtime_error("write failed on '" + tmp + "'");
+    f.close();
+    ok = static_cast<bool>(f);
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  if (ok) std::filesystem::rename(tmp, path, ec);
+  if (!ok || ec) {
+    const std::string note = free_space_note(path);
+    std::filesystem::remove(tmp, ec);
+    throw IoError("cannot write '" + path + "'" + note);
+  }
 }
 
 }  // namespace ftcmc::io

@@ -7,7 +7,7 @@ set -euo pipefail
 build=$1
 secs=${2:-30}
 src=$(cd "$(dirname "$0")/../.." && pwd)
-bin=$build/tests/fuzz
+bin=$build/bin
 work=$build/fuzz-work
 art=$build/fuzz-artifacts
 rm -rf "$work"
