@@ -50,16 +50,23 @@ def clopper_pearson(k, n, conf=0.95):
     return lo, hi
 
 
-def failure_vs_parameter(runs, variants, key, out, bins=8):
+def flown_and_failed(runs, status_names):
+    """Runs flown (every status but invalid_input, whose scenario was not flown) and failed among them."""
+    invalid = status_names.index("invalid_input") if "invalid_input" in status_names else -1
+    flown = runs["status"] != invalid
+    return flown, flown & (runs["status"] != 0)
+
+
+def failure_vs_parameter(runs, variants, key, out, status_names, bins=8):
     x = runs[key]
-    failed = runs["status"] != 0
+    flown, failed = flown_and_failed(runs, status_names)
     edges = np.linspace(np.nanmin(x), np.nanmax(x), bins + 1)
     if edges[0] == edges[-1]:
         edges = np.array([edges[0] - 0.5, edges[0] + 0.5])
     centres = 0.5 * (edges[:-1] + edges[1:])
     fig, ax = plt.subplots(figsize=(7, 4))
     for vi, v in enumerate(variants):
-        sel = runs["variant"] == vi
+        sel = (runs["variant"] == vi) & flown
         rate, lo, hi = [], [], []
         for b in range(len(edges) - 1):
             inb = sel & (x >= edges[b]) & ((x < edges[b + 1]) | (b == len(edges) - 2))
@@ -165,7 +172,7 @@ def main(argv=None):
     figs = []
     for k in keys:
         name = f"failure_vs_{k}.png"
-        failure_vs_parameter(runs, variants, k, os.path.join(a.out, name))
+        failure_vs_parameter(runs, variants, k, os.path.join(a.out, name), status_names)
         figs.append((f"Failure rate against {k}", name))
     metrics_cdf(runs, variants, os.path.join(a.out, "metrics_cdf.png"))
     figs.append(("Metric CDFs", "metrics_cdf.png"))
@@ -180,10 +187,11 @@ def main(argv=None):
         f.write(f"Campaign `{attrs.get('campaign', '')}`, scenario `{attrs.get('scenario', '')}`, design "
                 f"{attrs.get('design', '')}, seed {attrs.get('seed', '')}, {attrs.get('runs', '')} runs, "
                 f"complete: {attrs.get('complete', '')}.\n\n")
-        f.write("| variant | runs | failures | rate | 95 % CI |\n|---|---|---|---|---|\n")
+        f.write("| variant | runs flown | failures | rate | 95 % CI |\n|---|---|---|---|---|\n")
+        flown, failed = flown_and_failed(runs, status_names)
         for vi, v in enumerate(variants):
-            sel = runs["variant"] == vi
-            n, k = int(sel.sum()), int((sel & (runs["status"] != 0)).sum())
+            sel = (runs["variant"] == vi) & flown
+            n, k = int(sel.sum()), int((sel & failed).sum())
             lo, hi = clopper_pearson(k, n) if n else (float("nan"), float("nan"))
             f.write(f"| {v} | {n} | {k} | {k / max(n, 1):.1%} | [{lo:.1%}, {hi:.1%}] |\n")
         for title, name in figs:

@@ -1,11 +1,19 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages ftcmc needs; idempotent, runs apt-get update only when something is missing.
+# Installs the Debian 12 packages ftcmc needs; idempotent, runs apt-get update only when something is
+# missing. With arguments, also the packages of those extra groups:
+#   fuzz     clang with libFuzzer and its OpenMP runtime (the fuzz targets in tests/fuzz)
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config
       libeigen3-dev libsundials-dev libnlopt-cxx-dev libnlopt-dev
       libhdf5-dev hdf5-tools libboost-program-options-dev libboost-random-dev
       libgtest-dev libgmock-dev libbenchmark-dev
       python3 python3-h5py python3-numpy python3-matplotlib python3-scipy)
+for group in "$@"; do
+  case "$group" in
+    fuzz) pkgs+=(clang libclang-rt-14-dev libomp-14-dev) ;;
+    *) echo "install-deps: unknown group '$group' (known: fuzz)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
