@@ -9,8 +9,8 @@
 #include "campaign/runner.h"
 #include "control/ndi.h"
 #include "control/rbf.h"
-#include "io/campaign_file.h"
-#include "io/scenario_file.h"
+#include "campaign/campaign_file.h"
+#include "sim/scenario_file.h"
 #include "observer/ndo.h"
 #include "observer/ndo_design.h"
 #include "sensors/sensors.h"
@@ -20,7 +20,7 @@ using namespace ftcmc;
 
 namespace {
 const sim::Scenario& paper() {
-  static const sim::Scenario s = io::load_scenario(std::string(FTCMC_BENCH_DATA_DIR) + "/scenarios/paper.ini").scenario;
+  static const sim::Scenario s = sim::load_scenario(std::string(FTCMC_BENCH_DATA_DIR) + "/scenarios/paper.ini").scenario;
   return s;
 }
 const trim::TrimResult& paper_trim() {
@@ -123,10 +123,10 @@ BENCHMARK(BM_PaperRun)->Arg(0)->Arg(1)->ArgName("log")->Unit(benchmark::kMillise
 
 // Campaign throughput: paper_robustness, 30 runs x 4 variants; args: threads, HDF5 output on/off.
 static void BM_Campaign(benchmark::State& st) {
-  io::SourceCache cache;
-  io::CampaignOverrides ov;
+  model::SourceCache cache;
+  campaign::CampaignOverrides ov;
   ov.runs = 30;
-  const campaign::CampaignSpec c = io::load_campaign(std::string(FTCMC_BENCH_DATA_DIR) + "/paper_robustness.ini", ov, &cache);
+  const campaign::CampaignSpec c = campaign::load_campaign(std::string(FTCMC_BENCH_DATA_DIR) + "/paper_robustness.ini", ov, &cache);
   campaign::RunnerOptions o;
   o.threads = static_cast<int>(st.range(0));
   o.write_output = st.range(1) != 0;

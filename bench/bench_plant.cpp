@@ -1,7 +1,7 @@
 // Plant microbenchmarks (Release build): derivative, one RK4 step, one ARKODE step, one trim.
 #include <benchmark/benchmark.h>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 #include "model/plant.h"
 #include "sim/integrator.h"
 #include "trim/trim.h"
@@ -14,7 +14,7 @@ struct Setup {
   AircraftParams p;
   trim::TrimResult t;
   explicit Setup(const char* name)
-      : p(io::load_aircraft(std::string(FTCMC_BENCH_DATA_DIR) + "/aircraft/" + name + ".ini")),
+      : p(model::load_aircraft(std::string(FTCMC_BENCH_DATA_DIR) + "/aircraft/" + name + ".ini")),
         t(trim::trim(p, trim::TrimRequest{})) {}
 };
 const Setup& setup(int which) {

@@ -16,25 +16,47 @@ foreach(t arkode cvode nvecserial sunnonlinsolfixedpoint)
   endif()
 endforeach()
 
-add_library(ftcmc STATIC
-  model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
-  model/actuators.cpp
-  sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
-  faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
-  observer/ndo.cpp observer/ndo_design.cpp io/scenario_file.cpp
-  campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp io/campaign_file.cpp
-  campaign/record.cpp campaign/stats.cpp io/journal.cpp io/campaign_output.cpp campaign/runner.cpp campaign/replay.cpp io/run_output.cpp perf/bench.cpp
-  trim/trim.cpp solvers/nlopt_minimize.cpp
-  io/ini.cpp io/paths.cpp io/aircraft_file.cpp io/hdf5_file.cpp io/timeseries_io.cpp)
+# One static library per layer; each links only the layers below it, so a call against the
+# direction (io using campaign, model using sim) fails to link.
+#   util (headers) <- io (INI, HDF5, paths) <- model <- control (faults, sensors, control laws, NDO)
+#   <- sim (closed loop, scenario files) <- stats <- campaign <- perf <- cli
+function(ftcmc_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(ftcmc_${name} STATIC ${L_SOURCES})
+  add_library(ftcmc::${name} ALIAS ftcmc_${name})
+  add_dependencies(ftcmc_${name} ftcmc_version)
+  target_include_directories(ftcmc_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ftcmc>)
+  target_link_libraries(ftcmc_${name} PUBLIC Eigen3::Eigen ${L_DEPS} PRIVATE ${L_PRIVATE_DEPS})
+  target_compile_definitions(ftcmc_${name} PUBLIC EIGEN_MPL2_ONLY)
+  install(TARGETS ftcmc_${name} EXPORT ftcmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp PRIVATE_DEPS hdf5::hdf5 Boost::program_options)
+ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt)
+ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
+            model/actuators.cpp model/aircraft_file.cpp trim/trim.cpp
+            DEPS ftcmc::io ftcmc::solvers)
+ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp
+            observer/ndo.cpp observer/ndo_design.cpp
+            DEPS ftcmc::model)
+ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
+            sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp
+            DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})
+ftcmc_layer(stats SOURCES stats/stats.cpp)
+ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp
+            campaign/record.cpp campaign/journal.cpp campaign/output.cpp campaign/runner.cpp campaign/replay.cpp
+            DEPS ftcmc::sim ftcmc::stats OpenMP::OpenMP_CXX)
+ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::campaign)
+
+# The whole library, for programs and for find_package(ftcmc) consumers: ftcmc::ftcmc.
+add_library(ftcmc INTERFACE)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
-add_dependencies(ftcmc ftcmc_version)
-target_include_directories(ftcmc PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ftcmc>)
-target_link_libraries(ftcmc PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE ${sundials_targets} NLopt::nlopt hdf5::hdf5 Boost::program_options)
-target_compile_definitions(ftcmc PUBLIC EIGEN_MPL2_ONLY)
+target_link_libraries(ftcmc INTERFACE ftcmc::perf)
+install(TARGETS ftcmc EXPORT ftcmcTargets)
+
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set_source_files_properties(perf/bench.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTCMC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";FTCMC_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}\"")
@@ -44,7 +66,6 @@ set_target_properties(ftcmc_cli PROPERTIES OUTPUT_NAME ftcmc)
 target_link_libraries(ftcmc_cli PRIVATE ftcmc Boost::program_options)
 add_dependencies(ftcmc_cli ftcmc_data)
 
-install(TARGETS ftcmc EXPORT ftcmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS ftcmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc FILES_MATCHING PATTERN "*.h")
 install(FILES ${PROJECT_BINARY_DIR}/generated/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc)

@@ -6,12 +6,12 @@ add_executable(ftcmc_tests
   model/test_atmosphere.cpp
   sim/test_integrators.cpp sim/test_open_loop.cpp
   trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
-  io/test_ini.cpp io/test_aircraft_file.cpp io/test_hdf5.cpp
+  io/test_ini.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp
   cli/test_cli.cpp
   control/test_ndi.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
-  io/test_scenario_file.cpp io/test_journal.cpp io/test_campaign_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp
-  campaign/test_stats.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp)
+  sim/test_scenario_file.cpp campaign/test_journal.cpp campaign/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp
+  stats/test_stats.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
 target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ftcmc_tests PRIVATE

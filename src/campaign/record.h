@@ -6,17 +6,12 @@
 #include <vector>
 
 #include "sim/closed_loop.h"
+#include "sim/metric_schema.h"
 
 namespace ftcmc::campaign {
 
-struct MetricField {
-  const char* name;
-  const char* units;
-  const char* long_name;
-};
-constexpr int kMetricCount = 25;
-const std::array<MetricField, kMetricCount>& metric_fields();
-std::array<double, kMetricCount> metric_values(const sim::RunMetricsOnline& m);
+using sim::kMetricCount;
+using sim::metric_fields;
 /// A hash of the record layout: the metric names and units, the status names and the history
 /// channels. A journal or file written by a build with another layout carries another hash.
 std::uint64_t record_schema_hash();

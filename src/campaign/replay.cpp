@@ -8,8 +8,8 @@
 #include <fstream>
 
 #include "campaign/runner.h"
-#include "io/campaign_file.h"
-#include "io/campaign_output.h"
+#include "campaign/campaign_file.h"
+#include "campaign/output.h"
 #include "io/hdf5_file.h"
 #include "util/error.h"
 #include "util/hash.h"
@@ -31,10 +31,10 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   const auto version = f.attribute_if("/", "format_version");
   if (!version || !f.has("/runs/run") || !f.attribute_if("/", "campaign_effective"))
     throw InputError(file, 0, "", "not an ftcmc campaign output (no format_version, /runs or stored campaign)");
-  if (*version != io::kCampaignFormatVersion)
+  if (*version != campaign::kCampaignFormatVersion)
     throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version " +
-                                      io::kCampaignFormatVersion);
-  (void)io::read_summary(file);  // every index, length and enum of /runs checked before a row is looked up
+                                      campaign::kCampaignFormatVersion);
+  (void)campaign::read_summary(file);  // every index, length and enum of /runs checked before a row is looked up
   const std::string effective = f.attribute("/", "campaign_effective"), scenario_text = f.attribute("/", "scenario_text");
   {  // The stored texts are what was flown only if they still hash to the campaign's hash.
     const std::string hashed = effective + "\n--scenario--\n" + scenario_text;
@@ -67,8 +67,8 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   doc.set("campaign.scenario", scen, file + ":campaign_effective");
   doc.set("aircraft.file", ac, file + ":campaign_effective");
   doc.set("aircraft.icing.kprime_file", kp, file + ":campaign_effective");
-  io::SourceCache cache;
-  const CampaignSpec c = io::read_campaign(doc, tmp.string(), &cache);
+  model::SourceCache cache;
+  const CampaignSpec c = campaign::read_campaign(doc, tmp.string(), &cache);
   if (k < 0 || k >= c.runs) throw InputError(file, 0, "--run", "run " + std::to_string(k) + " is outside 0.." + std::to_string(c.runs - 1));
   std::uint32_t vi = 0;
   if (variant) {
@@ -85,7 +85,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   const DesignSampler sampler = campaign_sampler(c);
   res.record = simulate_run(c, sampler, static_cast<std::uint64_t>(k), vi, cache, true, &res.full, /*full_rate=*/true);
   if (res.record.status != static_cast<std::int32_t>(sim::RunStatus::InvalidInput))
-    res.scenario = io::campaign_scenario(c, run_overrides(c, sampler.point(static_cast<std::uint64_t>(k))), c.variants[vi],
+    res.scenario = campaign::campaign_scenario(c, run_overrides(c, sampler.point(static_cast<std::uint64_t>(k))), c.variants[vi],
                                          static_cast<std::uint64_t>(k), &cache);
 
   // The file's row for (k, variant), compared input by input and metric by metric.

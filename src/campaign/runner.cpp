@@ -16,12 +16,12 @@
 #include <set>
 #include <thread>
 
-#include "io/campaign_file.h"
+#include "campaign/campaign_file.h"
 #include "io/hdf5_file.h"
-#include "io/campaign_output.h"
-#include "io/journal.h"
+#include "campaign/output.h"
+#include "campaign/journal.h"
 #include "io/paths.h"
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "util/error.h"
 #include "util/hash.h"
 #include "util/utc_time.h"
@@ -30,8 +30,7 @@ namespace ftcmc::campaign {
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+std::atomic<bool> g_stop{false};  // set by SIGINT/SIGTERM and by a failed journal write
 
 class BoundedQueue {
  public:
@@ -83,7 +82,7 @@ DesignSampler campaign_sampler(const CampaignSpec& c) {
 }
 
 RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
-                       io::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate) {
+                       model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate) {
   const std::vector<double> u = sampler.point(k);
   RunRecord rec;
   rec.run = static_cast<std::uint32_t>(k);
@@ -93,7 +92,7 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
   rec.metrics.fill(std::numeric_limits<double>::quiet_NaN());
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    sim::Scenario s = io::campaign_scenario(c, run_overrides(c, u), c.variants[vi], k, &cache);
+    sim::Scenario s = campaign::campaign_scenario(c, run_overrides(c, u), c.variants[vi], k, &cache);
     if (full_rate) s.log_rate_hz = s.control_rate_hz;  // the monitors, not the log, give the metrics
     sim::RunOptions opt;
     opt.log = keep_history;
@@ -116,10 +115,7 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
     rec.status = static_cast<std::int32_t>(r.status);
     rec.t_fail = r.t_fail_s;
     rec.reason = r.reason;
-    rec.metrics = metric_values(r.metrics);
-    rec.metrics[22] = r.t_end_s;
-    rec.metrics[23] = r.trim.alpha;
-    rec.metrics[24] = r.trim.controls.delta_t;
+    rec.metrics = sim::metric_values(r);
     if (keep_history && r.series.size() > 0) {
       const std::size_t nch = r.series.channels().size();
       rec.samples = static_cast<std::uint32_t>(r.series.size());
@@ -135,20 +131,20 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
     rec.status = static_cast<std::int32_t>(sim::RunStatus::InvalidInput);
     rec.t_fail = 0;
     rec.reason = escaped_excerpt((e.key().empty() ? "" : e.key() + ": ") + e.message(), 95);
-    rec.metrics[21] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } catch (const std::exception& e) {
     // Trim or NDO design failed: a result, not a crash.
     rec.status = static_cast<std::int32_t>(sim::RunStatus::SolverFailure);
     rec.t_fail = 0;
     rec.reason = escaped_excerpt(e.what(), 95);
-    rec.metrics[21] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return rec;
 }
 
 namespace {
 // The same parallel loop and queue, with a writer that only counts: for benchmarks of the output cost.
-RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache, RunnerReport rep,
+RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, model::SourceCache& cache, RunnerReport rep,
                                 std::chrono::steady_clock::time_point wall0) {
   const long V = static_cast<long>(c.variants.size());
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
@@ -202,8 +198,7 @@ class StopSignals {
     g_stop.store(true);
     if (g_signals.fetch_add(1) >= 1) {
       static const char msg[] = "\nftcmc campaign: still writing the completed runs; it stops once they are safe\n";
-      if (::write(2, msg, sizeof msg - 1) < 0) {
-      }
+      [[maybe_unused]] const ssize_t n = ::write(2, msg, sizeof msg - 1);  // async-signal-safe, best effort
     }
   }
   static inline std::atomic<int> g_signals{0};
@@ -212,11 +207,11 @@ class StopSignals {
 
 // Rewrites a partial output file's rows as a journal (a temporary name, then renamed), so that a
 // partial file whose journal is gone can be resumed. A kill during the rewrite leaves no journal.
-void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const io::JournalHeader& h) {
-  io::H5CampaignSource src(out, c);
+void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const campaign::JournalHeader& h) {
+  campaign::H5CampaignSource src(out, c);
   const std::string tmp = io::temporary_path(jpath);
   {
-    io::JournalWriter w(tmp, h, false, 0);
+    campaign::JournalWriter w(tmp, h, false, 0);
     std::vector<RunRecord> block;
     for (std::size_t i = 0; i < src.size(); i += 1024) {
       src.read(i, 1024, block);
@@ -243,7 +238,7 @@ std::string run_list(const std::vector<long>& runs, std::size_t max_shown = 20) 
 
 std::string lock_path(const std::string& out) { return out + ".lock"; }
 
-RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache) {
+RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::SourceCache& cache) {
   namespace fs = std::filesystem;
   RunnerReport rep;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -253,13 +248,13 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   if (!o.write_output) return run_without_output(c, o, cache, rep, wall0);
 
   // Provenance: the campaign hash binds the journal to the effective campaign and scenario.
-  io::CampaignProvenance prov;
+  campaign::CampaignProvenance prov;
   const std::string hashed = c.effective_text + "\n--scenario--\n" + c.scenario_text;
   prov.hash = fnv1a64(hashed.data(), hashed.size());
   std::vector<std::string> inputs{c.path, c.scenario_path};
   {
     io::IniDoc sd = io::IniDoc::parse_string(c.scenario_text, c.scenario_path);
-    const sim::Scenario base = io::read_scenario(sd, io::parent_dir(c.scenario_path), &cache);
+    const sim::Scenario base = sim::read_scenario(sd, io::parent_dir(c.scenario_path), &cache);
     prov.aircraft_text = cache.text(base.aircraft.source_path);
     prov.kprime_text = cache.text(base.aircraft.icing_kprime_path);
     inputs.push_back(base.aircraft.source_path);
@@ -270,7 +265,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   for (const std::string& p : {o.out, jpath, lock_path(o.out)}) io::check_output_path(p, inputs, "--out");
   const io::FileLock lock(lock_path(o.out), o.out, "--out");
 
-  io::JournalHeader hdr;
+  campaign::JournalHeader hdr;
   hdr.campaign_hash = prov.hash;
   hdr.schema_hash = record_schema_hash();
   hdr.created = utc_now();
@@ -281,9 +276,9 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   hdr.run_end = static_cast<std::uint64_t>(c.runs);
 
   std::error_code ec;
-  auto journal_state = [&]() -> std::optional<io::JournalScan> {
+  auto journal_state = [&]() -> std::optional<campaign::JournalScan> {
     if (!fs::exists(jpath, ec)) return std::nullopt;
-    io::JournalScan js = io::scan_journal(jpath);
+    campaign::JournalScan js = campaign::scan_journal(jpath);
     if (js.empty) return std::nullopt;  // killed or out of space before its header: holds nothing
     return js;
   };
@@ -291,7 +286,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
     fs::remove(o.out, ec);
     fs::remove(jpath, ec);
   }
-  std::optional<io::JournalScan> js = journal_state();
+  std::optional<campaign::JournalScan> js = journal_state();
   const bool out_exists = fs::exists(o.out, ec);
   if (!o.resume && (out_exists || js))
     throw InputError(o.out, 0, "--out", "output exists; pass --resume to continue it or --force to overwrite");
@@ -324,7 +319,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   std::uint64_t valid_end = 0;
   const bool resuming = o.resume && js.has_value();
   if (resuming) {
-    const io::JournalHeader& jh = js->header;
+    const campaign::JournalHeader& jh = js->header;
     if (jh.campaign_hash != prov.hash)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath + " belongs to a different campaign (hash differs)");
     if (jh.schema_hash != hdr.schema_hash)
@@ -359,7 +354,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
   const DesignSampler sampler = campaign_sampler(c);
-  std::optional<io::JournalWriter> journal;
+  std::optional<campaign::JournalWriter> journal;
   journal.emplace(jpath, hdr, resuming, valid_end);
   const StopSignals signals;
 
@@ -452,9 +447,9 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::Sou
   // Assemble the HDF5 file from what the journal really holds (also, partial, after an interrupt, so
   // the completed runs can be read). Complete only if every (run, variant) is there exactly once.
   try {
-    const io::JournalScan final_scan = io::scan_journal(jpath);
-    io::JournalSource src(jpath, final_scan);
-    const io::AssemblyReport ar = io::assemble_campaign(o.out, src, c, prov);
+    const campaign::JournalScan final_scan = campaign::scan_journal(jpath);
+    campaign::JournalSource src(jpath, final_scan);
+    const campaign::AssemblyReport ar = campaign::assemble_campaign(o.out, src, c, prov);
     rep.complete = ar.complete;
     rep.records = ar.records;
   } catch (const std::exception& e) {

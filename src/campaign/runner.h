@@ -6,7 +6,7 @@
 
 #include "campaign/spec.h"
 #include "campaign/record.h"
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 
 namespace ftcmc::campaign {
 
@@ -32,12 +32,12 @@ struct RunnerReport {
 /// journal of another campaign, an output another process is writing) before anything is written,
 /// and IoError when the journal or the file cannot be written (the completed runs stay in the
 /// journal); per-run failures are results.
-RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, io::SourceCache& cache);
+RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::SourceCache& cache);
 
 /// Simulates run k for variant index vi of the campaign, as the runner does (used by replay). The
 /// sampler is the campaign's (built once: an LHS sampler holds N permutations).
 RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
-                       io::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
+                       model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
                        bool full_rate = false);
 DesignSampler campaign_sampler(const CampaignSpec& c);
 

@@ -9,9 +9,9 @@
 #include "campaign/runner.h"
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "io/campaign_file.h"
-#include "io/campaign_output.h"
-#include "io/run_output.h"
+#include "campaign/campaign_file.h"
+#include "campaign/output.h"
+#include "sim/run_output.h"
 #include "perf/bench.h"
 #include "sim/metrics.h"
 #include "util/error.h"
@@ -38,13 +38,13 @@ int cmd_campaign(const std::vector<std::string>& args) {
   if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
   if (!vm.count("out")) throw InputError("", 0, "--out", "required option missing");
   if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
-  io::CampaignOverrides ov;
+  campaign::CampaignOverrides ov;
   ov.sets = sets_of(vm);
   if (const auto r = integer_option(vm, "runs", 1, campaign::kMaxRuns)) ov.runs = static_cast<long>(*r);
   if (const auto s = integer_option(vm, "seed", 0, std::numeric_limits<long long>::max())) ov.seed = *s;
   const int threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
-  io::SourceCache cache;
-  const campaign::CampaignSpec c = io::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
+  model::SourceCache cache;
+  const campaign::CampaignSpec c = campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
   campaign::RunnerOptions o;
   o.threads = threads;
   o.out = vm["out"].as<std::string>();
@@ -59,7 +59,7 @@ int cmd_campaign(const std::vector<std::string>& args) {
   if (!o.quiet && !r.already_complete) {
     std::fprintf(stderr, "ftcmc campaign: %ld simulations in %.1f s (%.1f sims/s) -> %s\n", r.simulations_done, r.wall_s,
                  r.simulations_done / std::max(r.wall_s, 1e-9), o.out.c_str());
-    std::cout << io::format_summary(io::read_summary(o.out), false);
+    std::cout << campaign::format_summary(campaign::read_summary(o.out), false);
   }
   return kExitOk;
 }
@@ -85,7 +85,7 @@ int cmd_summary(const std::vector<std::string>& args) {
   const Parsed p = parse("summary", args, d, &pos);
   if (p.help) return kExitOk;
   if (!p.vm.count("file")) throw InputError("", 0, "file", "give the campaign output file");
-  std::cout << io::format_summary(io::read_summary(p.vm["file"].as<std::string>()), p.vm.count("json") > 0);
+  std::cout << campaign::format_summary(campaign::read_summary(p.vm["file"].as<std::string>()), p.vm.count("json") > 0);
   return kExitOk;
 }
 
@@ -113,7 +113,7 @@ int cmd_replay(const std::vector<std::string>& args) {
         {"command", command_line("replay", args)}, {"scenario", f + " run " + std::to_string(k)},
         {"scenario_text", rr.scenario_text}, {"aircraft", rr.scenario.aircraft.name}, {"variant", rr.variant},
         {"status", sim::status_name(rr.full.status)}, {"reason", rr.full.reason}, {"run", std::to_string(k)}};
-    io::write_run_h5(out, rr.full, m, attrs);
+    sim::write_run_h5(out, rr.full, m, attrs);
   }
   for (const auto& diff : rr.differences) std::fprintf(stderr, "ftcmc replay: %s differs: %s\n", rr.variant.c_str(), diff.c_str());
   std::printf("replayed run %ld, variant %s: %s%s%s; inputs and metrics %s the campaign's row\n", k, rr.variant.c_str(),

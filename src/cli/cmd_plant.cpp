@@ -7,9 +7,9 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "io/run_output.h"
-#include "io/scenario_file.h"
-#include "io/timeseries_io.h"
+#include "sim/run_output.h"
+#include "sim/scenario_file.h"
+#include "sim/timeseries_io.h"
 #include "model/plant.h"
 #include "sim/metrics.h"
 #include "sim/open_loop.h"
@@ -132,7 +132,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   const auto& vm = p.vm;
   const std::string out = required_string(vm, "out");
   if (!vm.count("scenario")) throw InputError("", 0, "scenario", "give the scenario file");
-  const io::LoadedScenario ls = io::load_scenario(vm["scenario"].as<std::string>(), sets_of(vm));
+  const sim::LoadedScenario ls = sim::load_scenario(vm["scenario"].as<std::string>(), sets_of(vm));
   const sim::Scenario& sc = ls.scenario;
   check_output(out, vm.count("force") > 0, {ls.path, sc.aircraft.source_path, sc.aircraft.icing_kprime_path});
   const sim::ClosedLoopResult r = sim::simulate_closed_loop(sc);
@@ -144,7 +144,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
         {"variant", sim::variant_name(sc.controller.variant)}, {"status", sim::status_name(r.status)},
         {"reason", r.reason}};
-    io::write_run_h5(out, r, m, attrs);
+    sim::write_run_h5(out, r, m, attrs);
   }
   if (!vm.count("quiet")) {
     const double d = 180.0 / 3.14159265358979323846;
@@ -218,10 +218,10 @@ int cmd_simulate(const std::vector<std::string>& args) {
   if (!(opt.dt_s > 0) || opt.dt_s > opt.duration_s) throw InputError("", 0, "--dt", "must be > 0 and <= duration");
   {  // The history is held in memory: refuse one that would not fit, before flying it.
     const double bytes = (opt.duration_s / opt.dt_s + 1) * static_cast<double>(sim::open_loop_channels().size()) * sizeof(double);
-    if (bytes > static_cast<double>(io::kMaxHistoryBytes)) {
+    if (bytes > static_cast<double>(sim::kMaxHistoryBytes)) {
       char b[200];
       std::snprintf(b, sizeof b, "%.6g s at dt = %.6g s keeps %.4g MB of history, above the %zu MiB limit; raise --dt or shorten the run",
-                    opt.duration_s, opt.dt_s, bytes / 1e6, io::kMaxHistoryBytes >> 20);
+                    opt.duration_s, opt.dt_s, bytes / 1e6, sim::kMaxHistoryBytes >> 20);
       throw InputError("", 0, "--duration", b);
     }
   }
@@ -249,7 +249,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
   std::vector<std::string> inputs{inputs_path, ac.source_path, ac.icing_kprime_path};
   check_output(out, vm.count("force") > 0, inputs);
   if (vm.count("csv")) check_output(vm["csv"].as<std::string>(), true, inputs);
-  sim::InputTable table = io::read_input_table(inputs_path);
+  sim::InputTable table = sim::read_input_table(inputs_path);
 
   model::StateVec x0;
   std::string start;
@@ -258,14 +258,14 @@ int cmd_simulate(const std::vector<std::string>& args) {
     req.altitude_m = *number_option(vm, "altitude", -1e3, 1e5);
     const trim::TrimResult t = trim::trim(ac, req);
     x0 = t.state;
-    io::offset_and_check_input_table(table, relative ? t.controls : model::Controls{}, inputs_path);
+    sim::offset_and_check_input_table(table, relative ? t.controls : model::Controls{}, inputs_path);
     char buf[160];
     std::snprintf(buf, sizeof buf, "trim at Va %g m/s, gamma %g rad, residual %.2e", req.Va, req.gamma, t.residual);
     start = buf;
   } else {
     const auto s = parse_list(vm["initial-state"].as<std::string>(), 12, "--initial-state");
     x0 = model::state_from_euler(Eigen::Map<const model::EulerStateVec>(s.data()));
-    io::offset_and_check_input_table(table, model::Controls{}, inputs_path);
+    sim::offset_and_check_input_table(table, model::Controls{}, inputs_path);
     start = "initial state " + vm["initial-state"].as<std::string>();
   }
 
@@ -276,8 +276,8 @@ int cmd_simulate(const std::vector<std::string>& args) {
       {"integrator", sim::integrator_name(opt.integrator)}, {"dt", JsonObject::number(opt.dt_s)},
       {"aircraft_file", read_text(ac.source_path)}, {"aircraft_overrides", overrides_text(vm)},
       {"actuators", act}, {"inputs", inputs_path + (relative ? " (offsets from trim)" : "")}, {"status", r.finite ? "ok" : "non_finite"}};
-  io::write_timeseries_h5(out, r.series, attrs);
-  if (vm.count("csv")) io::write_timeseries_csv(vm["csv"].as<std::string>(), r.series);
+  sim::write_timeseries_h5(out, r.series, attrs);
+  if (vm.count("csv")) sim::write_timeseries_csv(vm["csv"].as<std::string>(), r.series);
   if (!r.finite) {
     std::cerr << "ftcmc simulate: the state went non-finite before t = " << r.t_end_s << " s; " << out
               << " holds the history up to then\n";

@@ -97,7 +97,7 @@ io::Overrides sets_of(const po::variables_map& vm) {
 }
 
 model::AircraftParams aircraft_from(const po::variables_map& vm) {
-  return io::load_aircraft(vm["aircraft"].as<std::string>(), sets_of(vm));
+  return model::load_aircraft(vm["aircraft"].as<std::string>(), sets_of(vm));
 }
 
 std::string overrides_text(const po::variables_map& vm) {

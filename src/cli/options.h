@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 
 namespace ftcmc::cli {
 

@@ -4,9 +4,13 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ftcmc::io {
+
+/// key=value overrides, from --set or a campaign, in the order given.
+using Overrides = std::vector<std::pair<std::string, std::string>>;
 
 struct IniEntry {
   std::string key;    ///< "section.name"

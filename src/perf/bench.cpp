@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "campaign/runner.h"
-#include "io/campaign_file.h"
+#include "campaign/campaign_file.h"
 #include "io/paths.h"
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "util/json.h"
 #include "version.h"
 
@@ -55,7 +55,7 @@ BenchReport run_bench(const BenchOptions& o) {
   r.version = FTCMC_VERSION;
   r.threads = o.threads > 0 ? o.threads : r.cores;
 
-  const io::LoadedScenario ls = io::load_scenario("paper");
+  const sim::LoadedScenario ls = sim::load_scenario("paper");
   const observer::NdoDesign design = observer::design_ndo(ls.scenario.controller.ndo);
   auto time_run = [&](bool log) {
     std::vector<double> t;
@@ -79,10 +79,10 @@ BenchReport run_bench(const BenchOptions& o) {
   r.steps_per_s = steps / (r.run_ms_median * 1e-3);
   r.realtime_factor = ls.scenario.duration_s / (r.run_ms_median * 1e-3);
 
-  io::SourceCache cache;
-  io::CampaignOverrides ov;
+  model::SourceCache cache;
+  campaign::CampaignOverrides ov;
   ov.runs = o.campaign_runs;
-  const campaign::CampaignSpec c = io::load_campaign("paper_robustness", ov, &cache);
+  const campaign::CampaignSpec c = campaign::load_campaign("paper_robustness", ov, &cache);
   campaign::RunnerOptions ro;
   ro.threads = r.threads;
   ro.quiet = true;

@@ -3,14 +3,14 @@
 #include <cstdlib>
 
 #include "fuzz_common.h"
-#include "io/campaign_file.h"
+#include "campaign/campaign_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  static ftcmc::io::SourceCache cache;
+  static ftcmc::model::SourceCache cache;
   ftcmc::fuzz::expect_clean([&] {
     const auto doc = ftcmc::io::IniDoc::parse_string(text, "fuzz_campaign.ini");
-    const auto c = ftcmc::io::read_campaign(doc, ftcmc::fuzz::data_dir(), &cache);
+    const auto c = ftcmc::campaign::read_campaign(doc, ftcmc::fuzz::data_dir(), &cache);
     if (c.runs < 1 || c.runs > ftcmc::campaign::kMaxRuns || c.variants.empty()) std::abort();
   });
   return 0;

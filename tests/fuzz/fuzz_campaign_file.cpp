@@ -16,8 +16,8 @@
 #include "campaign/replay.h"
 #include "campaign/runner.h"
 #include "fuzz_common.h"
-#include "io/campaign_file.h"
-#include "io/campaign_output.h"
+#include "campaign/campaign_file.h"
+#include "campaign/output.h"
 #include "util/hash.h"
 
 namespace {
@@ -158,11 +158,11 @@ void edit_attribute(hid_t f, const char* name, FuzzedDataProvider& in) {
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   // The file every input edits: a tiny campaign of the shipped smoke file, flown once.
   g_base = "/tmp/ftcmc-fuzz-base-" + std::to_string(::getpid()) + ".h5";
-  ftcmc::io::SourceCache cache;
-  ftcmc::io::CampaignOverrides ov;
+  ftcmc::model::SourceCache cache;
+  ftcmc::campaign::CampaignOverrides ov;
   ov.runs = 2;
   ov.sets = {{"output.histories", "all"}};
-  g_spec = ftcmc::io::load_campaign(ftcmc::fuzz::data_dir() + "/smoke.ini", ov, &cache);
+  g_spec = ftcmc::campaign::load_campaign(ftcmc::fuzz::data_dir() + "/smoke.ini", ov, &cache);
   ftcmc::campaign::RunnerOptions o;
   o.out = g_base;
   o.force = true;
@@ -187,9 +187,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     H5Fclose(f);
   }
   const long run = in.ConsumeIntegralInRange<long>(-1, 3);
-  ftcmc::fuzz::expect_clean([&] { (void)ftcmc::io::read_summary(path); });
+  ftcmc::fuzz::expect_clean([&] { (void)ftcmc::campaign::read_summary(path); });
   ftcmc::fuzz::expect_clean([&] {
-    ftcmc::io::H5CampaignSource src(path, g_spec);
+    ftcmc::campaign::H5CampaignSource src(path, g_spec);
     std::vector<ftcmc::campaign::RunRecord> recs;
     src.read(0, src.size(), recs);
   });

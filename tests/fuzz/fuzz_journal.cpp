@@ -4,14 +4,14 @@
 #include <filesystem>
 
 #include "fuzz_common.h"
-#include "io/journal.h"
+#include "campaign/journal.h"
 
 // With FTCMC_FUZZ_WRITE_SEEDS=DIR, writes seed journals (empty, small, with histories, torn) to DIR
 // and exits: the corpus starts from real journals of this build.
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const char* dir = std::getenv("FTCMC_FUZZ_WRITE_SEEDS");
   if (!dir) return 0;
-  ftcmc::io::JournalHeader h;
+  ftcmc::campaign::JournalHeader h;
   h.campaign_hash = 42;
   h.schema_hash = ftcmc::campaign::record_schema_hash();
   h.created = "2026-12-12T00:00:00Z";
@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   h.run_end = 8;
   for (int n : {0, 1, 3, 6}) {
     const std::string p = std::string(dir) + "/journal-" + std::to_string(n);
-    ftcmc::io::JournalWriter w(p, h, false, 0);
+    ftcmc::campaign::JournalWriter w(p, h, false, 0);
     for (int k = 0; k < n; ++k) {
       ftcmc::campaign::RunRecord r;
       r.run = static_cast<std::uint32_t>(k);
@@ -42,10 +42,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = ftcmc::fuzz::scratch(".journal");
   ftcmc::fuzz::write_file(path, data, size);
   ftcmc::fuzz::expect_clean([&] {
-    const auto scan = ftcmc::io::scan_journal(path);
+    const auto scan = ftcmc::campaign::scan_journal(path);
     if (scan.empty) return;
     if (scan.valid_end > size) std::abort();
-    ftcmc::io::JournalReader reader(path, scan.header);
+    ftcmc::campaign::JournalReader reader(path, scan.header);
     std::uint64_t prev_end = 0;
     for (const auto& e : scan.entries) {
       if (e.offset < prev_end || e.offset + e.length > size) std::abort();

@@ -2,15 +2,15 @@
 #include <cstdlib>
 
 #include "fuzz_common.h"
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  static ftcmc::io::SourceCache cache;
+  static ftcmc::model::SourceCache cache;
   ftcmc::fuzz::expect_clean([&] {
     const auto doc = ftcmc::io::IniDoc::parse_string(text, "fuzz_scenario.ini");
-    const auto s = ftcmc::io::read_scenario(doc, ftcmc::fuzz::data_dir() + "/scenarios", &cache);
-    if (static_cast<double>(ftcmc::sim::history_samples(s)) * 41 * 8 > static_cast<double>(ftcmc::io::kMaxHistoryBytes)) std::abort();
+    const auto s = ftcmc::sim::read_scenario(doc, ftcmc::fuzz::data_dir() + "/scenarios", &cache);
+    if (static_cast<double>(ftcmc::sim::history_samples(s)) * 41 * 8 > static_cast<double>(ftcmc::sim::kMaxHistoryBytes)) std::abort();
     if (s.controller.rbf.features() > ftcmc::control::kMaxRbfFeatures) std::abort();
   });
   return 0;

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 #include "model/icing.h"
 #include "model/plant.h"
 #include "support/test_util.h"
@@ -35,7 +35,7 @@ TEST(Icing, FactorsFromTheTwinOtterTable) {
   EXPECT_DOUBLE_EQ(p.icing_kprime.C_n_beta, -2.96296);
   EXPECT_DOUBLE_EQ(p.icing_kprime.C_n_r, -0.88889);
   EXPECT_DOUBLE_EQ(p.icing_kprime.C_Y_delta_a, 0.0);  // no CY_da row: unaffected
-  const AeroCoeffs tail = io::read_icing_kprime(test::data_dir() + "/reference/icing_kprime_twin_otter.csv", IcingSet::TailIce);
+  const AeroCoeffs tail = model::read_icing_kprime(test::data_dir() + "/reference/icing_kprime_twin_otter.csv", IcingSet::TailIce);
   EXPECT_DOUBLE_EQ(tail.C_m_delta_e, -1.24756);
   EXPECT_DOUBLE_EQ(tail.C_D_0, 1.58844);
 }

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <new>
 
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "sim/closed_loop.h"
 
 namespace {
@@ -46,7 +46,7 @@ long allocations(const sim::Scenario& base, double duration, bool log) {
 }  // namespace
 
 TEST(Allocations, NoneInsideTheRunLoop) {
-  const sim::Scenario paper = io::load_scenario(std::string(FTCMC_TEST_DATA_DIR) + "/scenarios/paper.ini").scenario;
+  const sim::Scenario paper = sim::load_scenario(std::string(FTCMC_TEST_DATA_DIR) + "/scenarios/paper.ini").scenario;
   for (bool log : {false, true}) {
     const long short_run = allocations(paper, 5, log), long_run = allocations(paper, 60, log);
     EXPECT_GT(short_run, 0);  // the counter works: set-up allocates

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "sim/closed_loop.h"
 #include "sim/metrics.h"
 #include "support/test_util.h"
@@ -12,7 +12,7 @@ using namespace ftcmc;
 namespace {
 // The paper scenario cut to `duration` seconds (set after validation: its later onsets are kept).
 sim::Scenario paper(double duration) {
-  sim::Scenario s = io::load_scenario(test::data_dir() + "/scenarios/paper.ini").scenario;
+  sim::Scenario s = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini").scenario;
   s.duration_s = duration;
   return s;
 }

@@ -7,7 +7,7 @@
 
 #include <algorithm>
 
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "sim/metrics.h"
 #include "support/test_util.h"
 
@@ -17,7 +17,7 @@ namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180;
 
 sim::RunMetrics run(const char* variant) {
-  const io::LoadedScenario ls = io::load_scenario(test::data_dir() + "/scenarios/paper.ini", {{"controller.variant", variant}});
+  const sim::LoadedScenario ls = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", {{"controller.variant", variant}});
   const sim::ClosedLoopResult r = sim::simulate_closed_loop(ls.scenario);
   EXPECT_TRUE(r.finite) << variant;
   return sim::compute_metrics(r.series, ls.scenario);

@@ -1,13 +1,13 @@
 #pragma once
 #include <string>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 
 namespace ftcmc::test {
 
 inline std::string data_dir() { return FTCMC_TEST_DATA_DIR; }
 inline model::AircraftParams aircraft(const std::string& name) {
-  return io::load_aircraft(data_dir() + "/aircraft/" + name + ".ini");
+  return model::load_aircraft(data_dir() + "/aircraft/" + name + ".ini");
 }
 
 }  // namespace ftcmc::test

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 #include "support/test_util.h"
 #include "trim/trim.h"
 #include "util/error.h"
@@ -86,7 +86,7 @@ TEST(Trim, FailsClearlyWhenNoTrimExists) {
 
 TEST(Trim, HeavierAircraftFliesAtHigherAlpha) {
   const AircraftParams light = test::aircraft("aerosonde");
-  const AircraftParams heavy = io::load_aircraft(test::data_dir() + "/aircraft/aerosonde.ini", {{"aircraft.mass", "31.5"}});
+  const AircraftParams heavy = model::load_aircraft(test::data_dir() + "/aircraft/aerosonde.ini", {{"aircraft.mass", "31.5"}});
   EXPECT_EQ(heavy.mass_kg, 31.5);
   const trim::TrimResult a = trim::trim(light, trim::TrimRequest{});
   const trim::TrimResult b = trim::trim(heavy, trim::TrimRequest{});

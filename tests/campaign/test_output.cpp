@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "campaign/runner.h"
-#include "io/campaign_file.h"
-#include "io/campaign_output.h"
+#include "campaign/campaign_file.h"
+#include "campaign/output.h"
 #include "io/hdf5_file.h"
 #include "support/test_util.h"
 #include "util/error.h"
@@ -15,7 +15,7 @@ using namespace ftcmc;
 
 namespace {
 
-class VectorSource : public io::RecordSource {
+class VectorSource : public campaign::RecordSource {
  public:
   explicit VectorSource(std::vector<campaign::RunRecord> r) : r_(std::move(r)) {}
   std::size_t size() const override { return r_.size(); }
@@ -28,9 +28,9 @@ class VectorSource : public io::RecordSource {
 };
 
 campaign::CampaignSpec smoke(long runs) {
-  io::CampaignOverrides ov;
+  campaign::CampaignOverrides ov;
   ov.runs = runs;
-  return io::load_campaign(test::data_dir() + "/smoke.ini", ov);
+  return campaign::load_campaign(test::data_dir() + "/smoke.ini", ov);
 }
 
 campaign::RunRecord rec(std::uint32_t run, std::uint32_t variant, sim::RunStatus st, std::size_t dims) {
@@ -54,9 +54,9 @@ TEST(CampaignOutput, CompleteOnlyWithEveryRunAndVariantAndInvalidRunsLeftOutOfTh
                                           rec(2, 1, S::InvalidInput, d)};
   const std::string out = ::testing::TempDir() + "/t_assembly.h5";
   VectorSource full(all);
-  const auto rep = io::assemble_campaign(out, full, c, {});
+  const auto rep = campaign::assemble_campaign(out, full, c, {});
   EXPECT_TRUE(rep.complete);
-  const auto s = io::read_summary(out);
+  const auto s = campaign::read_summary(out);
   ASSERT_EQ(s.variants.size(), 2u);
   EXPECT_EQ(s.variants[0].runs, 3);
   EXPECT_EQ(s.variants[0].invalid, 1);
@@ -67,9 +67,9 @@ TEST(CampaignOutput, CompleteOnlyWithEveryRunAndVariantAndInvalidRunsLeftOutOfTh
   // One (run, variant) missing: the file says it is incomplete.
   all.erase(all.begin() + 3);
   VectorSource partial(all);
-  EXPECT_FALSE(io::assemble_campaign(out, partial, c, {}).complete);
+  EXPECT_FALSE(campaign::assemble_campaign(out, partial, c, {}).complete);
   EXPECT_EQ(io::h5_read_string_attribute(out, "/", "complete"), "0");
-  EXPECT_FALSE(io::read_summary(out).complete);
+  EXPECT_FALSE(campaign::read_summary(out).complete);
 }
 
 TEST(CampaignOutput, ADrawThatBreaksTheScenarioRulesIsInvalidInputNotAFailure) {
@@ -78,7 +78,7 @@ TEST(CampaignOutput, ADrawThatBreaksTheScenarioRulesIsInvalidInputNotAFailure) {
   auto c = smoke(4);
   c.dispersions[0].dist = campaign::parse_distribution("uniform(0.9, 1.5)");  // faults.elevator.loe
   ASSERT_EQ(c.dispersions[0].key, "faults.elevator.loe");
-  io::SourceCache cache;
+  model::SourceCache cache;
   const auto sampler = campaign::campaign_sampler(c);
   int invalid = 0;
   for (std::uint64_t k = 0; k < 4; ++k) {

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <set>
 
-#include "io/journal.h"
+#include "campaign/journal.h"
 #include "util/error.h"
 #include "util/rng.h"
 
@@ -15,8 +15,8 @@ using namespace ftcmc;
 
 namespace {
 
-io::JournalHeader header() {
-  io::JournalHeader h;
+campaign::JournalHeader header() {
+  campaign::JournalHeader h;
   h.campaign_hash = 0x1234;
   h.schema_hash = campaign::record_schema_hash();
   h.created = "2026-12-12T00:00:00Z";
@@ -44,12 +44,12 @@ campaign::RunRecord record(std::uint32_t k) {
 
 std::string write_journal(const std::string& name, std::uint32_t n) {
   const std::string path = ::testing::TempDir() + "/" + name;
-  io::JournalWriter w(path, header(), false, 0);
+  campaign::JournalWriter w(path, header(), false, 0);
   for (std::uint32_t k = 0; k < n; ++k) w.append(record(k));
   return path;
 }
 
-std::set<std::uint32_t> runs_of(const io::JournalScan& s) {
+std::set<std::uint32_t> runs_of(const campaign::JournalScan& s) {
   std::set<std::uint32_t> r;
   for (const auto& e : s.entries) r.insert(e.run);
   return r;
@@ -59,13 +59,13 @@ std::set<std::uint32_t> runs_of(const io::JournalScan& s) {
 
 TEST(Journal, RoundTripAndTornTailIsDropped) {
   const std::string path = write_journal("t.journal", 3);
-  const io::JournalScan s = io::scan_journal(path);
+  const campaign::JournalScan s = campaign::scan_journal(path);
   EXPECT_FALSE(s.empty);
   EXPECT_EQ(s.header.campaign_hash, 0x1234u);
   EXPECT_EQ(s.header.created, "2026-12-12T00:00:00Z");
   EXPECT_EQ(s.header.run_end, 1000u);
   ASSERT_EQ(s.entries.size(), 3u);
-  io::JournalReader rd(path, s.header);
+  campaign::JournalReader rd(path, s.header);
   const campaign::RunRecord r2 = rd.read(s.entries[2]);
   EXPECT_EQ(r2.run, 2u);
   EXPECT_EQ(r2.reason, "because 2");
@@ -74,16 +74,16 @@ TEST(Journal, RoundTripAndTornTailIsDropped) {
   EXPECT_EQ(r2.history.size(), 8u);
   // Tear the last record (as a kill mid-write would): it fails its checksum and is dropped.
   std::filesystem::resize_file(path, std::filesystem::file_size(path) - 5);
-  const io::JournalScan t = io::scan_journal(path);
+  const campaign::JournalScan t = campaign::scan_journal(path);
   EXPECT_EQ(t.entries.size(), 2u);
   EXPECT_GT(t.torn_tail, 0u);
   EXPECT_TRUE(t.damaged.empty());
   // Appending after a resume cuts the torn tail first.
   {
-    io::JournalWriter w(path, header(), true, t.valid_end);
+    campaign::JournalWriter w(path, header(), true, t.valid_end);
     w.append(record(9));
   }
-  const io::JournalScan u = io::scan_journal(path);
+  const campaign::JournalScan u = campaign::scan_journal(path);
   ASSERT_EQ(u.entries.size(), 3u);
   EXPECT_EQ(u.entries[2].run, 9u);
   EXPECT_EQ(u.torn_tail, 0u);
@@ -97,7 +97,7 @@ TEST(Journal, OneFlippedByteLosesOnlyItsOwnRecordWhereverItIs) {
   const auto size = std::filesystem::file_size(path);
   std::vector<char> bytes(size);
   std::ifstream(path, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(size));
-  const io::JournalScan clean = io::scan_journal(path);
+  const campaign::JournalScan clean = campaign::scan_journal(path);
   ASSERT_EQ(clean.entries.size(), n);
   const std::uint64_t first = clean.entries[0].offset - 8;
   Rng rng(11, 0, "flip");
@@ -107,17 +107,19 @@ TEST(Journal, OneFlippedByteLosesOnlyItsOwnRecordWhereverItIs) {
     std::vector<char> b = bytes;
     b[off] = static_cast<char>(b[off] ^ (1 << (rng.next() % 8)));
     std::ofstream(path, std::ios::binary | std::ios::trunc).write(b.data(), static_cast<std::streamsize>(b.size()));
-    const io::JournalScan s = io::scan_journal(path);
+    const campaign::JournalScan s = campaign::scan_journal(path);
     EXPECT_GE(s.entries.size(), n - 1) << "flip at " << off;
     EXPECT_EQ(runs_of(s).size(), s.entries.size());
     // The lost record is the one that holds the flipped byte.
     std::uint32_t hit = n;
     for (std::uint32_t k = 0; k < n; ++k)
       if (off >= clean.entries[k].offset - 8 && off < clean.entries[k].offset + clean.entries[k].length + 8) hit = k;
-    for (std::uint32_t k = 0; k < n; ++k)
-      if (k != hit) EXPECT_TRUE(runs_of(s).count(k)) << "run " << k << " lost by a flip at " << off;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (k == hit) continue;
+      EXPECT_TRUE(runs_of(s).count(k)) << "run " << k << " lost by a flip at " << off;
+    }
     // Every kept record still reads back as written.
-    io::JournalReader rd(path, s.header);
+    campaign::JournalReader rd(path, s.header);
     for (const auto& e : s.entries) EXPECT_EQ(rd.read(e).reason, "because " + std::to_string(e.run));
   }
 }
@@ -125,16 +127,16 @@ TEST(Journal, OneFlippedByteLosesOnlyItsOwnRecordWhereverItIs) {
 TEST(Journal, EmptyOrHalfWrittenHeaderHoldsNothingAndAForeignFileIsRefused) {
   const std::string path = ::testing::TempDir() + "/empty.journal";
   std::ofstream(path, std::ios::trunc).close();
-  EXPECT_TRUE(io::scan_journal(path).empty);
+  EXPECT_TRUE(campaign::scan_journal(path).empty);
   const std::string full = write_journal("hdr.journal", 0);
   const auto size = std::filesystem::file_size(full);
   for (std::uintmax_t cut : {std::uintmax_t{5}, std::uintmax_t{12}, size - 1}) {
     std::filesystem::copy_file(full, path, std::filesystem::copy_options::overwrite_existing);
     std::filesystem::resize_file(path, cut);
-    EXPECT_TRUE(io::scan_journal(path).empty) << cut;
+    EXPECT_TRUE(campaign::scan_journal(path).empty) << cut;
   }
   std::ofstream(path, std::ios::trunc) << "not a journal at all, just some text";
-  EXPECT_THROW(io::scan_journal(path), InputError);
+  EXPECT_THROW(campaign::scan_journal(path), InputError);
   // A damaged header cannot say whose journal it is: refused, never guessed.
   std::filesystem::copy_file(full, path, std::filesystem::copy_options::overwrite_existing);
   {
@@ -142,7 +144,7 @@ TEST(Journal, EmptyOrHalfWrittenHeaderHoldsNothingAndAForeignFileIsRefused) {
     f.seekp(14);
     f.put('\x7f');
   }
-  EXPECT_THROW(io::scan_journal(path), InputError);
+  EXPECT_THROW(campaign::scan_journal(path), InputError);
 }
 
 TEST(Journal, RecordsOutsideTheHeaderLayoutAreDamage) {
@@ -150,7 +152,7 @@ TEST(Journal, RecordsOutsideTheHeaderLayoutAreDamage) {
   // history of the wrong size) is not intact, even with a valid checksum.
   const std::string path = ::testing::TempDir() + "/layout.journal";
   {
-    io::JournalWriter w(path, header(), false, 0);
+    campaign::JournalWriter w(path, header(), false, 0);
     w.append(record(1));
     campaign::RunRecord bad = record(2);
     bad.run = 5000;
@@ -163,6 +165,6 @@ TEST(Journal, RecordsOutsideTheHeaderLayoutAreDamage) {
     w.append(bad);
     w.append(record(5));
   }
-  const io::JournalScan s = io::scan_journal(path);
+  const campaign::JournalScan s = campaign::scan_journal(path);
   EXPECT_EQ(runs_of(s), (std::set<std::uint32_t>{1, 5}));
 }

@@ -1,4 +1,4 @@
-#include "campaign/stats.h"
+#include "stats/stats.h"
 
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/special_functions/beta.hpp>
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-namespace ftcmc::campaign {
+namespace ftcmc::stats {
 
 std::pair<double, double> clopper_pearson(long k, long n, double confidence) {
   if (n <= 0) return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
@@ -33,4 +33,4 @@ double mcnemar_exact(long b, long c) {
   return std::min(1.0, 2 * boost::math::cdf(bin, static_cast<double>(std::min(b, c))));
 }
 
-}  // namespace ftcmc::campaign
+}  // namespace ftcmc::stats

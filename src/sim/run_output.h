@@ -7,9 +7,9 @@
 #include "sim/closed_loop.h"
 #include "sim/metrics.h"
 
-namespace ftcmc::io {
+namespace ftcmc::sim {
 
 void write_run_h5(const std::string& out, const sim::ClosedLoopResult& r, const sim::RunMetrics& m,
                   const std::map<std::string, std::string>& attrs);
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::sim

@@ -1,4 +1,4 @@
-#include "io/journal.h"
+#include "campaign/journal.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,7 +10,8 @@
 
 #include "util/error.h"
 
-namespace ftcmc::io {
+namespace ftcmc::campaign {
+
 
 namespace {
 
@@ -26,19 +27,33 @@ class Buf {
   explicit Buf(std::vector<char>& b) : b_(b) { b_.clear(); }
   template <class T>
   void put(const T& v) {
-    const auto* p = reinterpret_cast<const char*>(&v);
-    b_.insert(b_.end(), p, p + sizeof(T));
+    bytes(&v, sizeof(T));
   }
   void str(const std::string& s) {
     put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
-    b_.insert(b_.end(), s.begin(), s.end());
+    bytes(s.data(), s.size());
   }
   template <class T>
   void vec(const std::vector<T>& v) {
     put<std::uint32_t>(static_cast<std::uint32_t>(v.size()));
-    const auto* p = reinterpret_cast<const char*>(v.data());
-    b_.insert(b_.end(), p, p + v.size() * sizeof(T));
+    bytes(v.data(), v.size() * sizeof(T));
   }
+  // GCC 12 at -O3 reports a false -Wstringop-overflow on this copy into a grown vector (its
+  // range analysis loses the size after resize; GCC bug 106199 and relatives).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+  void bytes(const void* p, std::size_t n) {
+    if (n == 0) return;
+    const std::size_t at = b_.size();
+    b_.resize(at + n);
+    std::memcpy(b_.data() + at, p, n);
+  }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
  private:
   std::vector<char>& b_;
@@ -253,14 +268,13 @@ JournalWriter::JournalWriter(const std::string& path, const JournalHeader& h, bo
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw IoError("cannot create the journal " + path + ": " + errno_text());
-  std::vector<char> payload;
+  std::vector<char> payload, all;
   header_payload(h, payload);
-  std::vector<char> all(kMagic, kMagic + 8);
-  const auto n = static_cast<std::uint32_t>(payload.size());
-  const std::uint64_t sum = fnv1a64(payload.data(), payload.size());
-  all.insert(all.end(), reinterpret_cast<const char*>(&n), reinterpret_cast<const char*>(&n) + 4);
-  all.insert(all.end(), payload.begin(), payload.end());
-  all.insert(all.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  Buf frame(all);
+  frame.bytes(kMagic, 8);
+  frame.put(static_cast<std::uint32_t>(payload.size()));
+  frame.bytes(payload.data(), payload.size());
+  frame.put(fnv1a64(payload.data(), payload.size()));
   write_all(fd_, all.data(), all.size(), path_);
   sync();
 }
@@ -288,8 +302,7 @@ void JournalWriter::append(const campaign::RunRecord& r) {
   p.vec(r.history);
   const auto len = static_cast<std::uint32_t>(buf_.size() - kFrame);
   std::memcpy(buf_.data() + 4, &len, 4);
-  const std::uint64_t sum = fnv1a64(buf_.data() + kFrame, len);
-  buf_.insert(buf_.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  p.put(fnv1a64(buf_.data() + kFrame, len));
   write_all(fd_, buf_.data(), buf_.size(), path_);
 }
 
@@ -316,4 +329,4 @@ campaign::RunRecord JournalReader::read(const JournalEntry& e) {
   return r;
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::campaign

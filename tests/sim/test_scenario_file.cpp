@@ -3,7 +3,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "support/test_util.h"
 #include "util/error.h"
 
@@ -28,7 +28,7 @@ int line_of(const std::string& text, const std::string& needle) {
 }  // namespace
 
 TEST(ScenarioFile, PaperScenarioReadsAsSpecified) {
-  const io::LoadedScenario ls = io::load_scenario("paper");
+  const sim::LoadedScenario ls = sim::load_scenario("paper");
   const sim::Scenario& s = ls.scenario;
   constexpr double d = 3.14159265358979323846 / 180;
   EXPECT_EQ(s.aircraft.name, "aerosonde");
@@ -57,7 +57,7 @@ TEST(ScenarioFile, PaperScenarioReadsAsSpecified) {
 }
 
 TEST(ScenarioFile, OverridesReachTheAircraftAndTheController) {
-  const io::LoadedScenario ls = io::load_scenario("paper", {{"aircraft.mass", "31.5"}, {"controller.variant", "ndi"}});
+  const sim::LoadedScenario ls = sim::load_scenario("paper", {{"aircraft.mass", "31.5"}, {"controller.variant", "ndi"}});
   EXPECT_EQ(ls.scenario.aircraft.mass_kg, 31.5);
   EXPECT_EQ(ls.scenario.controller.variant, sim::Variant::Ndi);
   EXPECT_NE(ls.text.find("--set aircraft.mass=31.5"), std::string::npos);
@@ -102,7 +102,7 @@ TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
     ASSERT_NE(text, base) << c.from;
     std::ofstream(path) << text;
     try {
-      io::load_scenario(path);
+      sim::load_scenario(path);
       ADD_FAILURE() << c.key << ": accepted";
     } catch (const InputError& e) {
       const std::string msg = e.what();
@@ -120,15 +120,15 @@ TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
 TEST(ScenarioFile, ABoundedLogFliesLongRunsInFixedMemory) {
   // A run too long to log in full is refused with its size; bounded keeps the whole run in at most
   // log_max_samples samples; none keeps nothing.
-  EXPECT_THROW(io::load_scenario("paper", {{"simulation.duration", "1e6"}}), InputError);
-  const auto b = io::load_scenario("paper", {{"simulation.duration", "1e6"}, {"simulation.log", "bounded"}, {"simulation.log_max_samples", "5000"}});
+  EXPECT_THROW(sim::load_scenario("paper", {{"simulation.duration", "1e6"}}), InputError);
+  const auto b = sim::load_scenario("paper", {{"simulation.duration", "1e6"}, {"simulation.log", "bounded"}, {"simulation.log_max_samples", "5000"}});
   EXPECT_LE(sim::history_samples(b.scenario), 5000);
   EXPECT_GE(sim::history_samples(b.scenario), 4900);
-  const auto n = io::load_scenario("paper", {{"simulation.duration", "1e6"}, {"simulation.log", "none"}});
+  const auto n = sim::load_scenario("paper", {{"simulation.duration", "1e6"}, {"simulation.log", "none"}});
   EXPECT_EQ(sim::history_samples(n.scenario), 0);
-  EXPECT_THROW(io::load_scenario("paper", {{"simulation.log_max_samples", "5000"}}), InputError);  // only with bounded
+  EXPECT_THROW(sim::load_scenario("paper", {{"simulation.log_max_samples", "5000"}}), InputError);  // only with bounded
   // Bounded and full agree where both fit: the same samples.
-  const auto f = io::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}});
-  auto g = io::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}, {"simulation.log", "bounded"}});
+  const auto f = sim::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}});
+  auto g = sim::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}, {"simulation.log", "bounded"}});
   EXPECT_EQ(sim::history_samples(f.scenario), sim::history_samples(g.scenario));
 }

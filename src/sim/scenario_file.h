@@ -3,11 +3,11 @@
 // controller, wind and seeds. Every key is checked; errors name file, line and key.
 #include <string>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 #include "io/ini.h"
 #include "sim/closed_loop.h"
 
-namespace ftcmc::io {
+namespace ftcmc::sim {
 
 struct LoadedScenario {
   sim::Scenario scenario;
@@ -17,16 +17,16 @@ struct LoadedScenario {
 
 /// Reads a scenario by shipped name (campaigns/scenarios/NAME.ini) or path, applies --set overrides
 /// (section.key=value), validates it, and loads the aircraft it names.
-LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& overrides = {});
-sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
+LoadedScenario load_scenario(const std::string& name_or_path, const io::Overrides& overrides = {});
+sim::Scenario read_scenario(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr);
 /// A run's history is held in memory: a log that would exceed this is refused up front.
 constexpr std::size_t kMaxHistoryBytes = std::size_t{1} << 30;
 /// Refuses (on simulation.duration, or on rate_key if only that is set) a history above max_bytes,
 /// stored with bytes_per_value per sample and channel.
-void check_history_size(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value, IniReader& r,
+void check_history_size(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value, io::IniReader& r,
                         const std::string& rate_key);
 
 /// The scenario file a name or path refers to (shipped name: campaigns/scenarios/NAME.ini).
 std::string resolve_scenario(const std::string& name_or_path);
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::sim

@@ -1,4 +1,4 @@
-#include "io/timeseries_io.h"
+#include "sim/timeseries_io.h"
 
 #include "io/paths.h"
 #include "util/error.h"
@@ -13,7 +13,9 @@
 #include "io/ini.h"
 #include "util/error.h"
 
-namespace ftcmc::io {
+namespace ftcmc::sim {
+
+using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 }  // namespace
@@ -111,4 +113,4 @@ void write_timeseries_csv(const std::string& path, const sim::TimeSeries& ts) {
   }
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::sim

@@ -5,25 +5,25 @@
 #include <string>
 
 #include "campaign/spec.h"
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 
-namespace ftcmc::io {
+namespace ftcmc::campaign {
 
 /// CLI overrides: --set section.key=value (campaign.*, dispersions.*, failure.*, output.* go to the
 /// campaign; anything else is a scenario key set for every run), --runs, --seed.
 struct CampaignOverrides {
-  Overrides sets;
+  io::Overrides sets;
   long runs = -1;
   long long seed = -1;
 };
 
 campaign::CampaignSpec load_campaign(const std::string& name_or_path, const CampaignOverrides& ov = {},
-                                     SourceCache* cache = nullptr);
+                                     model::SourceCache* cache = nullptr);
 /// Parses a campaign from text (the stored copy in an output file), resolving its scenario relative to base_dir.
-campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
+campaign::CampaignSpec read_campaign(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr);
 
 /// The scenario of run k for one variant, with its overrides applied and parsed.
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
-                                sim::Variant v, std::uint64_t run, SourceCache* cache);
+                                sim::Variant v, std::uint64_t run, model::SourceCache* cache);
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::campaign

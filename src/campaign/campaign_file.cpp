@@ -1,14 +1,16 @@
-#include "io/campaign_file.h"
+#include "campaign/campaign_file.h"
 
 #include <filesystem>
 #include <set>
 #include <sstream>
 
 #include "io/paths.h"
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 #include "util/error.h"
 
-namespace ftcmc::io {
+namespace ftcmc::campaign {
+
+using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 
@@ -45,8 +47,8 @@ IniDoc scenario_doc(const campaign::CampaignSpec& c, const std::vector<campaign:
 }  // namespace
 
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
-                                sim::Variant v, std::uint64_t run, SourceCache* cache) {
-  sim::Scenario s = read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
+                                sim::Variant v, std::uint64_t run, model::SourceCache* cache) {
+  sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
   s.controller.variant = v;
   s.seed = c.seed;
   s.run_index = run;
@@ -54,7 +56,7 @@ sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vect
   return s;
 }
 
-campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, SourceCache* cache) {
+campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache) {
   IniReader r(doc);
   campaign::CampaignSpec c;
   c.path = doc.name();
@@ -74,7 +76,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   try {
     const std::string local = (std::filesystem::path(base_dir) / scen).string();
     std::error_code ec;
-    c.scenario_path = std::filesystem::is_regular_file(local, ec) ? local : resolve_scenario(scen);
+    c.scenario_path = std::filesystem::is_regular_file(local, ec) ? local : sim::resolve_scenario(scen);
   } catch (const InputError& e) {
     r.fail("campaign.scenario", std::string("scenario not found: ") + e.what());
   }
@@ -95,7 +97,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   {
     std::stringstream ss(r.string("campaign.variants"));
     for (std::string v; std::getline(ss, v, ',');) {
-      v = trim(v);
+      v = io::trim(v);
       if (v.empty()) r.fail("campaign.variants", "empty name in the list (two commas, or a trailing comma)");
       const sim::Variant var = parse_variant(v, r);
       for (auto x : c.variants)
@@ -112,7 +114,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   const std::string hist = r.string_or("output.histories", "failures");
   std::stringstream hs(hist);
   for (std::string item; std::getline(hs, item, ',');) {
-    item = trim(item);
+    item = io::trim(item);
     if (item == "failures") o.retention.failures = true;
     else if (item == "all") o.retention.all = true;
     else if (item == "none") continue;
@@ -147,10 +149,12 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     d.line = e.line;
     if (d.key == "aircraft.file" || d.key.rfind("seeds.", 0) == 0 || d.key == "controller.variant")
       r.fail(e.key, "this key cannot be dispersed (the variants and seeds are the campaign's own)");
-    for (const auto& so : c.scenario_overrides)
-      if (so.key == d.key)
-        r.fail(e.key, "is also set to '" + so.value + "' (" + so.origin + (so.line ? ":" + std::to_string(so.line) : "") +
-                          "): a key is either set or dispersed");
+    for (const auto& so : c.scenario_overrides) {
+      if (so.key != d.key) continue;
+      std::string where = so.origin;
+      if (so.line > 0) where.append(":").append(std::to_string(so.line));
+      r.fail(e.key, std::string("is also set to '").append(so.value).append("' (").append(where).append("): a key is either set or dispersed"));
+    }
     try {
       d.dist = campaign::parse_distribution(e.value);
     } catch (const std::invalid_argument& ex) {
@@ -168,10 +172,10 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   auto probe = [&](const std::vector<campaign::ScenarioOverride>& extra) {
     std::vector<campaign::ScenarioOverride> ov = c.scenario_overrides;
     ov.insert(ov.end(), extra.begin(), extra.end());
-    sim::Scenario s = read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
+    sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
     s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);
     IniReader hr(doc);
-    check_history_size(s, campaign::kMaxRunHistoryBytes, sizeof(float), hr, "output.log_rate");
+    sim::check_history_size(s, campaign::kMaxRunHistoryBytes, sizeof(float), hr, "output.log_rate");
   };
   try {
     probe({});
@@ -208,7 +212,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   return c;
 }
 
-campaign::CampaignSpec load_campaign(const std::string& name_or_path, const CampaignOverrides& ov, SourceCache* cache) {
+campaign::CampaignSpec load_campaign(const std::string& name_or_path, const CampaignOverrides& ov, model::SourceCache* cache) {
   const std::string path = resolve_data_file(name_or_path, "", ".ini", "campaign");
   IniDoc doc = IniDoc::parse_file(path);
   std::string extra;
@@ -229,4 +233,4 @@ campaign::CampaignSpec load_campaign(const std::string& name_or_path, const Camp
   return c;
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::campaign

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 #include "support/test_util.h"
 #include "util/error.h"
 
@@ -88,7 +88,7 @@ TEST(AircraftFile, BadFilesNameFileLineAndKey) {
     const std::string path = dir + "/bad_aircraft.ini";
     std::ofstream(path) << text;
     try {
-      io::load_aircraft(path);
+      model::load_aircraft(path);
       ADD_FAILURE() << c.name << ": accepted";
     } catch (const InputError& e) {
       const std::string msg = e.what();
@@ -106,22 +106,22 @@ TEST(AircraftFile, BadFilesNameFileLineAndKey) {
 
 TEST(AircraftFile, OverridesApplyAndUnknownOverridesFail) {
   const std::string path = test::data_dir() + "/aircraft/aerosonde.ini";
-  const model::AircraftParams a = io::load_aircraft(path, {{"aircraft.mass", "31.5"}, {"aero.C_L_0", "0.3"}});
+  const model::AircraftParams a = model::load_aircraft(path, {{"aircraft.mass", "31.5"}, {"aero.C_L_0", "0.3"}});
   EXPECT_EQ(a.mass_kg, 31.5);
   EXPECT_EQ(a.aero.C_L_0, 0.3);
   try {
-    io::load_aircraft(path, {{"aircraft.masss", "31.5"}});
+    model::load_aircraft(path, {{"aircraft.masss", "31.5"}});
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "aircraft.masss");
     EXPECT_EQ(e.file(), "--set");
   }
-  EXPECT_THROW(io::load_aircraft(path, {{"aircraft.mass", "heavy"}}), InputError);
+  EXPECT_THROW(model::load_aircraft(path, {{"aircraft.mass", "heavy"}}), InputError);
 }
 
 TEST(AircraftFile, ByNameOrPath) {
-  EXPECT_EQ(io::load_aircraft("aerosonde_mavsim").name, "aerosonde_mavsim");  // via FTCMC_DATA_DIR
-  EXPECT_THROW(io::load_aircraft("no_such_aircraft"), InputError);
+  EXPECT_EQ(model::load_aircraft("aerosonde_mavsim").name, "aerosonde_mavsim");  // via FTCMC_DATA_DIR
+  EXPECT_THROW(model::load_aircraft("no_such_aircraft"), InputError);
 }
 
 TEST(AircraftFile, BadIcingTable) {
@@ -129,7 +129,7 @@ TEST(AircraftFile, BadIcingTable) {
   const std::string csv = dir + "/bad_kprime.csv";
   std::ofstream(csv) << "coef,clean,k_AllIce,k_WingIce,k_TailIce\nCXo,-0.0488,6.5,2.6,1.6\nCZ_bogus,1,2,3,4\n";
   try {
-    io::read_icing_kprime(csv, model::IcingSet::AllIce);
+    model::read_icing_kprime(csv, model::IcingSet::AllIce);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 3);

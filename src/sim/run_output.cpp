@@ -1,9 +1,11 @@
-#include "io/run_output.h"
+#include "sim/run_output.h"
 
-#include "campaign/record.h"
+#include "sim/metric_schema.h"
 #include "io/hdf5_file.h"
 
-namespace ftcmc::io {
+namespace ftcmc::sim {
+
+using namespace io;  // the generic adapters: INI, HDF5, paths
 
 void write_run_h5(const std::string& out, const sim::ClosedLoopResult& r, const sim::RunMetrics& m,
                   const std::map<std::string, std::string>& attrs) {
@@ -32,15 +34,12 @@ void write_run_h5(const std::string& out, const sim::ClosedLoopResult& r, const 
   w.dataset("/summary/actuator_fault_rms", {m.actuator_fault_rms[0], m.actuator_fault_rms[1], m.actuator_fault_rms[2]}, "rad", "RMS of the true actuator fault over the same windows");
   w.dataset("/summary/max_surface", {m.max_surface[0], m.max_surface[1], m.max_surface[2]}, "rad", "max |applied deflection| e, a, r");
   // The online run metrics (identical to a campaign's /runs row for the same run).
-  auto vals = campaign::metric_values(r.metrics);
-  vals[22] = r.t_end_s;
-  vals[23] = r.trim.alpha;
-  vals[24] = r.trim.controls.delta_t;
-  for (int i = 0; i < campaign::kMetricCount; ++i) {
-    const auto& f = campaign::metric_fields()[static_cast<std::size_t>(i)];
+  const auto vals = metric_values(r);
+  for (int i = 0; i < kMetricCount; ++i) {
+    const auto& f = metric_fields()[static_cast<std::size_t>(i)];
     w.dataset(std::string("/metrics/") + f.name, {vals[static_cast<std::size_t>(i)]}, f.units, f.long_name);
   }
   w.commit();
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::sim

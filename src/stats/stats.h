@@ -4,7 +4,7 @@
 #include <utility>
 #include <vector>
 
-namespace ftcmc::campaign {
+namespace ftcmc::stats {
 
 /// Two-sided Clopper-Pearson interval for k failures in n runs at the given confidence.
 std::pair<double, double> clopper_pearson(long k, long n, double confidence = 0.95);
@@ -13,4 +13,4 @@ double quantile(std::vector<double> values, double p);
 /// Exact two-sided McNemar p-value from the discordant pairs b (A fails, B passes) and c (the reverse).
 double mcnemar_exact(long b, long c);
 
-}  // namespace ftcmc::campaign
+}  // namespace ftcmc::stats

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "campaign/stats.h"
+#include "stats/stats.h"
 
-using namespace ftcmc::campaign;
+using namespace ftcmc::stats;
 
 TEST(Stats, ClopperPearsonKnownValues) {
   // Exact intervals (e.g. R's binom.test): 0/10 -> [0, 0.3084971]; 5/10 -> [0.1870860, 0.8129140];

@@ -1,4 +1,4 @@
-#include "io/aircraft_file.h"
+#include "model/aircraft_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -9,7 +9,9 @@
 #include "model/icing.h"
 #include "util/error.h"
 
-namespace ftcmc::io {
+namespace ftcmc::model {
+
+using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 
@@ -184,4 +186,4 @@ model::AircraftParams load_aircraft(const std::string& name_or_path, const Overr
   return p;
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::model

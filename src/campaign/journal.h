@@ -11,7 +11,7 @@
 #include "campaign/record.h"
 #include "util/hash.h"
 
-namespace ftcmc::io {
+namespace ftcmc::campaign {
 
 struct JournalHeader {
   std::uint64_t campaign_hash = 0;  ///< of the effective campaign and scenario texts
@@ -85,4 +85,4 @@ class JournalReader {
 
 using ftcmc::fnv1a64;
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::campaign

@@ -1,4 +1,4 @@
-#include "io/campaign_output.h"
+#include "campaign/output.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,14 +8,16 @@
 #include <sstream>
 
 #include "campaign/record.h"
-#include "campaign/stats.h"
+#include "stats/stats.h"
 #include "io/hdf5_file.h"
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/json.h"
 #include "version.h"
 
-namespace ftcmc::io {
+namespace ftcmc::campaign {
+
+using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 
@@ -38,7 +40,7 @@ std::string units_of_key(const std::string& k) {
 std::string status_enum() {
   std::string s;
   for (int i = 0; i < sim::kRunStatusCount; ++i)
-    s += (i ? "," : "") + std::to_string(i) + ":" + sim::status_name(static_cast<sim::RunStatus>(i));
+    s.append(i ? "," : "").append(std::to_string(i)).append(":").append(sim::status_name(static_cast<sim::RunStatus>(i)));
   return s;
 }
 
@@ -92,7 +94,7 @@ CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::stri
   for (auto& vs : s.variants) {
     const long valid = vs.runs - vs.invalid;
     vs.failure_rate = valid ? static_cast<double>(vs.failures) / valid : kNaN;
-    std::tie(vs.ci_low, vs.ci_high) = campaign::clopper_pearson(vs.failures, valid);
+    std::tie(vs.ci_low, vs.ci_high) = stats::clopper_pearson(vs.failures, valid);
   }
   for (std::size_t a = 0; a < V; ++a)
     for (std::size_t b = a + 1; b < V; ++b) {
@@ -107,16 +109,16 @@ CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::stri
         if (sim::is_failure(sa) && !sim::is_failure(sb)) ++pc.a_fail_b_ok;
         if (!sim::is_failure(sa) && sim::is_failure(sb)) ++pc.b_fail_a_ok;
       }
-      pc.mcnemar_p = campaign::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
+      pc.mcnemar_p = stats::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
       s.pairs.push_back(pc);
     }
-  for (const auto& m : campaign::metric_fields()) {
+  for (const auto& m : sim::metric_fields()) {
     const auto x = col(std::string("/runs/") + m.name);
     if (x.size() != n) bad(std::string("/runs/") + m.name + " has " + std::to_string(x.size()) + " rows, /runs/run " + std::to_string(n));
     std::vector<std::vector<double>> by_variant(V);
     for (std::size_t i = 0; i < n; ++i) by_variant[static_cast<std::size_t>(var[i])].push_back(x[i]);
     for (std::size_t v = 0; v < V; ++v)
-      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(campaign::quantile(by_variant[v], p));
+      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(stats::quantile(by_variant[v], p));
     std::size_t pi = 0;
     for (std::size_t a = 0; a < V; ++a)
       for (std::size_t b = a + 1; b < V; ++b, ++pi) {
@@ -127,7 +129,7 @@ CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::stri
           const double xa = x[static_cast<std::size_t>(ia)], xb = x[static_cast<std::size_t>(ib)];
           if (std::isfinite(xa) && std::isfinite(xb)) d.push_back(xa - xb);
         }
-        s.pairs[pi].median_difference[m.name] = campaign::quantile(d, 0.5);
+        s.pairs[pi].median_difference[m.name] = stats::quantile(d, 0.5);
       }
   }
   return s;
@@ -157,7 +159,7 @@ void write_summary(H5Writer& w, const CampaignSummary& s) {
   w.dataset("/summary/failure_rate_ci_low", lo, "1", "95 % Clopper-Pearson interval, lower end");
   w.dataset("/summary/failure_rate_ci_high", hi, "1", "95 % Clopper-Pearson interval, upper end");
   w.dataset("/summary/quantile_levels", {kLevels[0], kLevels[1], kLevels[2]}, "1", "quantile levels of /summary/quantiles/*");
-  for (const auto& m : campaign::metric_fields()) {
+  for (const auto& m : sim::metric_fields()) {
     std::vector<double> q;
     for (const auto& v : s.variants)
       for (double x : v.quantiles.at(m.name)) q.push_back(x);
@@ -205,7 +207,7 @@ H5CampaignSource::H5CampaignSource(const std::string& file, const campaign::Camp
     if (m.f.attribute("/", "dispersed_keys") != dkeys) m.bad("its dispersed keys differ from the campaign's");
     rows_ = m.f.length("/runs/run");
     if (rows_ > static_cast<std::size_t>(c.runs) * c.variants.size()) m.bad("/runs holds more rows than the campaign has runs");
-    for (const auto& fld : campaign::metric_fields())
+    for (const auto& fld : sim::metric_fields())
       if (m.f.length(std::string("/runs/") + fld.name) != rows_) m.bad(std::string("/runs/") + fld.name + " is missing or of another length");
     for (const auto& d : c.dispersions)
       if (m.f.length("/runs/" + d.key) != rows_) m.bad("/runs/" + d.key + " is missing or of another length");
@@ -245,9 +247,9 @@ void H5CampaignSource::read(std::size_t first, std::size_t count, std::vector<ca
   const auto reason = m.f.read_strings("/runs/reason", first, count);
   std::vector<std::vector<double>> in(m.c.dispersions.size(), std::vector<double>(count));
   for (std::size_t j = 0; j < m.c.dispersions.size(); ++j) m.f.read_doubles("/runs/" + m.c.dispersions[j].key, first, count, in[j].data());
-  std::vector<std::vector<double>> mv(campaign::kMetricCount, std::vector<double>(count));
-  for (int j = 0; j < campaign::kMetricCount; ++j)
-    m.f.read_doubles(std::string("/runs/") + campaign::metric_fields()[static_cast<std::size_t>(j)].name, first, count,
+  std::vector<std::vector<double>> mv(sim::kMetricCount, std::vector<double>(count));
+  for (int j = 0; j < sim::kMetricCount; ++j)
+    m.f.read_doubles(std::string("/runs/") + sim::metric_fields()[static_cast<std::size_t>(j)].name, first, count,
                      mv[static_cast<std::size_t>(j)].data());
   const auto channels = sim::closed_loop_channels();
   const std::size_t V = m.c.variants.size();
@@ -273,7 +275,7 @@ void H5CampaignSource::read(std::size_t first, std::size_t count, std::vector<ca
     r.t_fail = tf[i];
     r.reason = reason[i];
     for (std::size_t j = 0; j < in.size(); ++j) r.inputs.push_back(in[j][i]);
-    for (int j = 0; j < campaign::kMetricCount; ++j) r.metrics[static_cast<std::size_t>(j)] = mv[static_cast<std::size_t>(j)][i];
+    for (int j = 0; j < sim::kMetricCount; ++j) r.metrics[static_cast<std::size_t>(j)] = mv[static_cast<std::size_t>(j)][i];
     const auto h = m.history_row.find({r.run, r.variant});
     if (h != m.history_row.end()) {
       r.samples = static_cast<std::uint32_t>(m.history_len[h->second]);
@@ -337,7 +339,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
       w.attribute("/runs/" + d.key, "enum", m);
     }
   }
-  for (const auto& m : campaign::metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
+  for (const auto& m : sim::metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
 
   constexpr std::size_t kBlock = 2048;
   std::vector<std::size_t> with_history;
@@ -349,7 +351,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
     std::vector<std::int64_t> run(n), var(n), seed(n, static_cast<std::int64_t>(c.seed)), st(n);
     std::vector<std::string> vn(n), sn(n), rs(n);
     std::vector<double> tf(n);
-    std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(campaign::kMetricCount, std::vector<double>(n));
+    std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(sim::kMetricCount, std::vector<double>(n));
     for (std::size_t i = 0; i < n; ++i) {
       const campaign::RunRecord& r = recs[i];
       check_order(r);
@@ -361,7 +363,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
       tf[i] = r.t_fail;
       rs[i] = r.reason;
       for (std::size_t j = 0; j < c.dispersions.size(); ++j) in[j][i] = j < r.inputs.size() ? r.inputs[j] : kNaN;
-      for (int j = 0; j < campaign::kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
+      for (int j = 0; j < sim::kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
       if (r.samples > 0) {
         with_history.push_back(b0 + i);
         max_samples = std::max(max_samples, r.samples);
@@ -511,4 +513,4 @@ std::string format_summary(const CampaignSummary& s, bool json) {
   return o.str();
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::campaign

@@ -9,9 +9,10 @@
 #include "io/ini.h"
 #include "model/aircraft.h"
 
-namespace ftcmc::io {
+namespace ftcmc::model {
 
-using Overrides = std::vector<std::pair<std::string, std::string>>;
+using io::Overrides;
+using io::IniDoc;
 
 /// Parsed aircraft files and icing tables, kept across the many runs of a campaign (thread-safe).
 class SourceCache {
@@ -37,4 +38,4 @@ model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_d
 /// Fills the k' column of one icing set from the CSV (UIUC names, see model/icing.h).
 model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet set);
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::model

@@ -1,4 +1,4 @@
-#include "io/scenario_file.h"
+#include "sim/scenario_file.h"
 
 #include <cmath>
 #include <complex>
@@ -10,7 +10,9 @@
 #include "io/paths.h"
 #include "util/error.h"
 
-namespace ftcmc::io {
+namespace ftcmc::sim {
+
+using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 
@@ -25,13 +27,13 @@ std::vector<std::string> split(const std::string& s, char sep) {
     if (c == '(') ++depth;
     if (c == ')') --depth;
     if (c == sep && depth == 0) {
-      out.push_back(trim(cur));
+      out.push_back(io::trim(cur));
       cur.clear();
     } else {
       cur += c;
     }
   }
-  if (!trim(cur).empty() || !out.empty()) out.push_back(trim(cur));
+  if (!io::trim(cur).empty() || !out.empty()) out.push_back(io::trim(cur));
   return out;
 }
 
@@ -141,7 +143,7 @@ class Reader {
 };
 
 std::complex<double> parse_complex(const std::string& text, IniReader& r, const std::string& key) {
-  std::string s = trim(text);
+  std::string s = io::trim(text);
   if (s.empty()) r.fail(key, "empty eigenvalue");
   if (s.back() != 'j' && s.back() != 'i') {
     const auto v = parse_number(s);
@@ -216,7 +218,7 @@ std::string resolve_scenario(const std::string& name_or_path) {
   return resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
 }
 
-sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, SourceCache* cache) {
+sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache) {
   sim::Scenario s;
   // The run length first: every onset is checked against it.
   double duration = 60;
@@ -247,7 +249,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, Sour
     ac_doc.set(k.find('.') == std::string::npos ? "aircraft." + k : k, e.value);
   }
   try {
-    s.aircraft = read_aircraft(ac_doc, parent_dir(path), cache);
+    s.aircraft = model::read_aircraft(ac_doc, parent_dir(path), cache);
   } catch (const InputError& e) {
     // Name the scenario line of an override that the aircraft file rejects.
     for (const auto& en : doc.entries())
@@ -408,4 +410,4 @@ LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& o
   return out;
 }
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::sim

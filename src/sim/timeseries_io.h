@@ -6,7 +6,7 @@
 #include "sim/open_loop.h"
 #include "sim/timeseries.h"
 
-namespace ftcmc::io {
+namespace ftcmc::sim {
 
 /// CSV with header "t,delta_e,delta_a,delta_r,delta_t" ('#' lines ignored), times strictly increasing.
 /// Throws InputError with file, line and column. Values are not range-checked here: the table may
@@ -23,4 +23,4 @@ void write_timeseries_h5(const std::string& path, const sim::TimeSeries& ts,
 /// Writes the same table as CSV (header = channel names), atomically.
 void write_timeseries_csv(const std::string& path, const sim::TimeSeries& ts);
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::sim

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "campaign/spec.h"
-#include "io/journal.h"
+#include "campaign/journal.h"
 
-namespace ftcmc::io {
+namespace ftcmc::campaign {
 
 constexpr const char* kCampaignFormatVersion = "1";
 
@@ -94,4 +94,4 @@ CampaignSummary read_summary(const std::string& file);
 /// The summary as text (terminal) or JSON.
 std::string format_summary(const CampaignSummary& s, bool json);
 
-}  // namespace ftcmc::io
+}  // namespace ftcmc::campaign
