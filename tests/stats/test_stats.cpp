@@ -28,3 +28,42 @@ TEST(Stats, QuantilesAndMcNemar) {
   EXPECT_EQ(mcnemar_exact(3, 3), 1.0);
   EXPECT_EQ(mcnemar_exact(0, 0), 1.0);
 }
+
+#include "stats/order_statistics.h"
+#include "util/rng.h"
+
+TEST(Stats, StreamingQuantilesEqualTheInMemoryOnesBitForBit) {
+  // Blocks of a long column in groups, with ties, NaN, infinities, a constant group and an empty one:
+  // the radix selection must give exactly quantile() of each group's values.
+  ftcmc::Rng rng(5, 0, "quantiles");
+  const std::size_t n = 200000, G = 5;
+  std::vector<double> v(n);
+  std::vector<std::uint32_t> g(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    g[i] = static_cast<std::uint32_t>(rng.next() % 4);  // group 4 stays empty
+    const double u = rng.uniform();
+    v[i] = g[i] == 0 ? rng.normal() * 1e-3 : g[i] == 1 ? std::floor(u * 7) : g[i] == 2 ? 2.5 : std::exp(20 * u) - 3;
+    if (i % 997 == 0) v[i] = NAN;
+    if (i % 1999 == 0) v[i] = INFINITY;
+    if (i % 2003 == 0) v[i] = -0.0;
+  }
+  const std::vector<double> levels = {0, 0.01, 0.5, 0.9, 0.99, 1};
+  std::size_t passes = 0;
+  const auto q = grouped_quantiles(
+      [&](ftcmc::stats::GroupedBlock visit) {
+        ++passes;
+        for (std::size_t i = 0; i < n; i += 4096) visit(v.data() + i, g.data() + i, std::min<std::size_t>(4096, n - i));
+      },
+      G, levels);
+  for (std::uint32_t k = 0; k < G; ++k) {
+    std::vector<double> mine;
+    for (std::size_t i = 0; i < n; ++i)
+      if (g[i] == k) mine.push_back(v[i]);
+    for (std::size_t l = 0; l < levels.size(); ++l) {
+      const double expect = quantile(mine, levels[l]);
+      if (std::isnan(expect)) EXPECT_TRUE(std::isnan(q[k][l])) << k;
+      else EXPECT_EQ(q[k][l], expect) << "group " << k << " level " << levels[l];
+    }
+  }
+  EXPECT_LE(passes, 8u);
+}
