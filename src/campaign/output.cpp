@@ -44,130 +44,18 @@ std::string status_enum() {
   return s;
 }
 
-using ColumnFn = std::function<std::vector<double>(const std::string&)>;
+// The columns of the file being assembled, read back in blocks for its summary.
+class WriterRows : public RowColumns {
+ public:
+  WriterRows(H5Writer& w, long rows) : w_(w), n_(static_cast<std::size_t>(rows)) {}
+  std::size_t rows() const override { return n_; }
+  std::size_t length(const std::string& c) const override { return w_.length(c); }
+  void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override { w_.read_block(c, offset, count, out); }
 
-// The summary of the rows, after checking every index, length and enum read: a file whose
-// /runs/variant holds -5, whose status is 99, or whose columns differ in length is refused with the
-// dataset named, never indexed.
-CampaignSummary compute_summary(const ColumnFn& col, const std::vector<std::string>& variant_names, bool complete,
-                                long runs_declared, const std::string& file) {
-  auto bad = [&](const std::string& what) { throw InputError(file, 0, "", what); };
-  CampaignSummary s;
-  s.complete = complete;
-  const auto run = col("/runs/run"), var = col("/runs/variant"), st = col("/runs/status");
-  const std::size_t V = variant_names.size(), n = run.size();
-  if (V == 0) bad("no variants in /summary/variants");
-  if (var.size() != n || st.size() != n)
-    bad("/runs/run, /runs/variant and /runs/status differ in length (" + std::to_string(n) + ", " + std::to_string(var.size()) +
-        ", " + std::to_string(st.size()) + ")");
-  if (static_cast<double>(n) > static_cast<double>(runs_declared) * static_cast<double>(V))
-    bad("/runs holds " + std::to_string(n) + " rows, more than its " + std::to_string(runs_declared) + " runs x " + std::to_string(V) + " variants");
-  auto index = [&](double x, double limit, const char* name, std::size_t i) {
-    if (!(x >= 0 && x < limit && x == std::floor(x)))
-      bad(std::string("/runs/") + name + "[" + std::to_string(i) + "] = " + JsonObject::number(x) + " is outside 0.." +
-          JsonObject::number(limit - 1));
-    return static_cast<std::size_t>(x);
-  };
-  s.runs = runs_declared;
-  s.variants.resize(V);
-  for (std::size_t v = 0; v < V; ++v) {
-    auto& vs = s.variants[v];
-    vs.variant = variant_names[v];
-    vs.status_counts.assign(sim::kRunStatusCount, 0);
-  }
-  // Every (run, variant) laid out by variant and run, so the paired comparisons index it directly;
-  // the layout also finds a (run, variant) listed twice.
-  const std::size_t R = static_cast<std::size_t>(runs_declared);
-  std::vector<std::vector<std::int32_t>> row_of(V, std::vector<std::int32_t>(R, -1));
-  std::vector<sim::RunStatus> status(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t k = index(run[i], static_cast<double>(R), "run", i), v = index(var[i], static_cast<double>(V), "variant", i);
-    status[i] = static_cast<sim::RunStatus>(index(st[i], sim::kRunStatusCount, "status", i));
-    if (row_of[v][k] >= 0) bad("run " + std::to_string(k) + ", variant " + variant_names[v] + " appears twice in /runs");
-    row_of[v][k] = static_cast<std::int32_t>(i);
-    auto& vs = s.variants[v];
-    ++vs.runs;
-    ++vs.status_counts[static_cast<std::size_t>(status[i])];
-    if (status[i] == sim::RunStatus::InvalidInput) ++vs.invalid;
-    else if (sim::is_failure(status[i])) ++vs.failures;
-  }
-  for (auto& vs : s.variants) {
-    const long valid = vs.runs - vs.invalid;
-    vs.failure_rate = valid ? static_cast<double>(vs.failures) / valid : kNaN;
-    std::tie(vs.ci_low, vs.ci_high) = stats::clopper_pearson(vs.failures, valid);
-  }
-  for (std::size_t a = 0; a < V; ++a)
-    for (std::size_t b = a + 1; b < V; ++b) {
-      PairComparison pc;
-      pc.a = variant_names[a];
-      pc.b = variant_names[b];
-      for (std::size_t k = 0; k < R; ++k) {
-        const auto ia = row_of[a][k], ib = row_of[b][k];
-        if (ia < 0 || ib < 0) continue;
-        const auto sa = status[static_cast<std::size_t>(ia)], sb = status[static_cast<std::size_t>(ib)];
-        if (sa == sim::RunStatus::InvalidInput || sb == sim::RunStatus::InvalidInput) continue;
-        if (sim::is_failure(sa) && !sim::is_failure(sb)) ++pc.a_fail_b_ok;
-        if (!sim::is_failure(sa) && sim::is_failure(sb)) ++pc.b_fail_a_ok;
-      }
-      pc.mcnemar_p = stats::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
-      s.pairs.push_back(pc);
-    }
-  for (const auto& m : sim::metric_fields()) {
-    const auto x = col(std::string("/runs/") + m.name);
-    if (x.size() != n) bad(std::string("/runs/") + m.name + " has " + std::to_string(x.size()) + " rows, /runs/run " + std::to_string(n));
-    std::vector<std::vector<double>> by_variant(V);
-    for (std::size_t i = 0; i < n; ++i) by_variant[static_cast<std::size_t>(var[i])].push_back(x[i]);
-    for (std::size_t v = 0; v < V; ++v)
-      for (double p : kLevels) s.variants[v].quantiles[m.name].push_back(stats::quantile(by_variant[v], p));
-    std::size_t pi = 0;
-    for (std::size_t a = 0; a < V; ++a)
-      for (std::size_t b = a + 1; b < V; ++b, ++pi) {
-        std::vector<double> d;  // paired differences, run by run
-        for (std::size_t k = 0; k < R; ++k) {
-          const auto ia = row_of[a][k], ib = row_of[b][k];
-          if (ia < 0 || ib < 0) continue;
-          const double xa = x[static_cast<std::size_t>(ia)], xb = x[static_cast<std::size_t>(ib)];
-          if (std::isfinite(xa) && std::isfinite(xb)) d.push_back(xa - xb);
-        }
-        s.pairs[pi].median_difference[m.name] = stats::quantile(d, 0.5);
-      }
-  }
-  return s;
-}
-
-void write_summary(H5Writer& w, const CampaignSummary& s) {
-  const std::size_t V = s.variants.size();
-  std::vector<std::string> names;
-  std::vector<double> runs, fails, rate, lo, hi, counts;
-  for (const auto& v : s.variants) {
-    names.push_back(v.variant);
-    runs.push_back(static_cast<double>(v.runs));
-    fails.push_back(static_cast<double>(v.failures));
-    rate.push_back(v.failure_rate);
-    lo.push_back(v.ci_low);
-    hi.push_back(v.ci_high);
-    for (long c : v.status_counts) counts.push_back(static_cast<double>(c));
-  }
-  std::vector<std::string> st;
-  for (int i = 0; i < sim::kRunStatusCount; ++i) st.push_back(sim::status_name(static_cast<sim::RunStatus>(i)));
-  w.dataset_strings("/summary/variants", names, "controller variants, the row order of every /summary dataset");
-  w.dataset_strings("/summary/status_names", st, "run status names, the column order of status_counts");
-  w.dataset_2d("/summary/status_counts", counts, V, st.size(), "1", "runs by variant (rows) and status (columns)");
-  w.dataset("/summary/runs", runs, "1", "runs per variant");
-  w.dataset("/summary/failures", fails, "1", "runs whose status is not ok");
-  w.dataset("/summary/failure_rate", rate, "1", "failures / runs");
-  w.dataset("/summary/failure_rate_ci_low", lo, "1", "95 % Clopper-Pearson interval, lower end");
-  w.dataset("/summary/failure_rate_ci_high", hi, "1", "95 % Clopper-Pearson interval, upper end");
-  w.dataset("/summary/quantile_levels", {kLevels[0], kLevels[1], kLevels[2]}, "1", "quantile levels of /summary/quantiles/*");
-  for (const auto& m : sim::metric_fields()) {
-    std::vector<double> q;
-    for (const auto& v : s.variants)
-      for (double x : v.quantiles.at(m.name)) q.push_back(x);
-    w.dataset_2d(std::string("/summary/quantiles/") + m.name, q, V, 3, m.units,
-                 std::string("50/90/99 % quantiles by variant: ") + m.long_name);
-  }
-  w.attribute("/summary", "complete", std::string(s.complete ? "1" : "0"));
-}
+ private:
+  H5Writer& w_;
+  std::size_t n_;
+};
 
 }  // namespace
 
@@ -427,90 +315,12 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
 
   std::vector<std::string> vlist;
   for (auto v : c.variants) vlist.push_back(sim::variant_name(v));
-  const CampaignSummary s = compute_summary([&](const std::string& p) { return w.read_column(p); }, vlist, complete, c.runs, out);
+  const CampaignSummary s = summarize(WriterRows(w, static_cast<long>(src.size())), vlist, complete, 0, c.runs, out);
   write_summary(w, s);
   w.commit();
   rep.records = static_cast<long>(src.size());
   rep.complete = complete;
   return rep;
-}
-
-CampaignSummary read_summary(const std::string& file) {
-  const H5Reader f(file);
-  const auto version = f.attribute_if("/", "format_version");
-  if (!version || !f.has("/summary/variants") || !f.has("/runs/run"))
-    throw InputError(file, 0, "", "not an ftcmc campaign output (no format_version, /runs or /summary)");
-  if (*version != kCampaignFormatVersion)
-    throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version " +
-                                      kCampaignFormatVersion);
-  const std::vector<std::string> vlist = f.strings("/summary/variants");
-  if (vlist.empty() || vlist.size() > 64) throw InputError(file, 0, "", "/summary/variants lists " + std::to_string(vlist.size()) + " variants");
-  const auto runs = parse_integer(f.attribute("/", "runs"));
-  if (!runs || *runs < 1 || *runs > campaign::kMaxRuns) throw InputError(file, 0, "", "the root attribute 'runs' is not a run count");
-  const std::string complete = f.attribute("/", "complete");
-  if (complete != "0" && complete != "1") throw InputError(file, 0, "", "the root attribute 'complete' is neither 0 nor 1");
-  return compute_summary([&](const std::string& p) { return f.doubles(p); }, vlist, complete == "1", static_cast<long>(*runs), file);
-}
-
-std::string format_summary(const CampaignSummary& s, bool json) {
-  static const char* main_metrics[] = {"att_rms_phi", "att_rms_theta", "att_rms_psi", "att_max_phi", "att_max_theta",
-                                       "recovery_time", "safety_margin", "altitude_loss", "alpha_max",
-                                       "actuator_est_rms_e", "gyro_est_rms_p", "wall_time"};
-  std::ostringstream o;
-  if (json) {
-    std::string vs;
-    for (const auto& v : s.variants) {
-      JsonObject j, q, counts;
-      for (int i = 0; i < sim::kRunStatusCount; ++i) counts.num(sim::status_name(static_cast<sim::RunStatus>(i)), static_cast<double>(v.status_counts[static_cast<std::size_t>(i)]));
-      for (const auto& [name, vals] : v.quantiles) q.array(name, vals);
-      j.str("variant", v.variant).num("runs", static_cast<double>(v.runs)).num("failures", static_cast<double>(v.failures));
-      j.num("invalid_input", static_cast<double>(v.invalid));
-      j.num("failure_rate", v.failure_rate).array("failure_rate_ci95", {v.ci_low, v.ci_high}).object("status_counts", counts);
-      j.object("quantiles_50_90_99", q);
-      vs += (vs.empty() ? "" : ", ") + j.str();
-    }
-    std::string ps;
-    for (const auto& p : s.pairs) {
-      JsonObject j, md;
-      for (const auto& [name, v] : p.median_difference) md.num(name, v);
-      j.str("a", p.a).str("b", p.b).num("a_fail_b_ok", static_cast<double>(p.a_fail_b_ok));
-      j.num("b_fail_a_ok", static_cast<double>(p.b_fail_a_ok)).num("mcnemar_p", p.mcnemar_p).object("median_difference_a_minus_b", md);
-      ps += (ps.empty() ? "" : ", ") + j.str();
-    }
-    JsonObject top;
-    top.boolean("complete", s.complete).num("runs", static_cast<double>(s.runs)).raw("variants", "[" + vs + "]").raw("pairs", "[" + ps + "]");
-    return top.str() + "\n";
-  }
-  char b[512];
-  std::snprintf(b, sizeof b, "%s: %ld runs x %zu variants\n\n", s.complete ? "complete" : "INCOMPLETE (resume it)", s.runs, s.variants.size());
-  o << b;
-  o << "variant        runs  failures  rate     95% CI (Clopper-Pearson)   ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
-  for (const auto& v : s.variants) {
-    std::snprintf(b, sizeof b, "%-13s %5ld  %8ld  %6.2f%%  [%6.2f%%, %6.2f%%]          ", v.variant.c_str(), v.runs, v.failures,
-                  100 * v.failure_rate, 100 * v.ci_low, 100 * v.ci_high);
-    o << b;
-    for (std::size_t i = 0; i < v.status_counts.size(); ++i) o << (i ? " / " : "") << v.status_counts[i];
-    o << "\n";
-  }
-  o << "\nquantiles 50 / 90 / 99 %  (angles in deg, rates in deg/s)\n";
-  const double d = 180.0 / 3.14159265358979323846;
-  for (const char* m : main_metrics) {
-    const bool ang = std::string(m).find("att_") == 0 || std::string(m) == "alpha_max" || std::string(m).find("_est_") != std::string::npos;
-    o << "  " << m << "\n";
-    for (const auto& v : s.variants) {
-      const auto& q = v.quantiles.at(m);
-      std::snprintf(b, sizeof b, "    %-13s %10.4g %10.4g %10.4g\n", v.variant.c_str(), q[0] * (ang ? d : 1), q[1] * (ang ? d : 1), q[2] * (ang ? d : 1));
-      o << b;
-    }
-  }
-  o << "\npaired comparisons (same runs): McNemar exact test on failures, median difference a - b\n";
-  for (const auto& p : s.pairs) {
-    std::snprintf(b, sizeof b, "  %-12s vs %-12s  a fails/b ok %4ld, b fails/a ok %4ld, p = %.3g;  median d(att_rms_theta) %+.4f deg, d(safety_margin) %+.4f\n",
-                  p.a.c_str(), p.b.c_str(), p.a_fail_b_ok, p.b_fail_a_ok, p.mcnemar_p, p.median_difference.at("att_rms_theta") * d,
-                  p.median_difference.at("safety_margin"));
-    o << b;
-  }
-  return o.str();
 }
 
 }  // namespace ftcmc::campaign

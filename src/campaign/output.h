@@ -8,6 +8,7 @@
 
 #include "campaign/spec.h"
 #include "campaign/journal.h"
+#include "campaign/summary.h"
 
 namespace ftcmc::campaign {
 
@@ -66,32 +67,5 @@ struct AssemblyReport {
 /// written (the records stay where they were).
 AssemblyReport assemble_campaign(const std::string& out, RecordSource& records, const campaign::CampaignSpec& c,
                                  const CampaignProvenance& prov);
-
-/// Summary statistics of a campaign's rows. Failures are runs whose status is a failure of the
-/// flight (sim::is_failure); invalid_input runs are counted apart and left out of the rates.
-struct VariantSummary {
-  std::string variant;
-  long runs = 0, failures = 0, invalid = 0;
-  std::vector<long> status_counts;  ///< by sim::RunStatus
-  double failure_rate = 0, ci_low = 0, ci_high = 0;  ///< over runs - invalid
-  std::map<std::string, std::vector<double>> quantiles;  ///< metric -> {q50, q90, q99}
-};
-struct PairComparison {
-  std::string a, b;
-  long a_fail_b_ok = 0, b_fail_a_ok = 0;
-  double mcnemar_p = 1;
-  std::map<std::string, double> median_difference;  ///< metric -> median over runs of (a - b)
-};
-struct CampaignSummary {
-  bool complete = false;
-  long runs = 0;
-  std::vector<VariantSummary> variants;
-  std::vector<PairComparison> pairs;
-};
-/// Reads and validates a campaign file's rows (InputError naming the file and the dataset for any
-/// inconsistency), then computes the summary.
-CampaignSummary read_summary(const std::string& file);
-/// The summary as text (terminal) or JSON.
-std::string format_summary(const CampaignSummary& s, bool json);
 
 }  // namespace ftcmc::campaign

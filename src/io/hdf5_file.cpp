@@ -328,18 +328,31 @@ void H5Writer::attribute(const std::string& object, const std::string& name, std
   with_object(file_, object, [&](hid_t obj) { write_scalar_attr(obj, name, H5T_NATIVE_INT64, value); });
 }
 
-std::vector<double> H5Writer::read_column(const std::string& path) {
+std::size_t H5Writer::length(const std::string& path) {
   H5Fflush(file_, H5F_SCOPE_LOCAL);
   const hid_t ds = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
   h5check(ds, "open " + path);
   const hid_t space = H5Dget_space(ds);
   hsize_t n = 0;
   H5Sget_simple_extent_dims(space, &n, nullptr);
-  std::vector<double> out(n);
-  if (n > 0) h5check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path);
   H5Sclose(space);
   H5Dclose(ds);
-  return out;
+  return static_cast<std::size_t>(n);
+}
+
+void H5Writer::read_block(const std::string& path, std::size_t offset, std::size_t count, double* out) {
+  if (count == 0) return;
+  const hid_t ds = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
+  h5check(ds, "open " + path);
+  const hid_t fspace = H5Dget_space(ds);
+  const hsize_t off = offset, cnt = count;
+  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &off, nullptr, &cnt, nullptr);
+  const hid_t mspace = H5Screate_simple(1, &cnt, nullptr);
+  const herr_t rc = H5Dread(ds, H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, out);
+  H5Sclose(mspace);
+  H5Sclose(fspace);
+  H5Dclose(ds);
+  h5check(rc, "read " + path);
 }
 
 void H5Writer::commit() {

@@ -90,8 +90,9 @@ class H5Writer {
   void attribute(const std::string& object, const std::string& name, const std::string& value);
   void attribute(const std::string& object, const std::string& name, double value);
   void attribute(const std::string& object, const std::string& name, std::int64_t value);
-  /// Reads back a 1-D numeric dataset of this (still open) file, as float64.
-  std::vector<double> read_column(const std::string& path);
+  /// Rows of a 1-D dataset of this (still open) file, and count of its values from offset as float64.
+  std::size_t length(const std::string& path);
+  void read_block(const std::string& path, std::size_t offset, std::size_t count, double* out);
   /// Closes and renames into place.
   void commit();
 

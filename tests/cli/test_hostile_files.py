@@ -54,7 +54,7 @@ class HostileFiles(unittest.TestCase):
             "status_99": (self.replace("runs/status", [99] * n), "/runs/status"),
             "run_huge": (self.replace("runs/run", [10**12] * n), "/runs/run"),
             "run_fraction": (self.replace("runs/run", np.linspace(0, 1, n), "f8"), "/runs/run"),
-            "run_twice": (self.replace("runs/run", [0] * n), "appears twice"),
+            "run_twice": (self.replace("runs/run", [0] * n), "variant ndi twice"),
             "metric_short": (self.replace("runs/safety_margin", [0.5, 0.5]), "/runs/safety_margin"),
             "no_variants": (lambda f: f.__delitem__("summary/variants"), "not an ftcmc campaign output"),
             "format_2": (lambda f: f.attrs.modify("format_version", np.bytes_("2")), "format version"),

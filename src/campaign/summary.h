@@ -1,0 +1,55 @@
+#pragma once
+// The summary of a campaign's rows: failure rates with exact intervals, status counts, quantiles of
+// every metric and paired comparisons of the variants. One code for the assembly, for merge and for
+// ftcmc summary, so that a merged file's summary is the one a single process writes.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "io/hdf5_file.h"
+
+namespace ftcmc::campaign {
+
+/// Summary statistics of a campaign's rows. Failures are runs whose status is a failure of the
+/// flight (sim::is_failure); invalid_input runs are counted apart and left out of the rates.
+struct VariantSummary {
+  std::string variant;
+  long runs = 0, failures = 0, invalid = 0;
+  std::vector<long> status_counts;  ///< by sim::RunStatus
+  double failure_rate = 0, ci_low = 0, ci_high = 0;  ///< over runs - invalid
+  std::map<std::string, std::vector<double>> quantiles;  ///< metric -> {q50, q90, q99}
+};
+struct PairComparison {
+  std::string a, b;
+  long a_fail_b_ok = 0, b_fail_a_ok = 0;
+  double mcnemar_p = 1;
+  std::map<std::string, double> median_difference;  ///< metric -> median over runs of (a - b)
+};
+struct CampaignSummary {
+  bool complete = false;
+  long runs = 0;
+  std::vector<VariantSummary> variants;
+  std::vector<PairComparison> pairs;
+};
+/// A campaign file's /runs columns, read in blocks: the file being assembled, or one read back.
+class RowColumns {
+ public:
+  virtual ~RowColumns() = default;
+  virtual std::size_t rows() const = 0;
+  virtual std::size_t length(const std::string& column) const = 0;
+  virtual void read(const std::string& column, std::size_t offset, std::size_t count, double* out) const = 0;
+};
+
+/// Validates and summarises the rows in passes over the columns, in memory that does not depend on
+/// their number: every index, length and enum is checked (InputError naming `file` and the dataset),
+/// and the rows must be sorted by run, then variant, each once, with runs in [run_begin, run_end).
+CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>& variants, bool complete, long run_begin,
+                          long run_end, const std::string& file);
+/// /summary of a file being written.
+void write_summary(io::H5Writer& w, const CampaignSummary& s);
+/// Reads and validates a campaign file's rows, then computes the summary.
+CampaignSummary read_summary(const std::string& file);
+/// The summary as text (terminal) or JSON.
+std::string format_summary(const CampaignSummary& s, bool json);
+
+}  // namespace ftcmc::campaign
