@@ -163,6 +163,14 @@ class Fd {
 }  // namespace
 
 JournalScan scan_journal(const std::string& path) {
+  std::vector<JournalEntry> entries;
+  JournalScan s = scan_journal(path, [&](const JournalEntry& e) { entries.push_back(e); });
+  s.entries = std::move(entries);
+  return s;
+}
+
+namespace {
+JournalScan scan_impl(const std::string& path, const FunctionRef<void(const JournalEntry&)>* visit, bool header_only) {
   const Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) throw IoError("cannot open the journal " + path + ": " + errno_text());
   struct stat st {};
@@ -202,7 +210,9 @@ JournalScan scan_journal(const std::string& path) {
     if (!hr.ok() || !hr.at_end()) throw InputError(path, 0, "", "damaged journal header (layout)");
   }
   const std::uint64_t first = 12 + hlen + kSum;
+  s.first = first;
   s.valid_end = first;
+  if (header_only) return s;
 
   // An intact record at pos: its frame, a plausible length, the checksum and a valid payload.
   campaign::RunRecord rec;
@@ -241,7 +251,8 @@ JournalScan scan_journal(const std::string& path) {
   std::uint64_t pos = first;
   while (pos < size) {
     if (intact(pos)) {
-      s.entries.push_back({rec.run, rec.variant, pos + kFrame, len});
+      (*visit)(JournalEntry{rec.run, rec.variant, pos + kFrame, len, rec.samples});
+      ++s.records;
       pos += kFrame + len + kSum;
       s.valid_end = pos;
       continue;
@@ -255,6 +266,49 @@ JournalScan scan_journal(const std::string& path) {
     pos = next;
   }
   return s;
+}
+
+}  // namespace
+
+JournalScan scan_journal_header(const std::string& path) { return scan_impl(path, nullptr, true); }
+
+JournalScan scan_journal(const std::string& path, FunctionRef<void(const JournalEntry&)> visit) {
+  return scan_impl(path, &visit, false);
+}
+
+JournalWalk::JournalWalk(const std::string& path, const JournalScan& scan) : path_(path), scan_(scan) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw IoError("cannot open the journal " + path + ": " + errno_text());
+  rewind();
+}
+
+JournalWalk::~JournalWalk() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void JournalWalk::rewind() {
+  pos_ = scan_.first;
+  damage_ = 0;
+}
+
+bool JournalWalk::next(JournalEntry& e) {
+  // The scan's own walk: record after record, jumping over each damaged range it found.
+  while (damage_ < scan_.damaged.size() && pos_ >= scan_.damaged[damage_].begin) {
+    if (pos_ == scan_.damaged[damage_].begin) pos_ = scan_.damaged[damage_].end;
+    ++damage_;
+  }
+  if (pos_ >= scan_.valid_end) return false;
+  char head[kFrame + 8];
+  if (!read_at(fd_, pos_, head, sizeof head)) throw InputError(path_, 0, "", "the journal changed since it was scanned");
+  std::uint32_t len;
+  std::memcpy(&len, head + 4, 4);
+  std::memcpy(&e.run, head + kFrame, 4);
+  std::memcpy(&e.variant, head + kFrame + 4, 4);
+  e.offset = pos_ + kFrame;
+  e.length = len;
+  e.samples = 0;
+  pos_ += kFrame + len + kSum;
+  return true;
 }
 
 JournalWriter::JournalWriter(const std::string& path, const JournalHeader& h, bool resume, std::uint64_t valid_end)

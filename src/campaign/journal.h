@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "campaign/record.h"
+#include "util/function_ref.h"
 #include "util/hash.h"
 
 namespace ftcmc::campaign {
@@ -25,6 +26,7 @@ struct JournalEntry {
   std::uint32_t run = 0, variant = 0;
   std::uint64_t offset = 0;  ///< of the payload
   std::uint32_t length = 0;
+  std::uint32_t samples = 0;  ///< history length of the record
 };
 
 /// A byte range that held no intact record.
@@ -32,19 +34,49 @@ struct JournalDamage {
   std::uint64_t begin = 0, end = 0;
 };
 
-/// What a scan found: the header and the index of every intact record (in file order).
+/// What a scan found: the header, where the intact records are, and (for the collecting scan) their
+/// index in file order.
 struct JournalScan {
   bool empty = false;  ///< 0 bytes, or killed before its header was complete: holds nothing
   JournalHeader header;
-  std::vector<JournalEntry> entries;
+  std::uint64_t first = 0;             ///< byte offset of the first record
   std::uint64_t valid_end = 0;         ///< byte offset just after the last intact record
-  std::vector<JournalDamage> damaged;  ///< skipped ranges between intact records
+  std::uint64_t records = 0;           ///< intact records
+  std::vector<JournalDamage> damaged;  ///< skipped ranges between intact records, in file order
   std::uint64_t torn_tail = 0;         ///< bytes after the last intact record (a kill mid-write)
+  std::vector<JournalEntry> entries;   ///< filled by scan_journal(path) only
 };
 
-/// Scans a journal, streaming (memory is one record plus the index). Throws InputError for a file that
-/// is not a journal of this format (its header intact but foreign).
+/// Scans a journal, streaming: each intact record's entry goes to `visit` in file order, and memory is
+/// one record whatever the journal's size. Throws InputError for a file that is not a journal of this
+/// format (its header intact but foreign, or damaged).
+JournalScan scan_journal(const std::string& path, FunctionRef<void(const JournalEntry&)> visit);
+/// The same, collecting the entries (for tests and small journals).
 JournalScan scan_journal(const std::string& path);
+/// The header alone (empty, header and first filled; nothing else read).
+JournalScan scan_journal_header(const std::string& path);
+
+/// The intact records of a scanned journal walked again in file order, from their frames alone (the
+/// scan found them intact and they are not checked again): for passes over a journal that must not
+/// hold its index in memory. The journal must not change in between (the campaign's lock sees to it).
+class JournalWalk {
+ public:
+  JournalWalk(const std::string& path, const JournalScan& scan);
+  ~JournalWalk();
+  JournalWalk(const JournalWalk&) = delete;
+  JournalWalk& operator=(const JournalWalk&) = delete;
+  /// Back to the first record.
+  void rewind();
+  /// The next record's entry (its samples left 0); false after the last.
+  bool next(JournalEntry& e);
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+  const JournalScan& scan_;
+  std::uint64_t pos_ = 0;
+  std::size_t damage_ = 0;
+};
 
 class JournalWriter {
  public:

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <memory>
+#include <set>
+#include <tuple>
 #include <limits>
 #include <sstream>
 
@@ -22,7 +25,6 @@ using namespace io;  // the generic adapters: INI, HDF5, paths
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const double kLevels[3] = {0.5, 0.9, 0.99};
 
 std::string units_of_key(const std::string& k) {
   auto ends = [&](const char* s) {
@@ -59,33 +61,144 @@ class WriterRows : public RowColumns {
 
 }  // namespace
 
-JournalSource::JournalSource(const std::string& path, const JournalScan& scan) : reader_(path, scan.header), entries_(scan.entries) {
-  std::stable_sort(entries_.begin(), entries_.end(), [](const JournalEntry& a, const JournalEntry& b) {
-    return a.run != b.run ? a.run < b.run : a.variant < b.variant;
-  });
-  entries_.erase(std::unique(entries_.begin(), entries_.end(), [](const JournalEntry& a, const JournalEntry& b) {
-                   return a.run == b.run && a.variant == b.variant;
-                 }), entries_.end());
-}
+// ---- the journal, in output order --------------------------------------------------------------
 
-void JournalSource::read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) {
-  out.clear();
-  for (std::size_t i = first; i < first + count && i < entries_.size(); ++i) out.push_back(reader_.read(entries_[i]));
-}
-
-struct H5CampaignSource::Impl {
-  H5Reader f;
-  const campaign::CampaignSpec& c;
-  std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> history_row;  // (run, variant) -> table row
-  std::vector<std::int64_t> history_len;
-  std::size_t history_cols = 0;
-  std::int64_t last_key = -1;
-  std::size_t next_row = 0;  // rows before it were read in order, and their order checked
-  Impl(const std::string& file, const campaign::CampaignSpec& spec) : f(file), c(spec) {}
-  [[noreturn]] void bad(const std::string& what) const { throw InputError(f.path(), 0, "", what); }
+struct JournalStream::Impl {
+  std::string path;
+  JournalScan scan;
+  std::uint64_t begin = 0, V = 0;
+  Bits present, queued;
+  std::set<std::uint64_t> second_copies;  // payload offsets of records whose (run, variant) came before: rare
+  std::uint64_t count = 0, duplicates = 0, with_history = 0;
+  std::uint32_t max_samples = 0;
+  std::unique_ptr<JournalWalk> walk;
+  std::unique_ptr<JournalReader> reader;
+  std::uint64_t next_key = 0;  // the smallest key not yet given
+  // The smallest keys ahead of next_key met in this pass: a bounded window.
+  std::size_t window_size = 0;
+  std::set<std::tuple<std::uint64_t, std::uint64_t, std::uint32_t>> window;  // key, payload offset, length
+  std::uint64_t key(const JournalEntry& e) const { return (e.run - begin) * V + e.variant; }
 };
 
-H5CampaignSource::H5CampaignSource(const std::string& file, const campaign::CampaignSpec& c) : impl_(new Impl(file, c)) {
+JournalStream::JournalStream(const std::string& path, const JournalHeader& expected, std::size_t window) : impl_(new Impl) {
+  try {
+    Impl& m = *impl_;
+    m.path = path;
+    m.window_size = std::max<std::size_t>(window, 1);
+    m.begin = expected.run_begin;
+    m.V = expected.variants;
+    m.present = Bits((expected.run_end - expected.run_begin) * expected.variants);
+    m.queued = Bits(m.present.size());
+    m.scan = scan_journal(path, [&](const JournalEntry& e) {
+      // The header was checked against `expected` by the caller; the scan checked each record
+      // against the header, so the key is in range.
+      if (m.present.test(m.key(e))) {
+        ++m.duplicates;
+        m.second_copies.insert(e.offset);
+        return;
+      }
+      m.present.set(m.key(e));
+      ++m.count;
+      if (e.samples > 0) ++m.with_history, m.max_samples = std::max(m.max_samples, e.samples);
+    });
+    const JournalHeader& h = m.scan.header;
+    if (!m.scan.empty && (h.run_begin != expected.run_begin || h.run_end != expected.run_end || h.variants != expected.variants ||
+                          h.dims != expected.dims || h.channels != expected.channels))
+      throw InputError(path, 0, "", "the journal describes another layout of runs than its campaign");
+    if (!m.scan.empty) {
+      m.walk = std::make_unique<JournalWalk>(path, m.scan);
+      m.reader = std::make_unique<JournalReader>(path, h);
+    }
+    m.next_key = m.present.next_set(0);
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+JournalStream::~JournalStream() { delete impl_; }
+std::size_t JournalStream::size() const { return impl_->count; }
+std::uint32_t JournalStream::max_samples() const { return impl_->max_samples; }
+std::size_t JournalStream::with_history() const { return impl_->with_history; }
+const JournalScan& JournalStream::scan() const { return impl_->scan; }
+const Bits& JournalStream::present() const { return impl_->present; }
+
+bool JournalStream::next(std::size_t n, std::vector<RunRecord>& out) {
+  Impl& m = *impl_;
+  out.clear();
+  const std::uint64_t end = m.present.size();
+  auto give = [&](std::uint64_t offset, std::uint32_t length) {
+    JournalEntry e;
+    e.offset = offset;
+    e.length = length;
+    out.push_back(m.reader->read(e));
+    m.next_key = m.present.next_set(m.next_key + 1);
+  };
+  while (out.size() < n && m.next_key < end) {
+    // The window's smallest key is the one due: give it.
+    if (!m.window.empty() && std::get<0>(*m.window.begin()) == m.next_key) {
+      const auto [k, off, len] = *m.window.begin();
+      m.window.erase(m.window.begin());
+      give(off, len);
+      continue;
+    }
+    JournalEntry e;
+    if (!m.walk->next(e)) {
+      // End of a pass without the due key: it was beyond the window. Start again from the top; the
+      // keys still held are all ahead of it and stay.
+      m.walk->rewind();
+      for (const auto& w : m.window) m.queued.reset(std::get<0>(w));
+      m.window.clear();
+      continue;
+    }
+    const std::uint64_t k = m.key(e);
+    if (k < m.next_key || m.queued.test(k) || m.second_copies.count(e.offset)) continue;  // given already, or a second copy
+    if (k == m.next_key) {
+      give(e.offset, e.length);
+      continue;
+    }
+    if (m.window.size() == m.window_size) {
+      if (k > std::get<0>(*m.window.rbegin())) continue;  // met again in a later pass
+      m.queued.reset(std::get<0>(*m.window.rbegin()));
+      m.window.erase(std::prev(m.window.end()));
+    }
+    m.window.emplace(k, e.offset, e.length);
+    m.queued.set(k);
+  }
+  return !out.empty();
+}
+
+// ---- a campaign file, read back in order ----------------------------------------------------------
+
+struct H5CampaignStream::Impl {
+  H5Reader f;
+  const CampaignSpec& c;
+  RunRange range;
+  std::size_t rows = 0, next_row = 0;
+  std::int64_t last_key = -1;
+  // The history rows follow the /runs order: a cursor over /timeseries/index_*, read in blocks.
+  std::size_t history_rows = 0, history_cols = 0, next_history = 0;
+  std::uint32_t max_samples = 0;
+  std::vector<double> h_run, h_var, h_len;
+  std::size_t h_block_start = 0;
+  Impl(const std::string& file, const CampaignSpec& spec) : f(file), c(spec) {}
+  [[noreturn]] void bad(const std::string& what) const { throw InputError(f.path(), 0, "", what); }
+  // index_run/_variant/length of history row i, read a block at a time.
+  void history_index(std::size_t i, double& run, double& var, double& len) {
+    constexpr std::size_t kBlock = 4096;
+    if (h_run.empty() || i < h_block_start || i >= h_block_start + h_run.size()) {
+      h_block_start = i - i % kBlock;
+      const std::size_t m = std::min(kBlock, history_rows - h_block_start);
+      h_run.resize(m), h_var.resize(m), h_len.resize(m);
+      f.read_doubles("/timeseries/index_run", h_block_start, m, h_run.data());
+      f.read_doubles("/timeseries/index_variant", h_block_start, m, h_var.data());
+      f.read_doubles("/timeseries/length", h_block_start, m, h_len.data());
+    }
+    run = h_run[i - h_block_start], var = h_var[i - h_block_start], len = h_len[i - h_block_start];
+  }
+};
+
+H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& c) : impl_(new Impl(file, c)) {
   try {
     Impl& m = *impl_;
     const auto version = m.f.attribute_if("/", "format_version");
@@ -93,27 +206,35 @@ H5CampaignSource::H5CampaignSource(const std::string& file, const campaign::Camp
     std::string dkeys;
     for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
     if (m.f.attribute("/", "dispersed_keys") != dkeys) m.bad("its dispersed keys differ from the campaign's");
-    rows_ = m.f.length("/runs/run");
-    if (rows_ > static_cast<std::size_t>(c.runs) * c.variants.size()) m.bad("/runs holds more rows than the campaign has runs");
-    for (const auto& fld : sim::metric_fields())
-      if (m.f.length(std::string("/runs/") + fld.name) != rows_) m.bad(std::string("/runs/") + fld.name + " is missing or of another length");
+    m.range = {0, c.runs};
+    if (const auto rb = m.f.attribute_if("/", "run_begin")) {
+      const auto b = parse_integer(*rb), e = parse_integer(m.f.attribute("/", "run_end"));
+      if (!b || !e || *b < 0 || *e <= *b || *e > c.runs) m.bad("its run range is not a range of the campaign's runs");
+      m.range.begin = static_cast<long>(*b), m.range.end = static_cast<long>(*e);
+    }
+    m.rows = m.f.length("/runs/run");
+    if (m.rows > static_cast<std::size_t>(m.range.end - m.range.begin) * c.variants.size()) m.bad("/runs holds more rows than its run range");
+    for (const auto& fld : metric_fields())
+      if (m.f.length(std::string("/runs/") + fld.name) != m.rows) m.bad(std::string("/runs/") + fld.name + " is missing or of another length");
     for (const auto& d : c.dispersions)
-      if (m.f.length("/runs/" + d.key) != rows_) m.bad("/runs/" + d.key + " is missing or of another length");
+      if (m.f.length("/runs/" + d.key) != m.rows) m.bad("/runs/" + d.key + " is missing or of another length");
     for (const char* col : {"/runs/variant", "/runs/status", "/runs/t_fail", "/runs/reason"})
-      if (m.f.length(col) != rows_) m.bad(std::string(col) + " is missing or of another length");
+      if (m.f.length(col) != m.rows) m.bad(std::string(col) + " is missing or of another length");
     if (m.f.has("/timeseries/index_run")) {
-      const auto ir = m.f.ints("/timeseries/index_run"), iv = m.f.ints("/timeseries/index_variant");
-      m.history_len = m.f.ints("/timeseries/length");
-      if (iv.size() != ir.size() || m.history_len.size() != ir.size()) m.bad("/timeseries indices differ in length");
-      const auto channels = sim::closed_loop_channels();
-      for (const auto& ch : channels) {
+      m.history_rows = m.f.length("/timeseries/index_run");
+      if (m.f.length("/timeseries/index_variant") != m.history_rows || m.f.length("/timeseries/length") != m.history_rows)
+        m.bad("/timeseries indices differ in length");
+      if (m.history_rows > m.rows) m.bad("/timeseries holds more rows than /runs");
+      for (const auto& ch : sim::closed_loop_channels()) {
         const auto [r, cols] = m.f.shape2("/timeseries/" + ch.name);
-        if (r != ir.size()) m.bad("/timeseries/" + ch.name + " does not have a row per index");
+        if (r != m.history_rows) m.bad("/timeseries/" + ch.name + " does not have a row per index");
         m.history_cols = cols;
       }
-      for (std::size_t i = 0; i < ir.size(); ++i) {
-        if (m.history_len[i] < 0 || static_cast<std::size_t>(m.history_len[i]) > m.history_cols) m.bad("/timeseries/length is out of range");
-        if (!m.history_row.emplace(std::make_pair(ir[i], iv[i]), i).second) m.bad("/timeseries holds a (run, variant) twice");
+      for (std::size_t i = 0; i < m.history_rows; ++i) {
+        double run, var, len;
+        m.history_index(i, run, var, len);
+        if (!(len >= 0 && len <= static_cast<double>(m.history_cols) && len == std::floor(len))) m.bad("/timeseries/length is out of range");
+        m.max_samples = std::max(m.max_samples, static_cast<std::uint32_t>(len));
       }
     }
   } catch (...) {
@@ -122,11 +243,17 @@ H5CampaignSource::H5CampaignSource(const std::string& file, const campaign::Camp
   }
 }
 
-H5CampaignSource::~H5CampaignSource() { delete impl_; }
+H5CampaignStream::~H5CampaignStream() { delete impl_; }
+std::size_t H5CampaignStream::size() const { return impl_->rows; }
+std::uint32_t H5CampaignStream::max_samples() const { return impl_->max_samples; }
+std::size_t H5CampaignStream::with_history() const { return impl_->history_rows; }
 
-void H5CampaignSource::read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) {
+bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
   Impl& m = *impl_;
-  count = std::min(count, rows_ - std::min(first, rows_));
+  const std::size_t first = m.next_row, count = std::min(n, m.rows - first);
+  out.assign(count, {});
+  if (count == 0) return false;
+  m.next_row += count;
   std::vector<double> run(count), var(count), st(count), tf(count);
   m.f.read_doubles("/runs/run", first, count, run.data());
   m.f.read_doubles("/runs/variant", first, count, var.data());
@@ -135,78 +262,94 @@ void H5CampaignSource::read(std::size_t first, std::size_t count, std::vector<ca
   const auto reason = m.f.read_strings("/runs/reason", first, count);
   std::vector<std::vector<double>> in(m.c.dispersions.size(), std::vector<double>(count));
   for (std::size_t j = 0; j < m.c.dispersions.size(); ++j) m.f.read_doubles("/runs/" + m.c.dispersions[j].key, first, count, in[j].data());
-  std::vector<std::vector<double>> mv(sim::kMetricCount, std::vector<double>(count));
-  for (int j = 0; j < sim::kMetricCount; ++j)
-    m.f.read_doubles(std::string("/runs/") + sim::metric_fields()[static_cast<std::size_t>(j)].name, first, count,
-                     mv[static_cast<std::size_t>(j)].data());
+  std::vector<std::vector<double>> mv(kMetricCount, std::vector<double>(count));
+  for (int j = 0; j < kMetricCount; ++j)
+    m.f.read_doubles(std::string("/runs/") + metric_fields()[static_cast<std::size_t>(j)].name, first, count, mv[static_cast<std::size_t>(j)].data());
   const auto channels = sim::closed_loop_channels();
   const std::size_t V = m.c.variants.size();
-  const bool in_order = first == m.next_row;
-  if (in_order) m.next_row = first + count;
-  out.assign(count, {});
   std::vector<float> row(m.history_cols);
   for (std::size_t i = 0; i < count; ++i) {
-    campaign::RunRecord& r = out[i];
-    const auto whole = [&](double x, double limit, const char* what) {
-      if (!(x >= 0 && x < limit && x == std::floor(x)))
+    RunRecord& r = out[i];
+    const auto whole = [&](double x, double lo, double hi, const char* what) {
+      if (!(x >= lo && x < hi && x == std::floor(x)))
         m.bad(std::string("/runs/") + what + "[" + std::to_string(first + i) + "] = " + JsonObject::number(x) + " is out of range");
       return static_cast<std::uint32_t>(x);
     };
-    r.run = whole(run[i], static_cast<double>(m.c.runs), "run");
-    r.variant = whole(var[i], static_cast<double>(V), "variant");
-    r.status = static_cast<std::int32_t>(whole(st[i], sim::kRunStatusCount, "status"));
+    r.run = whole(run[i], static_cast<double>(m.range.begin), static_cast<double>(m.range.end), "run");
+    r.variant = whole(var[i], 0, static_cast<double>(V), "variant");
+    r.status = static_cast<std::int32_t>(whole(st[i], 0, sim::kRunStatusCount, "status"));
     const std::int64_t key = static_cast<std::int64_t>(r.run) * static_cast<std::int64_t>(V) + r.variant;
-    if (in_order) {
-      if (key <= m.last_key) m.bad("/runs is not sorted by run and variant, or holds a row twice (row " + std::to_string(first + i) + ")");
-      m.last_key = key;
-    }
+    if (key <= m.last_key) m.bad("/runs is not sorted by run and variant, or holds a row twice (row " + std::to_string(first + i) + ")");
+    m.last_key = key;
     r.t_fail = tf[i];
     r.reason = reason[i];
     for (std::size_t j = 0; j < in.size(); ++j) r.inputs.push_back(in[j][i]);
-    for (int j = 0; j < sim::kMetricCount; ++j) r.metrics[static_cast<std::size_t>(j)] = mv[static_cast<std::size_t>(j)][i];
-    const auto h = m.history_row.find({r.run, r.variant});
-    if (h != m.history_row.end()) {
-      r.samples = static_cast<std::uint32_t>(m.history_len[h->second]);
-      r.history.resize(static_cast<std::size_t>(r.samples) * channels.size());
-      for (std::size_t ch = 0; ch < channels.size(); ++ch) {
-        m.f.read_row("/timeseries/" + channels[ch].name, h->second, m.history_cols, row.data());
-        for (std::uint32_t k = 0; k < r.samples; ++k) r.history[k * channels.size() + ch] = row[k];
+    for (int j = 0; j < kMetricCount; ++j) r.metrics[static_cast<std::size_t>(j)] = mv[static_cast<std::size_t>(j)][i];
+    if (m.next_history < m.history_rows) {
+      double hr, hv, hl;
+      m.history_index(m.next_history, hr, hv, hl);
+      if (hr == r.run && hv == r.variant) {
+        r.samples = static_cast<std::uint32_t>(hl);
+        r.history.resize(static_cast<std::size_t>(r.samples) * channels.size());
+        for (std::size_t ch = 0; ch < channels.size(); ++ch) {
+          m.f.read_row("/timeseries/" + channels[ch].name, m.next_history, m.history_cols, row.data());
+          for (std::uint32_t k = 0; k < r.samples; ++k) r.history[k * channels.size() + ch] = row[k];
+        }
+        ++m.next_history;
       }
     }
   }
+  if (m.next_row == m.rows && m.next_history != m.history_rows)
+    m.bad("/timeseries holds rows of (run, variant) that /runs does not, or not in its order");
+  return true;
 }
 
-AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, const campaign::CampaignSpec& c,
-                                 const CampaignProvenance& prov) {
-  // Complete means each (run, variant) exactly once: the source is sorted and has no duplicates,
-  // so every record in range and the full count make the whole grid. Checked while writing.
+// ---- the file -------------------------------------------------------------------------------------
+
+std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, const CampaignProvenance& p) {
+  char hash[20];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(p.hash));
+  char schema[20];
+  std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
+  std::string vnames, dkeys;
+  for (auto v : c.variants) vnames += (vnames.empty() ? "" : ",") + std::string(sim::variant_name(v));
+  for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
+  std::map<std::string, std::string> a = {
+      {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+      {"campaign", c.path}, {"campaign_text", c.text}, {"campaign_effective", c.effective_text},
+      {"scenario", c.scenario_path}, {"scenario_text", c.scenario_text}, {"aircraft_text", p.aircraft_text},
+      {"kprime_text", p.kprime_text}, {"hash", hash}, {"schema_hash", schema}, {"seed", std::to_string(c.seed)},
+      {"design", design_name(c.design)}, {"runs", std::to_string(c.runs)}, {"variants", vnames}, {"dispersed_keys", dkeys},
+      {"created", p.created}, {"command", p.command}, {"run_begin", std::to_string(p.range.begin)},
+      {"run_end", std::to_string(p.range.end)}};
+  if (p.range.is_shard()) {
+    a["shard_index"] = std::to_string(p.range.shard);
+    a["shard_count"] = std::to_string(p.range.shards);
+  }
+  if (!p.merged_from.empty()) a["merged_from"] = p.merged_from;
+  return a;
+}
+
+AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, const CampaignSpec& c,
+                                 const std::map<std::string, std::string>& attributes, const RunRange& range) {
+  // Complete means each (run, variant) of the range exactly once: the stream gives them in strictly
+  // increasing order (checked here), so every record in range and the full count make the whole grid.
   AssemblyReport rep;
   const std::size_t V = c.variants.size();
-  const std::uint64_t expected = static_cast<std::uint64_t>(c.runs) * V;
+  const std::uint64_t expected = static_cast<std::uint64_t>(range.end - range.begin) * V;
   std::int64_t prev = -1;
-  auto check_order = [&](const campaign::RunRecord& r) {
+  auto check_order = [&](const RunRecord& r) {
     const std::int64_t key = static_cast<std::int64_t>(r.run) * static_cast<std::int64_t>(V) + r.variant;
-    if (r.run >= static_cast<std::uint64_t>(c.runs) || r.variant >= V || key <= prev)
+    if (r.run < static_cast<std::uint64_t>(range.begin) || r.run >= static_cast<std::uint64_t>(range.end) || r.variant >= V || key <= prev)
       throw std::logic_error("assembly: records out of order or out of range");
     prev = key;
   };
 
   H5Writer w(out);
-  char hash[20];
-  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(prov.hash));
-  std::string vnames, dkeys;
-  for (auto v : c.variants) vnames += (vnames.empty() ? "" : ",") + std::string(sim::variant_name(v));
-  for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
   const bool complete = src.size() == expected;
-  const std::map<std::string, std::string> attrs = {
-      {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
-      {"campaign", c.path}, {"campaign_text", c.text}, {"campaign_effective", c.effective_text},
-      {"scenario", c.scenario_path}, {"scenario_text", c.scenario_text}, {"aircraft_text", prov.aircraft_text},
-      {"kprime_text", prov.kprime_text}, {"hash", hash}, {"seed", std::to_string(c.seed)},
-      {"design", campaign::design_name(c.design)}, {"runs", std::to_string(c.runs)}, {"variants", vnames},
-      {"dispersed_keys", dkeys}, {"created", prov.created}, {"complete", complete ? "1" : "0"}};
   w.group("/runs");
-  for (const auto& [k, v] : attrs) w.attribute("/", k, v);
+  for (const auto& [k, v] : attributes) w.attribute("/", k, v);
+  w.attribute("/", "complete", std::string(complete ? "1" : "0"));
 
   using CT = H5Writer::ColumnType;
   auto c_run = w.column("/runs/run", CT::Int64, "1", "run index k");
@@ -221,27 +364,48 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
   std::vector<H5Writer::Column> c_in, c_m;
   for (const auto& d : c.dispersions) {
     c_in.push_back(w.column("/runs/" + d.key, CT::Float64, units_of_key(d.key), "dispersed: " + d.dist.text + " (as applied)"));
-    if (d.dist.kind == campaign::Distribution::Kind::Choice && !d.dist.numeric_choices) {
+    if (d.dist.kind == Distribution::Kind::Choice && !d.dist.numeric_choices) {
       std::string m;
       for (std::size_t i = 0; i < d.dist.choices.size(); ++i) m += (i ? "," : "") + std::to_string(i) + ":" + d.dist.choices[i];
       w.attribute("/runs/" + d.key, "enum", m);
     }
   }
-  for (const auto& m : sim::metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
+  for (const auto& m : metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
+
+  // Time histories of the retained runs: one float32 table per channel, a row per (run, variant), in
+  // the /runs order; rows go out in blocks of kRows (one chunk each).
+  const auto channels = sim::closed_loop_channels();
+  const std::size_t nch = channels.size();
+  const std::uint32_t max_samples = src.max_samples();
+  w.group("/timeseries");
+  constexpr std::size_t kRows = 16;
+  std::vector<H5Writer::Table> tabs;
+  for (const auto& ch : channels)
+    tabs.push_back(w.table("/timeseries/" + ch.name, max_samples, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
+                           c.output.compression, std::min<std::size_t>(kRows, std::max<std::size_t>(src.with_history(), 1))));
+  auto c_irun = w.column("/timeseries/index_run", CT::Int64, "1", "run index of each history row");
+  auto c_ivar = w.column("/timeseries/index_variant", CT::Int64, "1", "variant index of each history row");
+  auto c_ilen = w.column("/timeseries/length", CT::Int64, "1", "valid samples in each row (the rest is NaN)");
+  std::vector<float> block(kRows * nch * max_samples);
+  std::vector<std::int64_t> irun, ivar, ilen;
+  auto flush_histories = [&] {
+    for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_rows(block.data() + ch * kRows * max_samples, irun.size());
+    c_irun.append_int(irun.data(), irun.size());
+    c_ivar.append_int(ivar.data(), ivar.size());
+    c_ilen.append_int(ilen.data(), ilen.size());
+    irun.clear(), ivar.clear(), ilen.clear();
+  };
 
   constexpr std::size_t kBlock = 2048;
-  std::vector<std::size_t> with_history;
-  std::uint32_t max_samples = 0;
-  std::vector<campaign::RunRecord> recs;
-  for (std::size_t b0 = 0; b0 < src.size(); b0 += kBlock) {
-    const std::size_t n = std::min(kBlock, src.size() - b0);
-    src.read(b0, n, recs);
+  std::vector<RunRecord> recs;
+  while (src.next(kBlock, recs)) {
+    const std::size_t n = recs.size();
     std::vector<std::int64_t> run(n), var(n), seed(n, static_cast<std::int64_t>(c.seed)), st(n);
     std::vector<std::string> vn(n), sn(n), rs(n);
     std::vector<double> tf(n);
-    std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(sim::kMetricCount, std::vector<double>(n));
+    std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(kMetricCount, std::vector<double>(n));
     for (std::size_t i = 0; i < n; ++i) {
-      const campaign::RunRecord& r = recs[i];
+      const RunRecord& r = recs[i];
       check_order(r);
       run[i] = r.run;
       var[i] = r.variant;
@@ -251,11 +415,18 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
       tf[i] = r.t_fail;
       rs[i] = r.reason;
       for (std::size_t j = 0; j < c.dispersions.size(); ++j) in[j][i] = j < r.inputs.size() ? r.inputs[j] : kNaN;
-      for (int j = 0; j < sim::kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
+      for (int j = 0; j < kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
       if (r.samples > 0) {
-        with_history.push_back(b0 + i);
-        max_samples = std::max(max_samples, r.samples);
+        const std::size_t slot = irun.size();
+        for (std::size_t ch = 0; ch < nch; ++ch) {
+          float* row = block.data() + (ch * kRows + slot) * max_samples;
+          std::fill(row, row + max_samples, std::numeric_limits<float>::quiet_NaN());
+          for (std::uint32_t k = 0; k < r.samples; ++k) row[k] = r.history[k * nch + ch];
+        }
+        irun.push_back(r.run), ivar.push_back(r.variant), ilen.push_back(r.samples);
+        if (irun.size() == kRows) flush_histories();
       }
+      ++rep.records;
     }
     c_run.append_int(run.data(), n);
     c_var.append_int(var.data(), n);
@@ -268,45 +439,13 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
     for (std::size_t j = 0; j < c_in.size(); ++j) c_in[j].append(in[j].data(), n);
     for (std::size_t j = 0; j < c_m.size(); ++j) c_m[j].append(mv[j].data(), n);
   }
-  for (auto* col : {&c_run, &c_var, &c_vname, &c_seed, &c_status, &c_sname, &c_tfail, &c_reason}) col->close();
+  flush_histories();
+  if (static_cast<std::size_t>(rep.records) != src.size()) throw std::logic_error("assembly: the stream gave another count than it said");
+  for (auto* col : {&c_run, &c_var, &c_vname, &c_seed, &c_status, &c_sname, &c_tfail, &c_reason, &c_irun, &c_ivar, &c_ilen}) col->close();
   for (auto& col : c_in) col.close();
   for (auto& col : c_m) col.close();
-
-  // Time histories of the retained runs: one float32 table per channel, a row per (run, variant).
-  const auto channels = sim::closed_loop_channels();
-  w.group("/timeseries");
+  for (auto& t : tabs) t.close();
   {
-    // Rows go out in blocks of kRows (one chunk each): few HDF5 calls, bounded memory.
-    constexpr std::size_t kRows = 16;
-    const std::size_t nch = channels.size();
-    std::vector<H5Writer::Table> tabs;
-    for (const auto& ch : channels)
-      tabs.push_back(w.table("/timeseries/" + ch.name, max_samples, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
-                             c.output.compression, std::min<std::size_t>(kRows, std::max<std::size_t>(with_history.size(), 1))));
-    std::vector<std::int64_t> irun, ivar, ilen;
-    std::vector<float> block(kRows * nch * max_samples);
-    std::size_t in_block = 0;
-    auto flush = [&] {
-      for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_rows(block.data() + ch * kRows * max_samples, in_block);
-      in_block = 0;
-    };
-    for (std::size_t idx : with_history) {
-      src.read(idx, 1, recs);
-      const campaign::RunRecord& r = recs.at(0);
-      irun.push_back(r.run);
-      ivar.push_back(r.variant);
-      ilen.push_back(r.samples);
-      for (std::size_t ch = 0; ch < nch; ++ch) {
-        float* row = block.data() + (ch * kRows + in_block) * max_samples;
-        std::fill(row, row + max_samples, std::numeric_limits<float>::quiet_NaN());
-        for (std::uint32_t k = 0; k < r.samples; ++k) row[k] = r.history[k * nch + ch];
-      }
-      if (++in_block == kRows) flush();
-    }
-    flush();
-    w.dataset_int("/timeseries/index_run", irun, "1", "run index of each history row");
-    w.dataset_int("/timeseries/index_variant", ivar, "1", "variant index of each history row");
-    w.dataset_int("/timeseries/length", ilen, "1", "valid samples in each row (the rest is NaN)");
     std::vector<std::string> names, units;
     for (const auto& ch : channels) names.push_back(ch.name), units.push_back(ch.units);
     w.dataset_strings("/timeseries/channel_names", names, "channels stored");
@@ -315,10 +454,9 @@ AssemblyReport assemble_campaign(const std::string& out, RecordSource& src, cons
 
   std::vector<std::string> vlist;
   for (auto v : c.variants) vlist.push_back(sim::variant_name(v));
-  const CampaignSummary s = summarize(WriterRows(w, static_cast<long>(src.size())), vlist, complete, 0, c.runs, out);
+  const CampaignSummary s = summarize(WriterRows(w, rep.records), vlist, complete, range.begin, range.end, out);
   write_summary(w, s);
   w.commit();
-  rep.records = static_cast<long>(src.size());
   rep.complete = complete;
   return rep;
 }

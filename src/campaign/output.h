@@ -9,63 +9,93 @@
 #include "campaign/spec.h"
 #include "campaign/journal.h"
 #include "campaign/summary.h"
+#include "util/bits.h"
 
 namespace ftcmc::campaign {
 
 constexpr const char* kCampaignFormatVersion = "1";
 
+/// The runs a file holds: the whole campaign [0, runs), or shard `shard` of `shards`.
+struct RunRange {
+  long begin = 0, end = 0;
+  int shard = -1, shards = 0;  ///< -1, 0: not a shard
+  bool is_shard() const { return shard >= 0; }
+};
+
+/// What a file records beside its rows: where the campaign came from and when.
 struct CampaignProvenance {
   std::string created;         ///< campaign start (from the journal)
-  std::uint64_t hash = 0;
+  std::string command;         ///< the command line that wrote the file
+  std::uint64_t hash = 0;      ///< of the effective campaign and scenario texts
   std::string aircraft_text, kprime_text;  ///< the sources, so replay needs only the file
+  RunRange range;
+  std::string merged_from;     ///< merge: the shard files, one per line
 };
 
-/// Records in output order (by run, then variant), read in blocks with their histories.
-class RecordSource {
+/// The root attributes of a campaign file (format version 1).
+std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, const CampaignProvenance& p);
+
+/// Records in output order (by run, then variant), with their histories, read block by block.
+class RecordStream {
  public:
-  virtual ~RecordSource() = default;
-  virtual std::size_t size() const = 0;
-  virtual void read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) = 0;
+  virtual ~RecordStream() = default;
+  virtual std::size_t size() const = 0;               ///< records it will give
+  virtual std::uint32_t max_samples() const = 0;      ///< longest history
+  virtual std::size_t with_history() const = 0;       ///< records with a history
+  /// The next records (at most n) into out; false when none is left.
+  virtual bool next(std::size_t n, std::vector<RunRecord>& out) = 0;
 };
 
-/// The intact records of a scanned journal in output order; of a (run, variant) written twice, the
-/// first copy (the runs are deterministic, so both are equal).
-class JournalSource : public RecordSource {
+/// The intact records of a journal in output order, without an index in memory: one scan marks which
+/// (run, variant) it holds (a bit each), then passes over the file take records in order through a
+/// bounded window of the smallest keys ahead. A journal written in run order (the usual case, resumes
+/// included) takes one pass. Of a (run, variant) written twice, the first copy (runs are
+/// deterministic, so both are equal).
+class JournalStream : public RecordStream {
  public:
-  JournalSource(const std::string& path, const JournalScan& scan);
-  std::size_t size() const override { return entries_.size(); }
-  void read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) override;
-
- private:
-  JournalReader reader_;
-  std::vector<JournalEntry> entries_;
-};
-
-/// The rows of a campaign file (as written by assemble_campaign) read back as records, validated
-/// against the campaign c: its dispersed keys, variants, run count and metric schema. InputError names
-/// the file and the dataset for any inconsistency.
-class H5CampaignSource : public RecordSource {
- public:
-  H5CampaignSource(const std::string& file, const campaign::CampaignSpec& c);
-  ~H5CampaignSource() override;
-  std::size_t size() const override { return rows_; }
-  void read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) override;
+  /// `window`: records held ahead of the one due (64 Ki by default, ~3 MB).
+  JournalStream(const std::string& path, const JournalHeader& expected, std::size_t window = std::size_t{1} << 16);
+  ~JournalStream() override;
+  std::size_t size() const override;
+  std::uint32_t max_samples() const override;
+  std::size_t with_history() const override;
+  bool next(std::size_t n, std::vector<RunRecord>& out) override;
+  const JournalScan& scan() const;
+  /// Which (run, variant) the journal holds: bit (run - run_begin) * variants + variant.
+  const Bits& present() const;
 
  private:
   struct Impl;
   Impl* impl_;
-  std::size_t rows_ = 0;
+};
+
+/// The rows of a campaign file (as written by assemble_campaign) read back in order as records,
+/// validated against the campaign c: its dispersed keys, variants, run range and metric schema.
+/// InputError names the file and the dataset for any inconsistency.
+class H5CampaignStream : public RecordStream {
+ public:
+  H5CampaignStream(const std::string& file, const CampaignSpec& c);
+  ~H5CampaignStream() override;
+  std::size_t size() const override;
+  std::uint32_t max_samples() const override;
+  std::size_t with_history() const override;
+  bool next(std::size_t n, std::vector<RunRecord>& out) override;
+
+ private:
+  struct Impl;
+  Impl* impl_;
 };
 
 struct AssemblyReport {
   long records = 0;
-  bool complete = false;  ///< every (run, variant) of the campaign exactly once
+  bool complete = false;  ///< every (run, variant) of the range exactly once
 };
 
-/// Writes OUT (via a temporary name and rename). complete is decided here from the records, never
-/// assumed: every (run, variant) of the campaign present exactly once. Throws IoError if OUT cannot be
-/// written (the records stay where they were).
-AssemblyReport assemble_campaign(const std::string& out, RecordSource& records, const campaign::CampaignSpec& c,
-                                 const CampaignProvenance& prov);
+/// Writes OUT (via a temporary name and rename) in one pass over the records, in memory that does not
+/// depend on their number. complete is decided here from the records, never assumed: every (run,
+/// variant) of the range present exactly once. Throws IoError if OUT cannot be written (the records
+/// stay where they were).
+AssemblyReport assemble_campaign(const std::string& out, RecordStream& records, const CampaignSpec& c,
+                                 const std::map<std::string, std::string>& attributes, const RunRange& range);
 
 }  // namespace ftcmc::campaign

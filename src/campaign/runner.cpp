@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <thread>
 
 #include "campaign/campaign_file.h"
@@ -23,6 +22,7 @@
 #include "io/paths.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
+#include "util/bits.h"
 #include "util/hash.h"
 #include "util/utc_time.h"
 
@@ -207,16 +207,14 @@ class StopSignals {
 
 // Rewrites a partial output file's rows as a journal (a temporary name, then renamed), so that a
 // partial file whose journal is gone can be resumed. A kill during the rewrite leaves no journal.
-void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const campaign::JournalHeader& h) {
-  campaign::H5CampaignSource src(out, c);
+void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const JournalHeader& h) {
+  H5CampaignStream src(out, c);
   const std::string tmp = io::temporary_path(jpath);
   {
-    campaign::JournalWriter w(tmp, h, false, 0);
+    JournalWriter w(tmp, h, false, 0);
     std::vector<RunRecord> block;
-    for (std::size_t i = 0; i < src.size(); i += 1024) {
-      src.read(i, 1024, block);
+    while (src.next(1024, block))
       for (const auto& r : block) w.append(r);
-    }
     w.sync();
   }
   std::error_code ec;
@@ -227,10 +225,17 @@ void journal_from_output(const std::string& out, const std::string& jpath, const
   }
 }
 
-std::string run_list(const std::vector<long>& runs, std::size_t max_shown = 20) {
+// The runs of [begin, end) with a variant missing, the first few of them and their number.
+std::string missing_runs(const Bits& done, long begin, long end, std::uint64_t V, std::size_t max_shown = 20) {
   std::string s;
-  for (std::size_t i = 0; i < runs.size() && i < max_shown; ++i) s += (i ? ", " : "") + std::to_string(runs[i]);
-  if (runs.size() > max_shown) s += ", ... (" + std::to_string(runs.size()) + " in all)";
+  std::size_t n = 0;
+  for (long k = begin; k < end; ++k)
+    for (std::uint64_t v = 0; v < V; ++v)
+      if (!done.test(static_cast<std::uint64_t>(k - begin) * V + v)) {
+        if (n++ < max_shown) s += (s.empty() ? "" : ", ") + std::to_string(k);
+        break;
+      }
+  if (n > max_shown) s += ", ... (" + std::to_string(n) + " in all)";
   return s;
 }
 
@@ -244,11 +249,14 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   const auto wall0 = std::chrono::steady_clock::now();
   const std::string jpath = journal_path(o.out);
   const long V = static_cast<long>(c.variants.size());
-  rep.total = c.runs * V;
+  const RunRange range = o.range.end > o.range.begin ? o.range : RunRange{0, c.runs};
+  rep.total = (range.end - range.begin) * V;
   if (!o.write_output) return run_without_output(c, o, cache, rep, wall0);
 
   // Provenance: the campaign hash binds the journal to the effective campaign and scenario.
-  campaign::CampaignProvenance prov;
+  CampaignProvenance prov;
+  prov.command = o.command;
+  prov.range = range;
   const std::string hashed = c.effective_text + "\n--scenario--\n" + c.scenario_text;
   prov.hash = fnv1a64(hashed.data(), hashed.size());
   std::vector<std::string> inputs{c.path, c.scenario_path};
@@ -265,33 +273,29 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   for (const std::string& p : {o.out, jpath, lock_path(o.out)}) io::check_output_path(p, inputs, "--out");
   const io::FileLock lock(lock_path(o.out), o.out, "--out");
 
-  campaign::JournalHeader hdr;
+  JournalHeader hdr;
   hdr.campaign_hash = prov.hash;
   hdr.schema_hash = record_schema_hash();
   hdr.created = utc_now();
   hdr.dims = static_cast<std::uint32_t>(c.dispersions.size());
   hdr.variants = static_cast<std::uint32_t>(V);
   hdr.channels = static_cast<std::uint32_t>(sim::closed_loop_channels().size());
-  hdr.run_begin = 0;
-  hdr.run_end = static_cast<std::uint64_t>(c.runs);
+  hdr.run_begin = static_cast<std::uint64_t>(range.begin);
+  hdr.run_end = static_cast<std::uint64_t>(range.end);
 
   std::error_code ec;
-  auto journal_state = [&]() -> std::optional<campaign::JournalScan> {
-    if (!fs::exists(jpath, ec)) return std::nullopt;
-    campaign::JournalScan js = campaign::scan_journal(jpath);
-    if (js.empty) return std::nullopt;  // killed or out of space before its header: holds nothing
-    return js;
-  };
+  // A journal that holds nothing (killed or out of space before its header) counts as none.
+  auto has_journal = [&] { return fs::exists(jpath, ec) && !scan_journal_header(jpath).empty; };
   if (o.force) {
     fs::remove(o.out, ec);
     fs::remove(jpath, ec);
   }
-  std::optional<campaign::JournalScan> js = journal_state();
+  bool journal_found = has_journal();
   const bool out_exists = fs::exists(o.out, ec);
-  if (!o.resume && (out_exists || js))
+  if (!o.resume && (out_exists || journal_found))
     throw InputError(o.out, 0, "--out", "output exists; pass --resume to continue it or --force to overwrite");
-  if (!js) fs::remove(jpath, ec);
-  if (o.resume && !js && out_exists) {
+  if (!journal_found) fs::remove(jpath, ec);
+  if (o.resume && !journal_found && out_exists) {
     // Assembled earlier: complete (its journal removed), or partial with its journal lost.
     const io::H5Reader f(o.out);
     char hash[20];
@@ -301,6 +305,11 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
     if (*fh != hash)
       throw InputError(o.out, 0, "--resume", "belongs to another campaign (its hash " + escaped_excerpt(*fh) + ", this one " + hash +
                                                  "): another campaign file, --runs, --seed or --set");
+    if (f.attribute_if("/", "run_begin").value_or("0") != std::to_string(range.begin) ||
+        f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)) != std::to_string(range.end))
+      throw InputError(o.out, 0, "--resume", "holds runs " + f.attribute_if("/", "run_begin").value_or("0") + ".." +
+                                                 f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)) + ", not this shard's " +
+                                                 std::to_string(range.begin) + ".." + std::to_string(range.end));
     if (f.attribute("/", "complete") == "1") {
       rep.complete = true;
       rep.already_complete = true;
@@ -309,17 +318,17 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
     }
     hdr.created = f.attribute("/", "created");
     journal_from_output(o.out, jpath, c, hdr);
-    js = journal_state();
+    journal_found = true;
   }
   // Accepted: only now is anything removed. Temporary files of writers that died (kill -9 during an
   // assembly) are never read; a live writer's are never touched.
   io::remove_stale_temporaries(o.out);
   io::remove_stale_temporaries(jpath);
-  std::set<std::pair<std::uint32_t, std::uint32_t>> done;
+  Bits done(static_cast<std::uint64_t>(range.end - range.begin) * static_cast<std::uint64_t>(V));
   std::uint64_t valid_end = 0;
-  const bool resuming = o.resume && js.has_value();
+  const bool resuming = o.resume && journal_found;
   if (resuming) {
-    const campaign::JournalHeader& jh = js->header;
+    const JournalHeader jh = scan_journal_header(jpath).header;
     if (jh.campaign_hash != prov.hash)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath + " belongs to a different campaign (hash differs)");
     if (jh.schema_hash != hdr.schema_hash)
@@ -327,34 +336,28 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
     if (jh.dims != hdr.dims || jh.variants != hdr.variants || jh.channels != hdr.channels || jh.run_begin != hdr.run_begin ||
         jh.run_end != hdr.run_end)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath + " describes another layout of runs");
+    const JournalStream js(jpath, hdr);
     hdr.created = jh.created;
-    valid_end = js->valid_end;
-    for (const auto& e : js->entries) done.insert({e.run, e.variant});
+    valid_end = js.scan().valid_end;
+    done = js.present();
+    if (!js.scan().damaged.empty()) {
+      std::uint64_t bytes = 0;
+      for (const auto& d : js.scan().damaged) bytes += d.end - d.begin;
+      std::fprintf(stderr,
+                   "ftcmc campaign: the journal %s has %zu damaged region(s), %llu bytes, skipped; every intact record is kept. "
+                   "Runs without an intact record (lost in the damage, or not flown before the stop), flown now: %s\n",
+                   jpath.c_str(), js.scan().damaged.size(), static_cast<unsigned long long>(bytes),
+                   missing_runs(done, range.begin, range.end, static_cast<std::uint64_t>(V)).c_str());
+    }
   }
   prov.created = hdr.created;
-
-  // Work: the runs with at least one variant missing.
-  std::vector<long> pending;
-  for (long k = 0; k < c.runs; ++k)
-    for (long v = 0; v < V; ++v)
-      if (!done.count({static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(v)})) {
-        pending.push_back(k);
-        break;
-      }
-  if (resuming && !js->damaged.empty()) {
-    std::uint64_t bytes = 0;
-    for (const auto& d : js->damaged) bytes += d.end - d.begin;
-    std::fprintf(stderr,
-                 "ftcmc campaign: the journal %s has %zu damaged region(s), %llu bytes, skipped; every intact record is kept. "
-                 "Runs without an intact record (lost in the damage, or not flown before the stop), flown now: %s\n",
-                 jpath.c_str(), js->damaged.size(), static_cast<unsigned long long>(bytes), run_list(pending).c_str());
-  }
-  const long already = static_cast<long>(done.size());
+  const long already = static_cast<long>(done.count());
+  auto is_done = [&](long k, long v) { return done.test(static_cast<std::uint64_t>(k - range.begin) * static_cast<std::uint64_t>(V) + static_cast<std::uint64_t>(v)); };
 
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
   const DesignSampler sampler = campaign_sampler(c);
-  std::optional<campaign::JournalWriter> journal;
+  std::optional<JournalWriter> journal;
   journal.emplace(jpath, hdr, resuming, valid_end);
   const StopSignals signals;
 
@@ -412,13 +415,13 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
     }
   });
 
-  // The workers: dynamic schedule over runs; each run flies every missing variant on the same draw.
+  // The workers: dynamic schedule over the range's runs; each run flies every missing variant on the
+  // same draw.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long i = 0; i < static_cast<long>(pending.size()); ++i) {
+  for (long k = range.begin; k < range.end; ++k) {
     if (g_stop.load()) continue;
-    const long k = pending[static_cast<std::size_t>(i)];
     for (long v = 0; v < V; ++v) {
-      if (done.count({static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(v)})) continue;
+      if (is_done(k, v)) continue;
       if (g_stop.load()) break;
       // The history is kept only if retained; failures are known only afterwards, so record it when
       // failures are retained and drop it from passing runs.
@@ -447,9 +450,8 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   // Assemble the HDF5 file from what the journal really holds (also, partial, after an interrupt, so
   // the completed runs can be read). Complete only if every (run, variant) is there exactly once.
   try {
-    const campaign::JournalScan final_scan = campaign::scan_journal(jpath);
-    campaign::JournalSource src(jpath, final_scan);
-    const campaign::AssemblyReport ar = campaign::assemble_campaign(o.out, src, c, prov);
+    JournalStream src(jpath, hdr);
+    const AssemblyReport ar = assemble_campaign(o.out, src, c, campaign_attributes(c, prov), range);
     rep.complete = ar.complete;
     rep.records = ar.records;
   } catch (const std::exception& e) {

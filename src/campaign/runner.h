@@ -5,6 +5,7 @@
 #include <string>
 
 #include "campaign/spec.h"
+#include "campaign/output.h"
 #include "campaign/record.h"
 #include "model/aircraft_file.h"
 
@@ -13,6 +14,8 @@ namespace ftcmc::campaign {
 struct RunnerOptions {
   int threads = 0;  ///< 0 = number of cores
   std::string out;
+  RunRange range;       ///< the runs to fly: a shard's range; empty = the whole campaign
+  std::string command;  ///< the command line, for the file's provenance
   bool resume = false, force = false, quiet = false;
   bool write_output = true;  ///< false: results are produced and dropped (to measure the output's cost)
 };

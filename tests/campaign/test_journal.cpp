@@ -168,3 +168,42 @@ TEST(Journal, RecordsOutsideTheHeaderLayoutAreDamage) {
   const campaign::JournalScan s = campaign::scan_journal(path);
   EXPECT_EQ(runs_of(s), (std::set<std::uint32_t>{1, 5}));
 }
+
+#include "campaign/output.h"
+
+TEST(Journal, TheStreamGivesRecordsInOrderWhateverTheirOrderInTheFile) {
+  // Shuffled records, a duplicate and gaps, read through windows from 1 record (a pass per record)
+  // to more than the journal holds (one pass): always every (run, variant) once, in order.
+  const std::string path = ::testing::TempDir() + "/shuffled.journal";
+  campaign::JournalHeader h = header();
+  h.variants = 3;
+  h.run_end = 60;
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t k = 0; k < 60; ++k)
+    if (k % 7 != 3) order.push_back(k);  // gaps
+  Rng rng(4, 0, "shuffle");
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.next() % i]);
+  {
+    campaign::JournalWriter w(path, h, false, 0);
+    for (std::uint32_t k : order)
+      for (std::uint32_t v = 0; v < 3; ++v) {
+        campaign::RunRecord r = record(k);
+        r.variant = v;
+        w.append(r);
+      }
+    campaign::RunRecord dup = record(order[5]);
+    dup.variant = 1;
+    dup.reason = "the second copy";
+    w.append(dup);
+  }
+  for (std::size_t window : {std::size_t{1}, std::size_t{7}, std::size_t{1000}}) {
+    campaign::JournalStream s(path, h, window);
+    EXPECT_EQ(s.size(), order.size() * 3);
+    std::vector<campaign::RunRecord> block, all;
+    while (s.next(10, block)) all.insert(all.end(), block.begin(), block.end());
+    ASSERT_EQ(all.size(), order.size() * 3) << window;
+    for (std::size_t i = 1; i < all.size(); ++i)
+      EXPECT_LT(all[i - 1].run * 3 + all[i - 1].variant, all[i].run * 3 + all[i].variant) << window;
+    for (const auto& r : all) EXPECT_EQ(r.reason, "because " + std::to_string(r.run));  // the first copy
+  }
+}

@@ -15,22 +15,34 @@ using namespace ftcmc;
 
 namespace {
 
-class VectorSource : public campaign::RecordSource {
+class VectorSource : public campaign::RecordStream {
  public:
   explicit VectorSource(std::vector<campaign::RunRecord> r) : r_(std::move(r)) {}
   std::size_t size() const override { return r_.size(); }
-  void read(std::size_t first, std::size_t count, std::vector<campaign::RunRecord>& out) override {
-    out.assign(r_.begin() + static_cast<long>(first), r_.begin() + static_cast<long>(std::min(first + count, r_.size())));
+  std::uint32_t max_samples() const override { return 0; }
+  std::size_t with_history() const override { return 0; }
+  bool next(std::size_t n, std::vector<campaign::RunRecord>& out) override {
+    const std::size_t e = std::min(at_ + n, r_.size());
+    out.assign(r_.begin() + static_cast<long>(at_), r_.begin() + static_cast<long>(e));
+    at_ = e;
+    return !out.empty();
   }
 
  private:
   std::vector<campaign::RunRecord> r_;
+  std::size_t at_ = 0;
 };
 
 campaign::CampaignSpec smoke(long runs) {
   campaign::CampaignOverrides ov;
   ov.runs = runs;
   return campaign::load_campaign(test::data_dir() + "/smoke.ini", ov);
+}
+
+campaign::CampaignProvenance provenance(const campaign::CampaignSpec& c) {
+  campaign::CampaignProvenance p;
+  p.range = {0, c.runs};
+  return p;
 }
 
 campaign::RunRecord rec(std::uint32_t run, std::uint32_t variant, sim::RunStatus st, std::size_t dims) {
@@ -54,7 +66,7 @@ TEST(CampaignOutput, CompleteOnlyWithEveryRunAndVariantAndInvalidRunsLeftOutOfTh
                                           rec(2, 1, S::InvalidInput, d)};
   const std::string out = ::testing::TempDir() + "/t_assembly.h5";
   VectorSource full(all);
-  const auto rep = campaign::assemble_campaign(out, full, c, {});
+  const auto rep = campaign::assemble_campaign(out, full, c, campaign::campaign_attributes(c, provenance(c)), {0, c.runs});
   EXPECT_TRUE(rep.complete);
   const auto s = campaign::read_summary(out);
   ASSERT_EQ(s.variants.size(), 2u);
@@ -67,7 +79,7 @@ TEST(CampaignOutput, CompleteOnlyWithEveryRunAndVariantAndInvalidRunsLeftOutOfTh
   // One (run, variant) missing: the file says it is incomplete.
   all.erase(all.begin() + 3);
   VectorSource partial(all);
-  EXPECT_FALSE(campaign::assemble_campaign(out, partial, c, {}).complete);
+  EXPECT_FALSE(campaign::assemble_campaign(out, partial, c, campaign::campaign_attributes(c, provenance(c)), {0, c.runs}).complete);
   EXPECT_EQ(io::h5_read_string_attribute(out, "/", "complete"), "0");
   EXPECT_FALSE(campaign::read_summary(out).complete);
 }

@@ -189,9 +189,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const long run = in.ConsumeIntegralInRange<long>(-1, 3);
   ftcmc::fuzz::expect_clean([&] { (void)ftcmc::campaign::read_summary(path); });
   ftcmc::fuzz::expect_clean([&] {
-    ftcmc::campaign::H5CampaignSource src(path, g_spec);
+    ftcmc::campaign::H5CampaignStream src(path, g_spec);
     std::vector<ftcmc::campaign::RunRecord> recs;
-    src.read(0, src.size(), recs);
+    while (src.next(64, recs)) {
+    }
   });
   ftcmc::fuzz::expect_clean([&] {
     if (run >= 0) (void)ftcmc::campaign::replay_run(path, run, std::nullopt);
