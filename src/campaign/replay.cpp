@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "campaign/runner.h"
+#include "campaign/stored.h"
 #include "campaign/campaign_file.h"
 #include "campaign/output.h"
 #include "io/hdf5_file.h"
@@ -26,49 +27,11 @@ bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)
 }  // namespace
 
 ReplayResult replay_run(const std::string& file, long k, const std::optional<std::string>& variant) {
-  namespace fs = std::filesystem;
   const io::H5Reader f(file);
-  const auto version = f.attribute_if("/", "format_version");
-  if (!version || !f.has("/runs/run") || !f.attribute_if("/", "campaign_effective"))
-    throw InputError(file, 0, "", "not an ftcmc campaign output (no format_version, /runs or stored campaign)");
-  if (*version != campaign::kCampaignFormatVersion)
-    throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version " +
-                                      campaign::kCampaignFormatVersion);
-  (void)campaign::read_summary(file);  // every index, length and enum of /runs checked before a row is looked up
-  const std::string effective = f.attribute("/", "campaign_effective"), scenario_text = f.attribute("/", "scenario_text");
-  {  // The stored texts are what was flown only if they still hash to the campaign's hash.
-    const std::string hashed = effective + "\n--scenario--\n" + scenario_text;
-    char h[20];
-    std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(fnv1a64(hashed.data(), hashed.size())));
-    if (f.attribute("/", "hash") != h)
-      throw InputError(file, 0, "", "its stored campaign and scenario texts do not match its hash: the file was edited or damaged");
-  }
-  // Rebuild the campaign from the copies stored in the file alone.
-  const auto tmp = fs::temp_directory_path() / ("ftcmc-replay-" + std::to_string(::getpid()));
-  std::error_code ec;
-  fs::create_directories(tmp, ec);
-  if (ec) throw IoError("cannot create " + tmp.string() + ": " + ec.message());
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(p, ec);
-    }
-  } cleanup{tmp};
-  auto dump = [&](const std::string& name, const std::string& attr) {
-    const std::string path = (tmp / name).string();
-    std::ofstream(path) << f.attribute("/", attr);
-    return path;
-  };
-  const std::string scen = dump("scenario.ini", "scenario_text");
-  const std::string ac = dump("aircraft.ini", "aircraft_text");
-  const std::string kp = dump("kprime.csv", "kprime_text");
-  io::IniDoc doc = io::IniDoc::parse_string(effective, file + ":campaign_effective");
-  doc.set("campaign.scenario", scen, file + ":campaign_effective");
-  doc.set("aircraft.file", ac, file + ":campaign_effective");
-  doc.set("aircraft.icing.kprime_file", kp, file + ":campaign_effective");
-  model::SourceCache cache;
-  const CampaignSpec c = campaign::read_campaign(doc, tmp.string(), &cache);
+  StoredCampaign stored(f);
+  (void)read_summary(file);  // every index, length and enum of /runs checked before a row is looked up
+  const CampaignSpec& c = stored.spec();
+  model::SourceCache& cache = stored.cache();
   if (k < 0 || k >= c.runs) throw InputError(file, 0, "--run", "run " + std::to_string(k) + " is outside 0.." + std::to_string(c.runs - 1));
   std::uint32_t vi = 0;
   if (variant) {
@@ -81,7 +44,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   ReplayResult res;
   res.run = k;
   res.variant = sim::variant_name(c.variants[vi]);
-  res.scenario_text = scenario_text;
+  res.scenario_text = c.scenario_text;
   const DesignSampler sampler = campaign_sampler(c);
   res.record = simulate_run(c, sampler, static_cast<std::uint64_t>(k), vi, cache, true, &res.full, /*full_rate=*/true);
   if (res.record.status != static_cast<std::int32_t>(sim::RunStatus::InvalidInput))

@@ -1,11 +1,14 @@
 // campaign, summary, replay and bench.
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
 
+#include "campaign/merge.h"
 #include "campaign/replay.h"
+#include "campaign/shard.h"
 #include "campaign/runner.h"
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -28,6 +31,9 @@ int cmd_campaign(const std::vector<std::string>& args) {
       "runs", number_value(), "override campaign.runs")("seed", number_value(), "override campaign.seed")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override a key: campaign.*, dispersions.*, failure.*, output.* of the campaign, or any scenario key (repeatable)")(
+      "shard", po::value<std::string>(),
+      "fly one shard: I/N (runs [floor(I R/N), floor((I+1) R/N))), auto (index and count from Slurm, MPI or "
+      "FTCMC_SHARD_INDEX/COUNT), or auto/N (count N; index from Slurm, MPI, AWS Batch, Kubernetes); --out may hold {shard}")(
       "resume", "continue an interrupted campaign from its journal")("force", "overwrite an existing output")(
       "quiet", "no progress and no summary");
   po::positional_options_description pos;
@@ -48,6 +54,17 @@ int cmd_campaign(const std::vector<std::string>& args) {
   campaign::RunnerOptions o;
   o.threads = threads;
   o.out = vm["out"].as<std::string>();
+  o.command = command_line("campaign", args);
+  if (vm.count("shard")) {
+    const campaign::ShardChoice s = campaign::parse_shard(vm["shard"].as<std::string>(), [](const char* n) { return std::getenv(n); });
+    o.range = campaign::shard_range(c.runs, s);
+    o.out = campaign::shard_path(o.out, s);
+    if (!vm.count("quiet"))
+      std::fprintf(stderr, "ftcmc campaign: shard %d of %d (from %s): runs %ld..%ld -> %s\n", s.index, s.count, s.source.c_str(),
+                   o.range.begin, o.range.end - 1, o.out.c_str());
+  } else if (o.out.find("{shard}") != std::string::npos) {
+    throw InputError("", 0, "--out", "holds {shard} but no --shard is given");
+  }
   o.resume = vm.count("resume") > 0;
   o.force = vm.count("force") > 0;
   o.quiet = vm.count("quiet") > 0;
@@ -59,6 +76,27 @@ int cmd_campaign(const std::vector<std::string>& args) {
   if (!o.quiet && !r.already_complete) {
     std::fprintf(stderr, "ftcmc campaign: %ld simulations in %.1f s (%.1f sims/s) -> %s\n", r.simulations_done, r.wall_s,
                  r.simulations_done / std::max(r.wall_s, 1e-9), o.out.c_str());
+    std::cout << campaign::format_summary(campaign::read_summary(o.out), false);
+  }
+  return kExitOk;
+}
+
+int cmd_merge(const std::vector<std::string>& args) {
+  po::options_description d("merge options");
+  d.add_options()("files", po::value<std::vector<std::string>>()->composing(), "shard files, or folders of them")(
+      "out", po::value<std::string>(), "HDF5 output (required)")("force", "overwrite --out")("quiet", "no summary");
+  po::positional_options_description pos;
+  pos.add("files", -1);
+  const Parsed p = parse("merge", args, d, &pos);
+  if (p.help) return kExitOk;
+  campaign::MergeOptions o;
+  o.out = required_string(p.vm, "out");
+  if (p.vm.count("files")) o.inputs = p.vm["files"].as<std::vector<std::string>>();
+  o.force = p.vm.count("force") > 0;
+  o.command = command_line("merge", args);
+  const campaign::MergeReport r = campaign::merge_shards(o);
+  if (!p.vm.count("quiet")) {
+    std::fprintf(stderr, "ftcmc merge: %d files, %ld rows (%ld runs) -> %s\n", r.files, r.rows, r.runs, o.out.c_str());
     std::cout << campaign::format_summary(campaign::read_summary(o.out), false);
   }
   return kExitOk;

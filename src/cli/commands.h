@@ -14,6 +14,7 @@ int cmd_simulate(const std::vector<std::string>& args);
 int cmd_campaign(const std::vector<std::string>& args);
 int cmd_summary(const std::vector<std::string>& args);
 int cmd_replay(const std::vector<std::string>& args);
+int cmd_merge(const std::vector<std::string>& args);
 int cmd_bench(const std::vector<std::string>& args);
 
 }  // namespace ftcmc::cli

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <algorithm>
 #include <set>
 
@@ -53,4 +55,55 @@ TEST(Design, PointsDependOnlyOnSeedAndRun) {
     const DesignSampler again(des, 42, 3, 100);
     EXPECT_EQ(again.point(37), forward);
   }
+}
+
+#include "campaign/shard.h"
+#include "util/error.h"
+
+TEST(Shards, RangesTileTheRunsAndTheEnvironmentGivesTheIndex) {
+  using namespace ftcmc::campaign;
+  // floor(I R / N): ragged ranges that tile [0, R) without gap or overlap.
+  for (long R : {8L, 300L, 1001L})
+    for (int N : {1, 3, 7})
+      if (N <= R) {
+        long next = 0;
+        for (int i = 0; i < N; ++i) {
+          const RunRange r = shard_range(R, ShardChoice{i, N, "--shard"});
+          EXPECT_EQ(r.begin, next);
+          EXPECT_EQ(r.begin, static_cast<long>(static_cast<long long>(i) * R / N));
+          next = r.end;
+        }
+        EXPECT_EQ(next, R);
+      }
+  std::map<std::string, std::string> env;
+  auto get = [&](const char* n) -> const char* {
+    const auto it = env.find(n);
+    return it == env.end() ? nullptr : it->second.c_str();
+  };
+  env = {{"SLURM_ARRAY_TASK_ID", "12"}, {"SLURM_ARRAY_TASK_MIN", "10"}, {"SLURM_ARRAY_TASK_COUNT", "4"}};
+  auto s = parse_shard("auto", get);
+  EXPECT_EQ(s.index, 2);
+  EXPECT_EQ(s.count, 4);
+  EXPECT_EQ(s.source, "SLURM_ARRAY_TASK_ID");
+  env = {{"SLURM_ARRAY_TASK_ID", "2"}, {"SLURM_ARRAY_TASK_MIN", "2"}, {"SLURM_ARRAY_TASK_COUNT", "1"}};  // one index resubmitted
+  s = parse_shard("auto/4", get);
+  EXPECT_EQ(s.index, 2);
+  EXPECT_EQ(s.count, 4);
+  env = {{"OMPI_COMM_WORLD_RANK", "1"}, {"OMPI_COMM_WORLD_SIZE", "2"}};
+  EXPECT_EQ(parse_shard("auto", get).index, 1);
+  env = {{"PMI_RANK", "0"}, {"PMI_SIZE", "3"}};
+  EXPECT_EQ(parse_shard("auto", get).count, 3);
+  env = {{"FTCMC_SHARD_INDEX", "5"}, {"FTCMC_SHARD_COUNT", "6"}, {"SLURM_ARRAY_TASK_ID", "0"}};  // ours first
+  EXPECT_EQ(parse_shard("auto", get).index, 5);
+  env = {{"JOB_COMPLETION_INDEX", "3"}};
+  EXPECT_EQ(parse_shard("auto/8", get).index, 3);
+  EXPECT_THROW(parse_shard("auto", get), ftcmc::InputError);  // Kubernetes gives no count
+  env = {{"AWS_BATCH_JOB_ARRAY_INDEX", "7"}};
+  EXPECT_EQ(parse_shard("auto/8", get).index, 7);
+  env.clear();
+  EXPECT_THROW(parse_shard("auto", get), ftcmc::InputError);
+  for (const char* bad : {"3", "3/3", "-1/3", "1.5/3", "a/b", "0/0"}) EXPECT_THROW(parse_shard(bad, get), ftcmc::InputError) << bad;
+  EXPECT_EQ(shard_path("out/s{shard}.h5", ShardChoice{3, 16, ""}), "out/s03.h5");
+  EXPECT_EQ(shard_path("s{shard}-{shard}", ShardChoice{3, 5, ""}), "s3-3");
+  EXPECT_THROW(shard_range(3, ShardChoice{0, 4, ""}), ftcmc::InputError);
 }
