@@ -2,6 +2,7 @@
 # Installs the Debian 12 packages ftcmc needs; idempotent, runs apt-get update only when something is
 # missing. With arguments, also the packages of those extra groups:
 #   fuzz     clang with libFuzzer and its OpenMP runtime (the fuzz targets in tests/fuzz)
+#   cluster  Slurm, munge and OpenMPI (the real-engine tests of sharded campaigns)
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config
       libeigen3-dev libsundials-dev libnlopt-cxx-dev libnlopt-dev
@@ -11,7 +12,8 @@ pkgs=(cmake g++ make pkg-config
 for group in "$@"; do
   case "$group" in
     fuzz) pkgs+=(clang libclang-rt-14-dev libomp-14-dev) ;;
-    *) echo "install-deps: unknown group '$group' (known: fuzz)" >&2; exit 2 ;;
+    cluster) pkgs+=(slurmctld slurmd slurm-client munge openmpi-bin) ;;
+    *) echo "install-deps: unknown group '$group' (known: fuzz, cluster)" >&2; exit 2 ;;
   esac
 done
 missing=()

@@ -43,6 +43,12 @@ add_test(NAME cli.shards COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/c
 set_tests_properties(cli.shards PROPERTIES
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)
 
+# The real engines (Slurm, mpirun): skipped, and shown as such, where their packages are missing;
+# .ci/run installs them and sets FTCMC_REQUIRE_CLUSTER=1 so that they cannot be skipped there.
+add_test(NAME cli.cluster COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cluster.py)
+set_tests_properties(cli.cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+
 add_test(NAME analysis.python
   COMMAND ${DEBIAN_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis/tests -t ${PROJECT_SOURCE_DIR}/analysis -v)
 set_tests_properties(analysis.python PROPERTIES
