@@ -15,8 +15,8 @@ from tests import reference_model as ref
 CLI = os.environ.get("FTCMC_CLI", "ftcmc")
 DATA = os.environ.get("FTCMC_DATA_DIR", "")
 SETS = ("aerosonde", "aerosonde_mavsim")
-REL_POINT = 1e-6      # the bound for forces, moments and derivatives
-REL_TRAJECTORY = 1e-4 # the bound for 10-s doublets
+REL_POINT = 1e-6      # the required agreement for forces, moments and derivatives
+REL_TRAJECTORY = 1e-4 # the required agreement for 10-s doublets
 
 
 def ftcmc(*args):

@@ -25,17 +25,32 @@ const char* design_name(Design d) {
   return "?";
 }
 
+std::uint64_t permute(std::uint64_t k, std::uint64_t n, std::uint64_t key) {
+  if (n <= 1) return 0;
+  int half = 1;
+  while ((std::uint64_t{1} << (2 * half)) < n) ++half;
+  const std::uint64_t mask = (std::uint64_t{1} << half) - 1;
+  auto round = [&](std::uint64_t x, std::uint64_t r) {
+    std::uint64_t s = key ^ (r * 0x9E3779B97F4A7C15ULL) ^ (x * 0xD1B54A32D192ED03ULL);
+    return splitmix64(s) & mask;
+  };
+  std::uint64_t x = k;
+  do {  // cycle walking: the network permutes [0, 4^half), and [0, n) is at least a quarter of it
+    std::uint64_t l = x >> half, r = x & mask;
+    for (std::uint64_t i = 0; i < 4; ++i) {
+      const std::uint64_t t = l ^ round(r, i);
+      l = r;
+      r = t;
+    }
+    x = (l << half) | r;
+  } while (x >= n);
+  return x;
+}
+
 DesignSampler::DesignSampler(Design d, std::uint64_t seed, std::size_t dims, std::size_t runs)
     : design_(d), seed_(seed), dims_(dims), runs_(runs) {
   if (d == Design::Lhs) {
-    perm_.resize(dims);
-    for (std::size_t j = 0; j < dims; ++j) {
-      Rng rng(seed, j, "lhs-permutation");
-      auto& p = perm_[j];
-      p.resize(runs);
-      std::iota(p.begin(), p.end(), 0u);
-      for (std::size_t i = runs; i > 1; --i) std::swap(p[i - 1], p[rng.next() % i]);  // Fisher-Yates
-    }
+    for (std::size_t j = 0; j < dims; ++j) keys_.push_back(Rng(seed, j, "lhs-permutation").next());
   }
   if (d == Design::Sobol) {
     // Random shift modulo 1 (Cranley-Patterson rotation): keeps the net's uniformity, removes the
@@ -66,7 +81,8 @@ std::vector<double> DesignSampler::point(std::uint64_t k) const {
     }
     case Design::Lhs: {
       Rng rng(seed_, k, "lhs-jitter");
-      for (std::size_t j = 0; j < dims_; ++j) u[j] = (perm_[j][k % runs_] + rng.uniform()) / static_cast<double>(runs_);
+      for (std::size_t j = 0; j < dims_; ++j)
+        u[j] = (static_cast<double>(permute(k % runs_, runs_, keys_[j])) + rng.uniform()) / static_cast<double>(runs_);
       break;
     }
     case Design::Sobol: {

@@ -11,6 +11,11 @@ enum class Design { MonteCarlo, Lhs, Sobol };
 Design parse_design(const std::string& s);  ///< "mc", "lhs", "sobol"; throws std::invalid_argument
 const char* design_name(Design d);
 
+/// A pseudo-random permutation of [0, n) computed point by point, in O(1) memory: a 4-round Feistel
+/// network on the smallest even-bit power of two >= n with cycle walking (Luby & Rackoff 1988; Black
+/// & Rogaway 2002), keyed by `key`. So an LHS of 10^7 runs needs no table of 10^7 strata per key.
+std::uint64_t permute(std::uint64_t k, std::uint64_t n, std::uint64_t key);
+
 class DesignSampler {
  public:
   /// For LHS, N (the run count) fixes the strata; the permutations derive from the seed.
@@ -25,8 +30,8 @@ class DesignSampler {
   Design design_;
   std::uint64_t seed_;
   std::size_t dims_, runs_;
-  std::vector<std::vector<std::uint32_t>> perm_;  // LHS: per dimension
-  std::vector<double> shift_;                     // Sobol: Cranley-Patterson rotation
+  std::vector<std::uint64_t> keys_;  // LHS: the key of each dimension's permutation
+  std::vector<double> shift_;        // Sobol: Cranley-Patterson rotation
 };
 
 }  // namespace ftcmc::campaign

@@ -23,7 +23,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kLevels[3] = {0.5, 0.9, 0.99};
-constexpr std::size_t kBlock = 65536;  // rows per read
+constexpr std::size_t kBlock = 8192;  // rows per read: enough to amortise a read, small in memory
 
 }  // namespace
 

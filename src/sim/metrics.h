@@ -21,7 +21,7 @@ struct RunMetrics {
   std::array<double, 3> max_surface{};           ///< max |applied deflection| over the run [rad]
 };
 
-/// Windows follow the definitions; a window with no samples has samples = 0.
+/// Windows as docs/controller.md defines them (from the first onset; estimation errors settle first); a window with no samples has samples = 0.
 RunMetrics compute_metrics(const TimeSeries& ts, const Scenario& s);
 
 }  // namespace ftcmc::sim

@@ -1,6 +1,6 @@
 #pragma once
 // The HDF5 file of one closed-loop run (simulate SCENARIO, replay): /timeseries, /ndo, /summary
-// (windowed metrics of issue 3) and /metrics (the online run metrics, as in a campaign's /runs).
+// (the paper scenario's windowed metrics, sim/metrics.h) and /metrics (the online run metrics, as in a campaign's /runs).
 #include <map>
 #include <string>
 

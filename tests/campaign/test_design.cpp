@@ -107,3 +107,21 @@ TEST(Shards, RangesTileTheRunsAndTheEnvironmentGivesTheIndex) {
   EXPECT_EQ(shard_path("s{shard}-{shard}", ShardChoice{3, 5, ""}), "s3-3");
   EXPECT_THROW(shard_range(3, ShardChoice{0, 4, ""}), ftcmc::InputError);
 }
+
+TEST(Design, TheLhsPermutationIsOneForEverySizeAndKey) {
+  // The permutation behind each LHS dimension: a bijection of [0, n) for sizes that are not powers
+  // of two, different for different keys.
+  for (std::uint64_t n : {1ULL, 2ULL, 3ULL, 7ULL, 64ULL, 1000ULL, 65537ULL})
+    for (std::uint64_t key : {1ULL, 99ULL}) {
+      std::vector<bool> hit(n, false);
+      for (std::uint64_t k = 0; k < n; ++k) {
+        const std::uint64_t p = permute(k, n, key);
+        ASSERT_LT(p, n);
+        EXPECT_FALSE(hit[p]) << n << " " << k;
+        hit[p] = true;
+      }
+    }
+  int same = 0;
+  for (std::uint64_t k = 0; k < 1000; ++k) same += permute(k, 1000, 1) == permute(k, 1000, 2);
+  EXPECT_LT(same, 20);  // about 1 of 1000 expected by chance
+}

@@ -1,5 +1,7 @@
-// Regression on campaigns/scenarios/paper.ini: the targets as hard bounds, plus a band of
-// +/-30 % (tracking) and +/-40 % (estimates) around the values measured when the scenario was tuned,
+// Regression on campaigns/scenarios/paper.ini: the project's targets for the paper's law (tracking
+// RMS <= 0.5 deg and max <= 3 deg per axis, gyro estimates <= 0.15 deg/s, elevator estimate <= 30 %
+// of the fault) as hard bounds, plus a band of +/-30 % (tracking) and +/-40 % (estimates) around the
+// values measured when the scenario was tuned,
 // so that a change that moves them is noticed. Measured (Release, seed 1): tracking RMS phi 0.103,
 // theta 0.155, psi 0.229 deg; gyro-estimate RMS p 0.043, q 0.105, r 0.084 deg/s; elevator estimate
 // 9 % of the fault RMS.

@@ -11,7 +11,7 @@ using namespace ftcmc;
 using namespace ftcmc::model;
 
 namespace {
-constexpr double kTrimResidual = 1e-8;  // the bound on ||xdot - xdot*||
+constexpr double kTrimResidual = 1e-8;  // the required trim accuracy on ||xdot - xdot*||
 }
 
 // mavsim_public chap5: Va 25, gamma 0 -> alpha ~ theta ~ 0.0500, de ~ -0.1248, da ~ 0.0018,
