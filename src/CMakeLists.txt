@@ -34,7 +34,8 @@ function(ftcmc_layer name)
   install(TARGETS ftcmc_${name} EXPORT ftcmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
-ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp PRIVATE_DEPS hdf5::hdf5 Boost::program_options)
+find_package(ZLIB REQUIRED)
+ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp io/chunk_codec.cpp PRIVATE_DEPS hdf5::hdf5 Boost::program_options ZLIB::ZLIB)
 ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt)
 ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
             model/actuators.cpp model/aircraft_file.cpp trim/trim.cpp

@@ -174,6 +174,9 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     ov.insert(ov.end(), extra.begin(), extra.end());
     sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
     s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);
+    // The history width is the longest run's: history_samples grows with the duration, whose
+    // extremes are among the probes.
+    c.output.history_width = std::max(c.output.history_width, static_cast<std::uint32_t>(sim::history_samples(s)));
     IniReader hr(doc);
     sim::check_history_size(s, campaign::kMaxRunHistoryBytes, sizeof(float), hr, "output.log_rate");
   };

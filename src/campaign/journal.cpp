@@ -128,6 +128,8 @@ void header_payload(const JournalHeader& h, std::vector<char>& out) {
   b.put(h.channels);
   b.put(h.run_begin);
   b.put(h.run_end);
+  b.put(h.history_width);
+  b.put(h.history_level);
 }
 
 // Decodes and validates a record payload against the header: every field in range, and exactly the
@@ -142,10 +144,17 @@ bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunR
   in.vec(r.inputs);
   for (double& m : r.metrics) m = in.get<double>();
   r.samples = in.get<std::uint32_t>();
-  in.vec(r.history);
+  const auto nchunks = in.get<std::uint32_t>();
+  if (!in.ok() || (nchunks != 0 && nchunks != h.channels)) return false;
+  r.chunks.resize(nchunks);
+  const std::size_t max_chunk = 4 * static_cast<std::size_t>(h.history_width) * 1001 / 1000 + 1024;  // above deflateBound
+  for (auto& c : r.chunks) {
+    in.vec(c);
+    if (c.empty() || c.size() > max_chunk) return false;
+  }
   return in.ok() && in.at_end() && r.run >= h.run_begin && r.run < h.run_end && r.variant < h.variants && r.status >= 0 &&
-         r.status < sim::kRunStatusCount && r.inputs.size() == h.dims &&
-         r.history.size() == static_cast<std::uint64_t>(r.samples) * h.channels;
+         r.status < sim::kRunStatusCount && r.inputs.size() == h.dims && r.samples <= h.history_width &&
+         (r.samples > 0) == (nchunks > 0);
 }
 
 class Fd {
@@ -207,6 +216,8 @@ JournalScan scan_impl(const std::string& path, const FunctionRef<void(const Jour
     s.header.channels = hr.get<std::uint32_t>();
     s.header.run_begin = hr.get<std::uint64_t>();
     s.header.run_end = hr.get<std::uint64_t>();
+    s.header.history_width = hr.get<std::uint32_t>();
+    s.header.history_level = hr.get<std::int32_t>();
     if (!hr.ok() || !hr.at_end()) throw InputError(path, 0, "", "damaged journal header (layout)");
   }
   const std::uint64_t first = 12 + hlen + kSum;
@@ -353,7 +364,8 @@ void JournalWriter::append(const campaign::RunRecord& r) {
   p.vec(r.inputs);
   for (double m : r.metrics) p.put(m);
   p.put(r.samples);
-  p.vec(r.history);
+  p.put(static_cast<std::uint32_t>(r.chunks.size()));
+  for (const auto& c : r.chunks) p.vec(c);
   const auto len = static_cast<std::uint32_t>(buf_.size() - kFrame);
   std::memcpy(buf_.data() + 4, &len, 4);
   p.put(fnv1a64(buf_.data() + kFrame, len));

@@ -19,6 +19,8 @@ struct JournalHeader {
   std::uint64_t schema_hash = 0;    ///< of the record layout (metric names, channels): another build's journal is refused
   std::string created;              ///< UTC time the campaign started (kept across resumes)
   std::uint32_t dims = 0, variants = 0, channels = 0;
+  std::uint32_t history_width = 0;  ///< samples of an encoded history row
+  std::int32_t history_level = 1;   ///< its deflate level
   std::uint64_t run_begin = 0, run_end = 0;  ///< the runs this journal holds: [run_begin, run_end)
 };
 

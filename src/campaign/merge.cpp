@@ -26,7 +26,7 @@ struct Shard {
   std::map<std::string, std::string> attrs;
   long begin = 0, end = 0;
   int index = -1, count = 0;
-  std::size_t rows = 0, history_rows = 0, width = 0;
+  std::size_t rows = 0, history_rows = 0;
 };
 
 // The root attributes every shard of one campaign shares with the single-process file.
@@ -66,10 +66,7 @@ Shard read_shard(const std::string& path) {
   if (s.attrs.count("shard_index")) s.index = static_cast<int>(whole_attr(s, "shard_index"));
   if (s.attrs.count("shard_count")) s.count = static_cast<int>(whole_attr(s, "shard_count"));
   s.rows = f.length("/runs/run");
-  if (f.has("/timeseries/index_run")) {
-    s.history_rows = f.length("/timeseries/index_run");
-    if (s.history_rows > 0) s.width = f.shape2("/timeseries/phi").second;
-  }
+  if (f.has("/timeseries/index_run")) s.history_rows = f.length("/timeseries/index_run");
   return s;
 }
 
@@ -81,11 +78,6 @@ class ShardStream : public RecordStream {
     std::size_t n = 0;
     for (const auto& s : shards_) n += s.rows;
     return n;
-  }
-  std::uint32_t max_samples() const override {
-    std::size_t w = 0;
-    for (const auto& s : shards_) w = std::max(w, s.width);
-    return static_cast<std::uint32_t>(w);
   }
   std::size_t with_history() const override {
     std::size_t n = 0;

@@ -70,7 +70,6 @@ struct JournalStream::Impl {
   Bits present, queued;
   std::set<std::uint64_t> second_copies;  // payload offsets of records whose (run, variant) came before: rare
   std::uint64_t count = 0, duplicates = 0, with_history = 0;
-  std::uint32_t max_samples = 0;
   std::unique_ptr<JournalWalk> walk;
   std::unique_ptr<JournalReader> reader;
   std::uint64_t next_key = 0;  // the smallest key not yet given
@@ -99,11 +98,12 @@ JournalStream::JournalStream(const std::string& path, const JournalHeader& expec
       }
       m.present.set(m.key(e));
       ++m.count;
-      if (e.samples > 0) ++m.with_history, m.max_samples = std::max(m.max_samples, e.samples);
+      if (e.samples > 0) ++m.with_history;
     });
     const JournalHeader& h = m.scan.header;
     if (!m.scan.empty && (h.run_begin != expected.run_begin || h.run_end != expected.run_end || h.variants != expected.variants ||
-                          h.dims != expected.dims || h.channels != expected.channels))
+                          h.dims != expected.dims || h.channels != expected.channels || h.history_width != expected.history_width ||
+                          h.history_level != expected.history_level))
       throw InputError(path, 0, "", "the journal describes another layout of runs than its campaign");
     if (!m.scan.empty) {
       m.walk = std::make_unique<JournalWalk>(path, m.scan);
@@ -118,7 +118,6 @@ JournalStream::JournalStream(const std::string& path, const JournalHeader& expec
 
 JournalStream::~JournalStream() { delete impl_; }
 std::size_t JournalStream::size() const { return impl_->count; }
-std::uint32_t JournalStream::max_samples() const { return impl_->max_samples; }
 std::size_t JournalStream::with_history() const { return impl_->with_history; }
 const JournalScan& JournalStream::scan() const { return impl_->scan; }
 const Bits& JournalStream::present() const { return impl_->present; }
@@ -177,8 +176,7 @@ struct H5CampaignStream::Impl {
   std::size_t rows = 0, next_row = 0;
   std::int64_t last_key = -1;
   // The history rows follow the /runs order: a cursor over /timeseries/index_*, read in blocks.
-  std::size_t history_rows = 0, history_cols = 0, next_history = 0;
-  std::uint32_t max_samples = 0;
+  std::size_t history_rows = 0, next_history = 0;
   std::vector<double> h_run, h_var, h_len;
   std::size_t h_block_start = 0;
   Impl(const std::string& file, const CampaignSpec& spec) : f(file), c(spec) {}
@@ -225,16 +223,20 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
       if (m.f.length("/timeseries/index_variant") != m.history_rows || m.f.length("/timeseries/length") != m.history_rows)
         m.bad("/timeseries indices differ in length");
       if (m.history_rows > m.rows) m.bad("/timeseries holds more rows than /runs");
+      // Tables of the campaign's width in one-row chunks of its encoding: their chunks are passed on
+      // as they are.
       for (const auto& ch : sim::closed_loop_channels()) {
-        const auto [r, cols] = m.f.shape2("/timeseries/" + ch.name);
-        if (r != m.history_rows) m.bad("/timeseries/" + ch.name + " does not have a row per index");
-        m.history_cols = cols;
+        const std::string t = "/timeseries/" + ch.name;
+        const auto [r, cols] = m.f.shape2(t);
+        if (r != m.history_rows) m.bad(t + " does not have a row per index");
+        if (m.history_rows > 0 && (cols != c.output.history_width || !m.f.has_row_chunks(t, c.output.compression)))
+          m.bad(t + " is not a table of this campaign's history width in one-row chunks of its compression");
       }
       for (std::size_t i = 0; i < m.history_rows; ++i) {
         double run, var, len;
         m.history_index(i, run, var, len);
-        if (!(len >= 0 && len <= static_cast<double>(m.history_cols) && len == std::floor(len))) m.bad("/timeseries/length is out of range");
-        m.max_samples = std::max(m.max_samples, static_cast<std::uint32_t>(len));
+        if (!(len >= 1 && len <= static_cast<double>(c.output.history_width) && len == std::floor(len)))
+          m.bad("/timeseries/length is out of range");
       }
     }
   } catch (...) {
@@ -245,7 +247,6 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
 
 H5CampaignStream::~H5CampaignStream() { delete impl_; }
 std::size_t H5CampaignStream::size() const { return impl_->rows; }
-std::uint32_t H5CampaignStream::max_samples() const { return impl_->max_samples; }
 std::size_t H5CampaignStream::with_history() const { return impl_->history_rows; }
 
 bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
@@ -267,7 +268,6 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
     m.f.read_doubles(std::string("/runs/") + metric_fields()[static_cast<std::size_t>(j)].name, first, count, mv[static_cast<std::size_t>(j)].data());
   const auto channels = sim::closed_loop_channels();
   const std::size_t V = m.c.variants.size();
-  std::vector<float> row(m.history_cols);
   for (std::size_t i = 0; i < count; ++i) {
     RunRecord& r = out[i];
     const auto whole = [&](double x, double lo, double hi, const char* what) {
@@ -290,11 +290,10 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
       m.history_index(m.next_history, hr, hv, hl);
       if (hr == r.run && hv == r.variant) {
         r.samples = static_cast<std::uint32_t>(hl);
-        r.history.resize(static_cast<std::size_t>(r.samples) * channels.size());
-        for (std::size_t ch = 0; ch < channels.size(); ++ch) {
-          m.f.read_row("/timeseries/" + channels[ch].name, m.next_history, m.history_cols, row.data());
-          for (std::uint32_t k = 0; k < r.samples; ++k) r.history[k * channels.size() + ch] = row[k];
-        }
+        r.chunks.resize(channels.size());
+        const std::size_t max_chunk = 4 * static_cast<std::size_t>(m.c.output.history_width) * 1001 / 1000 + 1024;
+        for (std::size_t ch = 0; ch < channels.size(); ++ch)
+          m.f.read_encoded_row("/timeseries/" + channels[ch].name, m.next_history, max_chunk, r.chunks[ch]);
         ++m.next_history;
       }
     }
@@ -373,23 +372,20 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   for (const auto& m : metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
 
   // Time histories of the retained runs: one float32 table per channel, a row per (run, variant), in
-  // the /runs order; rows go out in blocks of kRows (one chunk each).
+  // the /runs order, each row one chunk, written as the workers encoded it.
   const auto channels = sim::closed_loop_channels();
   const std::size_t nch = channels.size();
-  const std::uint32_t max_samples = src.max_samples();
+  const std::size_t width = c.output.history_width;
   w.group("/timeseries");
-  constexpr std::size_t kRows = 16;
   std::vector<H5Writer::Table> tabs;
   for (const auto& ch : channels)
-    tabs.push_back(w.table("/timeseries/" + ch.name, max_samples, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
-                           c.output.compression, std::min<std::size_t>(kRows, std::max<std::size_t>(src.with_history(), 1))));
+    tabs.push_back(w.table("/timeseries/" + ch.name, width, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
+                           c.output.compression, 1));
   auto c_irun = w.column("/timeseries/index_run", CT::Int64, "1", "run index of each history row");
   auto c_ivar = w.column("/timeseries/index_variant", CT::Int64, "1", "variant index of each history row");
   auto c_ilen = w.column("/timeseries/length", CT::Int64, "1", "valid samples in each row (the rest is NaN)");
-  std::vector<float> block(kRows * nch * max_samples);
   std::vector<std::int64_t> irun, ivar, ilen;
-  auto flush_histories = [&] {
-    for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_rows(block.data() + ch * kRows * max_samples, irun.size());
+  auto flush_index = [&] {
     c_irun.append_int(irun.data(), irun.size());
     c_ivar.append_int(ivar.data(), ivar.size());
     c_ilen.append_int(ilen.data(), ilen.size());
@@ -417,14 +413,10 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
       for (std::size_t j = 0; j < c.dispersions.size(); ++j) in[j][i] = j < r.inputs.size() ? r.inputs[j] : kNaN;
       for (int j = 0; j < kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
       if (r.samples > 0) {
-        const std::size_t slot = irun.size();
-        for (std::size_t ch = 0; ch < nch; ++ch) {
-          float* row = block.data() + (ch * kRows + slot) * max_samples;
-          std::fill(row, row + max_samples, std::numeric_limits<float>::quiet_NaN());
-          for (std::uint32_t k = 0; k < r.samples; ++k) row[k] = r.history[k * nch + ch];
-        }
+        if (r.chunks.size() != nch || r.samples > width) throw std::logic_error("assembly: a history of another layout");
+        for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_encoded_row(r.chunks[ch]);
         irun.push_back(r.run), ivar.push_back(r.variant), ilen.push_back(r.samples);
-        if (irun.size() == kRows) flush_histories();
+        if (irun.size() == 4096) flush_index();
       }
       ++rep.records;
     }
@@ -439,7 +431,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     for (std::size_t j = 0; j < c_in.size(); ++j) c_in[j].append(in[j].data(), n);
     for (std::size_t j = 0; j < c_m.size(); ++j) c_m[j].append(mv[j].data(), n);
   }
-  flush_histories();
+  flush_index();
   if (static_cast<std::size_t>(rep.records) != src.size()) throw std::logic_error("assembly: the stream gave another count than it said");
   for (auto* col : {&c_run, &c_var, &c_vname, &c_seed, &c_status, &c_sname, &c_tfail, &c_reason, &c_irun, &c_ivar, &c_ilen}) col->close();
   for (auto& col : c_in) col.close();

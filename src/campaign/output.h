@@ -40,7 +40,6 @@ class RecordStream {
  public:
   virtual ~RecordStream() = default;
   virtual std::size_t size() const = 0;               ///< records it will give
-  virtual std::uint32_t max_samples() const = 0;      ///< longest history
   virtual std::size_t with_history() const = 0;       ///< records with a history
   /// The next records (at most n) into out; false when none is left.
   virtual bool next(std::size_t n, std::vector<RunRecord>& out) = 0;
@@ -57,7 +56,6 @@ class JournalStream : public RecordStream {
   JournalStream(const std::string& path, const JournalHeader& expected, std::size_t window = std::size_t{1} << 16);
   ~JournalStream() override;
   std::size_t size() const override;
-  std::uint32_t max_samples() const override;
   std::size_t with_history() const override;
   bool next(std::size_t n, std::vector<RunRecord>& out) override;
   const JournalScan& scan() const;
@@ -77,7 +75,6 @@ class H5CampaignStream : public RecordStream {
   H5CampaignStream(const std::string& file, const CampaignSpec& c);
   ~H5CampaignStream() override;
   std::size_t size() const override;
-  std::uint32_t max_samples() const override;
   std::size_t with_history() const override;
   bool next(std::size_t n, std::vector<RunRecord>& out) override;
 

@@ -25,7 +25,9 @@ struct RunRecord {
   std::vector<double> inputs;  ///< one per dispersed key, as applied (word choices: their index)
   std::array<double, kMetricCount> metrics{};
   std::uint32_t samples = 0;   ///< history length (0 = not kept)
-  std::vector<float> history;  ///< samples x channels, row-major
+  /// The kept history: per channel, its /timeseries row (the campaign's history width, NaN after the
+  /// run's end) encoded as the file's chunk (shuffle + deflate, io/chunk_codec.h); empty if not kept.
+  std::vector<std::vector<char>> chunks;
 };
 
 }  // namespace ftcmc::campaign

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "campaign/campaign_file.h"
+#include "io/chunk_codec.h"
 #include "io/hdf5_file.h"
 #include "campaign/output.h"
 #include "campaign/journal.h"
@@ -82,7 +83,8 @@ DesignSampler campaign_sampler(const CampaignSpec& c) {
 }
 
 RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
-                       model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate) {
+                       model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate,
+                       const std::function<bool(std::int32_t)>* retain) {
   const std::vector<double> u = sampler.point(k);
   RunRecord rec;
   rec.run = static_cast<std::uint32_t>(k);
@@ -116,13 +118,20 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
     rec.t_fail = r.t_fail_s;
     rec.reason = r.reason;
     rec.metrics = sim::metric_values(r);
-    if (keep_history && r.series.size() > 0) {
-      const std::size_t nch = r.series.channels().size();
-      rec.samples = static_cast<std::uint32_t>(r.series.size());
-      rec.history.resize(rec.samples * nch);
+    if (keep_history && retain && (*retain)(rec.status) && r.series.size() > 0) {
+      // Each channel's row at the campaign's history width, NaN after the run's end, encoded as the
+      // file's chunk here, on the worker.
+      thread_local std::unique_ptr<io::ChunkEncoder> encoder;
+      if (!encoder || encoder->level() != c.output.compression) encoder = std::make_unique<io::ChunkEncoder>(c.output.compression);
+      thread_local std::vector<float> row;
+      const std::size_t nch = r.series.channels().size(), width = c.output.history_width;
+      rec.samples = static_cast<std::uint32_t>(std::min(r.series.size(), width));
+      row.assign(width, std::numeric_limits<float>::quiet_NaN());
+      rec.chunks.resize(nch);
       for (std::size_t ch = 0; ch < nch; ++ch) {
         const auto& col = r.series.column(ch);
-        for (std::size_t i = 0; i < rec.samples; ++i) rec.history[i * nch + ch] = static_cast<float>(col[i]);
+        for (std::size_t i = 0; i < rec.samples; ++i) row[i] = static_cast<float>(col[i]);
+        encoder->encode(row.data(), width, rec.chunks[ch]);
       }
     }
   } catch (const InputError& e) {
@@ -280,6 +289,8 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   hdr.dims = static_cast<std::uint32_t>(c.dispersions.size());
   hdr.variants = static_cast<std::uint32_t>(V);
   hdr.channels = static_cast<std::uint32_t>(sim::closed_loop_channels().size());
+  hdr.history_width = c.output.history_width;
+  hdr.history_level = c.output.compression;
   hdr.run_begin = static_cast<std::uint64_t>(range.begin);
   hdr.run_end = static_cast<std::uint64_t>(range.end);
 
@@ -334,7 +345,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
     if (jh.schema_hash != hdr.schema_hash)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath + " was written by an ftcmc build with other metrics; resume it with that build");
     if (jh.dims != hdr.dims || jh.variants != hdr.variants || jh.channels != hdr.channels || jh.run_begin != hdr.run_begin ||
-        jh.run_end != hdr.run_end)
+        jh.run_end != hdr.run_end || jh.history_width != hdr.history_width || jh.history_level != hdr.history_level)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath + " describes another layout of runs");
     const JournalStream js(jpath, hdr);
     hdr.created = jh.created;
@@ -427,12 +438,11 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
       // failures are retained and drop it from passing runs.
       const bool may_keep = c.output.retention.all || c.output.retention.failures || k < c.output.retention.first ||
                             (c.output.retention.every > 0 && k % c.output.retention.every == 0);
-      RunRecord r = simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, may_keep);
-      if (!c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(r.status)))) {
-        r.samples = 0;
-        r.history.clear();
-      }
-      queue.push(std::move(r));
+      const std::function<bool(std::int32_t)> retain = [&](std::int32_t st) {
+        return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st)));
+      };
+      queue.push(simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, may_keep, nullptr,
+                              false, &retain));
     }
   }
   queue.close();

@@ -2,6 +2,7 @@
 // The campaign runner: an OpenMP loop over runs (dynamic schedule), one simulation workspace per
 // thread, a bounded queue to one writer thread that owns the output, a journal that survives any
 // kill, and the final HDF5 file assembled from it.
+#include <functional>
 #include <string>
 
 #include "campaign/spec.h"
@@ -39,9 +40,11 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
 
 /// Simulates run k for variant index vi of the campaign, as the runner does (used by replay). The
 /// sampler is the campaign's (built once: an LHS sampler holds N permutations).
+/// `keep_history`: log the run's history; `retain(status)`, if given, says whether to keep it, and a
+/// kept history is encoded as the file's chunks (on the calling thread: the workers share the cost).
 RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
                        model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
-                       bool full_rate = false);
+                       bool full_rate = false, const std::function<bool(std::int32_t)>* retain = nullptr);
 DesignSampler campaign_sampler(const CampaignSpec& c);
 
 /// The journal and the lock file that belong to an output file.

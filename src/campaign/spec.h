@@ -40,6 +40,7 @@ struct OutputOptions {
   Retention retention;
   double log_rate_hz = 20;  ///< stored histories: an overview; replay gives any run at the full rate
   int compression = 1;  ///< deflate level 0..9 (with shuffle); 1: most of the gain at a third of level 4's CPU
+  std::uint32_t history_width = 0;  ///< samples of a stored history row: the longest run's (set by read_campaign)
 };
 
 /// A scenario key set for a run, with where it was written (campaign file and line, or --set), so

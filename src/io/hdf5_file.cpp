@@ -311,6 +311,14 @@ void H5Writer::Table::append_rows(const float* v, std::size_t rows) {
   H5Sclose(fspace);
   n_ += rows;
 }
+void H5Writer::Table::append_encoded_row(const std::vector<char>& chunk) {
+  const hsize_t newsize[2] = {n_ + 1, cols_};
+  h5check(H5Dset_extent(ds_, newsize), "extend table");
+  const hsize_t offset[2] = {n_, 0};
+  h5check(H5Dwrite_chunk(ds_, H5P_DEFAULT, 0, offset, chunk.size(), chunk.data()), "write an encoded chunk");
+  ++n_;
+}
+
 void H5Writer::Table::close() {
   if (ds_ >= 0) H5Dclose(ds_);
   ds_ = -1;
@@ -528,6 +536,39 @@ void H5Reader::read_row(const std::string& path, std::size_t row, std::size_t co
   H5Sselect_hyperslab(fspace.id, H5S_SELECT_SET, off, nullptr, cnt, nullptr);
   const Handle mspace(H5Screate_simple(2, cnt, nullptr), H5Sclose);
   h5read_check(H5Dread(ds.id, H5T_NATIVE_FLOAT, mspace.id, fspace.id, H5P_DEFAULT, out), path_, path);
+}
+
+bool H5Reader::has_row_chunks(const std::string& path, int deflate) const {
+  hsize_t d[2] = {0, 0};
+  const Handle ds(open_dataset(path, 2, d), H5Dclose);
+  const Handle dcpl(H5Dget_create_plist(ds.id), H5Pclose);
+  if (H5Pget_layout(dcpl.id) != H5D_CHUNKED) return false;
+  hsize_t chunk[2] = {0, 0};
+  if (H5Pget_chunk(dcpl.id, 2, chunk) != 2 || chunk[0] != 1 || chunk[1] != d[1]) return false;
+  const int n = H5Pget_nfilters(dcpl.id);
+  if (n != (deflate > 0 ? 2 : 1)) return false;
+  for (int i = 0; i < n; ++i) {
+    unsigned flags = 0, cd[8] = {};
+    std::size_t ncd = 8;
+    const H5Z_filter_t f = H5Pget_filter2(dcpl.id, static_cast<unsigned>(i), &flags, &ncd, cd, 0, nullptr, nullptr);
+    if (f != (i == 0 ? H5Z_FILTER_SHUFFLE : H5Z_FILTER_DEFLATE)) return false;
+    if (i == 1 && (ncd < 1 || static_cast<int>(cd[0]) != deflate)) return false;
+  }
+  return true;
+}
+
+void H5Reader::read_encoded_row(const std::string& path, std::size_t row, std::size_t max_bytes, std::vector<char>& out) const {
+  hsize_t d[2] = {0, 0};
+  const Handle ds(open_dataset(path, 2, d), H5Dclose);
+  if (row >= d[0]) throw InputError(path_, 0, "", path + " has no row " + std::to_string(row));
+  const hsize_t offset[2] = {row, 0};
+  hsize_t bytes = 0;
+  h5read_check(H5Dget_chunk_storage_size(ds.id, offset, &bytes), path_, path);
+  if (bytes == 0 || bytes > max_bytes) throw InputError(path_, 0, "", path + " row " + std::to_string(row) + " has an implausible chunk size");
+  out.resize(bytes);
+  std::uint32_t mask = 0;
+  h5read_check(H5Dread_chunk(ds.id, H5P_DEFAULT, offset, &mask, out.data()), path_, path);
+  if (mask != 0) throw InputError(path_, 0, "", path + " row " + std::to_string(row) + " skipped a filter");
 }
 
 std::optional<std::string> H5Reader::attribute_if(const std::string& object, const std::string& name) const {

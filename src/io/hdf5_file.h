@@ -67,6 +67,9 @@ class H5Writer {
     void append_row(const float* v) { append_rows(v, 1); }
     /// Appends `rows` rows at once (row-major), one extend and one write.
     void append_rows(const float* v, std::size_t rows);
+    /// Appends one row given as its encoded chunk (a table of one-row chunks; see io/chunk_codec.h),
+    /// written as it is: no filter runs here.
+    void append_encoded_row(const std::vector<char>& chunk);
     void close();
     ~Table() { close(); }
     Table(Table&& o) noexcept { *this = std::move(o); }
@@ -126,6 +129,11 @@ class H5Reader {
   /// Shape of a 2-D dataset (rows, cols), and one of its rows as float32.
   std::pair<std::size_t, std::size_t> shape2(const std::string& dataset) const;
   void read_row(const std::string& dataset, std::size_t row, std::size_t cols, float* out) const;
+  /// True if the 2-D dataset is chunked one row per chunk, with the shuffle filter then deflate at
+  /// `deflate` (none at 0): the layout whose chunks read_encoded_row gives as they are.
+  bool has_row_chunks(const std::string& dataset, int deflate) const;
+  /// One row's chunk as stored (filtered), checked to be no larger than `max_bytes`.
+  void read_encoded_row(const std::string& dataset, std::size_t row, std::size_t max_bytes, std::vector<char>& out) const;
   /// A scalar fixed-length string attribute ("/" for the root); attribute_if: nullopt if absent.
   std::string attribute(const std::string& object, const std::string& name) const;
   std::optional<std::string> attribute_if(const std::string& object, const std::string& name) const;

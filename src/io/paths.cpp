@@ -24,10 +24,14 @@ namespace fs = std::filesystem;
 
 std::string data_dir() {
   if (const char* env = std::getenv("FTCMC_DATA_DIR"); env && *env) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return "share/ftcmc";
-  return (exe.parent_path().parent_path() / "share" / "ftcmc").lexically_normal().string();
+  // The executable does not move while it runs: read its link once (a campaign asks for every run).
+  static const std::string beside_exe = [] {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) return std::string("share/ftcmc");
+    return (exe.parent_path().parent_path() / "share" / "ftcmc").lexically_normal().string();
+  }();
+  return beside_exe;
 }
 
 std::string resolve_data_file(const std::string& name_or_path, const std::string& subdir,

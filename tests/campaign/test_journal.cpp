@@ -25,6 +25,7 @@ campaign::JournalHeader header() {
   h.channels = 4;
   h.run_begin = 0;
   h.run_end = 1000;
+  h.history_width = 8;
   return h;
 }
 
@@ -38,7 +39,7 @@ campaign::RunRecord record(std::uint32_t k) {
   r.inputs = {0.1 * k, 2.0};
   r.metrics.fill(3.0 + k);
   r.samples = k % 5;
-  r.history.assign(r.samples * 4, 0.5f + static_cast<float>(k));
+  if (r.samples > 0) r.chunks.assign(4, std::vector<char>(5 + k % 3, static_cast<char>('a' + k % 26)));
   return r;
 }
 
@@ -71,7 +72,8 @@ TEST(Journal, RoundTripAndTornTailIsDropped) {
   EXPECT_EQ(r2.reason, "because 2");
   EXPECT_EQ(r2.inputs, (std::vector<double>{0.2, 2.0}));
   EXPECT_EQ(r2.metrics[5], 5.0);
-  EXPECT_EQ(r2.history.size(), 8u);
+  ASSERT_EQ(r2.chunks.size(), 4u);
+  EXPECT_EQ(r2.chunks[3], std::vector<char>(7, 'c'));
   // Tear the last record (as a kill mid-write would): it fails its checksum and is dropped.
   std::filesystem::resize_file(path, std::filesystem::file_size(path) - 5);
   const campaign::JournalScan t = campaign::scan_journal(path);

@@ -19,7 +19,6 @@ class VectorSource : public campaign::RecordStream {
  public:
   explicit VectorSource(std::vector<campaign::RunRecord> r) : r_(std::move(r)) {}
   std::size_t size() const override { return r_.size(); }
-  std::uint32_t max_samples() const override { return 0; }
   std::size_t with_history() const override { return 0; }
   bool next(std::size_t n, std::vector<campaign::RunRecord>& out) override {
     const std::size_t e = std::min(at_ + n, r_.size());

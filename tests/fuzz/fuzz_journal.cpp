@@ -19,6 +19,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   h.variants = 2;
   h.channels = 3;
   h.run_end = 8;
+  h.history_width = 4;
   for (int n : {0, 1, 3, 6}) {
     const std::string p = std::string(dir) + "/journal-" + std::to_string(n);
     ftcmc::campaign::JournalWriter w(p, h, false, 0);
@@ -31,7 +32,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
       r.inputs = {0.25 * k, -1.0};
       r.metrics.fill(0.5 * k);
       r.samples = static_cast<std::uint32_t>(k % 3);
-      r.history.assign(r.samples * 3, 1.5f);
+      if (r.samples > 0) r.chunks.assign(3, std::vector<char>(4 + k, 'x'));
       w.append(r);
     }
   }
@@ -52,7 +53,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       prev_end = e.offset + e.length;
       const auto r = reader.read(e);
       if (r.run != e.run || r.variant != e.variant || r.inputs.size() != scan.header.dims ||
-          r.history.size() != static_cast<std::size_t>(r.samples) * scan.header.channels)
+          (r.samples > 0 ? r.chunks.size() != scan.header.channels : !r.chunks.empty()) || r.samples > scan.header.history_width)
         std::abort();
     }
   });

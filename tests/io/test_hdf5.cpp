@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -82,4 +83,41 @@ TEST(Hdf5, TheReaderNamesWhatIsWrongInsteadOfReadingIt) {
   EXPECT_NE(message(cut).find("truncated"), std::string::npos) << message(cut);
   EXPECT_NE(message(dir + "/t_none.h5").find("no such file"), std::string::npos);
   EXPECT_NE(message(dir).find("not a regular file"), std::string::npos);
+}
+
+#include "io/chunk_codec.h"
+
+TEST(Hdf5, RowsEncodedOutsideHdf5ReadBackThroughItsFilters) {
+  // Chunks encoded by ChunkEncoder and written as they are must read back through HDF5's own shuffle
+  // and deflate filters as the values encoded, at every level; and they come back out unchanged.
+  const std::string path = ::testing::TempDir() + "/t_chunks.h5";
+  std::vector<float> a(37), b(37);
+  for (int i = 0; i < 37; ++i) a[i] = 0.25f * i - 3, b[i] = i < 20 ? std::sin(0.1f * i) : NAN;
+  for (int level : {0, 1, 6}) {
+    {
+      H5Writer w(path);
+      auto t = w.table("/t", 37, "1", "encoded rows", level, 1);
+      ChunkEncoder enc(level);
+      std::vector<char> chunk;
+      enc.encode(a.data(), a.size(), chunk);
+      t.append_encoded_row(chunk);
+      enc.encode(b.data(), b.size(), chunk);
+      t.append_encoded_row(chunk);
+      t.close();
+      w.commit();
+    }
+    const H5Reader r(path);
+    EXPECT_EQ(r.shape2("/t"), (std::pair<std::size_t, std::size_t>{2, 37}));
+    EXPECT_TRUE(r.has_row_chunks("/t", level));
+    EXPECT_FALSE(r.has_row_chunks("/t", level == 1 ? 6 : 1));
+    std::vector<float> row(37);
+    r.read_row("/t", 1, 37, row.data());
+    for (int i = 0; i < 37; ++i) EXPECT_TRUE(row[i] == b[i] || (std::isnan(row[i]) && std::isnan(b[i]))) << level << " " << i;
+    std::vector<char> raw;
+    r.read_encoded_row("/t", 0, 4096, raw);
+    std::vector<float> back(37);
+    ASSERT_TRUE(decode_chunk(raw.data(), raw.size(), level, 37, back.data()));
+    EXPECT_EQ(back, a);
+    EXPECT_THROW(r.read_encoded_row("/t", 0, 4, raw), ftcmc::InputError);  // larger than allowed
+  }
 }
