@@ -372,35 +372,50 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   journal.emplace(jpath, hdr, resuming, valid_end);
   const StopSignals signals;
 
-  // The writer: the only thread that touches the journal. A write that fails (disk full) stops the
+  // The writer: the only thread that appends to the journal. A write that fails (disk full) stops the
   // campaign; the records written before it stay intact.
   std::atomic<long> written{0}, failed{0};
+  std::mutex error_m;
   std::string writer_error;
+  std::atomic<bool> has_error{false};
+  auto fail_io = [&](const std::string& what) {
+    const std::lock_guard<std::mutex> l(error_m);
+    if (writer_error.empty()) writer_error = what;
+    has_error.store(true);
+    g_stop.store(true);
+  };
+  // The syncer flushes the journal to the disk once a second, off the writer's path: an fdatasync
+  // can take 100 ms on a busy disk, and a writer waiting for it would stall the workers behind a full
+  // queue. (A kill -9 loses nothing either way: the kernel has every written record.)
+  std::mutex sync_m;
+  std::condition_variable sync_cv;
+  bool writing = true;
+  std::thread syncer([&] {
+    std::unique_lock<std::mutex> l(sync_m);
+    while (writing) {
+      sync_cv.wait_for(l, std::chrono::seconds(1), [&] { return !writing; });
+      try {
+        journal->sync();
+      } catch (const std::exception& e) {
+        fail_io(e.what());
+      }
+    }
+  });
   std::thread writer([&] {
     RunRecord r;
-    auto last_sync = std::chrono::steady_clock::now(), last_line = last_sync;
+    auto last_line = std::chrono::steady_clock::now();
     const bool tty = ::isatty(2);
     while (queue.pop(r)) {
-      if (!writer_error.empty()) continue;  // drain, so that no worker blocks
+      if (has_error.load()) continue;  // drain, so that no worker blocks
       try {
         journal->append(r);
       } catch (const std::exception& e) {
-        writer_error = e.what();
-        g_stop.store(true);
+        fail_io(e.what());
         continue;
       }
       ++written;
       if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
       const auto now = std::chrono::steady_clock::now();
-      if (now - last_sync > std::chrono::seconds(1)) {
-        try {
-          journal->sync();
-        } catch (const std::exception& e) {
-          writer_error = e.what();
-          g_stop.store(true);
-        }
-        last_sync = now;
-      }
       if (!o.quiet && (tty ? now - last_line > std::chrono::milliseconds(200) : now - last_line > std::chrono::seconds(10))) {
         last_line = now;
         const double el = std::chrono::duration<double>(now - wall0).count();
@@ -415,13 +430,6 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
           std::fprintf(stderr, "ftcmc campaign: %ld/%ld sims, %ld failed, %.1f sims/s, ETA %s\n", n + already, rep.total,
                        failed.load(), rate, fmt_time(eta).c_str());
         std::fflush(stderr);
-      }
-    }
-    if (writer_error.empty()) {
-      try {
-        journal->sync();
-      } catch (const std::exception& e) {
-        writer_error = e.what();
       }
     }
   });
@@ -447,13 +455,26 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   }
   queue.close();
   writer.join();
+  {
+    const std::lock_guard<std::mutex> l(sync_m);
+    writing = false;
+  }
+  sync_cv.notify_all();
+  syncer.join();
+  if (!has_error.load()) {
+    try {
+      journal->sync();
+    } catch (const std::exception& e) {
+      fail_io(e.what());
+    }
+  }
   journal.reset();
   if (!o.quiet && ::isatty(2)) std::fprintf(stderr, "\n");
 
   rep.simulations_done = written.load();
   rep.failures = failed.load();
-  rep.interrupted = g_stop.load() && writer_error.empty();
-  if (!writer_error.empty())
+  rep.interrupted = g_stop.load() && !has_error.load();
+  if (has_error.load())
     throw IoError(writer_error + io::free_space_note(jpath) + ". The " + std::to_string(already + rep.simulations_done) + " runs recorded before are kept in " +
                   jpath + "; free some space and continue with --resume");
 

@@ -300,8 +300,11 @@ H5Writer::Table H5Writer::table(const std::string& path, std::size_t cols, const
 
 void H5Writer::Table::append_rows(const float* v, std::size_t rows) {
   if (rows == 0 || cols_ == 0) return;
-  const hsize_t newsize[2] = {n_ + rows, cols_};
-  h5check(H5Dset_extent(ds_, newsize), "extend table");
+  if (n_ + rows > cap_) {
+    cap_ = n_ + rows;
+    const hsize_t newsize[2] = {cap_, cols_};
+    h5check(H5Dset_extent(ds_, newsize), "extend table");
+  }
   const hid_t fspace = H5Dget_space(ds_);
   const hsize_t start[2] = {n_, 0}, cnt[2] = {rows, cols_};
   H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, cnt, nullptr);
@@ -312,14 +315,24 @@ void H5Writer::Table::append_rows(const float* v, std::size_t rows) {
   n_ += rows;
 }
 void H5Writer::Table::append_encoded_row(const std::vector<char>& chunk) {
-  const hsize_t newsize[2] = {n_ + 1, cols_};
-  h5check(H5Dset_extent(ds_, newsize), "extend table");
+  // The extent grows 256 rows at a time (each H5Dset_extent rewrites metadata) and is cut to the
+  // rows written at close.
+  if (n_ == cap_) {
+    cap_ += 256;
+    const hsize_t newsize[2] = {cap_, cols_};
+    h5check(H5Dset_extent(ds_, newsize), "extend table");
+  }
   const hsize_t offset[2] = {n_, 0};
   h5check(H5Dwrite_chunk(ds_, H5P_DEFAULT, 0, offset, chunk.size(), chunk.data()), "write an encoded chunk");
   ++n_;
 }
 
 void H5Writer::Table::close() {
+  if (ds_ >= 0 && cap_ > n_) {
+    const hsize_t size[2] = {n_, cols_};
+    H5Dset_extent(ds_, size);
+    cap_ = n_;
+  }
   if (ds_ >= 0) H5Dclose(ds_);
   ds_ = -1;
 }

@@ -77,13 +77,14 @@ class H5Writer {
       std::swap(ds_, o.ds_);
       std::swap(cols_, o.cols_);
       std::swap(n_, o.n_);
+      std::swap(cap_, o.cap_);
       return *this;
     }
 
    private:
     friend class H5Writer;
     std::int64_t ds_ = -1;
-    unsigned long long cols_ = 0, n_ = 0;
+    unsigned long long cols_ = 0, n_ = 0, cap_ = 0;
   };
   /// chunk_rows rows per chunk (a block of histories is written in one call).
   Table table(const std::string& path, std::size_t cols, const std::string& units, const std::string& long_name,
