@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "campaign/record.h"
+#include "sim/scenario_file.h"
 #include "stats/stats.h"
 #include "io/hdf5_file.h"
 #include "io/ini.h"
@@ -26,18 +27,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string units_of_key(const std::string& k) {
-  auto ends = [&](const char* s) {
-    const std::string t = s;
-    return k.size() >= t.size() && k.compare(k.size() - t.size(), t.size(), t) == 0;
-  };
-  if (ends("_deg_s2")) return "deg/s^2";
-  if (ends("_deg_s")) return "deg/s";
-  if (ends("_deg")) return "deg";
-  if (ends("onset") || ends("_end") || ends(".end") || ends("transient") || ends("tau") || ends("duration")) return "s";
-  if (ends("airspeed") || ends("airspeed_min") || ends("airspeed_max")) return "m/s";
-  return "1";
-}
+// A dispersed key's units, from the scenario keys' definitions (a key the campaign file's probes
+// accepted is always defined).
+std::string units_of_key(const std::string& k) { return sim::scenario_key_units(k).value_or("1"); }
 
 std::string status_enum() {
   std::string s;

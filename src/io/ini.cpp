@@ -209,6 +209,7 @@ std::optional<long long> parse_integer(const std::string& text) {
 
 const IniEntry& IniReader::require(const std::string& key) {
   const IniEntry* e = doc_.find(key);
+  asked_.insert(key);
   if (!e) throw InputError(doc_.name(), 0, key, "missing required key");
   used_.insert(key);
   return *e;

@@ -73,7 +73,13 @@ class IniReader {
   std::string choice(const std::string& key, const std::vector<std::string>& allowed);
   std::string choice_or(const std::string& key, const std::vector<std::string>& allowed,
                         const std::string& fallback);
-  bool has(const std::string& key) const { return doc_.find(key) != nullptr; }
+  bool has(const std::string& key) const {
+    asked_.insert(key);
+    return doc_.find(key) != nullptr;
+  }
+  /// Every key asked for, present or not: what the reader of a file knows (for the tests that keep
+  /// the key definitions complete).
+  const std::set<std::string>& asked() const { return asked_; }
 
   /// Throws InputError (file, line, key) with the given message.
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
@@ -84,6 +90,7 @@ class IniReader {
   const IniEntry& require(const std::string& key);
   const IniDoc& doc_;
   std::set<std::string> used_;
+  mutable std::set<std::string> asked_;
 };
 
 /// Strict number parsing: the whole text must be a finite number. Accepts "deg(x)" for x degrees.

@@ -102,7 +102,36 @@ std::string SourceCache::text(const std::string& path) {
   return it->second;
 }
 
-model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache) {
+std::optional<std::string> aircraft_key_units(const std::string& key) {
+  // Every key read_aircraft reads, checked against it by tests/model/test_aircraft_file.cpp.
+  static const std::map<std::string, std::string> units = [] {
+    std::map<std::string, std::string> u = {
+        {"aircraft.name", ""}, {"aircraft.mass", "kg"}, {"aircraft.Jx", "kg m^2"}, {"aircraft.Jy", "kg m^2"},
+        {"aircraft.Jz", "kg m^2"}, {"aircraft.Jxz", "kg m^2"}, {"aircraft.S_wing", "m^2"}, {"aircraft.b", "m"},
+        {"aircraft.c", "m"}, {"aircraft.rho", "kg/m^3"}, {"aircraft.e", "1"}, {"aircraft.gravity", "m/s^2"},
+        {"aero.drag_model", ""}, {"aero.M", "1"}, {"aero.alpha0", "rad"}, {"aero.epsilon", "1"},
+        {"propulsion.model", ""}, {"propulsion.S_prop", "m^2"}, {"propulsion.C_prop", "1"}, {"propulsion.k_motor", "m/s"},
+        {"propulsion.k_T_p", "N m"}, {"propulsion.k_Omega", "rad/s"}, {"propulsion.D_prop", "m"},
+        {"propulsion.KV", "V s/rad"}, {"propulsion.KQ", "N m/A"}, {"propulsion.R_motor", "ohm"}, {"propulsion.i0", "A"},
+        {"propulsion.V_max", "V"}, {"propulsion.C_Q0", "1"}, {"propulsion.C_Q1", "1"}, {"propulsion.C_Q2", "1"},
+        {"propulsion.C_T0", "1"}, {"propulsion.C_T1", "1"}, {"propulsion.C_T2", "1"}, {"actuators.throttle_tau", "s"},
+        {"icing.kprime_set", ""}, {"icing.kprime_file", ""}};
+    for (const auto& f : model::aero_coeff_fields()) u.emplace(std::string("aero.").append(f.name), "1");
+    for (const char* s : {"elevator", "aileron", "rudder"}) {
+      const std::string k = std::string("actuators.").append(s);
+      u.emplace(k + "_tau", "s");
+      u.emplace(k + "_limit_deg", "deg");
+      u.emplace(k + "_rate_limit_deg_s", "deg/s");
+    }
+    return u;
+  }();
+  const auto it = units.find(key);
+  if (it == units.end()) return std::nullopt;
+  return it->second;
+}
+
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache,
+                                    std::set<std::string>* asked) {
   IniReader r(doc);
   model::AircraftParams p;
   p.name = r.string("aircraft.name");
@@ -174,6 +203,7 @@ model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_d
   p.icing_kprime = cache ? cache->kprime(csv_path, p.icing_set) : read_icing_kprime(csv_path, p.icing_set);
   p.icing_kprime_path = csv_path;
   r.finish();
+  if (asked) *asked = r.asked();
   return p;
 }
 

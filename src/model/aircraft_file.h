@@ -1,6 +1,8 @@
 #pragma once
 // Aircraft parameter files (INI): reading, validation, and the icing k' table.
 #include <map>
+#include <optional>
+#include <set>
 #include <mutex>
 #include <string>
 #include <utility>
@@ -33,7 +35,13 @@ class SourceCache {
 model::AircraftParams load_aircraft(const std::string& name_or_path, const Overrides& overrides = {});
 
 /// Reads a parsed aircraft document; icing CSV paths resolve against base_dir, then the data folder.
-model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr);
+/// `asked`, if given, receives every key the reader asked for.
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr,
+                                    std::set<std::string>* asked = nullptr);
+
+/// The units of an aircraft-file key ("aircraft.mass" -> "kg", "aero.C_m_q" -> "1"), from the
+/// definitions beside the reader; nullopt for a key that is not defined.
+std::optional<std::string> aircraft_key_units(const std::string& key);
 
 /// Fills the k' column of one icing set from the CSV (UIUC names, see model/icing.h).
 model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet set);

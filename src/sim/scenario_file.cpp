@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <string_view>
 #include <sstream>
 
 #include "io/paths.h"
@@ -218,7 +219,75 @@ std::string resolve_scenario(const std::string& name_or_path) {
   return resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
 }
 
-sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache) {
+namespace {
+// The scenario keys and their units: one entry for each key read_scenario reads ('*' stands for one
+// word: a surface, a gyro axis), checked against the reader by tests/sim/test_scenario_file.cpp.
+// "" for words, flags and free text.
+constexpr std::pair<const char*, const char*> kKeyUnits[] = {
+    {"scenario.name", ""}, {"scenario.description", ""}, {"aircraft.file", ""},
+    {"trim.airspeed", "m/s"}, {"trim.altitude", "m"}, {"trim.gamma", "rad"},
+    {"simulation.duration", "s"}, {"simulation.control_rate", "Hz"}, {"simulation.plant_steps", "1"},
+    {"simulation.integrator", ""}, {"simulation.log_rate", "Hz"}, {"simulation.log", ""}, {"simulation.log_max_samples", "1"},
+    {"reference.roll_deg", "deg"}, {"reference.pitch_deg", "deg"}, {"reference.yaw_deg", "deg"}, {"reference.yaw", ""},
+    {"reference.smoothing", ""}, {"reference.prefilter_wn", "rad/s"}, {"reference.prefilter_zeta", "1"},
+    {"faults.*.loe", "1"}, {"faults.*.loe_onset", "s"}, {"faults.*.loe_end", "s"}, {"faults.*.bias", ""},
+    {"faults.*.bias_deg", "deg"}, {"faults.*.bias_rate_deg_s", "deg/s"}, {"faults.*.bias_freq_hz", "Hz"},
+    {"faults.*.bias_onset", "s"}, {"faults.*.bias_end", "s"}, {"faults.*.stuck_onset", "s"}, {"faults.*.stuck_end", "s"},
+    {"faults.*.hardover_deg", "deg"}, {"faults.*.hardover_onset", "s"}, {"faults.*.hardover_end", "s"},
+    {"faults.throttle.loe", "1"}, {"faults.throttle.onset", "s"}, {"faults.throttle.end", "s"},
+    {"faults.*.bias_deg_s", "deg/s"}, {"faults.*.drift_deg_s2", "deg/s^2"}, {"faults.*.drift_cap_deg_s", "deg/s"},
+    {"faults.*.drift_onset", "s"}, {"faults.*.drift_end", "s"}, {"faults.*.noise_multiplier", "1"},
+    {"faults.*.noise_onset", "s"}, {"faults.*.noise_end", "s"},
+    {"faults.pitot.mode", ""}, {"faults.pitot.onset", "s"}, {"faults.pitot.tau", "s"},
+    {"icing.eta_final", "1"}, {"icing.onset", "s"}, {"icing.transient", "s"}, {"icing.kprime_scale", "1"},
+    {"sensors.noise", ""}, {"sensors.gyro_noise_density_deg_s_rthz", "deg/s/sqrt(Hz)"}, {"sensors.gyro_bias_deg_s", "deg/s"},
+    {"sensors.attitude_noise_deg", "deg"}, {"sensors.pitot_noise_pa", "Pa"}, {"sensors.airdata_noise_deg", "deg"},
+    {"controller.variant", ""}, {"controller.lambda_phi", "1/s"}, {"controller.lambda_omega", "1/s"},
+    {"controller.omega_c_dot_feedforward", ""}, {"controller.omega_c_dot_tau", "s"},
+    {"airspeed.kp", "1/(m/s)"}, {"airspeed.ki", "1/m"},
+    {"rbf.law", ""}, {"rbf.input", ""}, {"rbf.centres", "1"}, {"rbf.centre_min", "1"}, {"rbf.centre_max", "1"},
+    {"rbf.width", "1"}, {"rbf.rate_scale", "rad/s"}, {"rbf.constant_unit", ""}, {"rbf.gamma", "1"},
+    {"rbf.modification", ""}, {"rbf.sigma", "1"}, {"rbf.e_mod", "1"}, {"rbf.projection_bound", "rad"},
+    {"ndo.poles", "1/s"}, {"ndo.match", ""}, {"ndo.tolerance", "1"},
+    {"failure.attitude_error_deg", "deg"}, {"failure.heading_error_deg", "deg"}, {"failure.bank_deg", "deg"},
+    {"failure.pitch_deg", "deg"}, {"failure.alpha_deg", "deg"}, {"failure.airspeed_min", "m/s"},
+    {"failure.airspeed_max", "m/s"}, {"failure.altitude_loss", "m"}, {"failure.recovery_band_deg", "deg"},
+    {"failure.wall_time_limit", "s"},
+    {"wind.steady_ned", "m/s"}, {"wind.gusts", ""}, {"wind.gust_scale", "1"},
+    {"seeds.seed", "1"}, {"seeds.run", "1"},
+};
+
+// Pattern words: '*' matches any one word.
+bool matches(std::string_view pattern, std::string_view key) {
+  for (;;) {
+    const auto pd = pattern.find('.'), kd = key.find('.');
+    const std::string_view pw = pattern.substr(0, pd), kw = key.substr(0, kd);
+    if (pw != "*" && pw != kw) return false;
+    if (pd == std::string_view::npos || kd == std::string_view::npos) return pd == kd;
+    pattern.remove_prefix(pd + 1);
+    key.remove_prefix(kd + 1);
+  }
+}
+}  // namespace
+
+std::vector<std::string> scenario_key_patterns() {
+  std::vector<std::string> out;
+  for (const auto& kv : kKeyUnits) out.emplace_back(kv.first);
+  return out;
+}
+
+std::optional<std::string> scenario_key_units(const std::string& key) {
+  if (key.rfind("aircraft.", 0) == 0 && key != "aircraft.file") {
+    // An override of the aircraft file: aircraft.mass is [aircraft] mass, aircraft.aero.C_m_q [aero] C_m_q.
+    const std::string k = key.substr(9);
+    return model::aircraft_key_units(k.find('.') == std::string::npos ? "aircraft." + k : k);
+  }
+  for (const auto& [pattern, units] : kKeyUnits)
+    if (matches(pattern, key)) return std::string(units);
+  return std::nullopt;
+}
+
+sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache, std::set<std::string>* asked) {
   sim::Scenario s;
   // The run length first: every onset is checked against it.
   double duration = 60;
@@ -396,6 +465,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   (void)r.string_or("scenario.name", "");
   (void)r.string_or("scenario.description", "");
   R.finish();
+  if (asked) *asked = r.asked();
   return s;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Scenario files (INI): aircraft and overrides, trim, rates, reference, faults, icing, sensors,
 // controller, wind and seeds. Every key is checked; errors name file, line and key.
+#include <optional>
+#include <set>
 #include <string>
 
 #include "model/aircraft_file.h"
@@ -18,7 +20,16 @@ struct LoadedScenario {
 /// Reads a scenario by shipped name (campaigns/scenarios/NAME.ini) or path, applies --set overrides
 /// (section.key=value), validates it, and loads the aircraft it names.
 LoadedScenario load_scenario(const std::string& name_or_path, const io::Overrides& overrides = {});
-sim::Scenario read_scenario(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr);
+/// `asked`, if given, receives every key the reader asked for (for the tests of the key definitions).
+sim::Scenario read_scenario(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr,
+                            std::set<std::string>* asked = nullptr);
+
+/// The units of a scenario key, from the definitions beside the reader: "m/s" for trim.airspeed,
+/// "deg" for faults.elevator.bias_deg, "kg" for aircraft.mass (an aircraft key), "" for words and
+/// flags; nullopt for a key that is not defined.
+std::optional<std::string> scenario_key_units(const std::string& key);
+/// The patterns of those definitions ('*' for one word), for the tests.
+std::vector<std::string> scenario_key_patterns();
 /// A run's history is held in memory: a log that would exceed this is refused up front.
 constexpr std::size_t kMaxHistoryBytes = std::size_t{1} << 30;
 /// Refuses (on simulation.duration, or on rate_key if only that is set) a history above max_bytes,

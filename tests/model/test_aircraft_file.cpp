@@ -136,3 +136,14 @@ TEST(AircraftFile, BadIcingTable) {
     EXPECT_EQ(e.key(), "CZ_bogus");
   }
 }
+
+TEST(AircraftFile, EveryKeyTheReaderAsksForHasItsUnitsDefined) {
+  for (const char* name : {"aerosonde", "aerosonde_mavsim"}) {
+    const auto doc = io::IniDoc::parse_file(test::data_dir() + "/aircraft/" + name + ".ini");
+    std::set<std::string> asked;
+    (void)model::read_aircraft(doc, test::data_dir() + "/aircraft", nullptr, &asked);
+    for (const auto& k : asked) EXPECT_TRUE(model::aircraft_key_units(k).has_value()) << name << ": " << k;
+  }
+  EXPECT_EQ(model::aircraft_key_units("aircraft.mass"), "kg");
+  EXPECT_EQ(model::aircraft_key_units("aircraft.Jx"), "kg m^2");
+}

@@ -132,3 +132,36 @@ TEST(ScenarioFile, ABoundedLogFliesLongRunsInFixedMemory) {
   auto g = sim::load_scenario("paper", {{"simulation.duration", "50"}, {"simulation.log_rate", "20"}, {"simulation.log", "bounded"}});
   EXPECT_EQ(sim::history_samples(f.scenario), sim::history_samples(g.scenario));
 }
+
+TEST(ScenarioFile, EveryKeyTheReaderAsksForHasItsUnitsDefined) {
+  // The reader asks for every key, present or not; each must have a definition (its units), and each
+  // definition must be a key the reader asks for: the table cannot drift from the parser.
+  io::IniDoc doc = io::IniDoc::parse_file(test::data_dir() + "/scenarios/paper.ini");
+  std::set<std::string> asked;
+  (void)sim::read_scenario(doc, test::data_dir() + "/scenarios", nullptr, &asked);
+  for (const auto& k : asked) EXPECT_TRUE(sim::scenario_key_units(k).has_value()) << k;
+  EXPECT_GT(asked.size(), 100u);
+  auto words = [](const std::string& s) {
+    std::vector<std::string> w;
+    std::stringstream ss(s);
+    for (std::string x; std::getline(ss, x, '.');) w.push_back(x);
+    return w;
+  };
+  for (const auto& pattern : sim::scenario_key_patterns()) {
+    bool used = false;
+    for (const auto& k : asked) {
+      const auto p = words(pattern), q = words(k);
+      bool same = p.size() == q.size();
+      for (std::size_t i = 0; same && i < p.size(); ++i) same = p[i] == "*" || p[i] == q[i];
+      used = used || same;
+    }
+    EXPECT_TRUE(used) << "defined but never read: " << pattern;
+  }
+  EXPECT_EQ(sim::scenario_key_units("trim.airspeed"), "m/s");
+  EXPECT_EQ(sim::scenario_key_units("faults.aileron.bias_deg"), "deg");
+  EXPECT_EQ(sim::scenario_key_units("faults.gyro_q.drift_deg_s2"), "deg/s^2");
+  EXPECT_EQ(sim::scenario_key_units("aircraft.mass"), "kg");
+  EXPECT_EQ(sim::scenario_key_units("aircraft.aero.C_m_q"), "1");
+  EXPECT_EQ(sim::scenario_key_units("icing.onset"), "s");
+  EXPECT_FALSE(sim::scenario_key_units("faults.elevator.lo").has_value());
+}
