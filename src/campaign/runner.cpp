@@ -142,10 +142,12 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
     rec.reason = escaped_excerpt((e.key().empty() ? "" : e.key() + ": ") + e.message(), 95);
     rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } catch (const std::exception& e) {
-    // Trim or NDO design failed: a result, not a crash.
+    // Trim or NDO design failed: a result, not a crash. Nothing flew, so no criterion has a margin;
+    // the run as a whole has none left (a failure).
     rec.status = static_cast<std::int32_t>(sim::RunStatus::SolverFailure);
     rec.t_fail = 0;
     rec.reason = escaped_excerpt(e.what(), 95);
+    rec.metrics[static_cast<std::size_t>(sim::metric_index("safety_margin"))] = 0;
     rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return rec;

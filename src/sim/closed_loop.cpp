@@ -111,14 +111,15 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   const model::AircraftParams& ac = s.aircraft;
   res.trim = trim::trim(ac, s.trim);
   res.ndo = opt.ndo_design ? *opt.ndo_design : observer::design_ndo(s.controller.ndo);
-  Monitor monitor(s.failure, std::min(s.faults.first_onset(), s.duration_s), s.trim.altitude_m);
+  const model::EulerStateVec trim_euler = model::euler_from_state(res.trim.state);
+  Monitor monitor(s.failure, std::min(s.faults.first_onset(), s.duration_s),
+                  TrimPoint{s.trim.Va, res.trim.alpha, trim_euler[6], trim_euler[7], s.trim.altitude_m});
   auto finish = [&](double t_end) {
     res.t_end_s = t_end;
     res.status = monitor.status();
     res.t_fail_s = monitor.t_fail();
     res.reason = monitor.reason();
     res.metrics = monitor.finish();
-    if (res.status == RunStatus::NonFinite) res.metrics.safety_margin = std::min(res.metrics.safety_margin, 0.0);
     res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   };
 

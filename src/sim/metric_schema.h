@@ -13,7 +13,7 @@ struct MetricField {
   const char* units;
   const char* long_name;
 };
-constexpr int kMetricCount = 25;
+constexpr int kMetricCount = 33;
 const std::array<MetricField, kMetricCount>& metric_fields();
 /// A run's row: its online metrics (wall_time as measured), the time reached and the trim.
 std::array<double, kMetricCount> metric_values(const ClosedLoopResult& r);

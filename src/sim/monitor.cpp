@@ -21,22 +21,52 @@ const char* status_name(RunStatus s) {
   return "?";
 }
 
+const char* criterion_name(Criterion c) {
+  switch (c) {
+    case Criterion::Attitude: return "attitude";
+    case Criterion::Heading: return "heading";
+    case Criterion::Bank: return "bank";
+    case Criterion::Pitch: return "pitch";
+    case Criterion::Alpha: return "alpha";
+    case Criterion::AirspeedLow: return "airspeed_low";
+    case Criterion::AirspeedHigh: return "airspeed_high";
+    case Criterion::Altitude: return "altitude";
+  }
+  return "?";
+}
+
+namespace {
+// The distance from the trim to a limit, or the limit itself if the trim already lies beyond it
+// (the margin is then <= 0 from the start, as it must be).
+double span(double limit_distance, double limit) { return limit_distance > 0 ? limit_distance : std::abs(limit); }
+}  // namespace
+
+Monitor::Monitor(const FailureCriteria& c, double first_onset_s, const TrimPoint& trim)
+    : c_(c), t0_(first_onset_s), h_trim_(trim.h), trim_(trim),
+      span_alpha_(span(c.alpha_max_rad - trim.alpha, c.alpha_max_rad)),
+      span_vlow_(span(trim.Va - c.airspeed_min, c.airspeed_min)),
+      span_vhigh_(span(c.airspeed_max - trim.Va, c.airspeed_max)) {}
+
 bool Monitor::observe(const StepSample& s) {
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   Eigen::Vector3d e = s.Phi - s.Phi_d;
   e[2] = control::wrap_pi(e[2]);
   const double att = std::max(std::abs(e[0]), std::abs(e[1]));
-  // Normalised distances to each limit: > 0 inside, <= 0 exactly when the criterion trips.
+  // Each criterion's margin: its distance to the limit over the trim's distance to it, so 1 at the
+  // trim, 0 at the limit, <= 0 exactly when the criterion trips, and continuous in the state.
   const double m_att = 1 - att / c_.attitude_error_rad;
   const double m_head = 1 - std::abs(e[2]) / c_.heading_error_rad;
-  const double m_bank = 1 - std::abs(s.Phi[0]) / c_.bank_rad;
-  const double m_pitch = 1 - std::abs(s.Phi[1]) / c_.pitch_rad;
-  const double m_alpha = 1 - s.alpha / c_.alpha_max_rad;
-  const double m_vmin = (s.Va - c_.airspeed_min) / c_.airspeed_min;
-  const double m_vmax = (c_.airspeed_max - s.Va) / c_.airspeed_max;
+  // Bank and pitch against the commanded attitude: a commanded 20 deg turn is the mission, not a
+  // loss of margin (against the trim, every run of a 20 deg reference would sit at 1 - 20/60).
+  const double m_bank = (c_.bank_rad - std::abs(s.Phi[0])) / span(c_.bank_rad - std::abs(s.Phi_d[0]), c_.bank_rad);
+  const double m_pitch = (c_.pitch_rad - std::abs(s.Phi[1])) / span(c_.pitch_rad - std::abs(s.Phi_d[1]), c_.pitch_rad);
+  const double m_alpha = (c_.alpha_max_rad - s.alpha) / span_alpha_;
+  const double m_vmin = (s.Va - c_.airspeed_min) / span_vlow_;
+  const double m_vmax = (c_.airspeed_max - s.Va) / span_vhigh_;
   const double m_alt = 1 - (h_trim_ - s.h) / c_.altitude_loss_m;
+  const double now[kCriterionCount] = {m_att, m_head, m_bank, m_pitch, m_alpha, m_vmin, m_vmax, m_alt};
+  for (int i = 0; i < kCriterionCount; ++i) margins_[static_cast<std::size_t>(i)] = std::min(margins_[static_cast<std::size_t>(i)], now[i]);
   const double m = std::min({m_att, m_head, m_bank, m_pitch, m_alpha, m_vmin, m_vmax, m_alt});
-  margin_ = std::min(margin_, m);
 
   if (s.t >= t0_) {
     ++n_;
@@ -96,7 +126,14 @@ RunMetricsOnline Monitor::finish() const {
   r.altitude_loss_m = any ? std::max(0.0, h_trim_ - h_min_) : 0;
   r.alpha_max = any ? alpha_max_ : 0;
   r.recovery_time_s = last_out_of_band_ < 0 ? 0.0 : last_out_of_band_ - t0_;
-  r.safety_margin = std::isfinite(margin_) ? margin_ : 1.0;
+  r.safety_margin = 1.0;  // no step observed: nothing approached a limit
+  for (int i = 0; i < kCriterionCount; ++i) {
+    const double v = margins_[static_cast<std::size_t>(i)];
+    r.margins[static_cast<std::size_t>(i)] = std::isfinite(v) ? v : 1.0;
+    r.safety_margin = std::min(r.safety_margin, r.margins[static_cast<std::size_t>(i)]);
+  }
+  // A failure without a tripped criterion (non-finite state, timeout) has no margin left either.
+  if (is_failure(status_)) r.safety_margin = std::min(r.safety_margin, 0.0);
   return r;
 }
 

@@ -33,6 +33,17 @@ struct FailureCriteria {
   double wall_time_limit_s = 60;                                  ///< per run (timeout)
 };
 
+/// The trim a run starts from: each margin is 1 there.
+struct TrimPoint {
+  double Va = 0, alpha = 0, phi = 0, theta = 0, h = 0;
+};
+
+/// The failure criteria, in the order of the per-criterion margins.
+enum class Criterion : int { Attitude, Heading, Bank, Pitch, Alpha, AirspeedLow, AirspeedHigh, Altitude };
+constexpr int kCriterionCount = 8;
+/// "attitude", "heading", ...: the margin of criterion c is the metric margin_<name>.
+const char* criterion_name(Criterion c);
+
 /// What the monitor sees at one control step.
 struct StepSample {
   double t = 0;
@@ -53,13 +64,16 @@ struct RunMetricsOnline {
   double airspeed_min = 0, airspeed_max = 0;    ///< [m/s]
   double altitude_loss_m = 0;                   ///< trim height minus lowest height (>= 0)
   double alpha_max = 0;
-  double safety_margin = 0;                     ///< min over the whole run of the normalised distances to the limits
+  /// Per criterion, the minimum over the run of its margin: 1 at the trim, 0 at its limit, <= 0
+  /// exactly when it tripped (formulas in Monitor::observe).
+  std::array<double, kCriterionCount> margins{};
+  double safety_margin = 0;                     ///< min of margins (and <= 0 for any failure status)
   double wall_time_s = 0;
 };
 
 class Monitor {
  public:
-  Monitor(const FailureCriteria& c, double first_onset_s, double h_trim) : c_(c), t0_(first_onset_s), h_trim_(h_trim) {}
+  Monitor(const FailureCriteria& c, double first_onset_s, const TrimPoint& trim);
   /// Returns false (and sets status) when a criterion trips.
   bool observe(const StepSample& s);
   void mark(RunStatus st, double t, const char* reason) {
@@ -72,15 +86,21 @@ class Monitor {
   RunStatus status() const { return status_; }
   double t_fail() const { return t_fail_; }
   std::string reason() const { return reason_; }
-  double margin() const { return margin_; }
 
  private:
   FailureCriteria c_;
   double t0_, h_trim_;
+  TrimPoint trim_;
+  // Denominators of the margins: the distance from the trim to each limit.
+  double span_alpha_, span_vlow_, span_vhigh_;
   RunStatus status_ = RunStatus::Ok;
   double t_fail_ = std::numeric_limits<double>::quiet_NaN();
   char reason_[160] = {};  // fixed: no allocation inside the run loop, even when a run trips
-  double margin_ = std::numeric_limits<double>::infinity();
+  std::array<double, kCriterionCount> margins_ = [] {
+    std::array<double, kCriterionCount> a;
+    a.fill(std::numeric_limits<double>::infinity());
+    return a;
+  }();
   long n_ = 0;
   std::array<double, 3> att_s2_{}, att_max_{}, sat_n_{}, fa_s2_{}, fs_s2_{};
   double va_min_ = std::numeric_limits<double>::infinity(), va_max_ = -std::numeric_limits<double>::infinity();

@@ -1,0 +1,97 @@
+// The per-criterion margins: 1 at the trim, 0 at the limit, <= 0 exactly when the criterion trips,
+// continuous in the state; safety_margin their minimum, and <= 0 for every failure.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/monitor.h"
+
+using namespace ftcmc::sim;
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180;
+const TrimPoint kTrim{25.0, 0.08, 0.0, 0.08, 100.0};
+
+StepSample at_trim(double t) {
+  StepSample s;
+  s.t = t;
+  s.Phi = {0, 0.08, 0};
+  s.Phi_d = s.Phi;
+  s.Va = kTrim.Va;
+  s.alpha = kTrim.alpha;
+  s.h = kTrim.h;
+  s.delta_unsat.setZero();
+  s.delta_limit.setConstant(0.4);
+  s.fa_true.setZero(), s.fa_est.setZero(), s.fs_true.setZero(), s.fs_est.setZero();
+  return s;
+}
+}  // namespace
+
+TEST(Monitor, EveryMarginIsOneAtTheTrim) {
+  Monitor m(FailureCriteria{}, 1.0, kTrim);
+  for (int k = 0; k < 10; ++k) EXPECT_TRUE(m.observe(at_trim(0.1 * k)));
+  const auto r = m.finish();
+  for (int i = 0; i < kCriterionCount; ++i) EXPECT_NEAR(r.margins[static_cast<std::size_t>(i)], 1.0, 1e-12) << criterion_name(static_cast<Criterion>(i));
+  EXPECT_NEAR(r.safety_margin, 1.0, 1e-12);
+}
+
+TEST(Monitor, EachMarginReachesZeroAtItsLimitAndTripsThere) {
+  // Walk one quantity towards its limit: the margin falls linearly to 0 at the limit, and the run
+  // trips exactly when it is <= 0, with that criterion's status.
+  const FailureCriteria c;
+  struct Walk {
+    Criterion criterion;
+    RunStatus status;
+    void (*set)(StepSample&, double x);  // x = 0 at the trim, 1 at the limit
+  };
+  const Walk walks[] = {
+      {Criterion::Attitude, RunStatus::LossOfControl, [](StepSample& s, double x) { s.Phi[0] = x * FailureCriteria{}.attitude_error_rad; }},
+      {Criterion::Heading, RunStatus::LossOfControl, [](StepSample& s, double x) { s.Phi[2] = x * FailureCriteria{}.heading_error_rad; }},
+      {Criterion::Alpha, RunStatus::Stall, [](StepSample& s, double x) { s.alpha = kTrim.alpha + x * (FailureCriteria{}.alpha_max_rad - kTrim.alpha); }},
+      {Criterion::AirspeedLow, RunStatus::Envelope, [](StepSample& s, double x) { s.Va = kTrim.Va - x * (kTrim.Va - FailureCriteria{}.airspeed_min); }},
+      {Criterion::AirspeedHigh, RunStatus::Envelope, [](StepSample& s, double x) { s.Va = kTrim.Va + x * (FailureCriteria{}.airspeed_max - kTrim.Va); }},
+      {Criterion::Altitude, RunStatus::Envelope, [](StepSample& s, double x) { s.h = kTrim.h - x * FailureCriteria{}.altitude_loss_m; }},
+      // Bank against the commanded bank: a commanded 20 deg turn tracked exactly keeps margin 1.
+      {Criterion::Bank, RunStatus::Envelope, [](StepSample& s, double x) {
+         s.Phi_d[0] = 20 * kDeg;
+         s.Phi[0] = 20 * kDeg + x * (FailureCriteria{}.bank_rad - 20 * kDeg);
+         s.Phi_d[0] = s.Phi[0] - std::min(s.Phi[0] - 20 * kDeg, 0.5 * FailureCriteria{}.attitude_error_rad);  // keep the attitude error inside
+       }},
+  };
+  for (const Walk& w : walks) {
+    for (double x : {0.25, 0.5, 0.999}) {
+      Monitor m(c, 1.0, kTrim);
+      StepSample s = at_trim(2.0);
+      w.set(s, x);
+      EXPECT_TRUE(m.observe(s)) << criterion_name(w.criterion) << " " << x;
+      const double got = m.finish().margins[static_cast<std::size_t>(w.criterion)];
+      if (w.criterion != Criterion::Bank) EXPECT_NEAR(got, 1 - x, 1e-9) << criterion_name(w.criterion);
+      EXPECT_GT(got, 0.0) << criterion_name(w.criterion);
+    }
+    Monitor m(c, 1.0, kTrim);
+    StepSample s = at_trim(2.0);
+    w.set(s, 1.001);
+    EXPECT_FALSE(m.observe(s)) << criterion_name(w.criterion);
+    EXPECT_EQ(m.status(), w.status) << criterion_name(w.criterion);
+    const auto r = m.finish();
+    EXPECT_LE(r.margins[static_cast<std::size_t>(w.criterion)], 0.0) << criterion_name(w.criterion);
+    EXPECT_LE(r.safety_margin, 0.0);
+  }
+}
+
+TEST(Monitor, TheCommandedTurnIsNotALossOfBankMargin) {
+  Monitor m(FailureCriteria{}, 1.0, kTrim);
+  StepSample s = at_trim(2.0);
+  s.Phi[0] = s.Phi_d[0] = 20 * kDeg;  // tracked exactly
+  EXPECT_TRUE(m.observe(s));
+  EXPECT_NEAR(m.finish().margins[static_cast<std::size_t>(Criterion::Bank)], 1.0, 1e-12);
+}
+
+TEST(Monitor, FailuresWithoutATrippedCriterionHaveNoMarginLeft) {
+  Monitor m(FailureCriteria{}, 1.0, kTrim);
+  EXPECT_TRUE(m.observe(at_trim(2.0)));
+  m.mark(RunStatus::Timeout, 2.0, "wall time");
+  const auto r = m.finish();
+  EXPECT_LE(r.safety_margin, 0.0);
+  EXPECT_NEAR(r.margins[0], 1.0, 1e-12);  // no criterion tripped
+}
