@@ -46,7 +46,7 @@ ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/refere
 ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
             sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp
             DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})
-ftcmc_layer(stats SOURCES stats/stats.cpp stats/order_statistics.cpp)
+ftcmc_layer(stats SOURCES stats/stats.cpp stats/order_statistics.cpp stats/sensitivity.cpp)
 ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp
             campaign/record.cpp campaign/journal.cpp campaign/output.cpp campaign/summary.cpp campaign/runner.cpp campaign/replay.cpp campaign/stored.cpp campaign/shard.cpp campaign/merge.cpp
             DEPS ftcmc::sim ftcmc::stats OpenMP::OpenMP_CXX)

@@ -51,7 +51,7 @@ sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vect
   sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
   s.controller.variant = v;
   s.seed = c.seed;
-  s.run_index = run;
+  s.run_index = stream_index(c, run);
   s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);
   return s;
 }
@@ -164,6 +164,16 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.dispersions.push_back(d);
   }
   r.finish();
+  if (c.design == Design::Saltelli) {
+    // runs is N, the number of base points: each gives d + 2 runs.
+    if (c.dispersions.empty()) r.fail("campaign.design", "a Saltelli design needs at least one dispersed key");
+    c.base_points = c.runs;
+    const double total = static_cast<double>(c.runs) * static_cast<double>(saltelli_rows(c.dispersions.size()));
+    if (total > static_cast<double>(kMaxRuns))
+      r.fail("campaign.runs", std::to_string(c.runs) + " base points x " + std::to_string(saltelli_rows(c.dispersions.size())) +
+                                  " rows exceed " + std::to_string(kMaxRuns) + " runs");
+    c.runs = static_cast<long>(total);
+  }
 
   // Probes, before any run: the base scenario with the campaign's own overrides, each dispersion at
   // the ends of its support, and every pair of dispersions at the corners of their supports (an onset

@@ -13,7 +13,8 @@ Design parse_design(const std::string& s) {
   if (s == "mc") return Design::MonteCarlo;
   if (s == "lhs") return Design::Lhs;
   if (s == "sobol") return Design::Sobol;
-  throw std::invalid_argument("'" + s + "' is not one of: mc, lhs, sobol");
+  if (s == "saltelli") return Design::Saltelli;
+  throw std::invalid_argument("'" + s + "' is not one of: mc, lhs, sobol, saltelli");
 }
 
 const char* design_name(Design d) {
@@ -21,6 +22,7 @@ const char* design_name(Design d) {
     case Design::MonteCarlo: return "mc";
     case Design::Lhs: return "lhs";
     case Design::Sobol: return "sobol";
+    case Design::Saltelli: return "saltelli";
   }
   return "?";
 }
@@ -52,11 +54,11 @@ DesignSampler::DesignSampler(Design d, std::uint64_t seed, std::size_t dims, std
   if (d == Design::Lhs) {
     for (std::size_t j = 0; j < dims; ++j) keys_.push_back(Rng(seed, j, "lhs-permutation").next());
   }
-  if (d == Design::Sobol) {
+  if (d == Design::Sobol || d == Design::Saltelli) {
     // Random shift modulo 1 (Cranley-Patterson rotation): keeps the net's uniformity, removes the
     // all-zero first point, and gives independent replicates for different seeds.
-    Rng rng(seed, 0, "sobol-shift");
-    shift_.resize(dims);
+    Rng rng(seed, 0, d == Design::Sobol ? "sobol-shift" : "saltelli-shift");
+    shift_.resize(d == Design::Sobol ? dims : 2 * dims);
     for (auto& s : shift_) s = rng.uniform();
   }
 }
@@ -91,6 +93,17 @@ std::vector<double> DesignSampler::point(std::uint64_t k) const {
         u[j] += shift_[j];
         if (u[j] >= 1) u[j] -= 1;
       }
+      break;
+    }
+    case Design::Saltelli: {
+      const std::uint64_t rows = saltelli_rows(dims_), base = k / rows, block = k % rows;
+      std::vector<double> ab = sobol_raw(2 * dims_, base);
+      for (std::size_t j = 0; j < 2 * dims_; ++j) {
+        ab[j] += shift_[j];
+        if (ab[j] >= 1) ab[j] -= 1;
+      }
+      for (std::size_t j = 0; j < dims_; ++j) u[j] = ab[(block == 1 ? dims_ : 0) + j];   // A, or B
+      if (block >= 2) u[block - 2] = ab[dims_ + block - 2];                              // AB^(i), i = block - 1
       break;
     }
   }

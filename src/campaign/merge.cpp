@@ -52,7 +52,7 @@ Shard read_shard(const std::string& path) {
     if (!v) throw InputError(path, 0, "", std::string("not an ftcmc campaign file of this format (no attribute '") + a + "')");
     s.attrs[a] = *v;
   }
-  for (const char* a : {"created", "command", "complete", "run_begin", "run_end", "shard_index", "shard_count"})
+  for (const char* a : {"created", "command", "complete", "run_begin", "run_end", "shard_index", "shard_count", "base_points"})
     if (const auto v = f.attribute_if("/", a)) s.attrs[a] = *v;
   if (s.attrs["complete"] != "1")
     throw InputError(path, 0, "", "is incomplete (complete = " + s.attrs["complete"] + "): continue that shard with --resume first");
@@ -191,6 +191,7 @@ MergeReport merge_shards(const MergeOptions& o) {
   const StoredCampaign stored(f);
   std::map<std::string, std::string> attrs;
   for (const char* a : kShared) attrs[a] = first.attrs.at(a);
+  if (first.attrs.count("base_points")) attrs["base_points"] = first.attrs.at("base_points");
   std::string created = first.attrs.count("created") ? first.attrs.at("created") : "";
   for (const auto& s : shards)
     if (s.attrs.count("created") && s.attrs.at("created") < created) created = s.attrs.at("created");

@@ -313,6 +313,7 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
       {"design", design_name(c.design)}, {"runs", std::to_string(c.runs)}, {"variants", vnames}, {"dispersed_keys", dkeys},
       {"created", p.created}, {"command", p.command}, {"run_begin", std::to_string(p.range.begin)},
       {"run_end", std::to_string(p.range.end)}};
+  if (c.design == Design::Saltelli) a["base_points"] = std::to_string(c.base_points);
   if (p.range.is_shard()) {
     a["shard_index"] = std::to_string(p.range.shard);
     a["shard_count"] = std::to_string(p.range.shards);
@@ -362,6 +363,14 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     }
   }
   for (const auto& m : metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
+  const bool saltelli = c.design == Design::Saltelli;
+  const std::uint64_t rows_per_base = saltelli_rows(c.dispersions.size());
+  std::vector<H5Writer::Column> c_salt;
+  if (saltelli) {
+    c_salt.push_back(w.column("/runs/saltelli_sample", CT::Int64, "1", "Saltelli base point k: run / (d + 2)"));
+    c_salt.push_back(w.column("/runs/saltelli_block", CT::Int64, "1",
+                              "Saltelli block: 0 = A, 1 = B, 1 + i = AB^(i) (i = 1..d in the order of dispersed_keys)"));
+  }
 
   // Time histories of the retained runs: one float32 table per channel, a row per (run, variant), in
   // the /runs order, each row one chunk, written as the workers encoded it.
@@ -422,12 +431,22 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     c_reason.append_strings(rs);
     for (std::size_t j = 0; j < c_in.size(); ++j) c_in[j].append(in[j].data(), n);
     for (std::size_t j = 0; j < c_m.size(); ++j) c_m[j].append(mv[j].data(), n);
+    if (saltelli) {
+      std::vector<std::int64_t> sample(n), block(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        sample[i] = static_cast<std::int64_t>(recs[i].run / rows_per_base);
+        block[i] = static_cast<std::int64_t>(recs[i].run % rows_per_base);
+      }
+      c_salt[0].append_int(sample.data(), n);
+      c_salt[1].append_int(block.data(), n);
+    }
   }
   flush_index();
   if (static_cast<std::size_t>(rep.records) != src.size()) throw std::logic_error("assembly: the stream gave another count than it said");
   for (auto* col : {&c_run, &c_var, &c_vname, &c_seed, &c_status, &c_sname, &c_tfail, &c_reason, &c_irun, &c_ivar, &c_ilen}) col->close();
   for (auto& col : c_in) col.close();
   for (auto& col : c_m) col.close();
+  for (auto& col : c_salt) col.close();
   for (auto& t : tabs) t.close();
   {
     std::vector<std::string> names, units;

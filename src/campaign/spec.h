@@ -55,13 +55,21 @@ struct CampaignSpec {
   std::string effective_text;               ///< the campaign as run, overrides applied (parseable)
   std::string scenario_path, scenario_text;
   std::vector<ScenarioOverride> scenario_overrides;  ///< failure.* and --set scenario keys
-  long runs = 0;
+  long runs = 0;         ///< run indices; for a Saltelli design N (d + 2)
+  long base_points = 0;  ///< Saltelli: N, the campaign file's runs
   std::uint64_t seed = 0;
   Design design = Design::MonteCarlo;
   std::vector<sim::Variant> variants;
   std::vector<Dispersion> dispersions;
   OutputOptions output;
 };
+
+/// The index the random streams (sensor noise, gusts) of run k derive from: k, or for a Saltelli
+/// design its base point, so that the rows A_k, B_k and AB_k^(i) fly the same noise and differ only
+/// in the dispersed inputs (the noise is then a factor that is never swapped).
+inline std::uint64_t stream_index(const CampaignSpec& c, std::uint64_t run) {
+  return c.design == Design::Saltelli ? run / saltelli_rows(c.dispersions.size()) : run;
+}
 
 /// The scenario overrides of run k: each dispersed key at its design coordinate, in the key's units.
 std::vector<ScenarioOverride> run_overrides(const CampaignSpec& c, const std::vector<double>& u);

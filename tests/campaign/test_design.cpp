@@ -125,3 +125,22 @@ TEST(Design, TheLhsPermutationIsOneForEverySizeAndKey) {
   for (std::uint64_t k = 0; k < 1000; ++k) same += permute(k, 1000, 1) == permute(k, 1000, 2);
   EXPECT_LT(same, 20);  // about 1 of 1000 expected by chance
 }
+
+TEST(Design, SaltelliRowsAreAThenBThenAWithOneCoordinateFromB) {
+  const std::size_t d = 3, N = 16, rows = saltelli_rows(d);
+  const DesignSampler s(Design::Saltelli, 5, d, N * rows);
+  for (std::uint64_t k = 0; k < N; ++k) {
+    const auto A = s.point(k * rows), B = s.point(k * rows + 1);
+    for (std::size_t j = 0; j < d; ++j) EXPECT_NE(A[j], B[j]);
+    for (std::size_t i = 0; i < d; ++i) {
+      const auto AB = s.point(k * rows + 2 + i);
+      for (std::size_t j = 0; j < d; ++j) EXPECT_EQ(AB[j], j == i ? B[j] : A[j]) << k << " " << i << " " << j;
+    }
+  }
+  // A and B are the two halves of one 2d-dimensional randomised Sobol point: nearly stratified (Boost
+  // starts the sequence after its origin, so 16 points miss the net's exact balance by one).
+  std::set<int> a0, b0;
+  for (std::uint64_t k = 0; k < N; ++k) a0.insert(static_cast<int>(s.point(k * rows)[0] * N)), b0.insert(static_cast<int>(s.point(k * rows + 1)[0] * N));
+  EXPECT_GE(a0.size(), N - 1);
+  EXPECT_GE(b0.size(), N - 1);
+}
