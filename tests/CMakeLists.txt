@@ -39,6 +39,10 @@ add_test(NAME cli.hostile_files COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE
 set_tests_properties(cli.hostile_files PROPERTIES
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)
 
+add_test(NAME cli.sensitivity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sensitivity.py -v)
+set_tests_properties(cli.sensitivity PROPERTIES
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
+
 add_test(NAME cli.shards COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_shards.py -v)
 set_tests_properties(cli.shards PROPERTIES
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)

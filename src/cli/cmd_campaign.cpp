@@ -8,6 +8,7 @@
 
 #include "campaign/merge.h"
 #include "campaign/replay.h"
+#include "campaign/sensitivity.h"
 #include "campaign/shard.h"
 #include "campaign/runner.h"
 #include "cli/commands.h"
@@ -99,6 +100,42 @@ int cmd_merge(const std::vector<std::string>& args) {
     std::fprintf(stderr, "ftcmc merge: %d files, %ld rows (%ld runs) -> %s\n", r.files, r.rows, r.runs, o.out.c_str());
     std::cout << campaign::format_summary(campaign::read_summary(o.out), false);
   }
+  return kExitOk;
+}
+
+int cmd_sensitivity(const std::vector<std::string>& args) {
+  po::options_description d("sensitivity options");
+  d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")(
+      "margin", po::value<std::string>(), "the margin to explain: safety_margin (default) or margin_<criterion>")(
+      "metric", po::value<std::string>(), "or any /runs metric, or failure (the 0/1 indicator)")(
+      "variant", po::value<std::string>(), "one variant (default: every variant)")(
+      "method", po::value<std::string>()->default_value("auto"), "auto (sobol for a saltelli design, else hsic), sobol, hsic")(
+      "bootstrap", number_value("1000"), "Sobol': bootstrap resamples of the base points")(
+      "permutations", number_value("500"), "HSIC: permutations for the p-values")(
+      "seed", number_value(), "seed of the resampling streams (default: the campaign's)")(
+      "no-write", "print only; do not store the result in the file's /sensitivity group")("json", "print JSON");
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  const Parsed p = parse("sensitivity", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  const std::string file = required_string(vm, "file");
+  campaign::SensitivityOptions o;
+  if (vm.count("margin") && vm.count("metric")) throw InputError("", 0, "--margin", "give --margin or --metric, not both");
+  if (vm.count("margin")) {
+    o.metric = vm["margin"].as<std::string>();
+    if (o.metric != "safety_margin" && o.metric.rfind("margin_", 0) != 0)
+      throw InputError("", 0, "--margin", "'" + escaped_excerpt(o.metric) + "' is not a margin (safety_margin, margin_<criterion>); use --metric for others");
+  }
+  if (vm.count("metric")) o.metric = vm["metric"].as<std::string>();
+  if (vm.count("variant")) o.variant = vm["variant"].as<std::string>();
+  o.method = vm["method"].as<std::string>();
+  o.bootstrap = static_cast<int>(*integer_option(vm, "bootstrap", 0, 100000));
+  o.permutations = static_cast<int>(*integer_option(vm, "permutations", 0, 100000));
+  if (const auto s = integer_option(vm, "seed", 0, std::numeric_limits<long long>::max())) o.seed = static_cast<std::uint64_t>(*s);
+  const campaign::SensitivityResult r = campaign::compute_sensitivity(file, o);
+  if (!vm.count("no-write")) campaign::write_sensitivity(r);
+  std::cout << campaign::format_sensitivity(r, vm.count("json") > 0);
   return kExitOk;
 }
 

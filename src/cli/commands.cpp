@@ -23,6 +23,7 @@ const char* kUsage =
     "  summary   ftcmc summary OUT.h5: failure rates with intervals, quantiles, paired comparisons\n"
     "  replay    ftcmc replay OUT.h5 --run K --out RUN.h5: one campaign run again, with its history\n"
     "  merge     ftcmc merge --out OUT.h5 SHARD.h5 ...: shards of a campaign (--shard) into one file\n"
+    "  sensitivity  ftcmc sensitivity OUT.h5: which dispersed keys drive a margin (Sobol', HSIC)\n"
     "  bench     controller throughput: ns per control step, real-time factor, campaign sims/s\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n"
     "exit codes: 0 ok, 1 replay differs, 2 bad input (nothing written), 3 simulation diverged,\n"
@@ -53,6 +54,7 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "summary") return cmd_summary(rest);
     if (cmd == "replay") return cmd_replay(rest);
     if (cmd == "merge") return cmd_merge(rest);
+    if (cmd == "sensitivity") return cmd_sensitivity(rest);
     if (cmd == "bench") return cmd_bench(rest);
     std::cerr << "ftcmc: unknown command '" << escaped_excerpt(cmd) << "'\n\n" << kUsage;
     return kExitUsage;

@@ -15,6 +15,7 @@ int cmd_campaign(const std::vector<std::string>& args);
 int cmd_summary(const std::vector<std::string>& args);
 int cmd_replay(const std::vector<std::string>& args);
 int cmd_merge(const std::vector<std::string>& args);
+int cmd_sensitivity(const std::vector<std::string>& args);
 int cmd_bench(const std::vector<std::string>& args);
 
 }  // namespace ftcmc::cli

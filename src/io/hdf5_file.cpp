@@ -149,6 +149,26 @@ H5Writer::H5Writer(const std::string& path) : path_(path) {
   if (file_ < 0) throw IoError("cannot create HDF5 file '" + tmp_ + "'" + h5_error_text() + free_space_note(tmp_));
 }
 
+H5Writer::H5Writer(const std::string& path, Edit) : path_(path) {
+  tmp_ = temporary_path(path);
+  std::error_code ec;
+  std::filesystem::copy_file(path, tmp_, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) {
+    std::filesystem::remove(tmp_, ec);
+    throw IoError("cannot copy '" + path + "' to edit it: " + ec.message() + free_space_note(tmp_));
+  }
+  file_ = H5Fopen(tmp_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file_ < 0) {
+    std::remove(tmp_.c_str());
+    throw InputError(path, 0, "", "cannot open the file for editing" + h5_error_text());
+  }
+}
+
+void H5Writer::remove(const std::string& path) {
+  if (H5Lexists(file_, path.c_str(), H5P_DEFAULT) > 0) h5check(H5Ldelete(file_, path.c_str(), H5P_DEFAULT), "remove " + path);
+  H5Eclear2(H5E_DEFAULT);
+}
+
 H5Writer::~H5Writer() {
   if (file_ >= 0) {
     H5Fclose(file_);  // once, whatever it returns: a second close of a failed handle crashes HDF5

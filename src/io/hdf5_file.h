@@ -13,12 +13,18 @@ class H5Writer {
  public:
   /// Creates "<path>.tmp-<pid>"; the final name appears only at commit().
   explicit H5Writer(const std::string& path);
+  /// Edits an existing file the same way: a copy "<path>.tmp-<pid>" is changed, and renamed over
+  /// the original at commit(); a failure or a kill leaves the original as it was.
+  struct Edit {};
+  H5Writer(const std::string& path, Edit);
   ~H5Writer();  // an uncommitted file is removed
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
 
   /// Creates group "/a/b" (and parents) if missing.
   void group(const std::string& path);
+  /// Removes an object (a group with all it holds) if it exists.
+  void remove(const std::string& path);
   /// 1-D float64 dataset with CF-style "units" and "long_name" attributes; chunked + shuffle + deflate.
   void dataset(const std::string& path, const std::vector<double>& data, const std::string& units,
                const std::string& long_name);
