@@ -88,6 +88,8 @@ add_custom_target(quickstart
   COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/plot_run.py ${qs}/paper.h5 --out ${qs}/paper
   COMMAND $<TARGET_FILE:ftcmc_cli> campaign paper_robustness --runs ${FTCMC_QUICKSTART_RUNS} --threads 2
           --out ${qs}/paper_robustness.h5 --force
+  COMMAND $<TARGET_FILE:ftcmc_cli> sensitivity ${qs}/paper_robustness.h5
+  COMMAND $<TARGET_FILE:ftcmc_cli> sensitivity ${qs}/paper_robustness.h5 --metric failure
   COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/campaign_report.py ${qs}/paper_robustness.h5 --out ${qs}/report
   DEPENDS ftcmc_cli ftcmc_data
   USES_TERMINAL

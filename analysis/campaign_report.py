@@ -6,9 +6,17 @@ usage: campaign_report.py OUT.h5 --out DIR [--scatter KEY1 KEY2]
 Writes in DIR:
   failure_vs_<key>.png   failure rate against each dispersed parameter, binned, with 95 % intervals
   metrics_cdf.png        CDFs of the main metrics per variant
-  scatter.png            two dispersed parameters coloured by status (default: the first two)
+  margins.png            CDFs of the per-criterion margins per variant
+  sobol_<metric>.png     first-order and total Sobol' indices with their intervals, per variant
+  hsic_<metric>.png      R2-HSIC indices per variant (the p-values are in index.md)
+  scatter.png            two dispersed parameters coloured by status (default: the two most
+                         influential keys of the stored sensitivity results, else the first two)
   estimation_errors.png  distributions of the actuator- and gyro-fault estimation errors
-  index.md               a Markdown index of the figures with the failure-rate table
+  index.md               a Markdown index of the figures with the failure-rate and sensitivity tables
+
+The sensitivity figures and tables come from the /sensitivity group that `ftcmc sensitivity` writes
+into the file; the report computes no index itself. In a saltelli design, the failure rates use the
+A and B rows only (independent points; the AB rows reuse their coordinates).
 """
 import argparse
 import math
@@ -41,6 +49,110 @@ def load(path):
         status_names = [text(v) for v in f["summary/status_names"][()]]
         attrs = {k: text(v) for k, v in f.attrs.items()}
     return runs, variants, keys, status_names, attrs
+
+
+def load_sensitivity(path):
+    """The results `ftcmc sensitivity` stored under /sensitivity/<method>/<metric>/, sobol first."""
+    results = []
+    with h5py.File(path, "r") as f:
+        if "sensitivity" not in f:
+            return results
+        for method in sorted(f["sensitivity"].keys(), key=lambda m: (m != "sobol", m)):
+            for metric in sorted(f["sensitivity"][method].keys()):
+                g = f["sensitivity"][method][metric]
+                r = {"method": method, "metric": metric,
+                     "keys": [text(k) for k in g["keys"][()]],
+                     "variants": [text(v) for v in g["variants"][()]],
+                     "attrs": {k: text(v) for k, v in g.attrs.items()}}
+                for name in ("S", "S_low", "S_high", "ST", "ST_low", "ST_high", "r2", "p_value"):
+                    if name in g:
+                        r[name] = np.atleast_2d(g[name][()])
+                used = "base_points" if method == "sobol" else "rows"
+                r["used"] = g[used][()] if used in g else None
+                r["left_out"] = g[used + "_left_out"][()] if used + "_left_out" in g else None
+                results.append(r)
+    return results
+
+
+def influence(r):
+    """Per key, the largest index over the variants: ST for Sobol', R2-HSIC for HSIC."""
+    t = r["ST"] if r["method"] == "sobol" else r["r2"]
+    return np.nanmax(np.where(np.isfinite(t), t, -np.inf), axis=0)
+
+
+def most_influential(results, keys, n=2):
+    """The n most influential keys of the stored result for safety_margin (else the first stored)."""
+    if not results:
+        return None, None
+    pick = next((r for r in results if r["metric"] == "safety_margin"), results[0])
+    order = np.argsort(-influence(pick), kind="stable")
+    top = [pick["keys"][i] for i in order if pick["keys"][i] in keys][:n]
+    return (top, pick) if len(top) == n else (None, None)
+
+
+def sobol_chart(r, out):
+    keys, variants = r["keys"], r["variants"]
+    order = np.argsort(-influence(r), kind="stable")
+    y = np.arange(len(keys))
+    fig, axes = plt.subplots(1, len(variants), figsize=(3.6 * len(variants) + 2.5, 0.32 * len(keys) + 1.6),
+                             squeeze=False, sharey=True)
+    for vi, (ax, v) in enumerate(zip(axes[0], variants)):
+        for off, name, lab in ((-0.2, "S", "first order S"), (0.2, "ST", "total ST")):
+            val = r[name][vi, order]
+            err = np.vstack([val - r[name + "_low"][vi, order], r[name + "_high"][vi, order] - val])
+            ax.barh(y + off, val, height=0.38, xerr=np.clip(err, 0, None), capsize=2, label=lab)
+        ax.axvline(0, color="k", lw=0.6)
+        ax.set_title(v, fontsize=9)
+        ax.set_xlabel("index")
+        ax.grid(alpha=0.3, axis="x")
+    axes[0][0].set_yticks(y, [keys[i] for i in order], fontsize=7)
+    axes[0][0].invert_yaxis()
+    axes[0][0].legend(fontsize=7)
+    conf = float(r["attrs"].get("confidence", 0.95))
+    fig.suptitle(f"Sobol' indices of {r['metric']} ({conf:.0%} bootstrap intervals)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def hsic_chart(r, out):
+    keys, variants = r["keys"], r["variants"]
+    order = np.argsort(-influence(r), kind="stable")
+    y = np.arange(len(keys))
+    fig, ax = plt.subplots(figsize=(7.5, 0.32 * len(keys) + 1.6))
+    h = 0.8 / len(variants)
+    for vi, v in enumerate(variants):
+        ax.barh(y - 0.4 + h * (vi + 0.5), r["r2"][vi, order], height=h, label=v)
+    ax.set_yticks(y, [keys[i] for i in order], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("R2-HSIC")
+    ax.grid(alpha=0.3, axis="x")
+    ax.legend(fontsize=7)
+    ax.set_title(f"R2-HSIC of {r['metric']} (p-values in index.md)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def sensitivity_tables(r):
+    """Markdown: per variant, the keys ranked by ST or R2-HSIC, with intervals or p-values."""
+    lines = []
+    conf = float(r["attrs"].get("confidence", 0.95))
+    for vi, v in enumerate(r["variants"]):
+        used = "" if r["used"] is None else f", {int(r['used'][vi])} {'base points' if r['method'] == 'sobol' else 'rows'} used"
+        left = "" if r["left_out"] is None else f", {int(r['left_out'][vi])} left out (no value)"
+        lines.append(f"\n`{v}`{used}{left}:\n")
+        if r["method"] == "sobol":
+            lines.append(f"| key | S | {conf:.0%} CI | ST | {conf:.0%} CI |\n|---|---|---|---|---|")
+            for i in np.argsort(-r["ST"][vi], kind="stable"):
+                lines.append(f"| {r['keys'][i]} | {r['S'][vi, i]:.3f} | [{r['S_low'][vi, i]:.3f}, {r['S_high'][vi, i]:.3f}] "
+                             f"| {r['ST'][vi, i]:.3f} | [{r['ST_low'][vi, i]:.3f}, {r['ST_high'][vi, i]:.3f}] |")
+        else:
+            perms = r["attrs"].get("permutations", "")
+            lines.append(f"| key | R2-HSIC | p-value ({perms} permutations) |\n|---|---|---|")
+            for i in np.argsort(-r["r2"][vi], kind="stable"):
+                lines.append(f"| {r['keys'][i]} | {r['r2'][vi, i]:.4f} | {r['p_value'][vi, i]:.3g} |")
+    return "\n".join(lines) + "\n"
 
 
 def clopper_pearson(k, n, conf=0.95):
@@ -86,6 +198,32 @@ def failure_vs_parameter(runs, variants, key, out, status_names, bins=8):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"Failure rate against {key} (95 % Clopper-Pearson)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+MARGINS = ("margin_attitude", "margin_heading", "margin_bank", "margin_pitch", "margin_alpha",
+           "margin_airspeed_low", "margin_airspeed_high", "margin_altitude")
+
+
+def margins_cdf(runs, variants, out):
+    present = [m for m in MARGINS if m in runs]
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7))
+    for ax, m in zip(axes.flat, present):
+        for vi, v in enumerate(variants):
+            x = np.sort(runs[m][runs["variant"] == vi])
+            x = x[np.isfinite(x)]
+            if len(x):
+                ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=v)
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel(m + " [-]")
+        ax.set_ylabel("CDF")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(present):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle("Per-criterion margins (1 at the trim, 0 at the limit, <= 0: tripped)")
     fig.tight_layout()
     fig.savefig(out, dpi=100)
     plt.close(fig)
@@ -162,31 +300,51 @@ def main(argv=None):
     a = ap.parse_args(argv)
     try:
         runs, variants, keys, status_names, attrs = load(a.file)
+        sens = load_sensitivity(a.file)
     except (OSError, ValueError, KeyError) as e:
         print(f"campaign_report: error: {e}", file=sys.stderr)
         return 2
-    if a.scatter and any(k not in runs for k in a.scatter):
+    if a.scatter and any(k not in keys for k in a.scatter):
         print(f"campaign_report: error: --scatter keys must be dispersed keys: {', '.join(keys)}", file=sys.stderr)
         return 2
+    rows_note = ""
+    if "saltelli_block" in runs:
+        ab = runs["saltelli_block"] <= 1
+        rows_note = (f" Saltelli design: the rates and figures below use its {int(ab.sum())} A and B rows "
+                     f"(independent points) of {len(ab)}.")
+        runs = {k: v[ab] for k, v in runs.items()}
     os.makedirs(a.out, exist_ok=True)
     figs = []
     for k in keys:
         name = f"failure_vs_{k}.png"
         failure_vs_parameter(runs, variants, k, os.path.join(a.out, name), status_names)
-        figs.append((f"Failure rate against {k}", name))
+        figs.append((f"Failure rate against {k}", name, ""))
     metrics_cdf(runs, variants, os.path.join(a.out, "metrics_cdf.png"))
-    figs.append(("Metric CDFs", "metrics_cdf.png"))
-    sk = a.scatter or keys[:2]
+    figs.append(("Metric CDFs", "metrics_cdf.png", ""))
+    if any(m in runs for m in MARGINS):
+        margins_cdf(runs, variants, os.path.join(a.out, "margins.png"))
+        figs.append(("Per-criterion margins", "margins.png", ""))
+    sens_figs = []
+    for r in sens:
+        name = f"{r['method']}_{r['metric']}.png"
+        (sobol_chart if r["method"] == "sobol" else hsic_chart)(r, os.path.join(a.out, name))
+        title = f"{'Sobol' + chr(39) + ' indices' if r['method'] == 'sobol' else 'HSIC'} of {r['metric']}"
+        sens_figs.append((title, name, sensitivity_tables(r)))
+    top, pick = most_influential(sens, keys)
+    sk = a.scatter or top or keys[:2]
     if len(sk) == 2:
+        why = ("chosen with --scatter" if a.scatter else
+               f"the two most influential keys by {pick['method']} of {pick['metric']}" if top else
+               "the first two dispersed keys (run `ftcmc sensitivity` first to rank them)")
         scatter(runs, variants, list(sk), status_names, os.path.join(a.out, "scatter.png"))
-        figs.append((f"{sk[0]} against {sk[1]}, by status", "scatter.png"))
+        figs.append((f"{sk[0]} against {sk[1]}, by status", "scatter.png", f"Keys: {why}.\n"))
     estimation_errors(runs, variants, os.path.join(a.out, "estimation_errors.png"))
-    figs.append(("Estimation errors", "estimation_errors.png"))
+    figs.append(("Estimation errors", "estimation_errors.png", ""))
     with open(os.path.join(a.out, "index.md"), "w") as f:
         f.write(f"# Campaign report: {os.path.basename(a.file)}\n\n")
         f.write(f"Campaign `{attrs.get('campaign', '')}`, scenario `{attrs.get('scenario', '')}`, design "
                 f"{attrs.get('design', '')}, seed {attrs.get('seed', '')}, {attrs.get('runs', '')} runs, "
-                f"complete: {attrs.get('complete', '')}.\n\n")
+                f"complete: {attrs.get('complete', '')}.{rows_note}\n\n")
         f.write("| variant | runs flown | failures | rate | 95 % CI |\n|---|---|---|---|---|\n")
         flown, failed = flown_and_failed(runs, status_names)
         for vi, v in enumerate(variants):
@@ -194,9 +352,15 @@ def main(argv=None):
             n, k = int(sel.sum()), int((sel & failed).sum())
             lo, hi = clopper_pearson(k, n) if n else (float("nan"), float("nan"))
             f.write(f"| {v} | {n} | {k} | {k / max(n, 1):.1%} | [{lo:.1%}, {hi:.1%}] |\n")
-        for title, name in figs:
-            f.write(f"\n## {title}\n\n![{title}]({name})\n")
-    print(f"campaign_report: wrote {len(figs)} figures and index.md in {a.out}")
+        for title, name, body in figs:
+            f.write(f"\n## {title}\n\n{body}{chr(10) if body else ''}![{title}]({name})\n")
+        f.write("\n## Sensitivity\n\n")
+        if not sens:
+            f.write("No stored results: `ftcmc sensitivity FILE` computes them (Sobol' indices for a saltelli "
+                    "design, HSIC otherwise) and stores them in the file for this report.\n")
+        for title, name, body in sens_figs:
+            f.write(f"\n### {title}\n\n![{title}]({name})\n{body}")
+    print(f"campaign_report: wrote {len(figs) + len(sens_figs)} figures and index.md in {a.out}")
     return 0
 
 

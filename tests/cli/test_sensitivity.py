@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import unittest
 
@@ -13,6 +14,7 @@ import h5py
 import numpy as np
 
 CLI = os.environ["FTCMC_CLI"]
+REPORT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis", "campaign_report.py")
 
 
 def ftcmc(*args):
@@ -106,6 +108,35 @@ class Sensitivity(unittest.TestCase):
             with self.subTest(args=args):
                 self.assertEqual(code, 2, err)
                 self.assertIn(phrase, err)
+
+    def test_report_shows_the_stored_indices_and_scatters_the_two_most_influential_keys(self):
+        for path, method in ((self.saltelli, "sobol"), (self.lhs, "hsic")):
+            work = os.path.join(self.dir, "report-" + method + ".h5")
+            shutil.copy(path, work)
+            code, out, err = ftcmc("sensitivity", work, "--json", "--bootstrap", "100", "--permutations", "50")
+            self.assertEqual(code, 0, err)
+            got = json.loads(out)
+            field = "ST" if method == "sobol" else "r2"
+            score = {}
+            for v in got["variants"]:
+                for k in v["keys"]:
+                    score[k["key"]] = max(score.get(k["key"], -1.0), k[field])
+            top = sorted(score, key=lambda k: -score[k])[:2]
+            outdir = os.path.join(self.dir, "report-" + method)
+            r = subprocess.run([sys.executable, REPORT, work, "--out", outdir], capture_output=True, text=True)
+            with self.subTest(method=method):
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertIn(f"{method}_safety_margin.png", os.listdir(outdir))
+                with open(os.path.join(outdir, "index.md")) as f:
+                    index = f.read()
+                self.assertIn("two most influential keys by " + method + " of safety_margin", index)
+                self.assertIn(f"## {top[0]} against {top[1]}, by status", index)
+                self.assertIn("| " + top[0] + " |", index)
+                if method == "sobol":
+                    self.assertIn("A and B rows", index)
+                    self.assertIn("95% CI", index)
+                else:
+                    self.assertIn("p-value (50 permutations)", index)
 
 
 if __name__ == "__main__":
