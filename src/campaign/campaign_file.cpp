@@ -15,7 +15,7 @@ using namespace io;  // the generic adapters: INI, HDF5, paths
 namespace {
 
 bool is_campaign_key(const std::string& k) {
-  for (const char* p : {"campaign.", "dispersions.", "failure.", "output."})
+  for (const char* p : {"campaign.", "dispersions.", "failure.", "output.", "search."})
     if (k.rfind(p, 0) == 0) return true;
   return false;
 }
@@ -56,7 +56,8 @@ sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vect
   return s;
 }
 
-campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache) {
+campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache,
+                                     bool search_file) {
   IniReader r(doc);
   campaign::CampaignSpec c;
   c.path = doc.name();
@@ -93,6 +94,18 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.design = campaign::parse_design(r.string("campaign.design"));
   } catch (const std::invalid_argument& e) {
     r.fail("campaign.design", e.what());
+  }
+  if (c.design == Design::Points) {
+    // What falsify and rare record of their searches; a campaign file asks for a design instead.
+    if (!search_file) r.fail("campaign.design", "'points' is not one of: mc, lhs, sobol, saltelli");
+    c.search = r.string("campaign.search");
+    if (c.search != "falsify" && c.search != "subset") r.fail("campaign.search", "'" + escaped_excerpt(c.search) + "' is not one of: falsify, subset");
+    for (const auto& e : doc.entries())
+      if (e.key.rfind("search.", 0) == 0) c.search_options.emplace_back(e.key.substr(7), r.string(e.key));
+  } else {
+    for (const auto& e : doc.entries())
+      if (e.key.rfind("search.", 0) == 0 || e.key == "campaign.search")
+        r.fail(e.key, "is written by falsify and rare into their files; a campaign does not take it");
   }
   {
     std::stringstream ss(r.string("campaign.variants"));
@@ -164,6 +177,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.dispersions.push_back(d);
   }
   r.finish();
+  if (c.design == Design::Points) c.extra_columns = search_columns(c.search, c.dispersions);
   if (c.design == Design::Saltelli) {
     // runs is N, the number of base points: each gives d + 2 runs.
     if (c.dispersions.empty()) r.fail("campaign.design", "a Saltelli design needs at least one dispersed key");

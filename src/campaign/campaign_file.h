@@ -19,8 +19,10 @@ struct CampaignOverrides {
 
 campaign::CampaignSpec load_campaign(const std::string& name_or_path, const CampaignOverrides& ov = {},
                                      model::SourceCache* cache = nullptr);
-/// Parses a campaign from text (the stored copy in an output file), resolving its scenario relative to base_dir.
-campaign::CampaignSpec read_campaign(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr);
+/// Parses a campaign from text (the stored copy in an output file), resolving its scenario relative to
+/// base_dir. `search_file`: the text is a search's (falsify, rare), which may have design = points.
+campaign::CampaignSpec read_campaign(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr,
+                                     bool search_file = false);
 
 /// The scenario of run k for one variant, with its overrides applied and parsed.
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,

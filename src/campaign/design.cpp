@@ -14,6 +14,7 @@ Design parse_design(const std::string& s) {
   if (s == "lhs") return Design::Lhs;
   if (s == "sobol") return Design::Sobol;
   if (s == "saltelli") return Design::Saltelli;
+  if (s == "points") return Design::Points;
   throw std::invalid_argument("'" + s + "' is not one of: mc, lhs, sobol, saltelli");
 }
 
@@ -23,6 +24,7 @@ const char* design_name(Design d) {
     case Design::Lhs: return "lhs";
     case Design::Sobol: return "sobol";
     case Design::Saltelli: return "saltelli";
+    case Design::Points: return "points";
   }
   return "?";
 }
@@ -106,6 +108,8 @@ std::vector<double> DesignSampler::point(std::uint64_t k) const {
       if (block >= 2) u[block - 2] = ab[dims_ + block - 2];                              // AB^(i), i = block - 1
       break;
     }
+    case Design::Points:
+      throw std::logic_error("a points design has no sampler: its points are stored with its rows");
   }
   return u;
 }

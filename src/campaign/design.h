@@ -10,8 +10,10 @@ namespace ftcmc::campaign {
 /// Saltelli: N base points of a randomised Sobol sequence of dimension 2d, A = the first d
 /// coordinates, B = the last d; base point k gives d + 2 runs, k (d + 2) + b: A_k (b = 0), B_k (b = 1)
 /// and AB_k^(i) (b = 1 + i, i = 1..d: A_k with coordinate i taken from B_k) (Saltelli et al. 2010).
-enum class Design { MonteCarlo, Lhs, Sobol, Saltelli };
-Design parse_design(const std::string& s);  ///< "mc", "lhs", "sobol", "saltelli"; throws std::invalid_argument
+/// Points: the points a search (falsify, rare) chose, stored with its rows as u(<key>) columns; it is
+/// what such a search writes as its design, never a design a campaign file asks for.
+enum class Design { MonteCarlo, Lhs, Sobol, Saltelli, Points };
+Design parse_design(const std::string& s);  ///< "mc", "lhs", "sobol", "saltelli", "points"; throws std::invalid_argument
 const char* design_name(Design d);
 
 /// A pseudo-random permutation of [0, n) computed point by point, in O(1) memory: a 4-round Feistel

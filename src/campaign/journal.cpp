@@ -15,9 +15,9 @@ namespace ftcmc::campaign {
 
 namespace {
 
-constexpr char kMagic[8] = {'F', 'T', 'C', 'M', 'C', 'J', '0', '2'};
+constexpr char kMagic[8] = {'F', 'T', 'C', 'M', 'C', 'J', '0', '3'};
 constexpr char kOldMagicPrefix[7] = {'F', 'T', 'C', 'M', 'C', 'J', '0'};
-constexpr std::uint32_t kRecordMagic = 0x32434552;  // "REC2"
+constexpr std::uint32_t kRecordMagic = 0x33434552;  // "REC3"
 constexpr std::uint32_t kMaxPayload = 1u << 30;      // a record's history is bounded far below this
 constexpr std::uint32_t kMaxReason = 4096;
 constexpr std::size_t kFrame = 8, kSum = 8;          // magic + length, checksum
@@ -130,6 +130,7 @@ void header_payload(const JournalHeader& h, std::vector<char>& out) {
   b.put(h.run_end);
   b.put(h.history_width);
   b.put(h.history_level);
+  b.put(h.extra);
 }
 
 // Decodes and validates a record payload against the header: every field in range, and exactly the
@@ -142,6 +143,7 @@ bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunR
   r.t_fail = in.get<double>();
   in.str(r.reason, kMaxReason);
   in.vec(r.inputs);
+  in.vec(r.extra);
   for (double& m : r.metrics) m = in.get<double>();
   r.samples = in.get<std::uint32_t>();
   const auto nchunks = in.get<std::uint32_t>();
@@ -153,7 +155,7 @@ bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunR
     if (c.empty() || c.size() > max_chunk) return false;
   }
   return in.ok() && in.at_end() && r.run >= h.run_begin && r.run < h.run_end && r.variant < h.variants && r.status >= 0 &&
-         r.status < sim::kRunStatusCount && r.inputs.size() == h.dims && r.samples <= h.history_width &&
+         r.status < sim::kRunStatusCount && r.inputs.size() == h.dims && r.extra.size() == h.extra && r.samples <= h.history_width &&
          (r.samples > 0) == (nchunks > 0);
 }
 
@@ -218,6 +220,7 @@ JournalScan scan_impl(const std::string& path, const FunctionRef<void(const Jour
     s.header.run_end = hr.get<std::uint64_t>();
     s.header.history_width = hr.get<std::uint32_t>();
     s.header.history_level = hr.get<std::int32_t>();
+    s.header.extra = hr.get<std::uint32_t>();
     if (!hr.ok() || !hr.at_end()) throw InputError(path, 0, "", "damaged journal header (layout)");
   }
   const std::uint64_t first = 12 + hlen + kSum;
@@ -362,6 +365,7 @@ void JournalWriter::append(const campaign::RunRecord& r) {
   p.put(r.t_fail);
   p.str(r.reason.size() > kMaxReason ? r.reason.substr(0, kMaxReason) : r.reason);
   p.vec(r.inputs);
+  p.vec(r.extra);
   for (double m : r.metrics) p.put(m);
   p.put(r.samples);
   p.put(static_cast<std::uint32_t>(r.chunks.size()));

@@ -22,6 +22,7 @@ struct JournalHeader {
   std::uint32_t history_width = 0;  ///< samples of an encoded history row
   std::int32_t history_level = 1;   ///< its deflate level
   std::uint64_t run_begin = 0, run_end = 0;  ///< the runs this journal holds: [run_begin, run_end)
+  std::uint32_t extra = 0;          ///< extra columns per record (a search's design coordinates, level, chain)
 };
 
 struct JournalEntry {

@@ -95,7 +95,7 @@ JournalStream::JournalStream(const std::string& path, const JournalHeader& expec
     const JournalHeader& h = m.scan.header;
     if (!m.scan.empty && (h.run_begin != expected.run_begin || h.run_end != expected.run_end || h.variants != expected.variants ||
                           h.dims != expected.dims || h.channels != expected.channels || h.history_width != expected.history_width ||
-                          h.history_level != expected.history_level))
+                          h.history_level != expected.history_level || h.extra != expected.extra))
       throw InputError(path, 0, "", "the journal describes another layout of runs than its campaign");
     if (!m.scan.empty) {
       m.walk = std::make_unique<JournalWalk>(path, m.scan);
@@ -208,6 +208,8 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
       if (m.f.length(std::string("/runs/") + fld.name) != m.rows) m.bad(std::string("/runs/") + fld.name + " is missing or of another length");
     for (const auto& d : c.dispersions)
       if (m.f.length("/runs/" + d.key) != m.rows) m.bad("/runs/" + d.key + " is missing or of another length");
+    for (const auto& x : c.extra_columns)
+      if (m.f.length("/runs/" + x.name) != m.rows) m.bad("/runs/" + x.name + " is missing or of another length");
     for (const char* col : {"/runs/variant", "/runs/status", "/runs/t_fail", "/runs/reason"})
       if (m.f.length(col) != m.rows) m.bad(std::string(col) + " is missing or of another length");
     if (m.f.has("/timeseries/index_run")) {
@@ -255,6 +257,8 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
   const auto reason = m.f.read_strings("/runs/reason", first, count);
   std::vector<std::vector<double>> in(m.c.dispersions.size(), std::vector<double>(count));
   for (std::size_t j = 0; j < m.c.dispersions.size(); ++j) m.f.read_doubles("/runs/" + m.c.dispersions[j].key, first, count, in[j].data());
+  std::vector<std::vector<double>> ex(m.c.extra_columns.size(), std::vector<double>(count));
+  for (std::size_t j = 0; j < ex.size(); ++j) m.f.read_doubles("/runs/" + m.c.extra_columns[j].name, first, count, ex[j].data());
   std::vector<std::vector<double>> mv(kMetricCount, std::vector<double>(count));
   for (int j = 0; j < kMetricCount; ++j)
     m.f.read_doubles(std::string("/runs/") + metric_fields()[static_cast<std::size_t>(j)].name, first, count, mv[static_cast<std::size_t>(j)].data());
@@ -276,6 +280,7 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
     r.t_fail = tf[i];
     r.reason = reason[i];
     for (std::size_t j = 0; j < in.size(); ++j) r.inputs.push_back(in[j][i]);
+    for (std::size_t j = 0; j < ex.size(); ++j) r.extra.push_back(ex[j][i]);
     for (int j = 0; j < kMetricCount; ++j) r.metrics[static_cast<std::size_t>(j)] = mv[static_cast<std::size_t>(j)][i];
     if (m.next_history < m.history_rows) {
       double hr, hv, hl;
@@ -323,7 +328,8 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
 }
 
 AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, const CampaignSpec& c,
-                                 const std::map<std::string, std::string>& attributes, const RunRange& range) {
+                                 const std::map<std::string, std::string>& attributes, const RunRange& range,
+                                 const std::function<void(io::H5Writer&)>& add) {
   // Complete means each (run, variant) of the range exactly once: the stream gives them in strictly
   // increasing order (checked here), so every record in range and the full count make the whole grid.
   AssemblyReport rep;
@@ -371,6 +377,8 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     c_salt.push_back(w.column("/runs/saltelli_block", CT::Int64, "1",
                               "Saltelli block: 0 = A, 1 = B, 1 + i = AB^(i) (i = 1..d in the order of dispersed_keys)"));
   }
+  std::vector<H5Writer::Column> c_extra;
+  for (const auto& x : c.extra_columns) c_extra.push_back(w.column("/runs/" + x.name, x.integer ? CT::Int64 : CT::Float64, x.units, x.long_name));
 
   // Time histories of the retained runs: one float32 table per channel, a row per (run, variant), in
   // the /runs order, each row one chunk, written as the workers encoded it.
@@ -440,6 +448,20 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
       c_salt[0].append_int(sample.data(), n);
       c_salt[1].append_int(block.data(), n);
     }
+    for (std::size_t j = 0; j < c_extra.size(); ++j) {
+      std::vector<double> x(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (recs[i].extra.size() != c_extra.size()) throw std::logic_error("assembly: a record without the campaign's extra columns");
+        x[i] = recs[i].extra[j];
+      }
+      if (c.extra_columns[j].integer) {
+        std::vector<std::int64_t> xi(n);
+        for (std::size_t i = 0; i < n; ++i) xi[i] = static_cast<std::int64_t>(x[i]);
+        c_extra[j].append_int(xi.data(), n);
+      } else {
+        c_extra[j].append(x.data(), n);
+      }
+    }
   }
   flush_index();
   if (static_cast<std::size_t>(rep.records) != src.size()) throw std::logic_error("assembly: the stream gave another count than it said");
@@ -447,6 +469,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   for (auto& col : c_in) col.close();
   for (auto& col : c_m) col.close();
   for (auto& col : c_salt) col.close();
+  for (auto& col : c_extra) col.close();
   for (auto& t : tabs) t.close();
   {
     std::vector<std::string> names, units;
@@ -459,6 +482,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   for (auto v : c.variants) vlist.push_back(sim::variant_name(v));
   const CampaignSummary s = summarize(WriterRows(w, rep.records), vlist, complete, range.begin, range.end, out);
   write_summary(w, s);
+  if (add) add(w);
   w.commit();
   rep.complete = complete;
   return rep;

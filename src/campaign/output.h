@@ -2,6 +2,7 @@
 // The campaign's HDF5 file (format version 1): assembled from the journal, sorted by run and then
 // variant, with /runs columns, /timeseries for the retained runs and /summary statistics. Reading it
 // back validates every index, length and enum before use.
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "campaign/spec.h"
 #include "campaign/journal.h"
 #include "campaign/summary.h"
+#include "io/hdf5_file.h"
 #include "util/bits.h"
 
 namespace ftcmc::campaign {
@@ -91,8 +93,10 @@ struct AssemblyReport {
 /// Writes OUT (via a temporary name and rename) in one pass over the records, in memory that does not
 /// depend on their number. complete is decided here from the records, never assumed: every (run,
 /// variant) of the range present exactly once. Throws IoError if OUT cannot be written (the records
-/// stay where they were).
+/// stay where they were). `add`, if given, writes further groups (a search's results) into the file
+/// before it is committed.
 AssemblyReport assemble_campaign(const std::string& out, RecordStream& records, const CampaignSpec& c,
-                                 const std::map<std::string, std::string>& attributes, const RunRange& range);
+                                 const std::map<std::string, std::string>& attributes, const RunRange& range,
+                                 const std::function<void(io::H5Writer&)>& add = {});
 
 }  // namespace ftcmc::campaign

@@ -23,6 +23,7 @@ struct RunRecord {
   double t_fail = 0;          ///< NaN when ok
   std::string reason;
   std::vector<double> inputs;  ///< one per dispersed key, as applied (word choices: their index)
+  std::vector<double> extra;   ///< the campaign's extra columns (CampaignSpec::extra_columns), in order
   std::array<double, kMetricCount> metrics{};
   std::uint32_t samples = 0;   ///< history length (0 = not kept)
   /// The kept history: per channel, its /timeseries row (the campaign's history width, NaN after the

@@ -8,6 +8,7 @@
 #include "campaign/spec.h"
 #include "campaign/output.h"
 #include "campaign/record.h"
+#include "campaign/session.h"
 #include "model/aircraft_file.h"
 
 namespace ftcmc::campaign {
@@ -46,9 +47,5 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std:
                        model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
                        bool full_rate = false, const std::function<bool(std::int32_t)>* retain = nullptr);
 DesignSampler campaign_sampler(const CampaignSpec& c);
-
-/// The journal and the lock file that belong to an output file.
-std::string journal_path(const std::string& out);
-std::string lock_path(const std::string& out);
 
 }  // namespace ftcmc::campaign

@@ -12,3 +12,23 @@ std::vector<ScenarioOverride> run_overrides(const CampaignSpec& c, const std::ve
 }
 
 }  // namespace ftcmc::campaign
+
+namespace ftcmc::campaign {
+
+std::vector<ExtraColumn> search_columns(const std::string& search, const std::vector<Dispersion>& dispersions) {
+  std::vector<ExtraColumn> cols;
+  for (const auto& d : dispersions)
+    cols.push_back({coordinate_column(d.key), "1", "design coordinate in [0, 1) of " + d.key + " (the value is its inverse CDF)", false});
+  if (search == "subset") {
+    cols.push_back({"level", "1", "subset-simulation level (0: direct Monte Carlo)", true});
+    cols.push_back({"chain", "1", "level 0: the sample index; later levels: the Markov chain (its seed's index)", true});
+    cols.push_back({"step", "1", "step along the chain (0 at level 0)", true});
+    cols.push_back({"accepted", "1", "1: the chain moved to this point; 0: rejected (the chain stayed)", true});
+  } else if (search == "falsify") {
+    cols.push_back({"phase", "1", "0: space-filling start (or random search), 1: optimiser", true});
+    cols.push_back({"restart", "1", "the optimiser's start (its restart index; -1 in the start batch)", true});
+  }
+  return cols;
+}
+
+}  // namespace ftcmc::campaign

@@ -50,6 +50,12 @@ struct ScenarioOverride {
   int line = 0;
 };
 
+/// A column a search adds to /runs beside the campaign's (its points' coordinates, level, chain).
+struct ExtraColumn {
+  std::string name, units, long_name;
+  bool integer = false;
+};
+
 struct CampaignSpec {
   std::string path, text;                   ///< the campaign file and its text (with --set lines as comments)
   std::string effective_text;               ///< the campaign as run, overrides applied (parseable)
@@ -62,7 +68,21 @@ struct CampaignSpec {
   std::vector<sim::Variant> variants;
   std::vector<Dispersion> dispersions;
   OutputOptions output;
+  /// Design::Points (a search's file): the search ("falsify" or "subset"), its options as written
+  /// (search.* keys of the campaign text, so they are hashed and stored), and its /runs columns:
+  /// u(<key>) for each dispersed key (the design coordinate in [0, 1) the row flew), then the
+  /// search's own.
+  std::string search;
+  std::vector<std::pair<std::string, std::string>> search_options;
+  std::vector<ExtraColumn> extra_columns;
 };
+
+/// The name of the /runs column of key's design coordinate in a points design.
+inline std::string coordinate_column(const std::string& key) { return "u(" + key + ")"; }
+
+/// The /runs columns of a search's file: u(<key>) per dispersion, then the search's own
+/// ("subset": level, chain, step, accepted; "falsify": phase, restart).
+std::vector<ExtraColumn> search_columns(const std::string& search, const std::vector<Dispersion>& dispersions);
 
 /// The index the random streams (sensor noise, gusts) of run k derive from: k, or for a Saltelli
 /// design its base point, so that the rows A_k, B_k and AB_k^(i) fly the same noise and differ only

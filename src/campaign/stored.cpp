@@ -52,7 +52,7 @@ StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<
     doc.set("campaign.scenario", scen, file + ":campaign_effective");
     doc.set("aircraft.file", ac, file + ":campaign_effective");
     doc.set("aircraft.icing.kprime_file", kp, file + ":campaign_effective");
-    spec_ = read_campaign(doc, dir_, cache_.get());
+    spec_ = read_campaign(doc, dir_, cache_.get(), /*search_file=*/true);
   } catch (...) {
     fs::remove_all(dir, ec);
     throw;
