@@ -51,18 +51,20 @@ ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp camp
             campaign/record.cpp campaign/journal.cpp campaign/output.cpp campaign/summary.cpp campaign/session.cpp campaign/runner.cpp campaign/replay.cpp campaign/stored.cpp campaign/shard.cpp campaign/merge.cpp campaign/sensitivity.cpp
             DEPS ftcmc::sim ftcmc::stats OpenMP::OpenMP_CXX)
 ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::campaign)
+ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/rare.cpp
+            DEPS ftcmc::campaign ftcmc::solvers OpenMP::OpenMP_CXX)
 
 # The whole library, for programs and for find_package(ftcmc) consumers: ftcmc::ftcmc.
 add_library(ftcmc INTERFACE)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
-target_link_libraries(ftcmc INTERFACE ftcmc::perf)
+target_link_libraries(ftcmc INTERFACE ftcmc::perf ftcmc::search)
 install(TARGETS ftcmc EXPORT ftcmcTargets)
 
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set_source_files_properties(perf/bench.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTCMC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";FTCMC_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}\"")
 
-add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp cli/options.cpp cli/cmd_plant.cpp cli/cmd_campaign.cpp)
+add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp cli/options.cpp cli/cmd_plant.cpp cli/cmd_campaign.cpp cli/cmd_search.cpp)
 set_target_properties(ftcmc_cli PROPERTIES OUTPUT_NAME ftcmc)
 target_link_libraries(ftcmc_cli PRIVATE ftcmc Boost::program_options)
 add_dependencies(ftcmc_cli ftcmc_data)

@@ -54,6 +54,8 @@ Shard read_shard(const std::string& path) {
   }
   for (const char* a : {"created", "command", "complete", "run_begin", "run_end", "shard_index", "shard_count", "base_points"})
     if (const auto v = f.attribute_if("/", a)) s.attrs[a] = *v;
+  if (s.attrs["design"] == "points")
+    throw InputError(path, 0, "", "is the file of a search (falsify or rare), not a campaign shard: searches are not sharded");
   if (s.attrs["complete"] != "1")
     throw InputError(path, 0, "", "is incomplete (complete = " + s.attrs["complete"] + "): continue that shard with --resume first");
   std::error_code ec;

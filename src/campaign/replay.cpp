@@ -45,25 +45,35 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   res.run = k;
   res.variant = sim::variant_name(c.variants[vi]);
   res.scenario_text = c.scenario_text;
-  const DesignSampler sampler = campaign_sampler(c);
-  res.record = simulate_run(c, sampler, static_cast<std::uint64_t>(k), vi, cache, true, &res.full, /*full_rate=*/true);
-  if (res.record.status != static_cast<std::int32_t>(sim::RunStatus::InvalidInput))
-    res.scenario = campaign::campaign_scenario(c, run_overrides(c, sampler.point(static_cast<std::uint64_t>(k))), c.variants[vi],
-                                         static_cast<std::uint64_t>(k), &cache);
-
-  // The file's row for (k, variant), compared input by input and metric by metric.
+  // The file's row for (k, variant).
   const auto runs = f.ints("/runs/run"), vars = f.ints("/runs/variant");
   if (vars.size() != runs.size()) throw InputError(file, 0, "", "/runs/run and /runs/variant differ in length");
   std::size_t row = runs.size();
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (runs[i] == k && vars[i] == static_cast<std::int64_t>(vi)) row = i;
-  if (row == runs.size()) return res;
-  res.row_found = true;
   auto value = [&](const std::string& col) {
     double v = 0;
     f.read_doubles(col, row, 1, &v);
     return v;
   };
+  // The design point: from the design, or for a search's points from the row itself.
+  std::vector<double> u;
+  if (c.design == Design::Points) {
+    if (row == runs.size()) throw InputError(file, 0, "--run", "this search file has no row for run " + std::to_string(k) + " and " + res.variant);
+    for (const auto& d : c.dispersions) {
+      const double x = value("/runs/" + coordinate_column(d.key));
+      if (!(x >= 0 && x < 1)) throw InputError(file, 0, "", "/runs/" + coordinate_column(d.key) + " of run " + std::to_string(k) + " is outside [0, 1)");
+      u.push_back(x);
+    }
+  } else {
+    u = campaign_sampler(c).point(static_cast<std::uint64_t>(k));
+  }
+  res.record = simulate_point(c, u, static_cast<std::uint64_t>(k), vi, cache, true, &res.full, /*full_rate=*/true);
+  if (res.record.status != static_cast<std::int32_t>(sim::RunStatus::InvalidInput))
+    res.scenario = campaign::campaign_scenario(c, run_overrides(c, u), c.variants[vi], static_cast<std::uint64_t>(k), &cache);
+
+  if (row == runs.size()) return res;
+  res.row_found = true;
   for (std::size_t j = 0; j < c.dispersions.size(); ++j) {
     const double a = value("/runs/" + c.dispersions[j].key), b = res.record.inputs[j];
     if (!same(a, b)) res.differences.push_back("input " + c.dispersions[j].key + ": file " + num(a) + ", replay " + num(b));

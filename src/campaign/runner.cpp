@@ -81,7 +81,12 @@ DesignSampler campaign_sampler(const CampaignSpec& c) {
 RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
                        model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate,
                        const std::function<bool(std::int32_t)>* retain) {
-  const std::vector<double> u = sampler.point(k);
+  return simulate_point(c, sampler.point(k), k, vi, cache, keep_history, full, full_rate, retain);
+}
+
+RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, std::uint64_t k, std::uint32_t vi,
+                         model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate,
+                         const std::function<bool(std::int32_t)>* retain) {
   RunRecord rec;
   rec.run = static_cast<std::uint32_t>(k);
   rec.variant = vi;

@@ -46,6 +46,11 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
 RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
                        model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
                        bool full_rate = false, const std::function<bool(std::int32_t)>* retain = nullptr);
+/// The same for the design point u (one coordinate in [0, 1) per dispersed key) flown as run k: its
+/// noise and gust streams derive from (seed, k). What a search evaluates.
+RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, std::uint64_t k, std::uint32_t vi,
+                         model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
+                         bool full_rate = false, const std::function<bool(std::int32_t)>* retain = nullptr);
 DesignSampler campaign_sampler(const CampaignSpec& c);
 
 }  // namespace ftcmc::campaign

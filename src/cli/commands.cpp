@@ -24,6 +24,8 @@ const char* kUsage =
     "  replay    ftcmc replay OUT.h5 --run K --out RUN.h5: one campaign run again, with its history\n"
     "  merge     ftcmc merge --out OUT.h5 SHARD.h5 ...: shards of a campaign (--shard) into one file\n"
     "  sensitivity  ftcmc sensitivity OUT.h5: which dispersed keys drive a margin (Sobol', HSIC)\n"
+    "  falsify   ftcmc falsify FILE.ini --variant V --budget N --out OUT.h5: the worst case in the box\n"
+    "  rare      ftcmc rare FILE.ini --variant V --out OUT.h5: a small failure probability (subset simulation)\n"
     "  bench     controller throughput: ns per control step, real-time factor, campaign sims/s\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n"
     "exit codes: 0 ok, 1 replay differs, 2 bad input (nothing written), 3 simulation diverged,\n"
@@ -55,6 +57,8 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "replay") return cmd_replay(rest);
     if (cmd == "merge") return cmd_merge(rest);
     if (cmd == "sensitivity") return cmd_sensitivity(rest);
+    if (cmd == "falsify") return cmd_falsify(rest);
+    if (cmd == "rare") return cmd_rare(rest);
     if (cmd == "bench") return cmd_bench(rest);
     std::cerr << "ftcmc: unknown command '" << escaped_excerpt(cmd) << "'\n\n" << kUsage;
     return kExitUsage;

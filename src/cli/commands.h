@@ -16,6 +16,8 @@ int cmd_summary(const std::vector<std::string>& args);
 int cmd_replay(const std::vector<std::string>& args);
 int cmd_merge(const std::vector<std::string>& args);
 int cmd_sensitivity(const std::vector<std::string>& args);
+int cmd_falsify(const std::vector<std::string>& args);
+int cmd_rare(const std::vector<std::string>& args);
 int cmd_bench(const std::vector<std::string>& args);
 
 }  // namespace ftcmc::cli

@@ -44,4 +44,62 @@ MinimizeResult minimize_bounded(const std::function<double(const std::vector<dou
   return r;
 }
 
+namespace {
+struct SearchData {
+  const std::function<double(const std::vector<double>&)>* f;
+  const SearchOptions* o;
+  nlopt::opt* opt;
+  SearchResult* best;
+};
+
+double search_thunk(const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) {
+  auto& d = *static_cast<SearchData*>(data);
+  const double v = (*d.f)(x);
+  ++d.best->evaluations;
+  if (d.best->evaluations == 1 || v < d.best->f) d.best->f = v, d.best->x = x;
+  if (v <= d.o->stopval) d.best->reached_stopval = true;
+  if (d.best->reached_stopval || (d.o->stop && d.o->stop())) d.opt->force_stop();
+  return v;
+}
+
+nlopt::algorithm algorithm_of(SearchMethod m) {
+  switch (m) {
+    case SearchMethod::Cobyla: return nlopt::LN_COBYLA;
+    case SearchMethod::Bobyqa: return nlopt::LN_BOBYQA;
+    case SearchMethod::Sbplx: return nlopt::LN_SBPLX;
+    case SearchMethod::Crs2: return nlopt::GN_CRS2_LM;
+    case SearchMethod::DirectL: return nlopt::GN_DIRECT_L;
+    case SearchMethod::Isres: return nlopt::GN_ISRES;
+  }
+  return nlopt::LN_COBYLA;
+}
+}  // namespace
+
+SearchResult minimize_search(const std::function<double(const std::vector<double>&)>& f, std::vector<double> x,
+                             const std::vector<double>& lower, const std::vector<double>& upper, const SearchOptions& o) {
+  SearchResult best;
+  if (o.max_evals <= 0 || x.empty()) return best;
+  nlopt::opt opt(algorithm_of(o.method), static_cast<unsigned>(x.size()));
+  nlopt::srand(o.seed);
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  SearchData data{&f, &o, &opt, &best};
+  opt.set_min_objective(search_thunk, &data);
+  opt.set_maxeval(o.max_evals);
+  opt.set_xtol_rel(1e-10);
+  std::vector<double> step(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) step[i] = std::min(o.initial_step, 0.5 * (upper[i] - lower[i]));
+  opt.set_initial_step(step);
+  if (o.population > 0) opt.set_population(static_cast<unsigned>(o.population));
+  double fx = 0;
+  try {
+    opt.optimize(x, fx);
+  } catch (const nlopt::forced_stop&) {
+    // stopval reached, or stopped from outside: best holds the result
+  } catch (const std::exception&) {
+    // a roundoff-limited or failed step: the best point so far stands
+  }
+  return best;
+}
+
 }  // namespace ftcmc::solvers

@@ -1,0 +1,127 @@
+// falsify and rare: the searches over a campaign's dispersion box.
+#include <cstdio>
+#include <iostream>
+
+#include "campaign/campaign_file.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "search/falsify.h"
+#include "search/rare.h"
+#include "util/error.h"
+
+namespace ftcmc::cli {
+
+namespace {
+// The campaign, its overrides, and the options falsify and rare share.
+void add_common(po::options_description& d) {
+  d.add_options()("campaign", po::value<std::string>(), "campaign file (or a shipped name): its dispersions are the box")(
+      "variant", po::value<std::string>(), "the controller variant to search (required)")(
+      "margin", po::value<std::string>()->default_value("safety_margin"), "the margin to steer by: safety_margin or margin_<criterion>")(
+      "seed", number_value("1"), "seed of the search (and of every evaluation's noise)")(
+      "threads", number_value("0"), "worker threads (0 = number of cores)")(
+      "set", po::value<std::vector<std::string>>()->composing(), "override a key of the campaign or scenario (repeatable)")(
+      "out", po::value<std::string>(), "HDF5 output (required)")("resume", "continue an interrupted search from its journal")(
+      "force", "overwrite an existing output")("quiet", "no progress and no summary line")("json", "print the result as JSON");
+}
+}  // namespace
+
+int cmd_falsify(const std::vector<std::string>& args) {
+  po::options_description d("falsify options");
+  add_common(d);
+  d.add_options()("budget", number_value("200"), "simulations at most")(
+      "method", po::value<std::string>()->default_value("lhs-cobyla"),
+      "lhs-cobyla, lhs-bobyqa, lhs-sbplx, crs2, direct-l, isres, random")(
+      "start-points", number_value("0"), "lhs-*: points of the space-filling start batch (0 = 2 (d + 1), at most budget / 4)");
+  po::positional_options_description pos;
+  pos.add("campaign", 1);
+  const Parsed p = parse("falsify", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
+  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
+  search::FalsifyOptions o;
+  o.variant = required_string(vm, "variant");
+  o.out = required_string(vm, "out");
+  o.margin = vm["margin"].as<std::string>();
+  try {
+    o.method = search::parse_falsify_method(vm["method"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw InputError("", 0, "--method", e.what());
+  }
+  o.budget = static_cast<long>(*integer_option(vm, "budget", 1, 1000000));
+  o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
+  o.start_points = static_cast<int>(*integer_option(vm, "start-points", 0, 100000));
+  o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
+  o.resume = vm.count("resume") > 0;
+  o.force = vm.count("force") > 0;
+  o.quiet = vm.count("quiet") > 0;
+  o.command = command_line("falsify", args);
+  campaign::CampaignOverrides ov;
+  ov.sets = sets_of(vm);
+  model::SourceCache cache;
+  const campaign::CampaignSpec base = campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
+  const search::FalsifyResult r = search::falsify(base, o, cache);
+  if (r.already_complete) return kExitOk;
+  if (r.interrupted) {
+    std::fprintf(stderr, "ftcmc falsify: interrupted after %ld simulations; the journal %s.journal keeps them: continue with --resume\n",
+                 r.evaluations, o.out.c_str());
+    return kExitInterrupted;
+  }
+  if (vm.count("json")) std::cout << search::format_falsify(r, true);
+  else if (!o.quiet) std::cout << search::format_falsify(r, false);
+  return kExitOk;
+}
+
+int cmd_rare(const std::vector<std::string>& args) {
+  po::options_description d("rare options");
+  add_common(d);
+  d.add_options()("method", po::value<std::string>()->default_value("subset"), "subset (subset simulation; the only method)")(
+      "sampler", po::value<std::string>()->default_value("acs"),
+      "conditional sampling: acs (adaptive conditional sampling) or mma (modified Metropolis)")(
+      "samples-per-level", number_value("1000"), "N: samples per subset level")(
+      "p0", number_value("0.1"), "level probability (N x p0 chains per level)")(
+      "max-levels", number_value("10"), "levels at most, level 0 (direct Monte Carlo) included");
+  po::positional_options_description pos;
+  pos.add("campaign", 1);
+  const Parsed p = parse("rare", args, d, &pos);
+  if (p.help) return kExitOk;
+  const auto& vm = p.vm;
+  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
+  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
+  if (vm["method"].as<std::string>() != "subset")
+    throw InputError("", 0, "--method", "'" + escaped_excerpt(vm["method"].as<std::string>()) + "' is not one of: subset");
+  search::RareOptions o;
+  o.variant = required_string(vm, "variant");
+  o.out = required_string(vm, "out");
+  o.margin = vm["margin"].as<std::string>();
+  try {
+    o.method = search::parse_rare_method(vm["sampler"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw InputError("", 0, "--sampler", e.what());
+  }
+  o.samples_per_level = static_cast<std::uint32_t>(*integer_option(vm, "samples-per-level", 10, 1000000));
+  o.p0 = *number_option(vm, "p0", 1e-6, 0.5);
+  o.max_levels = static_cast<int>(*integer_option(vm, "max-levels", 1, 100));
+  o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
+  o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
+  o.resume = vm.count("resume") > 0;
+  o.force = vm.count("force") > 0;
+  o.quiet = vm.count("quiet") > 0;
+  o.command = command_line("rare", args);
+  campaign::CampaignOverrides ov;
+  ov.sets = sets_of(vm);
+  model::SourceCache cache;
+  const campaign::CampaignSpec base = campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
+  const search::RareResult r = search::rare(base, o, cache);
+  if (r.already_complete) return kExitOk;
+  if (r.interrupted) {
+    std::fprintf(stderr, "ftcmc rare: interrupted after %ld simulations; the journal %s.journal keeps them: continue with --resume\n",
+                 r.flown + r.reused, o.out.c_str());
+    return kExitInterrupted;
+  }
+  if (vm.count("json")) std::cout << search::format_rare(r, true);
+  else if (!o.quiet) std::cout << search::format_rare(r, false);
+  return kExitOk;
+}
+
+}  // namespace ftcmc::cli

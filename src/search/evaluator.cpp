@@ -1,0 +1,189 @@
+#include "search/evaluator.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <thread>
+
+#include "campaign/campaign_file.h"
+#include "campaign/runner.h"
+#include "io/ini.h"
+#include "io/paths.h"
+#include "sim/metric_schema.h"
+#include "util/error.h"
+
+namespace ftcmc::search {
+
+campaign::CampaignSpec search_campaign(const campaign::CampaignSpec& base, const std::string& variant, const std::string& search,
+                                       const std::vector<std::pair<std::string, std::string>>& options, long budget,
+                                       model::SourceCache* cache) {
+  bool flies = false;
+  std::string names;
+  for (auto v : base.variants) {
+    flies = flies || variant == sim::variant_name(v);
+    names += (names.empty() ? "" : ", ") + std::string(sim::variant_name(v));
+  }
+  if (!flies) throw InputError(base.path, 0, "--variant", "'" + escaped_excerpt(variant) + "' is not a variant of this campaign (" + names + ")");
+  if (base.dispersions.empty()) throw InputError(base.path, 0, "dispersions", "the campaign disperses no key: there is nothing to search");
+  io::IniDoc doc = io::IniDoc::parse_string(base.effective_text, base.path);
+  doc.set("campaign.design", "points", "ftcmc " + search);
+  doc.set("campaign.search", search == "falsify" ? "falsify" : "subset", "ftcmc " + search);
+  doc.set("campaign.variants", variant, "--variant");
+  doc.set("campaign.runs", std::to_string(budget), "ftcmc " + search);
+  for (const auto& [k, v] : options) {
+    doc.set("search." + k, v, "ftcmc " + search);
+    // The search's seed is also the noise seed: evaluation i's noise and gusts come from (seed, i).
+    if (k == "seed") doc.set("campaign.seed", v, "--seed");
+  }
+  campaign::CampaignSpec c = campaign::read_campaign(doc, io::parent_dir(base.path), cache, /*search_file=*/true);
+  c.text = base.text;
+  return c;
+}
+
+std::vector<BoxDimension> search_box(const campaign::CampaignSpec& c) {
+  using K = campaign::Distribution::Kind;
+  std::vector<BoxDimension> box;
+  for (const auto& d : c.dispersions) {
+    BoxDimension b;
+    b.key = d.key;
+    b.lower = 0;
+    b.upper = kUnitTop;
+    switch (d.dist.kind) {
+      case K::Choice:
+        b.categorical = true;
+        b.categories = static_cast<int>(d.dist.choices.size());
+        break;
+      case K::Normal:  // unbounded: its 1e-6 .. 1 - 1e-6 quantiles (+-4.75 sigma)
+        b.lower = 1e-6;
+        b.upper = 1 - 1e-6;
+        break;
+      case K::Const:
+        b.fixed = true;
+        b.lower = b.upper = 0.5;
+        break;
+      default:
+        break;
+    }
+    box.push_back(b);
+  }
+  return box;
+}
+
+int margin_index(const std::string& name) {
+  if (name != "safety_margin" && name.rfind("margin_", 0) != 0)
+    throw InputError("", 0, "--margin", "'" + escaped_excerpt(name) + "' is not a margin (safety_margin, margin_<criterion>)");
+  const int i = sim::metric_index(name);
+  if (i < 0) throw InputError("", 0, "--margin", "'" + escaped_excerpt(name) + "' is not a margin of this build");
+  return i;
+}
+
+Evaluator::Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o, model::SourceCache& cache)
+    : c_(c), o_(o), cache_(cache), session_(c, o.session, cache) {
+  const auto n = static_cast<std::size_t>(o.session.range.end);
+  written_.assign(n, false);
+  journaled_.resize(n);
+  if (session_.resuming()) {
+    campaign::JournalStream js(session_.journal_path(), session_.header());
+    std::vector<campaign::RunRecord> block;
+    while (js.next(1024, block))
+      for (auto& r : block) {
+        written_[r.run] = true;
+        r.chunks.clear();  // a reused evaluation needs its margin and point, not its history again
+        journaled_[r.run] = std::move(r);
+      }
+  }
+}
+
+Evaluator::~Evaluator() = default;
+
+std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const std::vector<std::vector<double>>& u) {
+  const std::size_t n = u.size(), d = c_.dispersions.size(), extra = c_.extra_columns.size();
+  if (first_id + n > journaled_.size()) throw std::logic_error("search: evaluation beyond the budget");
+  std::vector<campaign::RunRecord> out(n);
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& j = journaled_[first_id + i];
+    if (j) {
+      // The journal's evaluation of this id must be this point: a search is deterministic, so a
+      // difference means the journal is another search's (the hash check makes that unlikely).
+      for (std::size_t k = 0; k < d; ++k)
+        if (j->extra.size() != extra || j->extra[k] != u[i][k])
+          throw InputError(o_.session.out, 0, "--resume", "the journal's evaluation " + std::to_string(first_id + i) +
+                                                                " is another point than this search asks for: start again with --force");
+      out[i] = std::move(*j);
+      j.reset();
+      ++reused_;
+    } else {
+      todo.push_back(i);
+    }
+  }
+  const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const auto& ret = c_.output.retention;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (std::size_t t = 0; t < todo.size(); ++t) {
+    const std::size_t i = todo[t];
+    const std::uint64_t id = first_id + i;
+    const std::function<bool(std::int32_t)> retain = [&](std::int32_t st) {
+      return ret.keep(static_cast<long>(id), sim::is_failure(static_cast<sim::RunStatus>(st)));
+    };
+    out[i] = campaign::simulate_point(c_, u[i], id, 0, cache_, ret.any(), nullptr, false, &retain);
+    out[i].extra.assign(extra, 0.0);
+    for (std::size_t k = 0; k < d; ++k) out[i].extra[k] = u[i][k];
+  }
+  flown_ += static_cast<long>(todo.size());
+  return out;
+}
+
+double Evaluator::margin(const campaign::RunRecord& r) const {
+  if (r.status == static_cast<std::int32_t>(sim::RunStatus::InvalidInput)) return std::numeric_limits<double>::quiet_NaN();
+  return r.metrics[static_cast<std::size_t>(o_.margin)];
+}
+
+void Evaluator::record(const std::vector<campaign::RunRecord>& rs) {
+  bool any = false;
+  for (const auto& r : rs) {
+    if (written_[r.run]) continue;
+    session_.journal().append(r);
+    written_[r.run] = true;
+    any = true;
+  }
+  if (any) session_.journal().sync();
+}
+
+campaign::AssemblyReport Evaluator::finish(long n, const std::function<void(io::H5Writer&)>& add) {
+  session_.close_journal();
+  campaign::RunRange rows{0, n};
+  return session_.assemble(rows, add);
+}
+
+namespace {
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+}  // namespace
+
+Progress::Progress(const char* tool, bool quiet, long total)
+    : tool_(tool), quiet_(quiet), tty_(::isatty(2) != 0), total_(total), t0_(now_s()), last_(tty_ ? -1e9 : t0_) {}
+
+void Progress::update(long done, const std::string& what) {
+  if (quiet_) return;
+  const double t = now_s();
+  if (t - last_ < (tty_ ? 0.2 : 10.0)) return;
+  last_ = t;
+  const double rate = done / std::max(t - t0_, 1e-9);
+  if (tty_) {
+    const int width = 30, fill = static_cast<int>(width * std::min(1.0, static_cast<double>(done) / static_cast<double>(std::max(total_, 1L))));
+    std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld sims, %s, %.1f sims/s   ", fill, "##############################", width - fill, "", done,
+                 total_, what.c_str(), rate);
+  } else {
+    std::fprintf(stderr, "ftcmc %s: %ld/%ld sims, %s, %.1f sims/s\n", tool_, done, total_, what.c_str(), rate);
+  }
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!quiet_ && tty_ && last_ > -1e9) std::fprintf(stderr, "\n");
+}
+
+}  // namespace ftcmc::search

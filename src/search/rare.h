@@ -1,0 +1,53 @@
+#pragma once
+// Rare-event estimation: the probability that one variant fails (margin <= 0) over a campaign's
+// dispersions and the sensor noise together, by subset simulation in standard-normal space. Each
+// key's u = Phi(z) goes through its inverse CDF, as the designs do, so the estimate is of the same
+// probability a crude Monte Carlo campaign of the same file estimates. Every sample is a /runs row of
+// a points-design file (with its level, chain, step and acceptance), so any of them replays.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "campaign/spec.h"
+#include "model/aircraft_file.h"
+#include "search/subset_simulation.h"
+
+namespace ftcmc::search {
+
+struct RareOptions {
+  std::string variant;
+  std::string margin = "safety_margin";
+  Method method = Method::acs;
+  std::uint32_t samples_per_level = 1000;
+  double p0 = 0.1;
+  int max_levels = 10;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string out, command;
+  bool resume = false, force = false, quiet = false;
+};
+Method parse_rare_method(const std::string& s);  ///< acs, mma; throws std::invalid_argument with the choices
+const char* rare_method_name(Method m);
+
+struct RareResult {
+  Result estimate;
+  bool interrupted = false;  ///< stopped by a signal: the journal keeps the evaluations, --resume continues
+  bool already_complete = false;
+  long flown = 0;   ///< simulations flown by this process
+  long reused = 0;  ///< evaluations taken from the journal of an interrupted run
+  std::string variant, margin, method, out;
+  std::uint32_t samples_per_level = 0;
+  double p0 = 0;
+  long worst_run = -1;  ///< the evaluation with the smallest margin
+  double worst_margin = 0;
+  double wall_s = 0;
+};
+
+/// Runs the estimate and writes its file. Throws InputError for refused input (before anything is
+/// written) and IoError when the output cannot be written.
+RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache);
+
+/// The estimate, its levels and the replay command of the worst sample, or JSON.
+std::string format_rare(const RareResult& r, bool json);
+
+}  // namespace ftcmc::search
