@@ -11,7 +11,8 @@ add_executable(ftcmc_tests
   control/test_ndi.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
   sim/test_scenario_file.cpp sim/test_monitor.cpp campaign/test_journal.cpp campaign/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp
-  stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp)
+  stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp
+  search/test_subset_simulation.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
 target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ftcmc_tests PRIVATE
@@ -58,3 +59,7 @@ add_test(NAME analysis.python
 set_tests_properties(analysis.python PROPERTIES
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR};PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 600)
+
+add_test(NAME search.cli COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/search/test_search_cli.py -v)
+set_tests_properties(search.cli PROPERTIES
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)

@@ -76,8 +76,8 @@ int cmd_rare(const std::vector<std::string>& args) {
   po::options_description d("rare options");
   add_common(d);
   d.add_options()("method", po::value<std::string>()->default_value("subset"), "subset (subset simulation; the only method)")(
-      "sampler", po::value<std::string>()->default_value("acs"),
-      "conditional sampling: acs (adaptive conditional sampling) or mma (modified Metropolis)")(
+      "sampler", po::value<std::string>()->default_value("mma"),
+      "conditional sampling: mma (modified Metropolis) or acs (adaptive conditional sampling)")(
       "samples-per-level", number_value("1000"), "N: samples per subset level")(
       "p0", number_value("0.1"), "level probability (N x p0 chains per level)")(
       "max-levels", number_value("10"), "levels at most, level 0 (direct Monte Carlo) included");

@@ -17,7 +17,7 @@ namespace ftcmc::search {
 struct RareOptions {
   std::string variant;
   std::string margin = "safety_margin";
-  Method method = Method::acs;
+  Method method = Method::mma;
   std::uint32_t samples_per_level = 1000;
   double p0 = 0.1;
   int max_levels = 10;
@@ -26,7 +26,7 @@ struct RareOptions {
   std::string out, command;
   bool resume = false, force = false, quiet = false;
 };
-Method parse_rare_method(const std::string& s);  ///< acs, mma; throws std::invalid_argument with the choices
+Method parse_rare_method(const std::string& s);  ///< mma, acs; throws std::invalid_argument with the choices
 const char* rare_method_name(Method m);
 
 struct RareResult {

@@ -48,9 +48,13 @@ struct Point {
 using BatchEval = std::function<void(const std::vector<Point>& points, std::vector<double>& g)>;
 
 enum class Method {
-  mma,  ///< component-wise modified Metropolis (Au & Beck 2001), Gaussian component proposals
+  /// Component-wise modified Metropolis (Au & Beck 2001), Gaussian component proposals. The default:
+  /// its reported CoV was within 30 % of the empirical one in every validation case (ratio 0.75-1.04
+  /// over 30 runs at N = 2000; linear d = 10 and 100 at pf = 1e-3, 1e-5, 1e-7, and a parabola).
+  mma,
   /// Adaptive conditional sampling (Papaioannou, Betz, Zwirglmaier & Straub 2015, Prob. Eng. Mech. 41).
-  /// The default: its CoV was lower than MMA's, or within noise of it, in every validation case.
+  /// Its estimates have a CoV within noise of MMA's, but its reported CoV underestimates the empirical
+  /// one by up to 31 % in the same cases (ratio 0.69-0.97).
   acs,
 };
 
@@ -66,7 +70,7 @@ struct Options {
   double p0 = 0.1;                         ///< level probability; N*p0 seeds and N/(N*p0) steps per chain must be integers
   int max_levels = 20;                     ///< levels including the direct Monte Carlo level 0
   std::uint64_t seed = 1;
-  Method method = Method::acs;
+  Method method = Method::mma;
   double mma_proposal_sd = 1.0;       ///< MMA: SD of the Gaussian proposal of each component around its current value
   double acs_initial_scale = 0.6;     ///< ACS: initial lambda (Papaioannou et al. 2015 recommend 0.6), carried over between levels
   double acs_target_acceptance = 0.44;  ///< ACS: the acceptance rate lambda is adapted towards

@@ -1,0 +1,239 @@
+"""ftcmc falsify and ftcmc rare end to end: a counterexample is found and replays bit-identically; every
+row of a search file replays; the files are the same for any thread count and after a kill -9 and
+--resume (h5diff, provenance and wall time left out); the /falsify and /rare groups agree with the
+/runs rows; refused input exits 2 and writes nothing. Run with Debian's python3 (h5py, numpy):
+FTCMC_CLI is the binary under test."""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from ftcmc_files import CLI, ftcmc, same_file  # noqa: E402
+
+# The hard box with small levels: 3 levels of 100 samples (about 300 simulations) reach p_f ~ 1e-2.
+RARE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "100", "--max-levels", "4", "--seed", "3")
+# A margin smoke cannot push to 0 in a few runs, so the search spends its whole budget.
+FALSIFY_FULL = ("falsify", "smoke", "--variant", "ndi_rbf_ndo", "--margin", "margin_altitude", "--budget", "24", "--seed", "5")
+
+
+def kill_when_journal_has(cmd, journal, min_bytes, timeout=120):
+    """Starts cmd, kills it with SIGKILL once its journal holds min_bytes; returns whether it did."""
+    p = subprocess.Popen([CLI, *cmd], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    try:
+        while time.time() - t0 < timeout and p.poll() is None:
+            if os.path.exists(journal) and os.path.getsize(journal) >= min_bytes:
+                p.send_signal(signal.SIGKILL)
+                p.wait()
+                return True
+            time.sleep(0.01)
+        return False
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+
+
+class Search(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="ftcmc-search-")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir)
+
+    def path(self, name):
+        return os.path.join(self.dir, name)
+
+    def replays(self, out, run, variant):
+        code, text = ftcmc("replay", out, "--run", str(run), "--variant", variant, "--out", self.path(f"replay{run}.h5"))
+        self.assertEqual(code, 0, text)
+        self.assertIn("bit-identical", text)
+
+    # falsify
+
+    def test_falsify_finds_a_counterexample_that_replays(self):
+        out = self.path("f.h5")
+        code, text = ftcmc("falsify", "smoke", "--variant", "ndi", "--budget", "40", "--out", out, "--json", "--quiet")
+        self.assertEqual(code, 0, text)
+        r = json.loads(text)
+        self.assertTrue(r["falsified"])
+        self.assertLessEqual(r["best_margin"], 0)
+        with h5py.File(out) as f:
+            n = len(f["runs/run"])
+            self.assertEqual(n, r["simulations"])
+            self.assertEqual(f["falsify"].attrs["falsified"], 1)
+            self.assertEqual(f["falsify"].attrs["best_run"], r["best_run"])
+            margin = f["runs/safety_margin"][()]
+            trace = f["falsify/trace_margin"][()]
+            np.testing.assert_array_equal(margin, trace)
+            # It stops at the first counterexample: only the last row fails.
+            self.assertLessEqual(margin[-1], 0)
+            self.assertTrue(np.all(margin[:-1] > 0))
+            self.assertEqual(r["best_run"], n - 1)
+            self.assertNotEqual(f["runs/status"][n - 1], 0)
+        self.assertIn(f"ftcmc replay {out} --run {r['best_run']} --variant ndi", r["replay"])
+        self.replays(out, r["best_run"], "ndi")
+
+    def test_falsify_method_comparison_runs_for_every_method(self):
+        for method in ("lhs-cobyla", "lhs-bobyqa", "lhs-sbplx", "crs2", "direct-l", "isres", "random"):
+            out = self.path(f"{method}.h5")
+            code, text = ftcmc(*FALSIFY_FULL[:-4], "--budget", "12", "--method", method, "--out", out, "--json", "--quiet")
+            self.assertEqual(code, 0, method + ": " + text)
+            r = json.loads(text)
+            with h5py.File(out) as f:
+                self.assertEqual(f["falsify"].attrs["method"].decode() if isinstance(f["falsify"].attrs["method"], bytes)
+                                 else f["falsify"].attrs["method"], method)
+                m = f["runs/margin_altitude"][()]
+                self.assertEqual(len(m), r["simulations"])
+                self.assertEqual(r["best_margin"], np.nanmin(m))
+                # Every point lies in the box.
+                loe = f["runs/faults.elevator.loe"][()]
+                self.assertTrue(np.all((loe >= 0) & (loe <= 0.8)), method)
+
+    def test_falsify_is_the_same_for_any_thread_count(self):
+        a, b = self.path("t1.h5"), self.path("t2.h5")
+        for out, threads in ((a, "1"), (b, "2")):
+            code, text = ftcmc(*FALSIFY_FULL, "--threads", threads, "--out", out, "--quiet")
+            self.assertEqual(code, 0, text)
+        with h5py.File(a) as f:
+            self.assertEqual(len(f["runs/run"]), 24)
+        same_file(self, a, b, self.dir)
+        self.replays(a, 17, "ndi_rbf_ndo")
+
+    def test_falsify_resumes_after_kill(self):
+        ref, out = self.path("ref.h5"), self.path("k.h5")
+        code, text = ftcmc(*FALSIFY_FULL, "--out", ref, "--quiet")
+        self.assertEqual(code, 0, text)
+        self.assertTrue(kill_when_journal_has((*FALSIFY_FULL, "--out", out, "--quiet"), out + ".journal", 6000))
+        self.assertFalse(os.path.exists(out))
+        code, text = ftcmc(*FALSIFY_FULL, "--out", out, "--quiet")
+        self.assertEqual(code, 2, text)  # the journal is there: a fresh run is refused
+        code, text = ftcmc(*FALSIFY_FULL, "--out", out, "--resume", "--quiet")
+        self.assertEqual(code, 0, text)
+        same_file(self, ref, out, self.dir)
+
+    def test_falsify_refuses_bad_input_and_writes_nothing(self):
+        out = self.path("bad.h5")
+        cases = [
+            (("--variant", "pid"), "--variant"),
+            (("--variant", "ndi", "--margin", "att_rms_phi"), "--margin"),
+            (("--variant", "ndi", "--method", "newton"), "--method"),
+            (("--variant", "ndi", "--budget", "0"), "--budget"),
+            (("--variant", "ndi", "--set", "faults.elevator.loe=uniform(0, 2)"), "faults.elevator.loe"),
+        ]
+        for extra, key in cases:
+            code, text = ftcmc("falsify", "smoke", *extra, "--out", out)
+            self.assertEqual(code, 2, f"{extra}: {text}")
+            self.assertIn(key, text)
+            self.assertFalse(os.path.exists(out), extra)
+            self.assertFalse(os.path.exists(out + ".journal"), extra)
+        code, text = ftcmc("falsify", "smoke", "--variant", "ndi", "--budget", "2", "--out", out, "--quiet")
+        self.assertEqual(code, 0, text)
+        code, text = ftcmc("falsify", "smoke", "--variant", "ndi", "--budget", "2", "--out", out, "--quiet")
+        self.assertEqual(code, 2, text)
+        self.assertIn("--force", text)
+        # A search file is no campaign shard.
+        code, text = ftcmc("merge", "--out", self.path("m.h5"), out)
+        self.assertEqual(code, 2, text)
+
+    # rare
+
+    def test_rare_estimate_agrees_with_its_rows_and_every_level_replays(self):
+        out = self.path("r.h5")
+        code, text = ftcmc(*RARE, "--out", out, "--json", "--quiet")
+        self.assertEqual(code, 0, text)
+        r = json.loads(text)
+        with h5py.File(out) as f:
+            g = f["rare"]
+            self.assertEqual(g.attrs["pf"], r["pf"])
+            cp = g["conditional_probability"][()]
+            thr = g["threshold"][()]
+            self.assertEqual(len(cp), len(r["thresholds"]))
+            self.assertGreaterEqual(len(cp), 2, "the hard box should need more than one level at N = 100")
+            self.assertAlmostEqual(np.prod(cp), r["pf"], delta=1e-15)
+            self.assertEqual(g.attrs["converged"], 1)
+            self.assertEqual(thr[-1], 0)
+            runs = {k: f["runs/" + k][()] for k in ("level", "chain", "step", "accepted", "safety_margin", "status", "run")}
+            self.assertEqual(len(runs["run"]), r["simulations"])
+            np.testing.assert_array_equal(runs["run"], np.arange(len(runs["run"])))
+            n = 100
+            self.assertTrue(np.all(runs["level"][:n] == 0))
+            np.testing.assert_array_equal(runs["chain"][:n], np.arange(n))
+            # Level 0's conditional probability is the fraction of its margins below the threshold.
+            self.assertEqual(np.mean(runs["safety_margin"][:n] <= thr[0]), cp[0])
+            # An accepted proposal of level j lies below level j-1's threshold; a rejected one above it.
+            for j in range(1, len(cp)):
+                sel = runs["level"] == j
+                acc = runs["accepted"][sel] == 1
+                m = runs["safety_margin"][sel]
+                self.assertTrue(np.all(m[acc] <= thr[j - 1]))
+                self.assertTrue(np.all(~(m[~acc] <= thr[j - 1])))
+                self.assertEqual(g["level_evaluations"][j], np.count_nonzero(sel))
+            # Failures counted at the last level are failures in /runs.
+            last = len(cp) - 1
+            fails = (runs["level"] == last) & (runs["safety_margin"] <= 0)
+            self.assertTrue(np.all(runs["status"][fails] != 0))
+            worst = int(np.nanargmin(runs["safety_margin"]))
+            self.assertEqual(r["worst_run"], worst)
+            deepest = int(np.flatnonzero(runs["level"] == last)[0])
+        for run in (0, deepest, worst):
+            self.replays(out, run, "ndi_rbf_ndo")
+
+    def test_rare_is_the_same_for_any_thread_count(self):
+        a, b = self.path("t1.h5"), self.path("t2.h5")
+        for out, threads in ((a, "1"), (b, "2")):
+            code, text = ftcmc(*RARE, "--threads", threads, "--out", out, "--quiet")
+            self.assertEqual(code, 0, text)
+        same_file(self, a, b, self.dir)
+
+    def test_rare_resumes_after_kill_inside_a_level(self):
+        ref, out = self.path("ref.h5"), self.path("k.h5")
+        code, text = ftcmc(*RARE, "--out", ref, "--quiet")
+        self.assertEqual(code, 0, text)
+        with h5py.File(ref) as f:
+            n = len(f["runs/run"])
+        journal = out + ".journal"
+        # Two kills: one while level 0's batch flies (the journal holds its header only), one inside
+        # level 1 (after level 0's 100 records, ~110 kB, and two of level 1's nine batches of 10).
+        self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--quiet"), journal, 1))
+        self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--resume", "--quiet"), journal, 130000))
+        code, text = ftcmc(*RARE, "--out", out, "--resume")
+        self.assertEqual(code, 0, text)
+        self.assertFalse(os.path.exists(journal))
+        same_file(self, ref, out, self.dir)
+        with h5py.File(out) as f:
+            self.assertEqual(len(f["runs/run"]), n)
+
+    def test_rare_refuses_bad_input_and_writes_nothing(self):
+        out = self.path("bad.h5")
+        cases = [
+            (("--p0", "0.3"), "--p0"),  # 100 x 0.3 = 30 chains do not divide 100 samples
+            (("--p0", "0.7"), "--p0"),
+            (("--samples-per-level", "5"), "--samples-per-level"),
+            (("--max-levels", "0"), "--max-levels"),
+            (("--sampler", "gibbs"), "--sampler"),
+            (("--method", "importance"), "--method"),
+            (("--margin", "nonsense"), "--margin"),
+        ]
+        for extra, key in cases:
+            code, text = ftcmc(*RARE, *extra, "--out", out)
+            self.assertEqual(code, 2, f"{extra}: {text}")
+            self.assertIn(key, text)
+            self.assertFalse(os.path.exists(out), extra)
+            self.assertFalse(os.path.exists(out + ".journal"), extra)
+        code, text = ftcmc("rare", "smoke", "--variant", "ndi_rbf", "--out", out)
+        self.assertEqual(code, 2, text)
+        self.assertIn("ndi_rbf", text)
+
+
+if __name__ == "__main__":
+    unittest.main()
