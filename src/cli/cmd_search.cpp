@@ -29,9 +29,10 @@ int cmd_falsify(const std::vector<std::string>& args) {
   po::options_description d("falsify options");
   add_common(d);
   d.add_options()("budget", number_value("200"), "simulations at most")(
-      "method", po::value<std::string>()->default_value("lhs-cobyla"),
-      "lhs-cobyla, lhs-bobyqa, lhs-sbplx, crs2, direct-l, isres, random")(
-      "start-points", number_value("0"), "lhs-*: points of the space-filling start batch (0 = 2 (d + 1), at most budget / 4)");
+      "method", po::value<std::string>()->default_value("lhs-sbplx"),
+      "lhs-sbplx, lhs-cobyla, lhs-bobyqa, crs2, direct-l, isres, random")(
+      "start-points", number_value("0"), "lhs-*: points of the space-filling start batch (0 = 2 (d + 1), at most budget / 4)")(
+      "local-budget", number_value("0"), "lhs-*: simulations per local run before it restarts from the next start (0 = 4 (d + 1))");
   po::positional_options_description pos;
   pos.add("campaign", 1);
   const Parsed p = parse("falsify", args, d, &pos);
@@ -51,6 +52,7 @@ int cmd_falsify(const std::vector<std::string>& args) {
   o.budget = static_cast<long>(*integer_option(vm, "budget", 1, 1000000));
   o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
   o.start_points = static_cast<int>(*integer_option(vm, "start-points", 0, 100000));
+  o.local_budget = static_cast<long>(*integer_option(vm, "local-budget", 0, 1000000));
   o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
   o.resume = vm.count("resume") > 0;
   o.force = vm.count("force") > 0;

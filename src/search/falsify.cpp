@@ -60,9 +60,11 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   const std::size_t d = base.dispersions.size();
   const long start_points =
       o.start_points > 0 ? o.start_points : std::max(2L, std::min(static_cast<long>(2 * (d + 1)), std::max(2L, o.budget / 4)));
+  const long local_budget = o.local_budget > 0 ? o.local_budget : 4 * static_cast<long>(d + 1);
   const std::vector<std::pair<std::string, std::string>> opts = {
       {"method", falsify_method_name(o.method)}, {"margin", o.margin},       {"budget", std::to_string(o.budget)},
-      {"seed", std::to_string(o.seed)},          {"start_points", std::to_string(start_points)}};
+      {"seed", std::to_string(o.seed)},          {"start_points", std::to_string(start_points)},
+      {"local_budget", std::to_string(local_budget)}};
   const campaign::CampaignSpec c = search_campaign(base, o.variant, "falsify", opts, o.budget, &cache);
   const std::vector<BoxDimension> box = search_box(c);
 
@@ -187,6 +189,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
                 : o.method == FalsifyMethod::LhsBobyqa ? solvers::SearchMethod::Bobyqa : solvers::SearchMethod::Sbplx;
     so.stop = [&] { return done(); };
     so.initial_step = 0.25;
+    so.xtol_rel = 1e-3;
     for (int restart = 0; !done() && !free.empty(); ++restart) {
       std::vector<double> start;
       if (static_cast<std::size_t>(restart) < order.size()) {
@@ -199,7 +202,9 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
       }
       std::vector<double> lo, hi, x0;
       for (auto j : free) lo.push_back(box[j].lower), hi.push_back(box[j].upper), x0.push_back(start[j]);
-      so.max_evals = static_cast<int>(o.budget - res.evaluations);
+      // A local run that stalls above 0 hands over to the next start: each gets at most
+      // local_budget simulations, and converges at 1e-3 of the box.
+      so.max_evals = static_cast<int>(std::min(o.budget - res.evaluations, local_budget));
       so.seed = static_cast<unsigned>((o.seed + static_cast<std::uint64_t>(restart)) & 0xffffffffu);
       const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& x) {
         if (done()) return kNotFlownMargin;

@@ -14,7 +14,7 @@ namespace ftcmc::search {
 enum class FalsifyMethod {
   LhsCobyla,  ///< a space-filling start batch on the threads, then COBYLA from its best points (restarts)
   LhsBobyqa,  ///< the same with BOBYQA
-  LhsSbplx,   ///< the same with Subplex
+  LhsSbplx,   ///< the same with Subplex: the default (bench/README.md: the fewest simulations on the hard box)
   Crs2,       ///< NLopt's controlled random search over the whole box
   DirectL,    ///< NLopt's locally biased DIRECT
   Isres,      ///< NLopt's ISRES evolution strategy
@@ -27,10 +27,11 @@ std::vector<FalsifyMethod> all_falsify_methods();
 struct FalsifyOptions {
   std::string variant;
   std::string margin = "safety_margin";
-  FalsifyMethod method = FalsifyMethod::LhsCobyla;
+  FalsifyMethod method = FalsifyMethod::LhsSbplx;
   long budget = 200;
   std::uint64_t seed = 1;
   int start_points = 0;  ///< of the start batch; 0 = 2 (d + 1) capped at a quarter of the budget
+  long local_budget = 0; ///< lhs-*: simulations per local run before the next start; 0 = 4 (d + 1)
   int threads = 0;
   std::string out, command;
   bool resume = false, force = false, quiet = false;

@@ -86,7 +86,7 @@ SearchResult minimize_search(const std::function<double(const std::vector<double
   SearchData data{&f, &o, &opt, &best};
   opt.set_min_objective(search_thunk, &data);
   opt.set_maxeval(o.max_evals);
-  opt.set_xtol_rel(1e-10);
+  opt.set_xtol_rel(o.xtol_rel);
   std::vector<double> step(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) step[i] = std::min(o.initial_step, 0.5 * (upper[i] - lower[i]));
   opt.set_initial_step(step);

@@ -38,6 +38,7 @@ struct SearchOptions {
   int max_evals = 100;
   double stopval = 0;          ///< stop at the first f <= stopval
   double initial_step = 0.25;  ///< local methods: the first step of each coordinate
+  double xtol_rel = 1e-10;     ///< converged when a step changes every coordinate by less than this, relatively
   int population = 0;          ///< CRS2, ISRES: 0 = NLopt's default
   unsigned seed = 1;           ///< of NLopt's generator (CRS2, ISRES; global to the process: one search at a time)
   std::function<bool()> stop;  ///< asked after each evaluation; true ends the search (an interrupt)
