@@ -42,15 +42,18 @@ def main():
     ap.add_argument("--sampler", default="mma")
     ap.add_argument("--noise-runs", type=int, default=20)
     ap.add_argument("--noise-points", type=int, default=20)
+    ap.add_argument("--reuse", action="store_true", help="take the crude MC and rare results already in OUT_DIR")
+    ap.add_argument("--set", action="append", default=[], help="campaign overrides for every run (key=value)")
     a = ap.parse_args()
     cli = os.path.join(a.build, "bin", "ftcmc")
     os.makedirs(a.out, exist_ok=True)
-    report = {}
+    user = [x for kv in a.set for x in ("--set", kv)]
+    report = {"campaign": a.campaign, "variant": a.variant, "set": a.set}
 
     mc = os.path.join(a.out, "mc.h5")
-    if not os.path.exists(mc):
+    if not (a.reuse and os.path.exists(mc)):
         ftcmc(cli, "campaign", a.campaign, "--runs", str(a.mc_runs), "--set", "campaign.variants=" + a.variant, "--set",
-              "campaign.design=mc", "--set", "output.histories=none", "--out", mc, "--quiet")
+              "campaign.design=mc", "--set", "output.histories=none", *user, "--out", mc, "--quiet")
     with h5py.File(mc) as f:
         failed = f["runs/status"][()] != 0
     k, n = int(failed.sum()), len(failed)
@@ -62,8 +65,14 @@ def main():
     rows = []
     for s in range(1, a.seeds + 1):
         out = os.path.join(a.out, f"rare{s}.h5")
+        if a.reuse and os.path.exists(out + ".json"):
+            with open(out + ".json") as g:
+                rows.append(json.load(g))
+            continue
         r = json.loads(ftcmc(cli, "rare", a.campaign, "--variant", a.variant, "--samples-per-level", str(a.samples_per_level),
-                             "--sampler", a.sampler, "--seed", str(s), "--out", out, "--force", "--quiet", "--json"))
+                             "--sampler", a.sampler, "--seed", str(s), *user, "--out", out, "--force", "--quiet", "--json"))
+        with open(out + ".json", "w") as g:
+            json.dump(r, g)
         rows.append(r)
         print(f"rare seed {s}: p_f = {r['pf']:.4g}, stated CoV {r['cov']:.3f} (upper {r['cov_upper']:.3f}), "
               f"{r['simulations']} sims, levels {len(r['thresholds'])}, |p_f - p_mc| / (p_f CoV) = "
@@ -76,14 +85,16 @@ def main():
     print(f"rare over {len(pf)} seeds: mean p_f {pf.mean():.4g}, empirical CoV {report['rare_empirical_cov']:.3f}, "
           f"mean stated CoV {report['rare_mean_stated_cov']:.3f}, mean sims {np.mean([r['simulations'] for r in rows]):.0f}")
 
-    # Does the noise matter here? The K samples of rare1.h5 nearest to the failure boundary (smallest
-    # |margin|), each flown again at its fixed dispersion values under M fresh noise realisations (a
+    # Does the noise matter here? The K passing samples of rare1.h5 nearest to the failure boundary, each flown again at its fixed dispersion values under M fresh noise realisations (a
     # campaign of const keys): how many of them fail under some noise draws and pass under others.
     with h5py.File(os.path.join(a.out, "rare1.h5")) as f:
         keys = f.attrs["dispersed_keys"]
         keys = (keys.decode() if isinstance(keys, bytes) else keys).split(",")
         margin = f["runs/safety_margin"][()]
-        near = np.argsort(np.abs(np.nan_to_num(margin, nan=np.inf)))[:a.noise_points]
+        # A failed run stops at its trip, so its margin sits just below 0 however deep the failure:
+        # the boundary is where the passing samples with the smallest margins lie.
+        passing = np.flatnonzero(f["runs/status"][()] == 0)
+        near = passing[np.argsort(margin[passing])[:a.noise_points]]
         points = [{k: float(f["runs/" + k][i]) for k in keys} for i in near]
         near_margins = margin[near]
     report["noise"] = []
@@ -93,13 +104,13 @@ def main():
             sets += ["--set", f"dispersions.{key}=const({v!r})"]
         noise = os.path.join(a.out, "noise.h5")
         ftcmc(cli, "campaign", a.campaign, "--runs", str(a.noise_runs), "--set", "campaign.variants=" + a.variant,
-              "--set", "campaign.seed=99", *sets, "--out", noise, "--force", "--quiet")
+              "--set", "campaign.seed=99", *user, *sets, "--out", noise, "--force", "--quiet")
         with h5py.File(noise) as f:
             nf = int((f["runs/status"][()] != 0).sum())
         report["noise"].append({"run": int(i), "margin": float(margin[i]), "failures": nf, "draws": a.noise_runs})
     mixed = sum(1 for r in report["noise"] if 0 < r["failures"] < r["draws"])
-    print(f"noise: of the {len(points)} samples of rare1.h5 nearest the boundary (|margin| <= "
-          f"{np.max(np.abs(near_margins)):.3g}), {mixed} fail under some of {a.noise_runs} noise draws and pass under others; "
+    print(f"noise: of the {len(points)} passing samples of rare1.h5 nearest the boundary (margin <= "
+          f"{np.max(near_margins):.3g}), {mixed} fail under some of {a.noise_runs} noise draws and pass under others; "
           "failures per point: " + ", ".join(str(r["failures"]) for r in report["noise"]))
     with open(os.path.join(a.out, "rare_vs_mc.json"), "w") as g:
         json.dump(report, g, indent=1)
