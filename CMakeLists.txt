@@ -78,7 +78,8 @@ install(FILES ${PROJECT_BINARY_DIR}/ftcmcConfig.cmake ${PROJECT_BINARY_DIR}/ftcm
 install(EXPORT ftcmcTargets NAMESPACE ftcmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ftcmc)
 
 # The README's first Quick-start command: the paper scenario with its figures, then a few hundred
-# runs of the paper_robustness campaign on 2 threads with its summary and report.
+# runs of the paper_robustness campaign on 2 threads with its summary, sensitivity and report, and a
+# worst-case search of the hard box.
 find_program(FTCMC_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 set(qs ${PROJECT_BINARY_DIR}/quickstart)
 set(FTCMC_QUICKSTART_RUNS 300 CACHE STRING "Runs of paper_robustness in the quickstart target")
@@ -91,6 +92,7 @@ add_custom_target(quickstart
   COMMAND $<TARGET_FILE:ftcmc_cli> sensitivity ${qs}/paper_robustness.h5
   COMMAND $<TARGET_FILE:ftcmc_cli> sensitivity ${qs}/paper_robustness.h5 --metric failure
   COMMAND ${FTCMC_PYTHON3} ${PROJECT_SOURCE_DIR}/analysis/campaign_report.py ${qs}/paper_robustness.h5 --out ${qs}/report
+  COMMAND $<TARGET_FILE:ftcmc_cli> falsify falsify_hard --variant ndi_rbf_ndo --budget 300 --out ${qs}/worst_case.h5 --force
   DEPENDS ftcmc_cli ftcmc_data
   USES_TERMINAL
   COMMENT "Quick start: the paper scenario (${qs}/paper.h5, ${qs}/paper/*.png) and paper_robustness (${qs}/paper_robustness.h5, ${qs}/report/)")
