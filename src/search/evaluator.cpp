@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -82,9 +83,8 @@ int margin_index(const std::string& name) {
 
 Evaluator::Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o, model::SourceCache& cache)
     : c_(c), o_(o), cache_(cache), session_(c, o.session, cache) {
-  const auto n = static_cast<std::size_t>(o.session.range.end);
-  written_.assign(n, false);
-  journaled_.resize(n);
+  budget_ = static_cast<std::uint64_t>(o.session.range.end);
+  written_.assign(static_cast<std::size_t>(budget_), false);
   if (session_.resuming()) {
     campaign::JournalStream js(session_.journal_path(), session_.header());
     std::vector<campaign::RunRecord> block;
@@ -92,7 +92,7 @@ Evaluator::Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o,
       for (auto& r : block) {
         written_[r.run] = true;
         r.chunks.clear();  // a reused evaluation needs its margin and point, not its history again
-        journaled_[r.run] = std::move(r);
+        journaled_[r.run] = std::move(r);  // the session checked the journal's run range
       }
   }
 }
@@ -101,26 +101,26 @@ Evaluator::~Evaluator() = default;
 
 std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const std::vector<std::vector<double>>& u) {
   const std::size_t n = u.size(), d = c_.dispersions.size(), extra = c_.extra_columns.size();
-  if (first_id + n > journaled_.size()) throw std::logic_error("search: evaluation beyond the budget");
+  if (first_id + n > budget_) throw std::logic_error("search: evaluation beyond the budget");
   std::vector<campaign::RunRecord> out(n);
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < n; ++i) {
-    auto& j = journaled_[first_id + i];
-    if (j) {
+    const auto j = journaled_.find(first_id + i);
+    if (j != journaled_.end()) {
       // The journal's evaluation of this id must be this point: a search is deterministic, so a
       // difference means the journal is another search's (the hash check makes that unlikely).
       for (std::size_t k = 0; k < d; ++k)
-        if (j->extra.size() != extra || j->extra[k] != u[i][k])
+        if (j->second.extra.size() != extra || j->second.extra[k] != u[i][k])
           throw InputError(o_.session.out, 0, "--resume", "the journal's evaluation " + std::to_string(first_id + i) +
                                                                 " is another point than this search asks for: start again with --force");
-      out[i] = std::move(*j);
-      j.reset();
+      out[i] = std::move(j->second);
+      journaled_.erase(j);
       ++reused_;
     } else {
       todo.push_back(i);
     }
   }
-  const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto& ret = c_.output.retention;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (std::size_t t = 0; t < todo.size(); ++t) {

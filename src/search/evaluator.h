@@ -5,7 +5,7 @@
 // without flying them again. A search is deterministic given its seed, so a resumed search asks for
 // the same points with the same ids, and picks up exactly where the journal ends.
 #include <cstdint>
-#include <optional>
+#include <unordered_map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -78,8 +78,9 @@ class Evaluator {
   EvaluatorOptions o_;
   model::SourceCache& cache_;
   campaign::OutputSession session_;
-  std::vector<std::optional<campaign::RunRecord>> journaled_;  // by id, from the journal at the start
-  std::vector<bool> written_;                                  // by id: in the journal
+  std::unordered_map<std::uint64_t, campaign::RunRecord> journaled_;  // by id: the journal's at the start, not yet reused
+  std::vector<bool> written_;                                         // by id (one bit each): in the journal
+  std::uint64_t budget_ = 0;
   long flown_ = 0, reused_ = 0;
 };
 

@@ -78,6 +78,8 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   eo.session.tool = "falsify";
   eo.threads = o.threads;
   eo.margin = margin;
+  // Signals are caught before the journal exists: a signal that finds the journal finds the handler.
+  const campaign::StopSignals signals;
   Evaluator ev(c, eo, cache);
 
   FalsifyResult res;
@@ -90,7 +92,6 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
     res.already_complete = true;
     return res;
   }
-  const campaign::StopSignals signals;
   Progress progress("falsify", o.quiet, o.budget);
 
   // Every evaluation goes through here, in id order: flown (or taken from the journal), journaled
@@ -138,14 +139,18 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   };
   const int threads_batch = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
-  if (o.method == FalsifyMethod::Random) {
-    // Uniform draws in batches of the thread count (the draws do not depend on the batching).
-    const campaign::DesignSampler mc(campaign::Design::MonteCarlo, o.seed, d, static_cast<std::size_t>(o.budget));
+  // Uniform draws for the rest of the budget, in batches of the thread count (the draws do not depend
+  // on the batching): random search, and what the lhs-* methods go on with when no key is continuous.
+  auto random_search = [&](std::uint64_t stream_offset) {
+    const campaign::DesignSampler mc(campaign::Design::MonteCarlo, o.seed + stream_offset, d, static_cast<std::size_t>(o.budget));
     while (!done()) {
       std::vector<std::vector<double>> us;
       for (int i = 0; i < threads_batch; ++i) us.push_back(to_box(mc.point(static_cast<std::uint64_t>(res.evaluations + i))));
       evaluate(us, 0, -1);
     }
+  };
+  if (o.method == FalsifyMethod::Random) {
+    random_search(0);
   } else if (o.method == FalsifyMethod::Crs2 || o.method == FalsifyMethod::DirectL || o.method == FalsifyMethod::Isres) {
     // Global methods over the whole box; a choice key is searched as its coordinate (one cell per category).
     std::vector<std::size_t> free;
@@ -190,7 +195,9 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
     so.stop = [&] { return done(); };
     so.initial_step = 0.25;
     so.xtol_rel = 1e-3;
+    if (free.empty()) random_search(1);  // only choice and const keys: nothing for a local method to move
     for (int restart = 0; !done() && !free.empty(); ++restart) {
+      const long before = res.evaluations;
       std::vector<double> start;
       if (static_cast<std::size_t>(restart) < order.size()) {
         start = starts[order[static_cast<std::size_t>(restart)]];
@@ -203,7 +210,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
       std::vector<double> lo, hi, x0;
       for (auto j : free) lo.push_back(box[j].lower), hi.push_back(box[j].upper), x0.push_back(start[j]);
       // A local run that stalls above 0 hands over to the next start: each gets at most
-      // local_budget simulations, and converges at 1e-3 of the box.
+      // local_budget simulations, and converges at a relative step of 1e-3.
       so.max_evals = static_cast<int>(std::min(o.budget - res.evaluations, local_budget));
       so.seed = static_cast<unsigned>((o.seed + static_cast<std::uint64_t>(restart)) & 0xffffffffu);
       const std::function<double(const std::vector<double>&)> f = [&](const std::vector<double>& x) {
@@ -214,6 +221,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
         return std::isnan(m) ? kNotFlownMargin : m;
       };
       solvers::minimize_search(f, x0, lo, hi, so);
+      if (res.evaluations == before && !done()) throw std::logic_error("falsify: a local run made no evaluation");
     }
   }
   progress.finish();
@@ -238,7 +246,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
     w.attribute("/falsify", "falsified", static_cast<std::int64_t>(res.falsified ? 1 : 0));
     w.attribute("/falsify", "evaluations", static_cast<std::int64_t>(res.evaluations));
     w.attribute("/falsify", "best_run", static_cast<std::int64_t>(res.best_run));
-    w.attribute("/falsify", "best_margin", res.best_margin);
+    w.attribute("/falsify", "best_margin", res.best_run >= 0 ? res.best_margin : std::nan(""));
     w.dataset("/falsify/trace_margin", res.trace, "1", "margin of each evaluation in order (= /runs/<margin>; NaN: not flown)");
     std::vector<double> best_so_far;
     double b = std::numeric_limits<double>::infinity();
@@ -257,17 +265,24 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
 std::string format_falsify(const FalsifyResult& r, bool json) {
   if (json) {
     JsonObject j;
-    j.boolean("falsified", r.falsified).num("simulations", static_cast<double>(r.evaluations)).num("best_margin", r.best_margin);
+    const double best = r.best_run >= 0 ? r.best_margin : std::nan("");  // null: no run had a margin
+    j.boolean("falsified", r.falsified).num("simulations", static_cast<double>(r.evaluations)).num("best_margin", best);
     j.num("best_run", static_cast<double>(r.best_run)).str("best_status", r.best_status).str("variant", r.variant);
     j.str("method", r.method).str("margin", r.margin).str("file", r.out);
     JsonObject inputs;
     for (std::size_t i = 0; i < r.best_values.size() && i < r.keys.size(); ++i) inputs.num(r.keys[i], r.best_values[i]);
     j.object("best_inputs", inputs);
-    j.str("replay", "ftcmc replay " + r.out + " --run " + std::to_string(r.best_run) + " --variant " + r.variant + " --out worst.h5");
+    if (r.best_run >= 0)
+      j.str("replay", "ftcmc replay " + r.out + " --run " + std::to_string(r.best_run) + " --variant " + r.variant + " --out worst.h5");
     return j.str() + "\n";
   }
   char line[512];
   std::string s;
+  if (r.best_run < 0) {
+    std::snprintf(line, sizeof line, "%s: not falsified for %s after %ld simulations (%s); no run had a %s (none was flown)\n",
+                  r.out.c_str(), r.variant.c_str(), r.evaluations, r.method.c_str(), r.margin.c_str());
+    return line;
+  }
   std::snprintf(line, sizeof line, "%s: %s for %s after %ld simulations (%s); smallest %s %.6g at run %ld (%s%s%s)\n", r.out.c_str(),
                 r.falsified ? "FALSIFIED" : "not falsified", r.variant.c_str(), r.evaluations, r.method.c_str(), r.margin.c_str(),
                 r.best_margin, r.best_run, r.best_status.c_str(), r.best_reason.empty() ? "" : ": ", r.best_reason.c_str());

@@ -59,7 +59,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   }
   const int margin = margin_index(o.margin);
   const long budget = evaluation_bound(o);
-  if (budget > 100000000) throw InputError("", 0, "--max-levels", "samples-per-level x max-levels exceeds 1e8 simulations");
+  if (budget > 10000000) throw InputError("", 0, "--max-levels", "samples-per-level x max-levels allows over 1e7 simulations");
   char p0_text[32];
   std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
   const std::vector<std::pair<std::string, std::string>> opts = {{"method", rare_method_name(o.method)},
@@ -81,6 +81,8 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   eo.session.tool = "rare";
   eo.threads = o.threads;
   eo.margin = margin;
+  // Signals are caught before the journal exists: a signal that finds the journal finds the handler.
+  const campaign::StopSignals signals;
   Evaluator ev(c, eo, cache);
 
   RareResult res;
@@ -94,7 +96,6 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     res.already_complete = true;
     return res;
   }
-  const campaign::StopSignals signals;
   Progress progress("rare", o.quiet, budget);
 
   // A batch is flown (or taken from the journal) and held until the algorithm has decided which of
@@ -173,7 +174,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     w.attribute("/rare", "max_levels", static_cast<std::int64_t>(o.max_levels));
     w.attribute("/rare", "seed", static_cast<std::int64_t>(o.seed));
     w.attribute("/rare", "worst_run", static_cast<std::int64_t>(res.worst_run));
-    w.attribute("/rare", "worst_margin", res.worst_margin);
+    w.attribute("/rare", "worst_margin", res.worst_run >= 0 ? res.worst_margin : std::nan(""));
     std::vector<double> thr, cp, gam, cov, acc, scale;
     std::vector<std::int64_t> samples, failures, evals;
     for (const LevelStats& l : e.levels) {
@@ -208,7 +209,7 @@ std::string format_rare(const RareResult& r, bool json) {
     std::vector<double> thr, cp;
     for (const auto& l : e.levels) thr.push_back(l.threshold), cp.push_back(l.conditional_probability);
     j.array("thresholds", thr).array("conditional_probabilities", cp);
-    j.num("worst_run", static_cast<double>(r.worst_run)).num("worst_margin", r.worst_margin).str("replay", replay);
+    if (r.worst_run >= 0) j.num("worst_run", static_cast<double>(r.worst_run)).num("worst_margin", r.worst_margin).str("replay", replay);
     return j.str() + "\n";
   }
   std::string s;
@@ -219,7 +220,7 @@ std::string format_rare(const RareResult& r, bool json) {
                 r.method.c_str(), r.samples_per_level, r.p0);
   s += line;
   if (!e.complete) {
-    std::snprintf(line, sizeof line, "  stopped: %s (raise --max-levels to go on)\n", stop_name(e.stop));
+    std::snprintf(line, sizeof line, "  stopped: %s (run again with a larger --max-levels and --force to go further)\n", stop_name(e.stop));
     s += line;
   }
   s += "  level  threshold     P(level)   CoV     gamma   acceptance  simulations\n";
@@ -229,8 +230,10 @@ std::string format_rare(const RareResult& r, bool json) {
                   l.gamma, l.acceptance_rate, static_cast<unsigned long long>(l.evaluations));
     s += line;
   }
-  std::snprintf(line, sizeof line, "smallest %s %.6g at run %ld; replay it: %s\n", r.margin.c_str(), r.worst_margin, r.worst_run, replay.c_str());
-  s += line;
+  if (r.worst_run >= 0) {
+    std::snprintf(line, sizeof line, "smallest %s %.6g at run %ld; replay it: %s\n", r.margin.c_str(), r.worst_margin, r.worst_run, replay.c_str());
+    s += line;
+  }
   return s;
 }
 

@@ -1,5 +1,8 @@
 #include "solvers/nlopt_minimize.h"
 
+#include <cmath>
+#include <exception>
+
 #include <nlopt.hpp>
 
 namespace ftcmc::solvers {
@@ -50,11 +53,19 @@ struct SearchData {
   const SearchOptions* o;
   nlopt::opt* opt;
   SearchResult* best;
+  std::exception_ptr error;  // NLopt's wrapper swallows what the objective throws: kept here, rethrown after
 };
 
 double search_thunk(const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) {
   auto& d = *static_cast<SearchData*>(data);
-  const double v = (*d.f)(x);
+  double v = 0;
+  try {
+    v = (*d.f)(x);
+  } catch (...) {
+    d.error = std::current_exception();
+    d.opt->force_stop();
+    return HUGE_VAL;
+  }
   ++d.best->evaluations;
   if (d.best->evaluations == 1 || v < d.best->f) d.best->f = v, d.best->x = x;
   if (v <= d.o->stopval) d.best->reached_stopval = true;
@@ -83,7 +94,7 @@ SearchResult minimize_search(const std::function<double(const std::vector<double
   nlopt::srand(o.seed);
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
-  SearchData data{&f, &o, &opt, &best};
+  SearchData data{&f, &o, &opt, &best, nullptr};
   opt.set_min_objective(search_thunk, &data);
   opt.set_maxeval(o.max_evals);
   opt.set_xtol_rel(o.xtol_rel);
@@ -95,10 +106,11 @@ SearchResult minimize_search(const std::function<double(const std::vector<double
   try {
     opt.optimize(x, fx);
   } catch (const nlopt::forced_stop&) {
-    // stopval reached, or stopped from outside: best holds the result
+    // stopval reached, stopped from outside, or the objective threw (rethrown below)
   } catch (const std::exception&) {
     // a roundoff-limited or failed step: the best point so far stands
   }
+  if (data.error) std::rethrow_exception(data.error);
   return best;
 }
 

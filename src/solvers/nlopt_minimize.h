@@ -51,7 +51,8 @@ struct SearchResult {
   bool reached_stopval = false;
 };
 
-/// Bounded derivative-free minimisation that stops at f <= stopval or after max_evals.
+/// Bounded derivative-free minimisation that stops at f <= stopval or after max_evals. An exception
+/// thrown by f ends the search and is rethrown to the caller.
 SearchResult minimize_search(const std::function<double(const std::vector<double>&)>& f, std::vector<double> x0,
                              const std::vector<double>& lower, const std::vector<double>& upper, const SearchOptions& o);
 

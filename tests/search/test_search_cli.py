@@ -21,8 +21,10 @@ from ftcmc_files import CLI, ftcmc, same_file  # noqa: E402
 
 # The hard box with small levels: 3 levels of 100 samples (about 300 simulations) reach p_f ~ 1e-2.
 RARE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "100", "--max-levels", "4", "--seed", "3")
-# A margin smoke cannot push to 0 in a few runs, so the search spends its whole budget.
-FALSIFY_FULL = ("falsify", "smoke", "--variant", "ndi_rbf_ndo", "--margin", "margin_altitude", "--budget", "24", "--seed", "5")
+# A margin smoke cannot push to 0 in a few runs, so the search spends its whole budget; no histories,
+# so that every journal record has about the same size (~600 bytes).
+FALSIFY_FULL = ("falsify", "smoke", "--variant", "ndi_rbf_ndo", "--margin", "margin_altitude", "--budget", "24", "--seed", "5",
+                "--set", "output.histories=none")
 
 
 def kill_when_journal_has(cmd, journal, min_bytes, timeout=120):
@@ -86,7 +88,7 @@ class Search(unittest.TestCase):
     def test_falsify_method_comparison_runs_for_every_method(self):
         for method in ("lhs-cobyla", "lhs-bobyqa", "lhs-sbplx", "crs2", "direct-l", "isres", "random"):
             out = self.path(f"{method}.h5")
-            code, text = ftcmc(*FALSIFY_FULL[:-4], "--budget", "12", "--method", method, "--out", out, "--json", "--quiet")
+            code, text = ftcmc(*FALSIFY_FULL[:6], "--budget", "12", "--method", method, "--out", out, "--json", "--quiet")
             self.assertEqual(code, 0, method + ": " + text)
             r = json.loads(text)
             with h5py.File(out) as f:
@@ -95,9 +97,14 @@ class Search(unittest.TestCase):
                 m = f["runs/margin_altitude"][()]
                 self.assertEqual(len(m), r["simulations"])
                 self.assertEqual(r["best_margin"], np.nanmin(m))
-                # Every point lies in the box.
-                loe = f["runs/faults.elevator.loe"][()]
-                self.assertTrue(np.all((loe >= 0) & (loe <= 0.8)), method)
+                self.assertEqual(r["best_run"], int(np.nanargmin(m)))
+                # Not falsified: the whole budget was spent.
+                self.assertFalse(r["falsified"], method)
+                self.assertEqual(r["simulations"], 12, method)
+                # Every point's coordinates lie in [0, 1) and are those of the value applied.
+                u = f["runs/u(faults.elevator.loe)"][()]
+                self.assertTrue(np.all((u >= 0) & (u < 1)), method)
+                np.testing.assert_allclose(f["runs/faults.elevator.loe"][()], 0.8 * u, rtol=1e-12, atol=1e-15)
 
     def test_falsify_is_the_same_for_any_thread_count(self):
         a, b = self.path("t1.h5"), self.path("t2.h5")
@@ -109,11 +116,30 @@ class Search(unittest.TestCase):
         same_file(self, a, b, self.dir)
         self.replays(a, 17, "ndi_rbf_ndo")
 
+    def test_falsify_cut_at_the_first_counterexample_is_the_same_for_any_thread_count(self):
+        # Random search on smoke for ndi fails within a few draws: a batch as wide as the threads is cut
+        # after its first counterexample, so the file must not depend on the width.
+        outs = []
+        for threads in ("1", "2", "3"):
+            out = self.path(f"cut{threads}.h5")
+            code, text = ftcmc("falsify", "smoke", "--variant", "ndi", "--method", "random", "--budget", "40", "--seed", "2",
+                               "--threads", threads, "--out", out, "--json", "--quiet")
+            self.assertEqual(code, 0, text)
+            self.assertTrue(json.loads(text)["falsified"])
+            outs.append(out)
+        with h5py.File(outs[0]) as f:
+            m = f["runs/safety_margin"][()]
+            self.assertLessEqual(m[-1], 0)
+            self.assertTrue(np.all(m[:-1] > 0))
+        for other in outs[1:]:
+            same_file(self, outs[0], other, self.dir)
+
     def test_falsify_resumes_after_kill(self):
         ref, out = self.path("ref.h5"), self.path("k.h5")
         code, text = ftcmc(*FALSIFY_FULL, "--out", ref, "--quiet")
         self.assertEqual(code, 0, text)
-        self.assertTrue(kill_when_journal_has((*FALSIFY_FULL, "--out", out, "--quiet"), out + ".journal", 6000))
+        # The start batch is 6 records (budget / 4); ~15 records of ~600 bytes puts the kill in the local phase.
+        self.assertTrue(kill_when_journal_has((*FALSIFY_FULL, "--out", out, "--quiet"), out + ".journal", 9000))
         self.assertFalse(os.path.exists(out))
         code, text = ftcmc(*FALSIFY_FULL, "--out", out, "--quiet")
         self.assertEqual(code, 2, text)  # the journal is there: a fresh run is refused
@@ -144,6 +170,7 @@ class Search(unittest.TestCase):
         # A search file is no campaign shard.
         code, text = ftcmc("merge", "--out", self.path("m.h5"), out)
         self.assertEqual(code, 2, text)
+        self.assertIn("search", text)
 
     # rare
 
@@ -195,23 +222,54 @@ class Search(unittest.TestCase):
             self.assertEqual(code, 0, text)
         same_file(self, a, b, self.dir)
 
-    def test_rare_resumes_after_kill_inside_a_level(self):
+    def test_rare_resumes_after_kills_and_an_interrupt(self):
         ref, out = self.path("ref.h5"), self.path("k.h5")
         code, text = ftcmc(*RARE, "--out", ref, "--quiet")
         self.assertEqual(code, 0, text)
         with h5py.File(ref) as f:
             n = len(f["runs/run"])
+            self.assertGreaterEqual(int(f["runs/level"][()].max()), 2, "the kill inside level 1 needs a run of 3 levels")
         journal = out + ".journal"
-        # Two kills: one while level 0's batch flies (the journal holds its header only), one inside
-        # level 1 (after level 0's 100 records, ~110 kB, and two of level 1's nine batches of 10).
-        self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--quiet"), journal, 1))
-        self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--resume", "--quiet"), journal, 130000))
+        # 1. SIGINT: the batch in flight finishes and is journaled, then the run stops with exit 130 and
+        #    says how many simulations the journal keeps. The handler is installed before the journal is
+        #    created, so the signal is sent after the journal appears; one that lands before the first
+        #    batch keeps none, and the run is started again with a longer delay.
+        kept, delay = 0, 0.0
+        while kept == 0:
+            self.assertLess(delay, 60, "no SIGINT landed inside a batch")
+            if os.path.exists(journal):
+                os.remove(journal)  # the last attempt's, empty: the wait below must see the new one appear
+            p = subprocess.Popen([CLI, *RARE, "--out", out], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            t0 = time.time()
+            while not os.path.exists(journal) and time.time() - t0 < 120 and p.poll() is None:
+                time.sleep(0.002)
+            time.sleep(delay)
+            p.send_signal(signal.SIGINT)
+            _, err = p.communicate(timeout=120)
+            self.assertEqual(p.returncode, 130, err)
+            kept = int(err.split("interrupted after ")[1].split()[0])
+            delay = 2 * delay + 0.05
+        self.assertLess(kept, n)
+        per_record = os.path.getsize(journal) / kept
+        # 2. kill -9 thirty records later, inside a level's chains (batches of 10).
+        self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--resume", "--quiet"), journal,
+                                              os.path.getsize(journal) + 30 * per_record))
         code, text = ftcmc(*RARE, "--out", out, "--resume")
         self.assertEqual(code, 0, text)
         self.assertFalse(os.path.exists(journal))
         same_file(self, ref, out, self.dir)
         with h5py.File(out) as f:
             self.assertEqual(len(f["runs/run"]), n)
+
+    def test_rare_resumes_after_kill_inside_level_0(self):
+        ref, out = self.path("ref.h5"), self.path("k0.h5")
+        code, text = ftcmc(*RARE, "--out", ref, "--quiet")
+        self.assertEqual(code, 0, text)
+        # The journal holds its header only while level 0's batch flies.
+        self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--quiet"), out + ".journal", 1))
+        code, text = ftcmc(*RARE, "--out", out, "--resume", "--quiet")
+        self.assertEqual(code, 0, text)
+        same_file(self, ref, out, self.dir)
 
     def test_rare_refuses_bad_input_and_writes_nothing(self):
         out = self.path("bad.h5")
