@@ -63,3 +63,8 @@ set_tests_properties(analysis.python PROPERTIES
 add_test(NAME search.cli COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/search/test_search_cli.py -v)
 set_tests_properties(search.cli PROPERTIES
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)
+
+# The shipped laws against the digests recorded before they moved behind control::Controller.
+add_test(NAME sim.paper_identity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sim/paper_identity.py check)
+set_tests_properties(sim.paper_identity PROPERTIES
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)

@@ -20,12 +20,10 @@ bool is_campaign_key(const std::string& k) {
   return false;
 }
 
-sim::Variant parse_variant(const std::string& v, IniReader& r) {
-  if (v == "ndi") return sim::Variant::Ndi;
-  if (v == "ndi_rbf") return sim::Variant::NdiRbf;
-  if (v == "ndi_ndo") return sim::Variant::NdiNdo;
-  if (v == "ndi_rbf_ndo") return sim::Variant::NdiRbfNdo;
-  r.fail("campaign.variants", "'" + escaped_excerpt(v) + "' is not one of: ndi, ndi_rbf, ndi_ndo, ndi_rbf_ndo");
+const std::string& parse_variant(const std::string& v, IniReader& r) {
+  const auto& laws = control::controller_registry();
+  if (!laws.find(v)) r.fail("campaign.variants", "'" + escaped_excerpt(v) + "' is not a registered controller (" + laws.names() + ")");
+  return v;
 }
 
 // The scenario text with the given overrides applied, each keeping its origin.
@@ -47,7 +45,7 @@ IniDoc scenario_doc(const campaign::CampaignSpec& c, const std::vector<campaign:
 }  // namespace
 
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
-                                sim::Variant v, std::uint64_t run, model::SourceCache* cache) {
+                                const std::string& v, std::uint64_t run, model::SourceCache* cache) {
   sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
   s.controller.variant = v;
   s.seed = c.seed;
@@ -112,7 +110,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     for (std::string v; std::getline(ss, v, ',');) {
       v = io::trim(v);
       if (v.empty()) r.fail("campaign.variants", "empty name in the list (two commas, or a trailing comma)");
-      const sim::Variant var = parse_variant(v, r);
+      const std::string& var = parse_variant(v, r);
       for (auto x : c.variants)
         if (x == var) r.fail("campaign.variants", "variant '" + v + "' listed twice");
       c.variants.push_back(var);

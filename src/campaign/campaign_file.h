@@ -26,6 +26,6 @@ campaign::CampaignSpec read_campaign(const io::IniDoc& doc, const std::string& b
 
 /// The scenario of run k for one variant, with its overrides applied and parsed.
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
-                                sim::Variant v, std::uint64_t run, model::SourceCache* cache);
+                                const std::string& v, std::uint64_t run, model::SourceCache* cache);
 
 }  // namespace ftcmc::campaign

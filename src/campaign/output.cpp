@@ -308,7 +308,7 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
   char schema[20];
   std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
   std::string vnames, dkeys;
-  for (auto v : c.variants) vnames += (vnames.empty() ? "" : ",") + std::string(sim::variant_name(v));
+  for (const auto& v : c.variants) vnames += (vnames.empty() ? "" : ",") + v;
   for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
   std::map<std::string, std::string> a = {
       {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
@@ -352,7 +352,9 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   using CT = H5Writer::ColumnType;
   auto c_run = w.column("/runs/run", CT::Int64, "1", "run index k");
   auto c_var = w.column("/runs/variant", CT::Int64, "1", "variant index into /summary/variants");
-  auto c_vname = w.column("/runs/variant_name", CT::String, "", "controller variant", 12);
+  std::size_t vname_width = 12;  // the shipped names fit; a longer registered name widens the column
+  for (const auto& v : c.variants) vname_width = std::max(vname_width, v.size());
+  auto c_vname = w.column("/runs/variant_name", CT::String, "", "controller variant", vname_width);
   auto c_seed = w.column("/runs/seed", CT::Int64, "1", "campaign seed; streams derive from (seed, run, name)");
   auto c_status = w.column("/runs/status", CT::Int64, "1", "run status (enum attribute)");
   w.attribute("/runs/status", "enum", status_enum());
@@ -414,7 +416,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
       check_order(r);
       run[i] = r.run;
       var[i] = r.variant;
-      vn[i] = sim::variant_name(c.variants[r.variant]);
+      vn[i] = c.variants[r.variant];
       st[i] = r.status;
       sn[i] = sim::status_name(static_cast<sim::RunStatus>(r.status));
       tf[i] = r.t_fail;
@@ -479,7 +481,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   }
 
   std::vector<std::string> vlist;
-  for (auto v : c.variants) vlist.push_back(sim::variant_name(v));
+  for (const auto& v : c.variants) vlist.push_back(v);
   const CampaignSummary s = summarize(WriterRows(w, rep.records), vlist, complete, range.begin, range.end, out);
   write_summary(w, s);
   if (add) add(w);

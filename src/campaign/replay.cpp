@@ -37,13 +37,13 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   if (variant) {
     bool found = false;
     for (std::uint32_t i = 0; i < c.variants.size(); ++i)
-      if (*variant == sim::variant_name(c.variants[i])) vi = i, found = true;
+      if (*variant == c.variants[i]) vi = i, found = true;
     if (!found) throw InputError(file, 0, "--variant", "'" + escaped_excerpt(*variant) + "' is not a variant of this campaign");
   }
 
   ReplayResult res;
   res.run = k;
-  res.variant = sim::variant_name(c.variants[vi]);
+  res.variant = c.variants[vi];
   res.scenario_text = c.scenario_text;
   // The file's row for (k, variant).
   const auto runs = f.ints("/runs/run"), vars = f.ints("/runs/variant");

@@ -65,7 +65,7 @@ struct CampaignSpec {
   long base_points = 0;  ///< Saltelli: N, the campaign file's runs
   std::uint64_t seed = 0;
   Design design = Design::MonteCarlo;
-  std::vector<sim::Variant> variants;
+  std::vector<std::string> variants;  ///< registered controller names
   std::vector<Dispersion> dispersions;
   OutputOptions output;
   /// Design::Points (a search's file): the search ("falsify" or "subset"), its options as written

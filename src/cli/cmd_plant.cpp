@@ -142,13 +142,13 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
         {"created", utc_now()}, {"command", command_line("simulate", args)}, {"scenario", ls.path}, {"scenario_text", ls.text},
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
-        {"variant", sim::variant_name(sc.controller.variant)}, {"status", sim::status_name(r.status)},
+        {"variant", sc.controller.variant}, {"status", sim::status_name(r.status)},
         {"reason", r.reason}};
     sim::write_run_h5(out, r, m, attrs);
   }
   if (!vm.count("quiet")) {
     const double d = 180.0 / 3.14159265358979323846;
-    std::printf("%s, variant %s, %.2f s flown: %s%s%s\n", ls.path.c_str(), sim::variant_name(sc.controller.variant), r.t_end_s,
+    std::printf("%s, variant %s, %.2f s flown: %s%s%s\n", ls.path.c_str(), sc.controller.variant.c_str(), r.t_end_s,
                 sim::status_name(r.status), r.reason.empty() ? "" : " - ", r.reason.c_str());
     std::printf("NDO: l1 = %.4g, l2 = %.4g (each axis); eigenvalues", r.ndo.gains.l1[0], r.ndo.gains.l2[0]);
     for (const auto& e : r.ndo.eigenvalues) std::printf(" %.4g%+.4gj", e.real(), e.imag());

@@ -1,7 +1,8 @@
 #pragma once
 // Time-scheduled faults: actuator (eq. 3: delta_applied = delta - gamma delta + b_fa(t)), stuck and
 // hard-over surfaces, throttle loss of effectiveness, gyro faults (omega_m = omega + f_s) and pitot
-// icing. Pure functions of time and the command; no hidden state.
+// icing. Pure functions of time and the command; the one piece of state, where a stuck surface
+// froze, is ActuatorFaultState's.
 #include <array>
 #include <limits>
 
@@ -85,6 +86,35 @@ struct FaultSet {
   }
   /// Earliest onset of any fault (kNever if none): metrics are measured from here.
   double first_onset() const;
+  /// The commands after the actuator faults (eq. 3, hard-over, throttle loss), before the servos.
+  void effective_commands(double t, const double cmd[4], double out[4]) const {
+    for (int j = 0; j < 3; ++j) out[j] = surface[j].effective_command(t, cmd[j]);
+    out[3] = throttle_command(t, cmd[3]);
+  }
+};
+
+/// Per-run state of the actuator faults: a stuck surface stays where its servo had it when it stuck.
+class ActuatorFaultState {
+ public:
+  /// After the servos: holds each stuck surface (pos, updated) at its latched position, and returns
+  /// the true actuator fault delta_fa = what the surface does - what the law commanded.
+  Eigen::Vector3d hold_stuck(const FaultSet& f, double t, const double commanded[3], const double faulty[3], double* const pos[3]) {
+    Eigen::Vector3d fa;
+    for (int j = 0; j < 3; ++j) {
+      if (f.surface[j].is_stuck(t)) {
+        if (!latched_[j]) latched_[j] = true, stuck_pos_[j] = *pos[j];
+        *pos[j] = stuck_pos_[j];
+        fa[j] = stuck_pos_[j] - commanded[j];
+      } else {
+        fa[j] = faulty[j] - commanded[j];
+      }
+    }
+    return fa;
+  }
+
+ private:
+  std::array<double, 3> stuck_pos_{};
+  std::array<bool, 3> latched_{};
 };
 
 }  // namespace ftcmc::faults

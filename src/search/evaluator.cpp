@@ -24,8 +24,8 @@ campaign::CampaignSpec search_campaign(const campaign::CampaignSpec& base, const
   bool flies = false;
   std::string names;
   for (auto v : base.variants) {
-    flies = flies || variant == sim::variant_name(v);
-    names += (names.empty() ? "" : ", ") + std::string(sim::variant_name(v));
+    flies = flies || variant == v;
+    names += (names.empty() ? "" : ", ") + v;
   }
   if (!flies) throw InputError(base.path, 0, "--variant", "'" + escaped_excerpt(variant) + "' is not a variant of this campaign (" + names + ")");
   if (base.dispersions.empty()) throw InputError(base.path, 0, "dispersions", "the campaign disperses no key: there is nothing to search");

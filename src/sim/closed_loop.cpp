@@ -1,5 +1,6 @@
 #include "sim/closed_loop.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -8,16 +9,6 @@
 #include "model/actuators.h"
 
 namespace ftcmc::sim {
-
-const char* variant_name(Variant v) {
-  switch (v) {
-    case Variant::Ndi: return "ndi";
-    case Variant::NdiRbf: return "ndi_rbf";
-    case Variant::NdiNdo: return "ndi_ndo";
-    case Variant::NdiRbfNdo: return "ndi_rbf_ndo";
-  }
-  return "?";
-}
 
 namespace {
 // Channel order; the row written by the loop follows it.
@@ -58,15 +49,15 @@ std::vector<Channel> closed_loop_channels() {
   set(kFaE, "actuator_fault_e", "rad", "true elevator fault delta_fa");
   set(kFaA, "actuator_fault_a", "rad", "true aileron fault delta_fa");
   set(kFaR, "actuator_fault_r", "rad", "true rudder fault delta_fa");
-  set(kFaEstE, "actuator_fault_est_e", "rad", "estimated elevator fault (RBF)");
-  set(kFaEstA, "actuator_fault_est_a", "rad", "estimated aileron fault (RBF)");
-  set(kFaEstR, "actuator_fault_est_r", "rad", "estimated rudder fault (RBF)");
+  set(kFaEstE, "actuator_fault_est_e", "rad", "estimated elevator fault (the law's; NaN if it makes none)");
+  set(kFaEstA, "actuator_fault_est_a", "rad", "estimated aileron fault (the law's; NaN if it makes none)");
+  set(kFaEstR, "actuator_fault_est_r", "rad", "estimated rudder fault (the law's; NaN if it makes none)");
   set(kGfP, "gyro_fault_p", "rad/s", "true roll-gyro fault f_s");
   set(kGfQ, "gyro_fault_q", "rad/s", "true pitch-gyro fault f_s");
   set(kGfR, "gyro_fault_r", "rad/s", "true yaw-gyro fault f_s");
-  set(kGfEstP, "gyro_fault_est_p", "rad/s", "estimated roll-gyro fault (NDO)");
-  set(kGfEstQ, "gyro_fault_est_q", "rad/s", "estimated pitch-gyro fault (NDO)");
-  set(kGfEstR, "gyro_fault_est_r", "rad/s", "estimated yaw-gyro fault (NDO)");
+  set(kGfEstP, "gyro_fault_est_p", "rad/s", "estimated roll-gyro fault (the law's; NaN if it makes none)");
+  set(kGfEstQ, "gyro_fault_est_q", "rad/s", "estimated pitch-gyro fault (the law's; NaN if it makes none)");
+  set(kGfEstR, "gyro_fault_est_r", "rad/s", "estimated yaw-gyro fault (the law's; NaN if it makes none)");
   set(kEta, "eta_ice", "1", "icing severity");
   set(kVa, "Va", "m/s", "airspeed");
   set(kVaM, "Va_meas", "m/s", "measured airspeed (pitot)");
@@ -123,15 +114,11 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   };
 
-  const Variant variant = s.controller.variant;
   const double Ts = 1.0 / s.control_rate_hz;
   const long n_steps = control_steps(s);
   const long log_every = log_every_steps(s);
   if (log) res.series.reserve(static_cast<std::size_t>(history_samples(s) + 1));
 
-  // Controller's model: the same aircraft, clean (no icing, no faults).
-  const model::AeroCoeffs& C_clean = ac.aero;
-  const Eigen::Matrix3d I = control::inertia_matrix(ac);
   const model::InertiaGammas gammas = model::inertia_gammas(ac);
   const model::ServoFactors servo = model::servo_factors(ac.actuators, 1.0 / s.control_rate_hz);
   const Eigen::Vector3d limits(ac.actuators.elevator.max_rad, ac.actuators.aileron.max_rad, ac.actuators.rudder.max_rad);
@@ -147,18 +134,25 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   model::DrydenGust dryden(s.dryden);
   const model::EulerStateVec xe0 = model::euler_from_state(res.trim.state);
   control::ReferenceGenerator ref(s.reference, xe0.segment<3>(6), s.trim.Va, ac.gravity);
-  control::RbfCompensator rbf(s.controller.rbf);
-  observer::Ndo ndo(res.ndo.gains);
-  control::AirspeedHold hold(s.controller.airspeed, s.trim.Va, res.trim.controls.delta_t);
+
+  // The law's model is the same aircraft, clean: no icing, no faults (the icing and the faults act
+  // on the plant only, through s.icing and s.faults).
+  control::ControllerContext ctx;
+  ctx.aircraft = &ac;
+  ctx.trim = &res.trim;
+  ctx.Va_trim = s.trim.Va;
+  ctx.dt_s = Ts;
+  ctx.config = &s.controller;
+  ctx.ndo = &res.ndo;
+  const auto configured = s.controller.configured.find(s.controller.variant);
+  const std::unique_ptr<control::Controller> law =
+      (configured != s.controller.configured.end() ? configured->second : control::controller_factory(s.controller.variant))(ctx);
+  faults::ActuatorFaultState fault_state;
 
   model::StateVec x = res.trim.state;
   model::Controls applied = res.trim.controls;
   model::Environment env;
   env.wind_NED = s.wind_NED;
-  double delta_t_cmd = res.trim.controls.delta_t;
-  Eigen::Vector3d omega_c_prev = Eigen::Vector3d::Zero(), omega_c_dot = Eigen::Vector3d::Zero();
-  std::array<double, 3> stuck_pos{};
-  std::array<bool, 3> stuck_latched{};
   bool first = true;
 
   for (long k = 0; k <= n_steps; ++k) {
@@ -166,63 +160,23 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     const model::AirData air = model::air_data(x, env);
     const model::EulerStateVec xe = model::euler_from_state(x);  // once per step: sensors, monitor, log
     const sensors::Measurements m = sens.sample(t, Ts, x, xe.segment<3>(6), air, s.faults);
-
-    // NDO: gyro-fault estimate and corrected rates.
-    if (first) ndo.reset(m.Phi_m);
-    Eigen::Vector3d f_hat = Eigen::Vector3d::Zero();
-    const control::EulerRateMatrices Cm = control::euler_rate_matrices(m.Phi_m[0], m.Phi_m[1]);  // shared
-    if (uses_ndo(variant)) f_hat = ndo.fault_estimate(Cm.Cn_inv);
-    const Eigen::Vector3d omega_hat = m.omega_m - f_hat;
-
-    // Reference and NDI.
     const control::AttitudeReference r = ref.step(t, Ts);
-    const Eigen::Vector3d omega_c = control::ndi_outer(Cm.Cn_inv, m.Phi_m, r.Phi_d, r.Phi_dot_d, s.controller.ndi);
-    if (s.controller.omega_c_dot_feedforward && !first) {
-      const double a = Ts / (s.controller.omega_c_dot_tau_s + Ts);
-      omega_c_dot += a * ((omega_c - omega_c_prev) / Ts - omega_c_dot);
-    }
-    omega_c_prev = omega_c;
-    model::AirData air_m{m.Va_m, m.alpha_m, m.beta_m};
-    const model::MomentModel mm = model::moment_model(ac, C_clean, air_m, omega_hat, delta_t_cmd);
-    const Eigen::Vector3d delta_nom = control::ndi_inner(I, mm, omega_hat, omega_c, omega_c_dot, s.controller.ndi);
 
-    // RBF compensation of the actuator faults.
-    Eigen::Vector3d delta_hat = Eigen::Vector3d::Zero();
-    control::RbfFeatures phi;
-    const Eigen::Vector3d z = delta_nom.cwiseQuotient(limits);
-    if (uses_rbf(variant)) {
-      phi = rbf.features(z, omega_hat);
-      delta_hat = rbf.estimate(phi);
-    }
-    const Eigen::Vector3d unsat = delta_nom - delta_hat;
-    const Eigen::Vector3d delta_cmd = unsat.cwiseMax(-limits).cwiseMin(limits);
-    if (uses_rbf(variant)) {
-      // Anti-windup: hold a surface's weights while its command is saturated.
-      const bool frozen[3] = {std::abs(unsat[0]) > limits[0], std::abs(unsat[1]) > limits[1], std::abs(unsat[2]) > limits[2]};
-      rbf.adapt(phi, omega_c - omega_hat, mm.M_adelta, Ts, frozen);
-    }
-    delta_t_cmd = hold.step(m.Va_m, Ts);
-    if (uses_ndo(variant)) ndo.step(Cm.Cn, m.Phi_m, m.omega_m, Ts);
+    const control::ControllerOutput u_law = law->step({t, Ts, &m, &r});
+    const Eigen::Vector3d delta_cmd = u_law.surface_cmd_rad.cwiseMax(-limits).cwiseMin(limits);
+    const double delta_t_cmd = std::clamp(u_law.throttle_cmd, 0.0, 1.0);
+    const Eigen::Vector3d unsat = u_law.surface_unsat_rad.array().isNaN().select(u_law.surface_cmd_rad, u_law.surface_unsat_rad);
+    const Eigen::Vector3d& delta_hat = u_law.actuator_fault_est_rad;
+    const Eigen::Vector3d& f_hat = u_law.gyro_fault_est_rad_s;
 
-    // Actuator faults, then the servos.
-    const model::Controls cmd{delta_cmd[0], delta_cmd[1], delta_cmd[2], delta_t_cmd};
-    const model::Controls faulty{s.faults.surface[0].effective_command(t, cmd.delta_e),
-                                 s.faults.surface[1].effective_command(t, cmd.delta_a),
-                                 s.faults.surface[2].effective_command(t, cmd.delta_r),
-                                 s.faults.throttle_command(t, cmd.delta_t)};
+    // Actuator faults, then the servos, then stuck surfaces held.
+    const double cmd_v[4] = {delta_cmd[0], delta_cmd[1], delta_cmd[2], delta_t_cmd};
+    double faulty_v[4];
+    s.faults.effective_commands(t, cmd_v, faulty_v);
+    const model::Controls faulty{faulty_v[0], faulty_v[1], faulty_v[2], faulty_v[3]};
     applied = first ? model::clamp_controls(ac.actuators, applied) : model::servo_step(ac.actuators, servo, applied, faulty, Ts);
-    double* pos[3] = {&applied.delta_e, &applied.delta_a, &applied.delta_r};
-    const double faulty_v[3] = {faulty.delta_e, faulty.delta_a, faulty.delta_r};
-    double fa_true[3];
-    for (int j = 0; j < 3; ++j) {
-      if (s.faults.surface[j].is_stuck(t)) {
-        if (!stuck_latched[j]) stuck_latched[j] = true, stuck_pos[j] = *pos[j];
-        *pos[j] = stuck_pos[j];
-        fa_true[j] = stuck_pos[j] - delta_cmd[j];
-      } else {
-        fa_true[j] = faulty_v[j] - delta_cmd[j];
-      }
-    }
+    double* const pos[3] = {&applied.delta_e, &applied.delta_a, &applied.delta_r};
+    const Eigen::Vector3d fa_true = fault_state.hold_stuck(s.faults, t, cmd_v, faulty_v, pos);
     first = false;
 
     StepSample ms;
@@ -234,7 +188,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     ms.h = -x[model::idx::pd];
     ms.delta_unsat = unsat;
     ms.delta_limit = limits;
-    ms.fa_true = Eigen::Vector3d(fa_true[0], fa_true[1], fa_true[2]);
+    ms.fa_true = fa_true;
     ms.fa_est = delta_hat;
     ms.fs_true = s.faults.gyro_fault(t);
     ms.fs_est = f_hat;

@@ -1,13 +1,12 @@
 #pragma once
-// The full closed loop of the seed paper at a fixed control rate (zero-order hold on the commands):
-// sensors -> NDO -> reference -> NDI outer/inner -> RBF compensation -> airspeed hold -> actuator
-// faults -> servos -> plant integrated over the period. Pure: no I/O, all randomness from the seeds.
+// The closed loop at a fixed control rate (zero-order hold on the commands): sensors -> reference
+// -> the control law (control::Controller, chosen by name) -> actuator faults -> servos -> plant
+// integrated over the period. Pure: no I/O, all randomness from the seeds.
 #include <cstdint>
+#include <map>
 #include <string>
 
-#include "control/airspeed_hold.h"
-#include "control/ndi.h"
-#include "control/rbf.h"
+#include "control/controller.h"
 #include "control/reference.h"
 #include "faults/faults.h"
 #include "model/atmosphere.h"
@@ -21,19 +20,10 @@
 
 namespace ftcmc::sim {
 
-enum class Variant { Ndi, NdiRbf, NdiNdo, NdiRbfNdo };
-const char* variant_name(Variant v);
-inline bool uses_rbf(Variant v) { return v == Variant::NdiRbf || v == Variant::NdiRbfNdo; }
-inline bool uses_ndo(Variant v) { return v == Variant::NdiNdo || v == Variant::NdiRbfNdo; }
-
-struct ControllerParams {
-  Variant variant = Variant::NdiRbfNdo;
-  control::NdiGains ndi;
-  bool omega_c_dot_feedforward = false;  ///< add I omega_c_dot to the inner loop (the paper has none)
-  double omega_c_dot_tau_s = 0.02;       ///< low-pass on the differenced omega_c
-  control::RbfParams rbf;
-  observer::NdoDesignRequest ndo;
-  control::AirspeedHoldGains airspeed;
+/// The law of a run: its name and the shipped laws' settings, and the factories the scenario file
+/// configured, by law name (a law missing here flies with its registered defaults).
+struct ControllerParams : control::ControllerConfig {
+  std::map<std::string, control::ControllerFactory> configured;
 };
 
 /// What a run keeps of its history: every log_rate sample, the whole run thinned to at most

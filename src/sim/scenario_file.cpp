@@ -244,6 +244,7 @@ constexpr std::pair<const char*, const char*> kKeyUnits[] = {
     {"sensors.attitude_noise_deg", "deg"}, {"sensors.pitot_noise_pa", "Pa"}, {"sensors.airdata_noise_deg", "deg"},
     {"controller.variant", ""}, {"controller.lambda_phi", "1/s"}, {"controller.lambda_omega", "1/s"},
     {"controller.omega_c_dot_feedforward", ""}, {"controller.omega_c_dot_tau", "s"},
+    {"indi.filter_wn", "rad/s"}, {"indi.filter_zeta", "1"}, {"indi.lambda_omega", "1/s"},
     {"airspeed.kp", "1/(m/s)"}, {"airspeed.ki", "1/m"},
     {"rbf.law", ""}, {"rbf.input", ""}, {"rbf.centres", "1"}, {"rbf.centre_min", "1"}, {"rbf.centre_max", "1"},
     {"rbf.width", "1"}, {"rbf.rate_scale", "rad/s"}, {"rbf.constant_unit", ""}, {"rbf.gamma", "1"},
@@ -284,6 +285,9 @@ std::optional<std::string> scenario_key_units(const std::string& key) {
   }
   for (const auto& [pattern, units] : kKeyUnits)
     if (matches(pattern, key)) return std::string(units);
+  for (const auto& law : control::controller_registry().all())
+    for (const auto& [k, units] : law.key_units)
+      if (k == key) return units;
   return std::nullopt;
 }
 
@@ -395,8 +399,10 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
 
   // Controller.
   auto& c = s.controller;
-  const std::string v = R.choice("controller.variant", {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo"}, "ndi_rbf_ndo");
-  c.variant = v == "ndi" ? sim::Variant::Ndi : v == "ndi_rbf" ? sim::Variant::NdiRbf : v == "ndi_ndo" ? sim::Variant::NdiNdo : sim::Variant::NdiRbfNdo;
+  const auto& laws = control::controller_registry();
+  c.variant = r.string_or("controller.variant", "ndi_rbf_ndo");
+  if (!laws.find(c.variant))
+    r.fail("controller.variant", "'" + escaped_excerpt(c.variant) + "' is not a registered controller (" + laws.names() + ")");
   c.ndi.lambda_Phi = R.vec3("controller.lambda_phi", c.ndi.lambda_Phi);
   c.ndi.lambda_omega = R.vec3("controller.lambda_omega", c.ndi.lambda_omega);
   if ((c.ndi.lambda_Phi.array() <= 0).any() || (c.ndi.lambda_Phi.array() > 1e4).any()) r.fail("controller.lambda_phi", "gains must be in (0, 1e4]");
@@ -436,6 +442,18 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   }
   n.match = R.choice("ndo.match", {"polynomial", "sorted"}, "polynomial") == "polynomial" ? observer::EigenMatch::Polynomial : observer::EigenMatch::Sorted;
   n.tolerance = R.positive_upto("ndo.tolerance", 1.0, n.tolerance);
+
+  auto& in = c.indi;
+  in.filter_wn_rad_s = R.positive_upto("indi.filter_wn", 1e4, in.filter_wn_rad_s);
+  in.filter_zeta = R.positive_upto("indi.filter_zeta", 10, in.filter_zeta);
+  if (in.filter_wn_rad_s / s.control_rate_hz >= 1)
+    r.fail("indi.filter_wn", "must be below the control rate in rad/s per Hz (wn dt < 1 keeps the discrete filter stable)");
+  in.lambda_omega = R.vec3("indi.lambda_omega", in.lambda_omega);
+  if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
+
+  // Every registered law reads its own section, whichever flies, so that a file's keys are checked
+  // for every variant a campaign lists.
+  for (const auto& law : laws.all()) c.configured[law.name] = law.configure(r);
 
   // Failure criteria (a campaign's [failure] section lands here too).
   auto& f = s.failure;

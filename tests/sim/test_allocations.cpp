@@ -56,7 +56,7 @@ TEST(Allocations, NoneInsideTheRunLoop) {
   // A run that trips a criterion and stops.
   sim::Scenario failing = paper;
   failing.faults.surface[0].loe = 0.95;
-  failing.controller.variant = sim::Variant::Ndi;
+  failing.controller.variant = "ndi";
   failing.duration_s = 30;
   sim::RunOptions o;
   o.log = false;

@@ -18,7 +18,7 @@ sim::Scenario paper(double duration) {
 }
 
 // Only the elevator LoE of the paper, noise off: isolates the RBF adaptation.
-sim::Scenario elevator_only(sim::Variant v, control::RbfLaw law) {
+sim::Scenario elevator_only(const std::string& v, control::RbfLaw law) {
   sim::Scenario s = paper(30);
   s.faults = faults::FaultSet{};
   s.faults.surface[0].loe = 0.4;
@@ -42,18 +42,25 @@ double est_error_at_end(const sim::ClosedLoopResult& r) {
 }  // namespace
 
 TEST(ClosedLoop, EveryVariantRuns) {
-  for (sim::Variant v : {sim::Variant::Ndi, sim::Variant::NdiRbf, sim::Variant::NdiNdo, sim::Variant::NdiRbfNdo}) {
+  // A law without an estimate logs NaN for it (and its error metrics are NaN), not zero.
+  for (const std::string v : {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo", "indi", "indi_ndo"}) {
     sim::Scenario s = paper(12);
     s.controller.variant = v;
     const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
-    EXPECT_TRUE(r.finite) << sim::variant_name(v);
-    EXPECT_EQ(r.series.size(), 12u * 200 + 1) << sim::variant_name(v);
-    const bool rbf = sim::uses_rbf(v), ndo = sim::uses_ndo(v);
-    double est_a = 0, est_g = 0;
-    for (double x : r.series.column("actuator_fault_est_e")) est_a = std::max(est_a, std::abs(x));
-    for (double x : r.series.column("gyro_fault_est_p")) est_g = std::max(est_g, std::abs(x));
-    EXPECT_EQ(est_a > 0, rbf) << sim::variant_name(v);
-    EXPECT_EQ(est_g > 0, ndo) << sim::variant_name(v);
+    EXPECT_TRUE(r.finite) << v;
+    EXPECT_EQ(r.series.size(), 12u * 200 + 1) << v;
+    const bool rbf = v.find("rbf") != std::string::npos, ndo = v.find("ndo") != std::string::npos;
+    const auto& est_a = r.series.column("actuator_fault_est_e");
+    const auto& est_g = r.series.column("gyro_fault_est_p");
+    double max_a = 0, max_g = 0;
+    for (double x : est_a) max_a = std::max(max_a, std::abs(x));
+    for (double x : est_g) max_g = std::max(max_g, std::abs(x));
+    EXPECT_EQ(std::isnan(est_a.back()), !rbf) << v;
+    EXPECT_EQ(std::isnan(est_g.back()), !ndo) << v;
+    if (rbf) EXPECT_GT(max_a, 0) << v;
+    if (ndo) EXPECT_GT(max_g, 0) << v;
+    EXPECT_EQ(std::isnan(r.metrics.actuator_est_rms[0]), !rbf) << v;
+    EXPECT_EQ(std::isnan(r.metrics.gyro_est_rms[0]), !ndo) << v;
   }
 }
 
@@ -84,9 +91,9 @@ TEST(ClosedLoop, NoFaultsNoNoiseHoldsTrim) {
 // The stable law (W_dot = -Gamma phi e^T M_adelta) learns the fault and tightens tracking; the
 // printed sign (+) drives the estimate away from the fault.
 TEST(ClosedLoop, StableRbfLawConvergesPrintedSignDoesNot) {
-  const sim::Scenario base_ndi = elevator_only(sim::Variant::Ndi, control::RbfLaw::Stable);
-  const sim::Scenario stable = elevator_only(sim::Variant::NdiRbf, control::RbfLaw::Stable);
-  const sim::Scenario printed = elevator_only(sim::Variant::NdiRbf, control::RbfLaw::PaperPrinted);
+  const sim::Scenario base_ndi = elevator_only("ndi", control::RbfLaw::Stable);
+  const sim::Scenario stable = elevator_only("ndi_rbf", control::RbfLaw::Stable);
+  const sim::Scenario printed = elevator_only("ndi_rbf", control::RbfLaw::PaperPrinted);
   const sim::ClosedLoopResult r0 = sim::simulate_closed_loop(base_ndi);
   const sim::ClosedLoopResult r1 = sim::simulate_closed_loop(stable);
   sim::RunOptions keep_flying;  // let the printed law run its course instead of stopping at the first trip
@@ -114,7 +121,7 @@ TEST(ClosedLoop, WallTimeLimitGivesTimeout) {
 TEST(ClosedLoop, CriteriaTripWithTheirStatusAndTheMarginCrossesZero) {
   sim::Scenario s = paper(30);
   s.faults.surface[0].loe = 0.95;  // the elevator all but gone at 10 s
-  s.controller.variant = sim::Variant::Ndi;
+  s.controller.variant = "ndi";
   const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
   EXPECT_NE(r.status, sim::RunStatus::Ok);
   EXPECT_GT(r.t_fail_s, 10.0);

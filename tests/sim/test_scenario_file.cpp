@@ -52,14 +52,14 @@ TEST(ScenarioFile, PaperScenarioReadsAsSpecified) {
   EXPECT_EQ(s.faults.gyro[2].bias_window.onset_s, 40);
   EXPECT_EQ(s.icing.eta_final, 0.15);
   EXPECT_EQ(s.icing.onset_s + s.icing.transient_s, 50);
-  EXPECT_EQ(s.controller.variant, sim::Variant::NdiRbfNdo);
+  EXPECT_EQ(s.controller.variant, "ndi_rbf_ndo");
   EXPECT_TRUE(s.reference.yaw_coordinated);
 }
 
 TEST(ScenarioFile, OverridesReachTheAircraftAndTheController) {
   const sim::LoadedScenario ls = sim::load_scenario("paper", {{"aircraft.mass", "31.5"}, {"controller.variant", "ndi"}});
   EXPECT_EQ(ls.scenario.aircraft.mass_kg, 31.5);
-  EXPECT_EQ(ls.scenario.controller.variant, sim::Variant::Ndi);
+  EXPECT_EQ(ls.scenario.controller.variant, "ndi");
   EXPECT_NE(ls.text.find("--set aircraft.mass=31.5"), std::string::npos);
 }
 
@@ -74,7 +74,7 @@ TEST(ScenarioFile, BadScenariosNameFileLineAndKey) {
       {"loe = 0.4", "loe = 1.0", "faults.elevator.loe", "[0, 1)"},
       {"loe_onset = 10", "loe_onset = 75", "faults.elevator.loe_onset", "after the end"},
       {"transient = 15", "transient = -1", "icing.transient", "must be in [0, "},
-      {"variant = ndi_rbf_ndo", "variant = pid", "controller.variant", "not one of"},
+      {"variant = ndi_rbf_ndo", "variant = pid", "controller.variant", "is not a registered controller"},
       {"control_rate = 200", "control_rate = fast", "simulation.control_rate", "not a number"},
       {"[rbf]\n", "[rbf]\nlearning_rate = 3\n", "rbf.learning_rate", "unknown key"},
       {"bias_freq_hz = 0.2", "bias_freq_hz = 0", "faults.elevator.bias_freq_hz", "frequency"},

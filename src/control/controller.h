@@ -1,0 +1,120 @@
+#pragma once
+// The control-law interface of the closed loop, and the registry that names the laws.
+//
+// Each control period the loop reads the sensors, calls Controller::step once, applies the actuator
+// faults to its commands, runs the servos and integrates the plant over the period with the servo
+// positions held (docs/controller.md). A law is a plain object: it holds its own state, does no I/O
+// and sees only what a flight computer would (measurements, reference, period), never the true state.
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "control/airspeed_hold.h"
+#include "control/ndi.h"
+#include "control/rbf.h"
+#include "control/reference.h"
+#include "io/ini.h"
+#include "model/aircraft.h"
+#include "observer/ndo_design.h"
+#include "sensors/sensors.h"
+#include "trim/trim.h"
+
+namespace ftcmc::control {
+
+/// What a law receives each control period.
+struct ControllerInput {
+  double t_s = 0;                      ///< time of the samples [s]
+  double dt_s = 0;                     ///< control period: the commands are held this long [s]
+  const sensors::Measurements* meas = nullptr;  ///< gyro [rad/s, body], Euler angles [rad], Va [m/s], alpha, beta [rad]
+  const AttitudeReference* ref = nullptr;       ///< Phi_d [rad], Phi_dot_d [rad/s] (absolute, not offsets)
+};
+
+/// What it returns. Estimates it does not make stay NaN: the run then stores NaN for their error
+/// metrics (no estimate, no error), not an "error" equal to the fault itself.
+struct ControllerOutput {
+  Eigen::Vector3d surface_cmd_rad = Eigen::Vector3d::Zero();    ///< elevator, aileron, rudder (clamped to the limits by the loop)
+  double throttle_cmd = 0;                                     ///< [0, 1] (clamped by the loop)
+  Eigen::Vector3d surface_unsat_rad = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< before the law's own saturation (NaN: the command itself)
+  Eigen::Vector3d actuator_fault_est_rad = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< estimated delta_fa per surface
+  Eigen::Vector3d gyro_fault_est_rad_s = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());    ///< estimated f_s per gyro axis
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// Called once per control period, first at t = 0 with the aircraft in trim.
+  virtual ControllerOutput step(const ControllerInput& in) = 0;
+};
+
+/// INDI baseline settings (section [indi]); see control/indi.h.
+struct IndiParams {
+  double filter_wn_rad_s = 50;      ///< second-order low-pass on the rates and on the actuator model (synchronised)
+  double filter_zeta = 0.7071;
+  Eigen::Vector3d lambda_omega = Eigen::Vector3d(20, 20, 15);  ///< angular-acceleration gain on the rate error [1/s]
+};
+
+/// Settings of the shipped laws, read from scenario files. A law registered from outside reads its
+/// own section when the file is read (ControllerInfo::configure).
+struct ControllerConfig {
+  std::string variant = "ndi_rbf_ndo";  ///< a registered controller name
+  NdiGains ndi;
+  bool omega_c_dot_feedforward = false;  ///< add I omega_c_dot to the inner loop (the paper has none)
+  double omega_c_dot_tau_s = 0.02;       ///< low-pass on the differenced omega_c
+  RbfParams rbf;
+  observer::NdoDesignRequest ndo;
+  AirspeedHoldGains airspeed;
+  IndiParams indi;
+};
+
+/// Everything a law may use to build itself for one run: its own (clean, un-iced, fault-free) model
+/// of the aircraft, the trim it starts in, the control period and the designed NDO gains.
+struct ControllerContext {
+  const model::AircraftParams* aircraft = nullptr;
+  const trim::TrimResult* trim = nullptr;
+  double Va_trim = 0;   ///< [m/s]
+  double dt_s = 0;      ///< control period [s]
+  const ControllerConfig* config = nullptr;
+  const observer::NdoDesign* ndo = nullptr;
+};
+
+using ControllerFactory = std::function<std::unique_ptr<Controller>(const ControllerContext&)>;
+
+struct ControllerInfo {
+  std::string name;      ///< [a-z0-9_], at most 32 characters: what scenario and campaign files write
+  std::string section;   ///< its settings section in scenario files ("" if none)
+  std::string summary;   ///< one line for `ftcmc controllers` and the docs
+  bool fault_estimates = false;  ///< it reports actuator-fault estimates
+  bool gyro_estimates = false;   ///< it reports gyro-fault estimates
+  /// Reads its keys "<section>.*" (InputError with file, line and key when one is bad) and returns
+  /// the factory of its runs. Called when a scenario file is read, for every registered law, so a
+  /// file's keys are checked whichever law flies.
+  std::function<ControllerFactory(io::IniReader&)> configure;
+  /// Units of its keys ("pd.kp" -> "1/s"), for /runs columns of dispersed settings; "1" if absent.
+  std::vector<std::pair<std::string, std::string>> key_units;
+};
+
+class ControllerRegistry {
+ public:
+  /// Adds a law; throws std::invalid_argument for a bad or taken name, or a section another law owns.
+  void add(ControllerInfo info);
+  const ControllerInfo* find(const std::string& name) const;
+  const std::vector<ControllerInfo>& all() const { return laws_; }
+  /// "ndi, ndi_rbf, ..." for messages.
+  std::string names() const;
+
+ private:
+  std::vector<ControllerInfo> laws_;
+};
+
+/// The process's registry, the shipped laws already in it. Add a law before reading files.
+ControllerRegistry& controller_registry();
+
+/// The factory for a run of `variant` (the configured one if given, else its defaults); throws
+/// std::invalid_argument for an unknown name.
+ControllerFactory controller_factory(const std::string& variant);
+
+}  // namespace ftcmc::control

@@ -1,0 +1,76 @@
+#pragma once
+// Incremental nonlinear dynamic inversion (INDI) of the attitude rates: Sieberling, Chu & Mulder,
+// J. Guid. Control Dyn. 33(6), 2010; Smeur, Chu & de Croon, J. Guid. Control Dyn. 39(3), 2016.
+//
+//   omega_c   = C_n^-1 (Phi_dot_d + Lambda_Phi (Phi_d - Phi))              (the NDI outer loop)
+//   nu        = Lambda_omega (omega_c - omega_f)                            (desired angular acceleration)
+//   delta_cmd = delta_f + M_delta^-1 I (nu - omega_dot_f)                   (the increment)
+//
+// omega_f and omega_dot_f come from a second-order low-pass on the (NDO-corrected, for indi_ndo)
+// gyro rates; delta_f is the same filter applied to the law's model of the surface positions (the
+// servo model driven by its own commands: the aircraft has no surface-position sensors), so the
+// two are delayed alike (Smeur et al.'s synchronisation). M_delta comes from the clean nominal model
+// at the measured air data. Only the increment depends on the model, which is why INDI tolerates
+// loss of effectiveness and model error without learning: the measured acceleration carries them.
+//
+// The math is templated on the scalar so a batch of runs can later share SIMD lanes.
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "control/controller.h"
+#include "model/actuators.h"
+#include "observer/ndo.h"
+
+namespace ftcmc::control {
+
+template <class T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <class T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+/// y'' = wn^2 (u - y) - 2 zeta wn y', per axis; semi-implicit Euler over dt (stable for wn dt < 2).
+template <class T>
+struct Lowpass2 {
+  Vec3<T> y = Vec3<T>::Zero(), ydot = Vec3<T>::Zero();
+  void reset(const Vec3<T>& u) {
+    y = u;
+    ydot.setZero();
+  }
+  void step(const Vec3<T>& u, T wn, T zeta, T dt) {
+    ydot += dt * (wn * wn * (u - y) - T(2) * zeta * wn * ydot);
+    y += dt * ydot;
+  }
+};
+
+/// The INDI surface command: delta_f + M_delta^-1 I (nu - omega_dot_f).
+template <class T>
+Vec3<T> indi_command(const Mat3<T>& I, const Mat3<T>& M_delta, const Vec3<T>& nu, const Vec3<T>& omega_dot_f,
+                     const Vec3<T>& delta_f) {
+  return delta_f + M_delta.partialPivLu().solve(I * (nu - omega_dot_f));
+}
+
+struct IndiLawOptions {
+  bool ndo = false;  ///< correct the rates with the paper's NDO first (indi_ndo)
+};
+
+class IndiLaw final : public Controller {
+ public:
+  IndiLaw(const ControllerContext& ctx, IndiLawOptions opt);
+  ControllerOutput step(const ControllerInput& in) override;
+
+ private:
+  IndiLawOptions opt_;
+  const model::AircraftParams& ac_;
+  const ControllerConfig& cfg_;
+  Eigen::Matrix3d I_;
+  Eigen::Vector3d limits_;
+  model::ServoFactors servo_;
+  observer::Ndo ndo_;
+  AirspeedHold hold_;
+  double delta_t_cmd_;
+  model::Controls surfaces_model_;  ///< the law's servo-model estimate of the surface positions
+  Lowpass2<double> rate_filter_, surface_filter_;
+  bool first_ = true;
+};
+
+}  // namespace ftcmc::control
