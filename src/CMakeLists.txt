@@ -54,19 +54,24 @@ ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::campaign)
 ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/rare.cpp
             DEPS ftcmc::campaign ftcmc::solvers OpenMP::OpenMP_CXX)
 
+# The command line as a library: a program that registers its own control laws and then calls
+# ftcmc::cli::run_cli is the whole ftcmc CLI with those laws in it (docs/controller.md).
+ftcmc_layer(app SOURCES cli/commands.cpp cli/options.cpp cli/cmd_plant.cpp cli/cmd_campaign.cpp cli/cmd_search.cpp
+            DEPS ftcmc::perf ftcmc::search PRIVATE_DEPS Boost::program_options)
+
 # The whole library, for programs and for find_package(ftcmc) consumers: ftcmc::ftcmc.
 add_library(ftcmc INTERFACE)
 add_library(ftcmc::ftcmc ALIAS ftcmc)
-target_link_libraries(ftcmc INTERFACE ftcmc::perf ftcmc::search)
+target_link_libraries(ftcmc INTERFACE ftcmc::app)
 install(TARGETS ftcmc EXPORT ftcmcTargets)
 
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set_source_files_properties(perf/bench.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTCMC_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";FTCMC_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}\"")
 
-add_executable(ftcmc_cli cli/main.cpp cli/commands.cpp cli/options.cpp cli/cmd_plant.cpp cli/cmd_campaign.cpp cli/cmd_search.cpp)
+add_executable(ftcmc_cli cli/main.cpp)
 set_target_properties(ftcmc_cli PROPERTIES OUTPUT_NAME ftcmc)
-target_link_libraries(ftcmc_cli PRIVATE ftcmc Boost::program_options)
+target_link_libraries(ftcmc_cli PRIVATE ftcmc)
 add_dependencies(ftcmc_cli ftcmc_data)
 
 install(TARGETS ftcmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

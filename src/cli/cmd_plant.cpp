@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "control/controller.h"
 #include "sim/run_output.h"
 #include "sim/scenario_file.h"
 #include "sim/timeseries_io.h"
@@ -160,11 +161,15 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
         std::printf("tracking %-5s from %5.1f s: RMS %.3f deg, max %.3f deg\n", ax[i], m.tracking[i].from_s, m.tracking[i].rms * d, m.tracking[i].max * d);
     const char* gy[3] = {"p", "q", "r"};
     for (int i = 0; i < 3; ++i)
-      if (m.gyro_estimate[i].samples)
+      if (m.gyro_estimate[i].samples && std::isnan(m.gyro_estimate[i].rms))
+        std::printf("gyro fault %s estimate: none (the law makes no gyro-fault estimate)\n", gy[i]);
+      else if (m.gyro_estimate[i].samples)
         std::printf("gyro fault %s estimate from %5.1f s: RMS error %.4f deg/s\n", gy[i], m.gyro_estimate[i].from_s, m.gyro_estimate[i].rms * d);
     const char* su[3] = {"elevator", "aileron", "rudder"};
     for (int i = 0; i < 3; ++i)
-      if (m.actuator_estimate[i].samples)
+      if (m.actuator_estimate[i].samples && std::isnan(m.actuator_estimate[i].rms))
+        std::printf("%-8s fault estimate: none (the law makes no actuator-fault estimate)\n", su[i]);
+      else if (m.actuator_estimate[i].samples)
         std::printf("%-8s fault estimate %5.1f-%5.1f s: RMS error %.3f deg = %.0f %% of the fault RMS %.3f deg\n", su[i],
                     m.actuator_estimate[i].from_s, m.actuator_estimate[i].to_s, m.actuator_estimate[i].rms * d,
                     100 * m.actuator_estimate[i].rms / std::max(m.actuator_fault_rms[i], 1e-12), m.actuator_fault_rms[i] * d);
@@ -284,6 +289,36 @@ int cmd_simulate(const std::vector<std::string>& args) {
     return kExitDiverged;
   }
   std::cerr << "ftcmc simulate: " << r.series.size() << " samples to " << out << "\n";
+  return kExitOk;
+}
+
+}  // namespace ftcmc::cli
+
+namespace ftcmc::cli {
+
+int cmd_controllers(const std::vector<std::string>& args) {
+  po::options_description d("controllers options");
+  d.add_options()("json", "print JSON");
+  const Parsed p = parse("controllers", args, d);
+  if (p.help) return kExitOk;
+  const auto& laws = control::controller_registry().all();
+  if (p.vm.count("json")) {
+    std::string s = "[";
+    for (const auto& l : laws) {
+      JsonObject j;
+      j.str("name", l.name).str("section", l.section).str("summary", l.summary);
+      j.boolean("actuator_fault_estimates", l.fault_estimates).boolean("gyro_fault_estimates", l.gyro_estimates);
+      s += (s.size() > 1 ? "," : "") + j.str();
+    }
+    std::cout << s << "]\n";
+    return kExitOk;
+  }
+  std::printf("%-16s %-13s %-14s %s\n", "name", "settings", "estimates", "summary");
+  for (const auto& l : laws) {
+    const std::string est = std::string(l.fault_estimates ? "actuator" : "") + (l.fault_estimates && l.gyro_estimates ? "+" : "") +
+                            (l.gyro_estimates ? "gyro" : "") + (!l.fault_estimates && !l.gyro_estimates ? "none" : "");
+    std::printf("%-16s %-13s %-14s %s\n", l.name.c_str(), l.section.empty() ? "-" : ("[" + l.section + "]").c_str(), est.c_str(), l.summary.c_str());
+  }
   return kExitOk;
 }
 

@@ -26,7 +26,9 @@ const char* kUsage =
     "  sensitivity  ftcmc sensitivity OUT.h5: which dispersed keys drive a margin (Sobol', HSIC)\n"
     "  falsify   ftcmc falsify FILE.ini --variant V --budget N --out OUT.h5: the worst case in the box\n"
     "  rare      ftcmc rare FILE.ini --variant V --out OUT.h5: a small failure probability (subset simulation)\n"
-    "  bench     controller throughput: ns per control step, real-time factor, campaign sims/s\n\n"
+    "  bench     controller throughput: the law's ns and allocations per update, the plant's, the\n"
+    "            closed-loop step, real-time factor, campaign sims/s (--variant NAME)\n"
+    "  controllers  the registered control laws (names for controller.variant and campaign.variants)\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n"
     "exit codes: 0 ok, 1 replay differs, 2 bad input (nothing written), 3 simulation diverged,\n"
     "            4 an output could not be written (completed runs kept), 130 interrupted.\n";
@@ -60,6 +62,7 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "falsify") return cmd_falsify(rest);
     if (cmd == "rare") return cmd_rare(rest);
     if (cmd == "bench") return cmd_bench(rest);
+    if (cmd == "controllers") return cmd_controllers(rest);
     std::cerr << "ftcmc: unknown command '" << escaped_excerpt(cmd) << "'\n\n" << kUsage;
     return kExitUsage;
   } catch (const InputError& e) {

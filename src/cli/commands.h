@@ -19,5 +19,6 @@ int cmd_sensitivity(const std::vector<std::string>& args);
 int cmd_falsify(const std::vector<std::string>& args);
 int cmd_rare(const std::vector<std::string>& args);
 int cmd_bench(const std::vector<std::string>& args);
+int cmd_controllers(const std::vector<std::string>& args);
 
 }  // namespace ftcmc::cli

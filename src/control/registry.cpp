@@ -25,7 +25,7 @@ std::function<ControllerFactory(io::IniReader&)> fixed(Make make) {
 
 void add_shipped(ControllerRegistry& reg) {
   auto paper = [&](const char* name, bool rbf, bool ndo, const char* summary) {
-    reg.add({name, "rbf", summary, rbf, ndo, fixed([rbf, ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
+    reg.add({name, "controller", summary, rbf, ndo, fixed([rbf, ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
                return std::make_unique<PaperLaw>(c, PaperLawOptions{rbf, ndo});
              })});
   };
