@@ -13,6 +13,7 @@
 #include "campaign/runner.h"
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "control/controller.h"
 #include "campaign/campaign_file.h"
 #include "campaign/output.h"
 #include "sim/run_output.h"
@@ -141,13 +142,17 @@ int cmd_sensitivity(const std::vector<std::string>& args) {
 
 int cmd_bench(const std::vector<std::string>& args) {
   po::options_description d("bench options");
-  d.add_options()("threads", number_value("0"), "campaign threads (0 = number of cores)")(
-      "runs", number_value("50"), "runs of paper_robustness (x 4 variants) for the campaign figure")("json", "print JSON");
+  d.add_options()("variant", po::value<std::string>()->default_value("ndi_rbf_ndo"), "the control law (ftcmc controllers lists them)")(
+      "threads", number_value("0"), "campaign threads (0 = number of cores)")(
+      "runs", number_value("200"), "runs of paper_robustness, flying only --variant, for the campaign figure")("json", "print JSON");
   const Parsed p = parse("bench", args, d);
   if (p.help) return kExitOk;
   perf::BenchOptions o;
   o.threads = static_cast<int>(*integer_option(p.vm, "threads", 0, 1024));
   o.campaign_runs = static_cast<long>(*integer_option(p.vm, "runs", 1, 1000000));
+  o.variant = p.vm["variant"].as<std::string>();
+  if (!control::controller_registry().find(o.variant))
+    throw InputError("", 0, "--variant", "'" + escaped_excerpt(o.variant) + "' is not a registered controller (" + control::controller_registry().names() + ")");
   std::cout << perf::format_bench(perf::run_bench(o), p.vm.count("json") > 0);
   return kExitOk;
 }

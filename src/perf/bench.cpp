@@ -4,7 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <new>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +18,7 @@
 #include "campaign/runner.h"
 #include "campaign/campaign_file.h"
 #include "io/paths.h"
+#include "sim/integrator.h"
 #include "sim/scenario_file.h"
 #include "util/json.h"
 #include "version.h"
@@ -25,6 +29,35 @@
 #ifndef FTCMC_CXX_FLAGS
 #define FTCMC_CXX_FLAGS ""
 #endif
+
+// Counting replacements of the global allocation functions: the bench reports a law's heap
+// allocations per update. Linked only into programs that call run_bench; the count is one relaxed
+// atomic increment per allocation.
+namespace {
+std::atomic<long> g_heap_allocations{0};
+}
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc pairs with free by design
+void* operator new(std::size_t n) {
+  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (std::max<std::size_t>(n, 1) + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace ftcmc::perf {
 
@@ -55,8 +88,12 @@ BenchReport run_bench(const BenchOptions& o) {
   r.version = FTCMC_VERSION;
   r.threads = o.threads > 0 ? o.threads : r.cores;
 
-  const sim::LoadedScenario ls = sim::load_scenario("paper");
-  const observer::NdoDesign design = observer::design_ndo(ls.scenario.controller.ndo);
+  r.variant = o.variant;
+
+  const sim::LoadedScenario ls = sim::load_scenario("paper", {{"controller.variant", o.variant}});
+  const sim::Scenario& sc = ls.scenario;
+  const observer::NdoDesign design = observer::design_ndo(sc.controller.ndo);
+  long steps_flown = 0;
   auto time_run = [&](bool log) {
     std::vector<double> t;
     sim::ClosedLoopResult res;  // reused, as a campaign worker's workspace is
@@ -65,23 +102,79 @@ BenchReport run_bench(const BenchOptions& o) {
       opt.log = log;
       opt.ndo_design = &design;
       const auto t0 = std::chrono::steady_clock::now();
-      sim::simulate_closed_loop(ls.scenario, opt, res);
+      sim::simulate_closed_loop(sc, opt, res);
       if (i == 0) continue;  // warm-up: first touch of the buffers
       t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      if (res.status != sim::RunStatus::Ok) throw std::runtime_error("bench: the paper scenario did not fly ok");
     }
+    steps_flown = std::lround(res.t_end_s * sc.control_rate_hz) + 1;
+    r.run_status = res.status == sim::RunStatus::Ok ? "ok" : std::string(sim::status_name(res.status)) + " at " +
+                   std::to_string(res.t_end_s) + " s (" + res.reason + ")";
     return median(t);
   };
   r.run_ms_median = time_run(false);
   r.run_ms_logged_median = time_run(true);
-  const double steps = ls.scenario.duration_s * ls.scenario.control_rate_hz;
+  const double steps = static_cast<double>(steps_flown);
   r.ns_per_step = r.run_ms_median * 1e6 / steps;
   r.steps_per_s = steps / (r.run_ms_median * 1e-3);
-  r.realtime_factor = ls.scenario.duration_s / (r.run_ms_median * 1e-3);
+  r.realtime_factor = (steps - 1) / sc.control_rate_hz / (r.run_ms_median * 1e-3);
+
+  // The law and the plant apart, replayed on what the loop saw: batches of updates, timed whole.
+  sim::StepTrace trace;
+  {
+    sim::RunOptions opt;
+    opt.log = false;
+    opt.ndo_design = &design;
+    opt.trace = &trace;
+    (void)sim::simulate_closed_loop(sc, opt);
+  }
+  const trim::TrimResult trim = trim::trim(sc.aircraft, sc.trim);
+  const double Ts = 1.0 / sc.control_rate_hz;
+  const std::size_t n = trace.meas.size();
+  constexpr std::size_t kBatch = 64;
+  std::vector<double> law_ns, plant_ns;
+  long allocs = 0, updates = 0;
+  double sink = 0;
+  for (int rep = 0; rep < std::max(1, o.repeats); ++rep) {
+    const std::unique_ptr<control::Controller> law = sim::make_controller(sc, trim, design);
+    for (std::size_t b = 0; b + kBatch <= n; b += kBatch) {
+      const long a0 = g_heap_allocations.load(std::memory_order_relaxed);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (std::size_t i = b; i < b + kBatch; ++i) sink += law->step({static_cast<double>(i) * Ts, Ts, &trace.meas[i], &trace.ref[i]}).surface_cmd_rad[0];
+      const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kBatch;
+      allocs += g_heap_allocations.load(std::memory_order_relaxed) - a0;
+      law_ns.push_back(ns);
+      updates += static_cast<long>(kBatch);
+    }
+  }
+  const model::InertiaGammas gammas = model::inertia_gammas(sc.aircraft);
+  sim::Rk4Integrator rk4(Ts / sc.plant_steps_per_period);
+  model::Environment env;
+  env.wind_NED = sc.wind_NED;
+  for (int rep = 0; rep < std::max(1, o.repeats); ++rep)
+    for (std::size_t b = 0; b + kBatch <= n; b += kBatch) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (std::size_t i = b; i < b + kBatch; ++i) {
+        model::StateVec x = trace.x[i];
+        const model::Controls u = trace.applied[i];
+        const double t = static_cast<double>(i) * Ts;
+        rk4.step_many(t, t + Ts, x, [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
+          model::Environment e = env;
+          e.eta_ice = sc.icing.eta(tt);
+          xd = model::dynamics(sc.aircraft, gammas, xs, u, e);
+        });
+        sink += x[0];
+      }
+      plant_ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kBatch);
+    }
+  if (!std::isfinite(sink) && n > 0) r.run_status += " (non-finite output in the replay)";
+  r.law_ns_median = median(law_ns);
+  r.plant_ns_median = median(plant_ns);
+  r.law_allocs_per_update = updates ? static_cast<double>(allocs) / static_cast<double>(updates) : 0;
 
   model::SourceCache cache;
   campaign::CampaignOverrides ov;
   ov.runs = o.campaign_runs;
+  ov.sets.emplace_back("campaign.variants", o.variant);
   const campaign::CampaignSpec c = campaign::load_campaign("paper_robustness", ov, &cache);
   campaign::RunnerOptions ro;
   ro.threads = r.threads;
@@ -105,6 +198,8 @@ std::string format_bench(const BenchReport& r, bool json) {
     JsonObject j;
     j.str("version", r.version).str("commit", r.commit).str("machine", r.machine).str("cpu", r.cpu);
     j.num("cores", r.cores).num("threads", r.threads).str("compiler", r.compiler).str("build_type", r.build_type).str("flags", r.flags);
+    j.str("variant", r.variant).str("paper_run", r.run_status).num("law_ns_per_update", r.law_ns_median);
+    j.num("law_allocations_per_update", r.law_allocs_per_update).num("plant_ns_per_period", r.plant_ns_median);
     j.num("run_ms", r.run_ms_median).num("run_ms_logged", r.run_ms_logged_median).num("ns_per_step", r.ns_per_step);
     j.num("steps_per_s", r.steps_per_s).num("realtime_factor", r.realtime_factor).num("campaign_simulations", static_cast<double>(r.campaign_sims));
     j.num("campaign_sims_per_s", r.campaign_sims_per_s).num("campaign_sims_per_s_no_output", r.campaign_sims_per_s_no_output);
@@ -115,12 +210,19 @@ std::string format_bench(const BenchReport& r, bool json) {
   char b[256];
   s << "ftcmc " << r.version << " (" << r.commit << "), " << r.build_type << " build, " << r.compiler << "\n";
   s << r.cpu << ", " << r.cores << " cores, " << r.machine << "\n\n";
-  std::snprintf(b, sizeof b, "closed-loop control step    %8.0f ns   (%.3g steps/s; median of single 60-s paper runs, ndi_rbf_ndo, RK4, 200 Hz)\n", r.ns_per_step, r.steps_per_s);
+  s << "law " << r.variant << "; its paper run: " << r.run_status << "\n";
+  std::snprintf(b, sizeof b, "law update (step())         %8.0f ns   median, %.3g heap allocations per update (replayed on the paper run's inputs)\n",
+                r.law_ns_median, r.law_allocs_per_update);
   s << b;
-  std::snprintf(b, sizeof b, "60-s paper run              %8.2f ms   (%.2f ms with the 200 Hz history); real-time factor %.0f\n", r.run_ms_median, r.run_ms_logged_median, r.realtime_factor);
+  std::snprintf(b, sizeof b, "plant over one period       %8.0f ns   median (RK4 over one control period, replayed on the run's states and controls)\n",
+                r.plant_ns_median);
   s << b;
-  std::snprintf(b, sizeof b, "campaign on %d thread%s       %8.1f sims/s (paper_robustness, %ld simulations, HDF5 output)\n", r.threads,
-                r.threads == 1 ? "" : "s", r.campaign_sims_per_s, r.campaign_sims);
+  std::snprintf(b, sizeof b, "closed-loop control step    %8.0f ns   (%.3g steps/s; median of single paper runs, RK4, 200 Hz: sensors, law, faults, servos, plant, monitor)\n", r.ns_per_step, r.steps_per_s);
+  s << b;
+  std::snprintf(b, sizeof b, "paper run (60 s or to its end) %5.2f ms   (%.2f ms with the 200 Hz history); real-time factor %.0f\n", r.run_ms_median, r.run_ms_logged_median, r.realtime_factor);
+  s << b;
+  std::snprintf(b, sizeof b, "campaign on %d thread%s       %8.1f sims/s (paper_robustness flying %s, %ld simulations, HDF5 output)\n", r.threads,
+                r.threads == 1 ? "" : "s", r.campaign_sims_per_s, r.variant.c_str(), r.campaign_sims);
   s << b;
   std::snprintf(b, sizeof b, "                            %8.1f sims/s without output: the output costs %+.1f %%\n", r.campaign_sims_per_s_no_output,
                 100 * (r.campaign_s / std::max(r.campaign_no_output_s, 1e-9) - 1));

@@ -1,19 +1,26 @@
 #pragma once
-// The user-facing throughput report of `ftcmc bench`: closed-loop steps per second, the real-time
-// factor, and campaign simulations per second on N threads, with the machine and build.
+// The user-facing throughput report of `ftcmc bench` for one control law: its own cost per update
+// (median ns, heap allocations), the plant's cost per control period, the closed-loop step, the
+// real-time factor and campaign simulations per second on N threads, with the machine and build.
 #include <string>
 
 namespace ftcmc::perf {
 
 struct BenchOptions {
+  std::string variant = "ndi_rbf_ndo";  ///< a registered law
   int threads = 0;       ///< campaign threads (0 = cores)
-  long campaign_runs = 50;  ///< runs of paper_robustness (x 4 variants)
+  long campaign_runs = 200;  ///< runs of paper_robustness, flying only `variant`
   int repeats = 7;       ///< single-run timings; the median is reported
 };
 
 struct BenchReport {
   std::string machine, cpu, compiler, build_type, flags, commit, version;
   int cores = 0, threads = 0;
+  std::string variant;
+  std::string run_status;          ///< how the paper run of this law ended ("ok", or the status and reason)
+  double law_ns_median = 0;        ///< the law's step() per update, replayed on the paper run's inputs
+  double law_allocs_per_update = 0;  ///< heap allocations inside step(), per update
+  double plant_ns_median = 0;      ///< the plant over one control period (RK4, the run's states and controls)
   double run_ms_median = 0;        ///< one 60-s paper run, no logging, metrics included
   double run_ms_logged_median = 0; ///< the same with the full 200 Hz history
   double ns_per_step = 0;          ///< run time / control steps

@@ -84,6 +84,20 @@ long history_samples(const Scenario& s) {
   return control_steps(s) / log_every_steps(s) + 1;
 }
 
+std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim, const observer::NdoDesign& ndo) {
+  // The law's model is the same aircraft, clean: the icing and the faults act on the plant only
+  // (through s.icing and s.faults), never on s.aircraft.
+  control::ControllerContext ctx;
+  ctx.aircraft = &s.aircraft;
+  ctx.trim = &trim;
+  ctx.Va_trim = s.trim.Va;
+  ctx.dt_s = 1.0 / s.control_rate_hz;
+  ctx.config = &s.controller;
+  ctx.ndo = &ndo;
+  const auto configured = s.controller.configured.find(s.controller.variant);
+  return (configured != s.controller.configured.end() ? configured->second : control::controller_factory(s.controller.variant))(ctx);
+}
+
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {
   ClosedLoopResult res;
   simulate_closed_loop(s, opt, res);
@@ -135,18 +149,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   const model::EulerStateVec xe0 = model::euler_from_state(res.trim.state);
   control::ReferenceGenerator ref(s.reference, xe0.segment<3>(6), s.trim.Va, ac.gravity);
 
-  // The law's model is the same aircraft, clean: no icing, no faults (the icing and the faults act
-  // on the plant only, through s.icing and s.faults).
-  control::ControllerContext ctx;
-  ctx.aircraft = &ac;
-  ctx.trim = &res.trim;
-  ctx.Va_trim = s.trim.Va;
-  ctx.dt_s = Ts;
-  ctx.config = &s.controller;
-  ctx.ndo = &res.ndo;
-  const auto configured = s.controller.configured.find(s.controller.variant);
-  const std::unique_ptr<control::Controller> law =
-      (configured != s.controller.configured.end() ? configured->second : control::controller_factory(s.controller.variant))(ctx);
+  const std::unique_ptr<control::Controller> law = make_controller(s, res.trim, res.ndo);
   faults::ActuatorFaultState fault_state;
 
   model::StateVec x = res.trim.state;
@@ -163,6 +166,11 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     const control::AttitudeReference r = ref.step(t, Ts);
 
     const control::ControllerOutput u_law = law->step({t, Ts, &m, &r});
+    if (opt.trace) {
+      opt.trace->meas.push_back(m);
+      opt.trace->ref.push_back(r);
+      opt.trace->x.push_back(x);
+    }
     const Eigen::Vector3d delta_cmd = u_law.surface_cmd_rad.cwiseMax(-limits).cwiseMin(limits);
     const double delta_t_cmd = std::clamp(u_law.throttle_cmd, 0.0, 1.0);
     const Eigen::Vector3d unsat = u_law.surface_unsat_rad.array().isNaN().select(u_law.surface_cmd_rad, u_law.surface_unsat_rad);
@@ -177,6 +185,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
     applied = first ? model::clamp_controls(ac.actuators, applied) : model::servo_step(ac.actuators, servo, applied, faulty, Ts);
     double* const pos[3] = {&applied.delta_e, &applied.delta_a, &applied.delta_r};
     const Eigen::Vector3d fa_true = fault_state.hold_stuck(s.faults, t, cmd_v, faulty_v, pos);
+    if (opt.trace) opt.trace->applied.push_back(applied);
     first = false;
 
     StepSample ms;

@@ -53,7 +53,16 @@ struct Scenario {
   FailureCriteria failure;
 };
 
+/// What the loop saw at each control step, to time the law and the plant apart (ftcmc bench).
+struct StepTrace {
+  std::vector<sensors::Measurements> meas;
+  std::vector<control::AttitudeReference> ref;
+  std::vector<model::StateVec> x;          ///< plant state at t_k
+  std::vector<model::Controls> applied;    ///< servo positions held over [t_k, t_k+1]
+};
+
 struct RunOptions {
+  StepTrace* trace = nullptr;                       ///< filled when given (allocates: not for campaigns)
   bool log = true;                                  ///< keep the time history
   const observer::NdoDesign* ndo_design = nullptr;  ///< precomputed gains (else designed here)
   bool stop_on_failure = true;                      ///< end the run when a criterion trips
@@ -77,6 +86,9 @@ std::vector<Channel> closed_loop_channels();
 /// the loop and the up-front size checks use the same numbers.
 long log_every_steps(const Scenario& s);
 long history_samples(const Scenario& s);
+
+/// The law of a run of s, as the loop builds it; s, trim and ndo must outlive it.
+std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim, const observer::NdoDesign& ndo);
 
 /// Runs one scenario. Throws SolveError before the run if the trim or the NDO design fails. A run that
 /// trips a failure criterion, goes non-finite or exceeds its wall-time limit ends early with its

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "control/controller.h"
 #include "sim/scenario_file.h"
 #include "sim/closed_loop.h"
 
@@ -47,12 +48,15 @@ long allocations(const sim::Scenario& base, double duration, bool log) {
 
 TEST(Allocations, NoneInsideTheRunLoop) {
   const sim::Scenario paper = sim::load_scenario(std::string(FTCMC_TEST_DATA_DIR) + "/scenarios/paper.ini").scenario;
-  for (bool log : {false, true}) {
-    const long short_run = allocations(paper, 5, log), long_run = allocations(paper, 60, log);
-    EXPECT_GT(short_run, 0);  // the counter works: set-up allocates
-    EXPECT_EQ(long_run, short_run) << (log ? "with" : "without") << " logging: " << long_run - short_run
-                                   << " allocations grow with the run length";
-  }
+  for (const auto& law : control::controller_registry().all())
+    for (bool log : {false, true}) {
+      sim::Scenario s = paper;
+      s.controller.variant = law.name;
+      const long short_run = allocations(s, 5, log), long_run = allocations(s, 60, log);
+      EXPECT_GT(short_run, 0);  // the counter works: set-up allocates
+      EXPECT_EQ(long_run, short_run) << law.name << (log ? " with" : " without") << " logging: " << long_run - short_run
+                                     << " allocations grow with the run length";
+    }
   // A run that trips a criterion and stops.
   sim::Scenario failing = paper;
   failing.faults.surface[0].loe = 0.95;

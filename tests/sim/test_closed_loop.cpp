@@ -57,8 +57,12 @@ TEST(ClosedLoop, EveryVariantRuns) {
     for (double x : est_g) max_g = std::max(max_g, std::abs(x));
     EXPECT_EQ(std::isnan(est_a.back()), !rbf) << v;
     EXPECT_EQ(std::isnan(est_g.back()), !ndo) << v;
-    if (rbf) EXPECT_GT(max_a, 0) << v;
-    if (ndo) EXPECT_GT(max_g, 0) << v;
+    if (rbf) {
+      EXPECT_GT(max_a, 0) << v;
+    }
+    if (ndo) {
+      EXPECT_GT(max_g, 0) << v;
+    }
     EXPECT_EQ(std::isnan(r.metrics.actuator_est_rms[0]), !rbf) << v;
     EXPECT_EQ(std::isnan(r.metrics.gyro_est_rms[0]), !ndo) << v;
   }
