@@ -33,7 +33,8 @@ gtest_discover_tests(ftcmc_alloc_tests DISCOVERY_TIMEOUT 60
 # Analysis scripts' tests, with Debian's interpreter (the python3 first on PATH may lack h5py).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME install.find_package
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+          ${PROJECT_SOURCE_DIR}/examples/custom_controller)
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 600)
 
 add_test(NAME cli.hostile_files COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hostile_files.py -v)

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # cmake --install into a scratch prefix, then: the installed CLI finds its data relative to itself
-# (not the source or build tree), and a separate project builds against find_package(ftcmc).
+# (not the source or build tree), a separate project builds against find_package(ftcmc), and the
+# out-of-tree control law of examples/custom_controller builds against it and flies smoke.
 set -euo pipefail
 build=$1
 consumer=$2
+example=$3
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+trap '[ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 env -u FTCMC_DATA_DIR "$work/prefix/bin/ftcmc" trim --aircraft aerosonde_mavsim --airspeed 25 --json > "$work/trim.json"
 grep -q '"delta_t"' "$work/trim.json"
@@ -14,4 +16,25 @@ test -f "$work/prefix/share/ftcmc/analysis/plot_timeseries.py"
 cmake -S "$consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/cfg.log"
 cmake --build "$work/consumer" -j2 > "$work/build.log"
 env -u FTCMC_DATA_DIR FTCMC_DATA_DIR="$work/prefix/share/ftcmc" "$work/consumer/consumer" "$work/prefix/share/ftcmc/aircraft/aerosonde.ini"
+
+# The out-of-tree law: its own executable is the whole CLI with "pd" registered.
+cmake -S "$example" -B "$work/pd" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/pd_cfg.log"
+cmake --build "$work/pd" -j2 > "$work/pd_build.log"
+pd() { env -u FTCMC_DATA_DIR FTCMC_DATA_DIR="$work/prefix/share/ftcmc" "$work/pd/ftcmc_pd" "$@"; }
+pd controllers | grep -q '^pd '
+pd campaign smoke --set campaign.variants=pd,ndi_rbf_ndo --threads 2 --out "$work/pd.h5" --quiet
+pd summary "$work/pd.h5" > "$work/pd_summary.txt"
+grep -q '^pd ' "$work/pd_summary.txt"
+grep -q 'pd.*ndi_rbf_ndo' "$work/pd_summary.txt"   # the paired comparison on the same runs
+pd replay "$work/pd.h5" --run 3 --variant pd --out "$work/pd_run3.h5" > /dev/null   # bit-identical or exit 1
+pd bench --variant pd --runs 8 --threads 2 > "$work/pd_bench.txt"
+grep -q 'law update' "$work/pd_bench.txt"
+# Its settings are checked with file, line and key; the stock CLI does not know the law.
+set +e
+pd simulate paper --set pd.kp=-1 --out "$work/bad.h5" 2> "$work/bad.err"; rc=$?
+"$work/prefix/bin/ftcmc" replay "$work/pd.h5" --run 3 --variant pd --out "$work/stock.h5" 2> "$work/stock.err"; rc2=$?
+set -e
+test "$rc" = 2 && grep -q "pd.kp" "$work/bad.err" && test ! -e "$work/bad.h5"
+test "$rc2" = 2 && grep -q "pd" "$work/stock.err" && test ! -e "$work/stock.h5"
+cat "$work/pd_bench.txt"
 echo "install check passed"
