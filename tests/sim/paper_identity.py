@@ -39,7 +39,9 @@ def fly(cli, d):
     for v in VARIANTS:
         subprocess.run([cli, "simulate", "paper", "--set", f"controller.variant={v}", "--out", f"{d}/paper_{v}.h5",
                         "--force"], check=True, stdout=subprocess.DEVNULL)
+    # The paper's four variants only: the campaign has flown INDI too since.
     subprocess.run([cli, "campaign", "paper_robustness", "--runs", "50", "--threads", "2", "--out", f"{d}/c50.h5",
+                    "--set", "campaign.variants=ndi,ndi_rbf,ndi_ndo,ndi_rbf_ndo",
                     "--force", "--quiet"], check=True, stdout=subprocess.DEVNULL)
 
 
