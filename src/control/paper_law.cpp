@@ -4,13 +4,20 @@
 
 namespace ftcmc::control {
 
+namespace {
+RbfParams with_gamma(RbfParams p, const std::optional<Eigen::Vector3d>& gamma) {
+  if (gamma) p.gamma = *gamma;
+  return p;
+}
+}  // namespace
+
 PaperLaw::PaperLaw(const ControllerContext& ctx, PaperLawOptions opt)
     : opt_(opt),
       ac_(*ctx.aircraft),
       cfg_(*ctx.config),
       I_(inertia_matrix(*ctx.aircraft)),
       limits_(ctx.aircraft->actuators.elevator.max_rad, ctx.aircraft->actuators.aileron.max_rad, ctx.aircraft->actuators.rudder.max_rad),
-      rbf_(ctx.config->rbf),
+      rbf_(with_gamma(ctx.config->rbf, opt.rbf_gamma)),
       ndo_(ctx.ndo->gains),
       hold_(ctx.config->airspeed, ctx.Va_trim, ctx.trim->controls.delta_t),
       delta_t_cmd_(ctx.trim->controls.delta_t) {}

@@ -2,6 +2,8 @@
 // The seed paper's law as one Controller: NDO -> NDI outer/inner -> RBF compensation, and the
 // airspeed hold on throttle. The RBF and the NDO are options; the four names ndi, ndi_rbf, ndi_ndo
 // and ndi_rbf_ndo are its four combinations.
+#include <optional>
+
 #include "control/controller.h"
 #include "observer/ndo.h"
 
@@ -10,6 +12,8 @@ namespace ftcmc::control {
 struct PaperLawOptions {
   bool rbf = true;
   bool ndo = true;
+  /// Replaces rbf.gamma when set: ndi_rbf_ndo_ext's lateral adaptation gains (docs/controller.md).
+  std::optional<Eigen::Vector3d> rbf_gamma;
 };
 
 class PaperLaw final : public Controller {

@@ -1,4 +1,5 @@
 // The registry of control laws: the one place where a law's name meets its code.
+#include <sstream>
 #include <stdexcept>
 
 #include "control/controller.h"
@@ -23,21 +24,58 @@ std::function<ControllerFactory(io::IniReader&)> fixed(Make make) {
   return [make](io::IniReader&) -> ControllerFactory { return make; };
 }
 
+ControllerInfo info(const char* name, const char* section, const char* summary, bool fault_estimates, bool gyro_estimates) {
+  ControllerInfo i;
+  i.name = name;
+  i.section = section;
+  i.summary = summary;
+  i.fault_estimates = fault_estimates;
+  i.gyro_estimates = gyro_estimates;
+  return i;
+}
+
 void add_shipped(ControllerRegistry& reg) {
   auto paper = [&](const char* name, bool rbf, bool ndo, const char* summary) {
-    reg.add({name, "controller", summary, rbf, ndo, fixed([rbf, ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
-               return std::make_unique<PaperLaw>(c, PaperLawOptions{rbf, ndo});
-             })});
+    ControllerInfo i = info(name, "controller", summary, rbf, ndo);
+    i.configure = fixed([rbf, ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
+      return std::make_unique<PaperLaw>(c, PaperLawOptions{rbf, ndo, std::nullopt});
+    });
+    reg.add(std::move(i));
   };
   paper("ndi", false, false, "the paper's NDI attitude law alone");
   paper("ndi_rbf", true, false, "NDI with the RBF actuator-fault compensation");
   paper("ndi_ndo", false, true, "NDI with the NDO gyro-fault correction");
   paper("ndi_rbf_ndo", true, true, "the paper's law: NDI, RBF and NDO");
   auto indi = [&](const char* name, bool ndo, const char* summary) {
-    reg.add({name, "indi", summary, false, ndo, fixed([ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
-               return std::make_unique<IndiLaw>(c, IndiLawOptions{ndo});
-             })});
+    ControllerInfo i = info(name, "indi", summary, false, ndo);
+    i.configure = fixed([ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
+      return std::make_unique<IndiLaw>(c, IndiLawOptions{ndo});
+    });
+    reg.add(std::move(i));
   };
+  // The paper's law with the aileron adaptation gain raised from 0.004 to 0.02 (rbf_ext.gamma): on
+  // the paper scenario the rudder network then stops absorbing the aileron fault's yaw coupling
+  // (lateral estimate errors 21 % / 45 % -> 14 % / 23 %, measured in docs/controller.md).
+  ControllerInfo ext = info("ndi_rbf_ndo_ext", "rbf_ext", "the paper's law with retuned lateral RBF gains (rbf_ext.gamma)", true, true);
+  ext.key_units = {{"rbf_ext.gamma", "1"}};
+  ext.configure = [](io::IniReader& r) -> ControllerFactory {
+    Eigen::Vector3d gamma(0.04, 0.02, 0.02);
+    if (r.has("rbf_ext.gamma")) {
+      const std::string text = r.string("rbf_ext.gamma");
+      std::stringstream ss(text);
+      int i = 0;
+      for (std::string part; std::getline(ss, part, ',');) {
+        const auto v = io::parse_number(io::trim(part));
+        if (i > 2 || !v || !(*v >= 0 && *v <= 1e6)) r.fail("rbf_ext.gamma", "give three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+        gamma[i++] = *v;
+      }
+      if (i != 3) r.fail("rbf_ext.gamma", "give three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+    }
+    return [gamma](const ControllerContext& c) -> std::unique_ptr<Controller> {
+      return std::make_unique<PaperLaw>(c, PaperLawOptions{true, true, gamma});
+    };
+  };
+  reg.add(std::move(ext));
   indi("indi", false, "incremental NDI (Sieberling 2010, Smeur 2016): no learning, acceleration feedback");
   indi("indi_ndo", true, "INDI on the rates corrected by the paper's NDO");
 }

@@ -52,3 +52,23 @@ TEST(PaperScenario, EveryAblationTracksWorse) {
   const double full = worst_rms(run("ndi_rbf_ndo"));
   for (const char* v : {"ndi", "ndi_rbf", "ndi_ndo"}) EXPECT_GT(worst_rms(run(v)), full) << v;
 }
+
+// The lateral-estimate goal: every surface's estimate within 30 % of its fault, without losing the
+// tracking targets or the elevator estimate. The paper's law misses it (aileron 21 %, rudder 45 %);
+// ndi_rbf_ndo_ext meets it (measured 9 / 14 / 23 %), on several noise seeds.
+TEST(PaperScenario, ExtendedLawMeetsTheLateralEstimateGoal) {
+  for (const char* seed : {"1", "4"}) {
+    const sim::LoadedScenario ls = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini",
+                                                      {{"controller.variant", "ndi_rbf_ndo_ext"}, {"seeds.seed", seed}});
+    const sim::ClosedLoopResult r = sim::simulate_closed_loop(ls.scenario);
+    const sim::RunMetrics m = sim::compute_metrics(r.series, ls.scenario);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LE(m.tracking[i].rms, 0.5 * kDeg) << "seed " << seed << ", axis " << i;
+      EXPECT_LE(m.tracking[i].max, 3.0 * kDeg) << "seed " << seed << ", axis " << i;
+      EXPECT_LE(m.actuator_estimate[i].rms, 0.30 * m.actuator_fault_rms[i]) << "seed " << seed << ", surface " << i;
+    }
+    EXPECT_LE(m.actuator_estimate[0].rms / m.actuator_fault_rms[0], 0.13) << "seed " << seed << ": the elevator estimate got worse";
+  }
+  const sim::RunMetrics paper = run("ndi_rbf_ndo");
+  EXPECT_GT(paper.actuator_estimate[2].rms, 0.30 * paper.actuator_fault_rms[2]) << "the paper's law now meets the goal itself";
+}
