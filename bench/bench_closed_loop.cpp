@@ -90,7 +90,7 @@ static void BM_NdoDesign(benchmark::State& st) {
 BENCHMARK(BM_NdoDesign);
 
 static void BM_SensorsAndFaults(benchmark::State& st) {
-  sensors::SensorSuite s(paper().sensors, paper().aircraft.rho, 1, 0);
+  sensors::SensorSuite s(paper().sensors, paper().aircraft.rho, paper().aircraft.gravity, 1, 0);
   const auto& t = paper_trim();
   const model::AirData air = model::air_data(t.state, model::Environment{});
   const Eigen::Vector3d Phi = model::euler_from_state(t.state).segment<3>(6);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "io/ini.h"
+#include "util/units.h"
 
 namespace ftcmc::campaign {
 
@@ -41,7 +42,7 @@ double log_upper_tail(double x) {
 // The x >= 0 with log Q(x) = L: erfc_inv where the probability is representable, then Newton steps
 // on log Q (d/dx log Q = -phi/Q), which converge in a few steps from the asymptotic start.
 double inverse_log_upper_tail(double L) {
-  double x = L > -700 ? -normal_quantile(std::exp(L)) : std::sqrt(-2 * L - std::log(-4 * 3.14159265358979323846 * L));
+  double x = L > -700 ? -normal_quantile(std::exp(L)) : std::sqrt(-2 * L - std::log(-4 * units::kPi * L));
   for (int i = 0; i < 50; ++i) {
     const double f = log_upper_tail(x) - L;
     const double step = f / std::exp(log_phi(x) - log_upper_tail(x));

@@ -14,6 +14,7 @@
 #include "stats/stats.h"
 #include "util/error.h"
 #include "util/json.h"
+#include "util/units.h"
 
 namespace ftcmc::campaign {
 
@@ -270,7 +271,7 @@ std::string format_summary(const CampaignSummary& s, bool json) {
     o << "\n";
   }
   o << "\nquantiles 50 / 90 / 99 %  (angles in deg, rates in deg/s)\n";
-  const double d = 180.0 / 3.14159265358979323846;
+  const double d = units::kDegPerRad;
   for (const char* m : main_metrics) {
     const bool ang = std::string(m).find("att_") == 0 || std::string(m) == "alpha_max" || std::string(m).find("_est_") != std::string::npos;
     o << "  " << m << "\n";

@@ -19,6 +19,7 @@
 #include "util/json.h"
 #include "util/utc_time.h"
 #include "version.h"
+#include "util/units.h"
 
 namespace ftcmc::cli {
 
@@ -61,13 +62,13 @@ int cmd_trim(const std::vector<std::string>& args) {
     j.str("aircraft", ac.name).str("method", t.method).num("iterations", t.iterations);
     std::cout << j.str() << "\n";
   } else {
-    const double d2r = 180.0 / 3.14159265358979323846;
+    const double deg_per_rad = units::kDegPerRad;
     std::printf("trim of %s at Va = %.4g m/s (%s, %d iterations)\n", ac.name.c_str(), t.Va, t.method.c_str(), t.iterations);
-    std::printf("  alpha   %+.8f rad  (%+.4f deg)\n  beta    %+.8f rad  (%+.4f deg)\n", t.alpha, t.alpha * d2r, t.beta, t.beta * d2r);
-    std::printf("  phi     %+.8f rad  (%+.4f deg)\n  theta   %+.8f rad  (%+.4f deg)\n", t.phi, t.phi * d2r, t.theta, t.theta * d2r);
+    std::printf("  alpha   %+.8f rad  (%+.4f deg)\n  beta    %+.8f rad  (%+.4f deg)\n", t.alpha, t.alpha * deg_per_rad, t.beta, t.beta * deg_per_rad);
+    std::printf("  phi     %+.8f rad  (%+.4f deg)\n  theta   %+.8f rad  (%+.4f deg)\n", t.phi, t.phi * deg_per_rad, t.theta, t.theta * deg_per_rad);
     std::printf("  delta_e %+.8f rad  (%+.4f deg)\n  delta_a %+.8f rad  (%+.4f deg)\n", t.controls.delta_e,
-                t.controls.delta_e * d2r, t.controls.delta_a, t.controls.delta_a * d2r);
-    std::printf("  delta_r %+.8f rad  (%+.4f deg)\n  delta_t %.8f\n", t.controls.delta_r, t.controls.delta_r * d2r, t.controls.delta_t);
+                t.controls.delta_e * deg_per_rad, t.controls.delta_a, t.controls.delta_a * deg_per_rad);
+    std::printf("  delta_r %+.8f rad  (%+.4f deg)\n  delta_t %.8f\n", t.controls.delta_r, t.controls.delta_r * deg_per_rad, t.controls.delta_t);
     std::printf("  residual ||xdot - xdot*|| = %.3e\n", t.residual);
   }
   return kExitOk;
@@ -148,7 +149,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
     sim::write_run_h5(out, r, m, attrs);
   }
   if (!vm.count("quiet")) {
-    const double d = 180.0 / 3.14159265358979323846;
+    const double d = units::kDegPerRad;
     std::printf("%s, variant %s, %.2f s flown: %s%s%s\n", ls.path.c_str(), sc.controller.variant.c_str(), r.t_end_s,
                 sim::status_name(r.status), r.reason.empty() ? "" : " - ", r.reason.c_str());
     std::printf("NDO: l1 = %.4g, l2 = %.4g (each axis); eigenvalues", r.ndo.gains.l1[0], r.ndo.gains.l2[0]);

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
+#include "util/units.h"
 
 namespace ftcmc::control {
 
@@ -21,10 +22,9 @@ Eigen::Matrix3d euler_rate_matrix_inverse(double phi, double theta) {
 }
 
 double wrap_pi(double a) {
-  constexpr double kTwoPi = 6.283185307179586;
-  a = std::fmod(a + 3.14159265358979323846, kTwoPi);
-  if (a < 0) a += kTwoPi;
-  return a - 3.14159265358979323846;
+  a = std::fmod(a + units::kPi, units::kTwoPi);
+  if (a < 0) a += units::kTwoPi;
+  return a - units::kPi;
 }
 
 Eigen::Matrix3d inertia_matrix(const model::AircraftParams& p) {

@@ -41,7 +41,6 @@ struct RbfParams {
 class RbfCompensator {
  public:
   explicit RbfCompensator(const RbfParams& p) : p_(p), n_(p.features()) { W_.setZero(); }
-  void reset() { W_.setZero(); }
 
   /// Kernel values for each surface, from the normalised nominal command and the rates.
   RbfFeatures features(const Eigen::Vector3d& z_command, const Eigen::Vector3d& omega) const;

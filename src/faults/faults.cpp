@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include "util/units.h"
 
 namespace ftcmc::faults {
 
@@ -14,7 +15,7 @@ double SurfaceFault::bias(double t) const {
       const double v = bias_rate_rad_s * tau;
       return bias_rad != 0 ? std::clamp(v, -std::abs(bias_rad), std::abs(bias_rad)) : v;
     }
-    case BiasShape::Sine: return bias_rad * std::sin(2 * 3.14159265358979323846 * bias_freq_hz * tau);
+    case BiasShape::Sine: return bias_rad * std::sin(2 * units::kPi * bias_freq_hz * tau);
     case BiasShape::None: break;
   }
   return 0.0;

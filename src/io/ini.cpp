@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "util/error.h"
+#include "util/units.h"
 
 namespace ftcmc::io {
 
@@ -179,7 +180,7 @@ std::optional<double> parse_number(const std::string& text) {
   double scale = 1.0;
   if (s.size() > 5 && s.rfind("deg(", 0) == 0 && s.back() == ')') {
     s = trim(s.substr(4, s.size() - 5));
-    scale = 3.14159265358979323846 / 180.0;
+    scale = units::kRadPerDeg;
   }
   if (s.empty()) return std::nullopt;
   const char* b = s.data();

@@ -8,6 +8,7 @@
 #include "io/paths.h"
 #include "model/icing.h"
 #include "util/error.h"
+#include "util/units.h"
 
 namespace ftcmc::model {
 
@@ -15,7 +16,7 @@ using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using units::kRadPerDeg;
 
 // Every value has a physical range: wide enough for any fixed-wing aircraft (an An-225 weighs 6.4e5
 // kg), narrow enough that an overflowing or meaningless value (1e308 kg) never reaches the model.
@@ -34,9 +35,9 @@ model::Servo read_servo(IniReader& r, const std::string& surface, const model::S
   model::Servo s;
   const std::string k = "actuators." + surface;
   s.tau_s = r.number_in_or(k + "_tau", 0, 100, d.tau_s);
-  s.max_rad = r.number_in_or(k + "_limit_deg", 0, 90, d.max_rad / kDeg) * kDeg;
+  s.max_rad = r.number_in_or(k + "_limit_deg", 0, 90, d.max_rad / kRadPerDeg) * kRadPerDeg;
   if (!(s.max_rad > 0)) r.fail(k + "_limit_deg", "limit must be > 0");
-  s.max_rate_rad_s = r.number_in_or(k + "_rate_limit_deg_s", 0, 1e5, d.max_rate_rad_s / kDeg) * kDeg;
+  s.max_rate_rad_s = r.number_in_or(k + "_rate_limit_deg_s", 0, 1e5, d.max_rate_rad_s / kRadPerDeg) * kRadPerDeg;
   if (!(s.max_rate_rad_s > 0)) r.fail(k + "_rate_limit_deg_s", "rate limit must be > 0");
   return s;
 }

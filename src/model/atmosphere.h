@@ -19,7 +19,6 @@ class DrydenGust {
   explicit DrydenGust(const DrydenParams& p = {}) : p_(p) {}
   /// Advances the filters by dt at airspeed Va and returns the gust [m/s] in body axes.
   Eigen::Vector3d step(double Va, double dt, Rng& rng);
-  void reset() { xu_ = 0; xv_.setZero(); xw_.setZero(); }
 
  private:
   DrydenParams p_;

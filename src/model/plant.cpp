@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include "util/units.h"
 
 namespace ftcmc::model {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 // Below this airspeed the rate terms c q/(2Va), b p/(2Va) are dropped: they are 0/0 at rest.
 constexpr double kMinVa = 1e-6;
 

@@ -27,7 +27,6 @@ class Ndo {
   /// Estimated gyro fault f_hat_s [rad/s] at the attitude Phi.
   Eigen::Vector3d fault_estimate(const Eigen::Vector3d& Phi) const;
   Eigen::Vector3d fault_estimate(const Eigen::Matrix3d& Cn_inv) const { return -Cn_inv * z2_; }
-  const Eigen::Vector3d& z2() const { return z2_; }
 
  private:
   NdoGains g_;

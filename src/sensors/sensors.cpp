@@ -5,8 +5,8 @@
 
 namespace ftcmc::sensors {
 
-SensorSuite::SensorSuite(const SensorParams& p, double rho, std::uint64_t seed, std::uint64_t run)
-    : p_(p), rho_(rho), gyro_rng_(seed, run, "gyro"), att_rng_(seed, run, "ahrs"), pitot_rng_(seed, run, "pitot"),
+SensorSuite::SensorSuite(const SensorParams& p, double rho, double gravity, std::uint64_t seed, std::uint64_t run)
+    : p_(p), rho_(rho), gravity_(gravity), gyro_rng_(seed, run, "gyro"), att_rng_(seed, run, "ahrs"), pitot_rng_(seed, run, "pitot"),
       air_rng_(seed, run, "vanes") {}
 
 Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
@@ -37,7 +37,7 @@ Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, 
       dp *= decay;  // total pressure leaks out through the drain: the reading decays to zero
     } else {
       // Both ports blocked: the trapped total pressure stays while the static side follows altitude.
-      const double trapped = pitot_dp0_ + rho_ * 9.81 * (h - pitot_h0_);
+      const double trapped = pitot_dp0_ + rho_ * gravity_ * (h - pitot_h0_);
       dp = trapped + (dp - trapped) * decay;
     }
   }

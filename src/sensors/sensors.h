@@ -29,7 +29,7 @@ struct Measurements {
 /// Per-run sensor state: the noise streams and the pitot's trapped pressure.
 class SensorSuite {
  public:
-  SensorSuite(const SensorParams& p, double rho, std::uint64_t seed, std::uint64_t run);
+  SensorSuite(const SensorParams& p, double rho, double gravity, std::uint64_t seed, std::uint64_t run);
   /// Samples every sensor at time t, for sample period dt (noise sigma = density / sqrt(dt)).
   Measurements sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
                       const faults::FaultSet& f);
@@ -39,7 +39,7 @@ class SensorSuite {
 
  private:
   SensorParams p_;
-  double rho_;
+  double rho_, gravity_;  // [kg/m^3], [m/s^2]: the aircraft's, for the frozen pitot's static head
   Rng gyro_rng_, att_rng_, pitot_rng_, air_rng_;
   bool pitot_latched_ = false;
   double pitot_dp0_ = 0, pitot_h0_ = 0;

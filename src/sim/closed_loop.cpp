@@ -143,7 +143,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   std::unique_ptr<Integrator> other;
   if (s.integrator != IntegratorKind::Rk4) other = make_integrator(s.integrator, iopt);
 
-  sensors::SensorSuite sens(s.sensors, ac.rho, s.seed, s.run_index);
+  sensors::SensorSuite sens(s.sensors, ac.rho, ac.gravity, s.seed, s.run_index);
   Rng gust_rng(s.seed, s.run_index, "gust");
   model::DrydenGust dryden(s.dryden);
   const model::EulerStateVec xe0 = model::euler_from_state(res.trim.state);

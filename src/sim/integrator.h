@@ -32,9 +32,6 @@ class Integrator {
   /// Advances x from t0 to t1. The right-hand side may jump at t0 (new command): multistep methods
   /// restart there. The quaternion is renormalised at t1. Throws SolveError if the solver fails.
   virtual void integrate(double t0, double t1, StateVec& x, Rhs f) = 0;
-  virtual IntegratorKind kind() const = 0;
-  /// Right-hand-side evaluations so far.
-  virtual long rhs_evaluations() const = 0;
 };
 
 std::unique_ptr<Integrator> make_integrator(IntegratorKind kind, const IntegratorOptions& opt = {});
@@ -44,8 +41,6 @@ class Rk4Integrator final : public Integrator {
  public:
   explicit Rk4Integrator(double max_step_s) : h_max_(max_step_s) {}
   void integrate(double t0, double t1, StateVec& x, Rhs f) override { step_many(t0, t1, x, f); }
-  IntegratorKind kind() const override { return IntegratorKind::Rk4; }
-  long rhs_evaluations() const override { return evals_; }
 
   template <class F>
   void step_many(double t0, double t1, StateVec& x, F&& f) {
@@ -65,13 +60,11 @@ class Rk4Integrator final : public Integrator {
       f(t + h, xt, k4);
       x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
-    evals_ += 4L * n;
     x.segment<4>(model::idx::e0).normalize();
   }
 
  private:
   double h_max_;
-  long evals_ = 0;
 };
 
 }  // namespace ftcmc::sim

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "control/ndi.h"
+#include "util/units.h"
 
 namespace ftcmc::sim {
 
@@ -48,7 +49,7 @@ Monitor::Monitor(const FailureCriteria& c, double first_onset_s, const TrimPoint
       span_vhigh_(span(c.airspeed_max - trim.Va, c.airspeed_max)) {}
 
 bool Monitor::observe(const StepSample& s) {
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  using units::kDegPerRad;
   Eigen::Vector3d e = s.Phi - s.Phi_d;
   e[2] = control::wrap_pi(e[2]);
   const double att = std::max(std::abs(e[0]), std::abs(e[1]));
@@ -86,19 +87,19 @@ bool Monitor::observe(const StepSample& s) {
   if (m > 0) return true;
   char why[160];
   if (m == m_att) {
-    std::snprintf(why, sizeof why, "attitude error %.1f deg > %.1f deg", att * kDeg, c_.attitude_error_rad * kDeg);
+    std::snprintf(why, sizeof why, "attitude error %.1f deg > %.1f deg", att * kDegPerRad, c_.attitude_error_rad * kDegPerRad);
     mark(RunStatus::LossOfControl, s.t, why);
   } else if (m == m_head) {
-    std::snprintf(why, sizeof why, "heading error %.1f deg > %.1f deg", std::abs(e[2]) * kDeg, c_.heading_error_rad * kDeg);
+    std::snprintf(why, sizeof why, "heading error %.1f deg > %.1f deg", std::abs(e[2]) * kDegPerRad, c_.heading_error_rad * kDegPerRad);
     mark(RunStatus::LossOfControl, s.t, why);
   } else if (m == m_alpha) {
-    std::snprintf(why, sizeof why, "alpha %.1f deg > %.1f deg (stall)", s.alpha * kDeg, c_.alpha_max_rad * kDeg);
+    std::snprintf(why, sizeof why, "alpha %.1f deg > %.1f deg (stall)", s.alpha * kDegPerRad, c_.alpha_max_rad * kDegPerRad);
     mark(RunStatus::Stall, s.t, why);
   } else if (m == m_bank) {
-    std::snprintf(why, sizeof why, "bank %.1f deg beyond %.1f deg", s.Phi[0] * kDeg, c_.bank_rad * kDeg);
+    std::snprintf(why, sizeof why, "bank %.1f deg beyond %.1f deg", s.Phi[0] * kDegPerRad, c_.bank_rad * kDegPerRad);
     mark(RunStatus::Envelope, s.t, why);
   } else if (m == m_pitch) {
-    std::snprintf(why, sizeof why, "pitch %.1f deg beyond %.1f deg", s.Phi[1] * kDeg, c_.pitch_rad * kDeg);
+    std::snprintf(why, sizeof why, "pitch %.1f deg beyond %.1f deg", s.Phi[1] * kDegPerRad, c_.pitch_rad * kDegPerRad);
     mark(RunStatus::Envelope, s.t, why);
   } else if (m == m_vmin || m == m_vmax) {
     std::snprintf(why, sizeof why, "airspeed %.1f m/s outside [%.1f, %.1f]", s.Va, c_.airspeed_min, c_.airspeed_max);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include "util/units.h"
 
 namespace ftcmc::sim {
 
@@ -22,14 +23,14 @@ inline bool is_failure(RunStatus s) { return s != RunStatus::Ok && s != RunStatu
 
 /// Failure thresholds (defaults: a small UAV's envelope around the paper's 25 m/s trim).
 struct FailureCriteria {
-  double attitude_error_rad = 15 * 3.14159265358979323846 / 180;  ///< |phi - phi_d|, |theta - theta_d|
-  double heading_error_rad = 30 * 3.14159265358979323846 / 180;   ///< |psi - psi_d| (wrapped)
-  double bank_rad = 60 * 3.14159265358979323846 / 180;
-  double pitch_rad = 35 * 3.14159265358979323846 / 180;
-  double alpha_max_rad = 16 * 3.14159265358979323846 / 180;       ///< stall
+  double attitude_error_rad = 15 * units::kPi / 180;  ///< |phi - phi_d|, |theta - theta_d|
+  double heading_error_rad = 30 * units::kPi / 180;   ///< |psi - psi_d| (wrapped)
+  double bank_rad = 60 * units::kPi / 180;
+  double pitch_rad = 35 * units::kPi / 180;
+  double alpha_max_rad = 16 * units::kPi / 180;       ///< stall
   double airspeed_min = 15, airspeed_max = 40;                    ///< [m/s]
   double altitude_loss_m = 50;                                    ///< below the trim height
-  double recovery_band_rad = 2 * 3.14159265358979323846 / 180;    ///< for the recovery-time metric
+  double recovery_band_rad = 2 * units::kPi / 180;    ///< for the recovery-time metric
   double wall_time_limit_s = 60;                                  ///< per run (timeout)
 };
 

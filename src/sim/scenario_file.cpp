@@ -10,6 +10,7 @@
 
 #include "io/paths.h"
 #include "util/error.h"
+#include "util/units.h"
 
 namespace ftcmc::sim {
 
@@ -17,7 +18,7 @@ using namespace io;  // the generic adapters: INI, HDF5, paths
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using units::kRadPerDeg;
 constexpr double kMaxDuration = 1e7;  // [s], 116 days: past any flight, and control steps stay in range
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -118,8 +119,8 @@ class Reader {
         }
         if (!(a[2] > 0)) r_.fail(key, "doublet width must be > 0");
         if (!(a[0] >= 0 && a[0] <= kMaxDuration) || std::abs(a[1]) > 360) r_.fail(key, "doublet time must be in [0, 1e7] s and its amplitude within +/-360 deg");
-        s.points.push_back({a[0], a[1] * kDeg});
-        s.points.push_back({a[0] + a[2], -a[1] * kDeg});
+        s.points.push_back({a[0], a[1] * kRadPerDeg});
+        s.points.push_back({a[0] + a[2], -a[1] * kRadPerDeg});
         s.points.push_back({a[0] + 2 * a[2], 0.0});
         continue;
       }
@@ -130,7 +131,7 @@ class Reader {
       if (!t || !v) r_.fail(key, "not a number in '" + item + "'");
       if (*t < 0) r_.fail(key, "time " + item.substr(0, colon) + " is negative");
       if (*t > kMaxDuration || std::abs(*v) > 360) r_.fail(key, "'" + item + "': time at most 1e7 s, offset within +/-360 deg");
-      s.points.push_back({*t, *v * kDeg});
+      s.points.push_back({*t, *v * kRadPerDeg});
     }
     for (std::size_t i = 1; i < s.points.size(); ++i)
       if (!(s.points[i].first > s.points[i - 1].first)) r_.fail(key, "times must increase");
@@ -175,24 +176,24 @@ void read_surface(Reader& R, const std::string& name, faults::SurfaceFault& f) {
                : shape == "ramp"     ? faults::BiasShape::Ramp
                : shape == "sine"     ? faults::BiasShape::Sine
                                      : faults::BiasShape::None;
-  f.bias_rad = R.in(p + "bias_deg", -180, 180, 0.0) * kDeg;
-  f.bias_rate_rad_s = R.in(p + "bias_rate_deg_s", -1e4, 1e4, 0.0) * kDeg;
+  f.bias_rad = R.in(p + "bias_deg", -180, 180, 0.0) * kRadPerDeg;
+  f.bias_rate_rad_s = R.in(p + "bias_rate_deg_s", -1e4, 1e4, 0.0) * kRadPerDeg;
   f.bias_freq_hz = R.in(p + "bias_freq_hz", 0, 1e4, 0.0);
   if (f.bias_shape == faults::BiasShape::Sine && !(f.bias_freq_hz > 0)) R.raw().fail(p + "bias_freq_hz", "a sine bias needs a frequency > 0");
   f.bias_window = R.window(p + "bias_");
   f.stuck = R.raw().has(p + "stuck_onset");
   f.stuck_window = R.window(p + "stuck_");
   f.hardover = R.raw().has(p + "hardover_deg");
-  f.hardover_rad = R.in(p + "hardover_deg", -180, 180, 0.0) * kDeg;
+  f.hardover_rad = R.in(p + "hardover_deg", -180, 180, 0.0) * kRadPerDeg;
   f.hardover_window = R.window(p + "hardover_");
 }
 
 void read_gyro(Reader& R, const std::string& axis, faults::GyroAxisFault& g) {
   const std::string p = "faults.gyro_" + axis + ".";
-  g.bias_rad_s = R.in(p + "bias_deg_s", -1e4, 1e4, 0.0) * kDeg;
+  g.bias_rad_s = R.in(p + "bias_deg_s", -1e4, 1e4, 0.0) * kRadPerDeg;
   g.bias_window = R.window(p + "bias_");
-  g.drift_rate_rad_s2 = R.in(p + "drift_deg_s2", -1e4, 1e4, 0.0) * kDeg;
-  g.drift_cap_rad_s = R.in(p + "drift_cap_deg_s", 0, 1e4, 0.0) * kDeg;
+  g.drift_rate_rad_s2 = R.in(p + "drift_deg_s2", -1e4, 1e4, 0.0) * kRadPerDeg;
+  g.drift_cap_rad_s = R.in(p + "drift_cap_deg_s", 0, 1e4, 0.0) * kRadPerDeg;
   g.drift_window = R.window(p + "drift_");
   g.noise_multiplier = R.in(p + "noise_multiplier", 0, 1e6, 1.0);
   g.noise_window = R.window(p + "noise_");
@@ -390,12 +391,12 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
 
   // Sensors.
   s.sensors.noise = R.boolean("sensors.noise", true);
-  s.sensors.gyro_noise_density_rad_s_rthz = R.in("sensors.gyro_noise_density_deg_s_rthz", 0, 1e3, s.sensors.gyro_noise_density_rad_s_rthz / kDeg) * kDeg;
-  s.sensors.gyro_bias_rad_s = R.vec3("sensors.gyro_bias_deg_s", Eigen::Vector3d::Zero(), kDeg);
-  if ((s.sensors.gyro_bias_rad_s.array().abs() > 1e4 * kDeg).any()) r.fail("sensors.gyro_bias_deg_s", "must be within +/-10000 deg/s");
-  s.sensors.attitude_noise_rad = R.in("sensors.attitude_noise_deg", 0, 180, s.sensors.attitude_noise_rad / kDeg) * kDeg;
+  s.sensors.gyro_noise_density_rad_s_rthz = R.in("sensors.gyro_noise_density_deg_s_rthz", 0, 1e3, s.sensors.gyro_noise_density_rad_s_rthz / kRadPerDeg) * kRadPerDeg;
+  s.sensors.gyro_bias_rad_s = R.vec3("sensors.gyro_bias_deg_s", Eigen::Vector3d::Zero(), kRadPerDeg);
+  if ((s.sensors.gyro_bias_rad_s.array().abs() > 1e4 * kRadPerDeg).any()) r.fail("sensors.gyro_bias_deg_s", "must be within +/-10000 deg/s");
+  s.sensors.attitude_noise_rad = R.in("sensors.attitude_noise_deg", 0, 180, s.sensors.attitude_noise_rad / kRadPerDeg) * kRadPerDeg;
   s.sensors.pitot_noise_pa = R.in("sensors.pitot_noise_pa", 0, 1e5, s.sensors.pitot_noise_pa);
-  s.sensors.airdata_angle_noise_rad = R.in("sensors.airdata_noise_deg", 0, 180, s.sensors.airdata_angle_noise_rad / kDeg) * kDeg;
+  s.sensors.airdata_angle_noise_rad = R.in("sensors.airdata_noise_deg", 0, 180, s.sensors.airdata_angle_noise_rad / kRadPerDeg) * kRadPerDeg;
 
   // Controller.
   auto& c = s.controller;
@@ -457,16 +458,16 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
 
   // Failure criteria (a campaign's [failure] section lands here too).
   auto& f = s.failure;
-  f.attitude_error_rad = R.positive_upto("failure.attitude_error_deg", 180, f.attitude_error_rad / kDeg) * kDeg;
-  f.heading_error_rad = R.positive_upto("failure.heading_error_deg", 180, f.heading_error_rad / kDeg) * kDeg;
-  f.bank_rad = R.positive_upto("failure.bank_deg", 180, f.bank_rad / kDeg) * kDeg;
-  f.pitch_rad = R.positive_upto("failure.pitch_deg", 90, f.pitch_rad / kDeg) * kDeg;
-  f.alpha_max_rad = R.positive_upto("failure.alpha_deg", 90, f.alpha_max_rad / kDeg) * kDeg;
+  f.attitude_error_rad = R.positive_upto("failure.attitude_error_deg", 180, f.attitude_error_rad / kRadPerDeg) * kRadPerDeg;
+  f.heading_error_rad = R.positive_upto("failure.heading_error_deg", 180, f.heading_error_rad / kRadPerDeg) * kRadPerDeg;
+  f.bank_rad = R.positive_upto("failure.bank_deg", 180, f.bank_rad / kRadPerDeg) * kRadPerDeg;
+  f.pitch_rad = R.positive_upto("failure.pitch_deg", 90, f.pitch_rad / kRadPerDeg) * kRadPerDeg;
+  f.alpha_max_rad = R.positive_upto("failure.alpha_deg", 90, f.alpha_max_rad / kRadPerDeg) * kRadPerDeg;
   f.airspeed_min = R.positive_upto("failure.airspeed_min", 1000.0, f.airspeed_min);
   f.airspeed_max = R.positive_upto("failure.airspeed_max", 1000.0, f.airspeed_max);
   if (!(f.airspeed_max > f.airspeed_min)) r.fail("failure.airspeed_max", "must exceed failure.airspeed_min");
   f.altitude_loss_m = R.positive_upto("failure.altitude_loss", 1e5, f.altitude_loss_m);
-  f.recovery_band_rad = R.positive_upto("failure.recovery_band_deg", 180, f.recovery_band_rad / kDeg) * kDeg;
+  f.recovery_band_rad = R.positive_upto("failure.recovery_band_deg", 180, f.recovery_band_rad / kRadPerDeg) * kRadPerDeg;
   f.wall_time_limit_s = R.positive_upto("failure.wall_time_limit", 1e6, f.wall_time_limit_s);
 
   // Wind and seeds.

@@ -38,7 +38,6 @@ class SundialsBase : public Integrator {
     StateVec xd;
     (*self->f_)(t, StateVec(x), xd);
     Eigen::Map<StateVec>(N_VGetArrayPointer(ydot)) = xd;
-    ++self->evals_;
     return xd.allFinite() ? 0 : 1;  // recoverable: the solver may retry with a smaller step
   }
   void load(const StateVec& x) { Eigen::Map<StateVec>(N_VGetArrayPointer(y_)) = x; }
@@ -50,10 +49,6 @@ class SundialsBase : public Integrator {
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr;
   Rhs* f_ = nullptr;
-  long evals_ = 0;
-
- public:
-  long rhs_evaluations() const override { return evals_; }
 };
 
 class ArkodeIntegrator final : public SundialsBase {
@@ -98,7 +93,6 @@ class ArkodeIntegrator final : public SundialsBase {
     store(x);
     f_ = nullptr;
   }
-  IntegratorKind kind() const override { return fixed_ ? IntegratorKind::ArkodeFixed : IntegratorKind::ArkodeAdaptive; }
 
  private:
   bool fixed_;
@@ -136,7 +130,6 @@ class CvodeIntegrator final : public SundialsBase {
     store(x);
     f_ = nullptr;
   }
-  IntegratorKind kind() const override { return IntegratorKind::Cvode; }
 
  private:
   void* mem_ = nullptr;

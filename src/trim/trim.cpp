@@ -7,6 +7,7 @@
 
 #include "solvers/nlopt_minimize.h"
 #include "util/error.h"
+#include "util/units.h"
 
 namespace ftcmc::trim {
 
@@ -16,7 +17,7 @@ namespace idx = model::idx;
 
 namespace {
 
-constexpr double kRad2Deg = 180.0 / 3.14159265358979323846;
+using units::kDegPerRad;
 
 double turn_rate(const TrimRequest& req) {
   return std::isfinite(req.radius) && req.radius != 0 ? req.Va * std::cos(req.gamma) / req.radius : 0.0;
@@ -134,11 +135,11 @@ TrimResult trim(const model::AircraftParams& p, const TrimRequest& req) {
   std::ostringstream why;
   if (!(cond <= req.tolerance) || !std::isfinite(cond)) {
     why << "no trim exists at " << where.str() << ": the best point leaves ||xdot - xdot*|| = " << cond
-        << " (alpha " << res.alpha * kRad2Deg << " deg, throttle " << res.controls.delta_t
+        << " (alpha " << res.alpha * kDegPerRad << " deg, throttle " << res.controls.delta_t
         << "); the speed may be below stall or beyond the thrust available";
   } else if (std::abs(res.alpha) > p.alpha0) {
-    why << "no trim below the stall angle at " << where.str() << ": it needs alpha = " << res.alpha * kRad2Deg
-        << " deg, past alpha0 = " << p.alpha0 * kRad2Deg << " deg (speed below stall)";
+    why << "no trim below the stall angle at " << where.str() << ": it needs alpha = " << res.alpha * kDegPerRad
+        << " deg, past alpha0 = " << p.alpha0 * kDegPerRad << " deg (speed below stall)";
   } else if (res.controls.delta_t < 0 || res.controls.delta_t > 1) {
     why << "no trim at " << where.str() << ": it needs throttle " << res.controls.delta_t << ", outside [0, 1]";
   } else {
@@ -148,8 +149,8 @@ TrimResult trim(const model::AircraftParams& p, const TrimRequest& req) {
     const char* name[3] = {"elevator", "aileron", "rudder"};
     for (int i = 0; i < 3; ++i)
       if (std::abs(val[i]) > lim[i]) {
-        why << "no trim at " << where.str() << ": it needs " << name[i] << " " << val[i] * kRad2Deg
-            << " deg, past its limit of " << lim[i] * kRad2Deg << " deg";
+        why << "no trim at " << where.str() << ": it needs " << name[i] << " " << val[i] * kDegPerRad
+            << " deg, past its limit of " << lim[i] * kDegPerRad << " deg";
         break;
       }
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string_view>
+#include "util/units.h"
 
 namespace ftcmc {
 
@@ -51,7 +52,7 @@ class Rng {
     const double u1 = 1.0 - uniform();  // (0, 1]
     const double u2 = uniform();
     const double rad = std::sqrt(-2.0 * std::log(u1));
-    const double a = 6.283185307179586 * u2;
+    const double a = units::kTwoPi * u2;
     spare_ = rad * std::sin(a);
     has_spare_ = true;
     return rad * std::cos(a);

@@ -6,6 +6,7 @@
 #include "model/plant.h"
 #include "support/test_util.h"
 #include "trim/trim.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 using namespace ftcmc::model;
@@ -17,7 +18,7 @@ TEST(Ndi, EulerRateMatrixInverse) {
       EXPECT_LT((P - Eigen::Matrix3d::Identity()).norm(), 1e-12);
     }
   }
-  EXPECT_NEAR(control::wrap_pi(3 * 3.14159265358979323846 / 2), -3.14159265358979323846 / 2, 1e-12);
+  EXPECT_NEAR(control::wrap_pi(3 * ftcmc::units::kPi / 2), -ftcmc::units::kPi / 2, 1e-12);
   EXPECT_NEAR(control::wrap_pi(-0.1), -0.1, 1e-15);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "faults/faults.h"
+#include "util/units.h"
 
 using namespace ftcmc::faults;
 
@@ -56,14 +57,14 @@ TEST(Faults, GyroBiasDriftCapAndNoise) {
   GyroAxisFault g;
   g.bias_rad_s = 0.05;
   g.bias_window = {20, kNever};
-  g.drift_rate_rad_s2 = 0.2 * 3.14159265358979323846 / 180;
-  g.drift_cap_rad_s = 4 * 3.14159265358979323846 / 180;
+  g.drift_rate_rad_s2 = 0.2 * ftcmc::units::kPi / 180;
+  g.drift_cap_rad_s = 4 * ftcmc::units::kPi / 180;
   g.drift_window = {30, kNever};
   g.noise_multiplier = 5;
   g.noise_window = {40, kNever};
   EXPECT_EQ(g.value(10), 0.0);
   EXPECT_EQ(g.value(25), 0.05);
-  EXPECT_NEAR(g.value(35), 0.05 + 1.0 * 3.14159265358979323846 / 180, 1e-12);
+  EXPECT_NEAR(g.value(35), 0.05 + 1.0 * ftcmc::units::kPi / 180, 1e-12);
   EXPECT_NEAR(g.value(100), 0.05 + g.drift_cap_rad_s, 1e-12);
   EXPECT_EQ(g.noise_scale(39), 1.0);
   EXPECT_EQ(g.noise_scale(41), 5.0);

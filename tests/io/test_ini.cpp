@@ -2,6 +2,7 @@
 
 #include "io/ini.h"
 #include "util/error.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 using namespace ftcmc::io;
@@ -43,7 +44,7 @@ TEST(Ini, StrictNumbers) {
   EXPECT_EQ(*parse_number("1.5"), 1.5);
   EXPECT_EQ(*parse_number(" -2e-3 "), -2e-3);
   EXPECT_EQ(*parse_number("+4"), 4.0);
-  EXPECT_NEAR(*parse_number("deg(180)"), 3.14159265358979323846, 1e-15);
+  EXPECT_NEAR(*parse_number("deg(180)"), ftcmc::units::kPi, 1e-15);
   for (const char* bad : {"", "1.5x", "abc", "nan", "inf", "1,5", "deg()", "0x10"}) EXPECT_FALSE(parse_number(bad)) << bad;
 }
 

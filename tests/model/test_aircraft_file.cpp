@@ -7,6 +7,7 @@
 #include "model/aircraft_file.h"
 #include "support/test_util.h"
 #include "util/error.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 
@@ -75,7 +76,7 @@ TEST(AircraftFile, ShippedSetsLoad) {
   const model::AircraftParams m = test::aircraft("aerosonde_mavsim");
   EXPECT_EQ(m.mass_kg, 11.0);
   EXPECT_EQ(m.propulsion, model::PropulsionModel::MotorProp);
-  EXPECT_NEAR(m.motor.KQ, 60.0 / (2 * 3.14159265358979323846 * 145), 1e-15);
+  EXPECT_NEAR(m.motor.KQ, 60.0 / (2 * ftcmc::units::kPi * 145), 1e-15);
   EXPECT_EQ(m.aero.C_m_q, -38.21);
 }
 

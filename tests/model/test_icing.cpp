@@ -4,6 +4,7 @@
 #include "model/icing.h"
 #include "model/plant.h"
 #include "support/test_util.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 using namespace ftcmc::model;
@@ -50,7 +51,7 @@ TEST(Icing, CoefficientsScaleAsSpecified) {
   // Quadratic drag of the book set scales C_D_p.
   const double dCD = drag_coefficient_alpha(p, C, 0.05, eta) - drag_coefficient_alpha(p, p.aero, 0.05, 0.0);
   const double CLc = 0.28 + 3.45 * 0.05, CLi = C.C_L_0 + C.C_L_alpha * 0.05;
-  EXPECT_NEAR(dCD, 0.0437 * eta * 6.52696 + (CLi * CLi - CLc * CLc) / (3.14159265358979323846 * 0.9 * p.aspect_ratio()), 1e-12);
+  EXPECT_NEAR(dCD, 0.0437 * eta * 6.52696 + (CLi * CLi - CLc * CLc) / (ftcmc::units::kPi * 0.9 * p.aspect_ratio()), 1e-12);
 }
 
 TEST(Icing, ZeroParasiticDragGetsAnIncrement) {

@@ -5,6 +5,7 @@
 
 #include "model/plant.h"
 #include "support/test_util.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 using namespace ftcmc::model;
@@ -58,7 +59,7 @@ TEST(Plant, HandComputedPointAerosonde) {
   const double sigma0 = stall_blend(50, 0.4712, 0.0);           // ~ 2 e^{-23.56}: lift is linear here
   const double L = qS * (1 - sigma0) * 0.28;                    // 39.06 N
   const double AR = 2.8956 * 2.8956 / 0.55;                     // 15.245
-  const double D = qS * (0.0437 + 0.28 * 0.28 / (3.14159265358979323846 * 0.9 * AR));  // 6.324 N
+  const double D = qS * (0.0437 + 0.28 * 0.28 / (ftcmc::units::kPi * 0.9 * AR));  // 6.324 N
   const double T = 0.5 * 1.2682 * 0.2027 * 1.0 * (40.0 * 40.0 - 400.0);                 // 154.23 N
   EXPECT_NEAR(fm.f_B[0], -D + T, 1e-9);
   EXPECT_NEAR(fm.f_B[1], 0.0, 1e-12);
@@ -92,7 +93,7 @@ TEST(Plant, LinearDragIsSelectable) {
   EXPECT_NEAR(drag_coefficient_alpha(p, p.aero, 0.1, 0.0), 0.03 + 0.30 * 0.1, 1e-15);
   p.drag = DragModel::Quadratic;
   const double CL = 0.28 + 3.45 * 0.1;
-  EXPECT_NEAR(drag_coefficient_alpha(p, p.aero, 0.1, 0.0), 0.0437 + CL * CL / (3.14159265358979323846 * 0.9 * p.aspect_ratio()), 1e-15);
+  EXPECT_NEAR(drag_coefficient_alpha(p, p.aero, 0.1, 0.0), 0.0437 + CL * CL / (ftcmc::units::kPi * 0.9 * p.aspect_ratio()), 1e-15);
 }
 
 TEST(Plant, LateralMirrorSymmetry) {

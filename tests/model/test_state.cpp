@@ -4,12 +4,13 @@
 #include <random>
 
 #include "model/state.h"
+#include "util/units.h"
 
 using namespace ftcmc::model;
 
 namespace {
 constexpr double kTol = 1e-12;
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = ftcmc::units::kPi;
 }  // namespace
 
 TEST(State, EulerQuaternionRoundTrip) {

@@ -5,11 +5,12 @@
 #include <cmath>
 
 #include "sim/monitor.h"
+#include "util/units.h"
 
 using namespace ftcmc::sim;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180;
+constexpr double kRadPerDeg = ftcmc::units::kRadPerDeg;
 const TrimPoint kTrim{25.0, 0.08, 0.0, 0.08, 100.0};
 
 StepSample at_trim(double t) {
@@ -53,9 +54,9 @@ TEST(Monitor, EachMarginReachesZeroAtItsLimitAndTripsThere) {
       {Criterion::Altitude, RunStatus::Envelope, [](StepSample& s, double x) { s.h = kTrim.h - x * FailureCriteria{}.altitude_loss_m; }},
       // Bank against the commanded bank: a commanded 20 deg turn tracked exactly keeps margin 1.
       {Criterion::Bank, RunStatus::Envelope, [](StepSample& s, double x) {
-         s.Phi_d[0] = 20 * kDeg;
-         s.Phi[0] = 20 * kDeg + x * (FailureCriteria{}.bank_rad - 20 * kDeg);
-         s.Phi_d[0] = s.Phi[0] - std::min(s.Phi[0] - 20 * kDeg, 0.5 * FailureCriteria{}.attitude_error_rad);  // keep the attitude error inside
+         s.Phi_d[0] = 20 * kRadPerDeg;
+         s.Phi[0] = 20 * kRadPerDeg + x * (FailureCriteria{}.bank_rad - 20 * kRadPerDeg);
+         s.Phi_d[0] = s.Phi[0] - std::min(s.Phi[0] - 20 * kRadPerDeg, 0.5 * FailureCriteria{}.attitude_error_rad);  // keep the attitude error inside
        }},
   };
   for (const Walk& w : walks) {
@@ -65,7 +66,9 @@ TEST(Monitor, EachMarginReachesZeroAtItsLimitAndTripsThere) {
       w.set(s, x);
       EXPECT_TRUE(m.observe(s)) << criterion_name(w.criterion) << " " << x;
       const double got = m.finish().margins[static_cast<std::size_t>(w.criterion)];
-      if (w.criterion != Criterion::Bank) EXPECT_NEAR(got, 1 - x, 1e-9) << criterion_name(w.criterion);
+      if (w.criterion != Criterion::Bank) {
+        EXPECT_NEAR(got, 1 - x, 1e-9) << criterion_name(w.criterion);
+      }
       EXPECT_GT(got, 0.0) << criterion_name(w.criterion);
     }
     Monitor m(c, 1.0, kTrim);
@@ -82,7 +85,7 @@ TEST(Monitor, EachMarginReachesZeroAtItsLimitAndTripsThere) {
 TEST(Monitor, TheCommandedTurnIsNotALossOfBankMargin) {
   Monitor m(FailureCriteria{}, 1.0, kTrim);
   StepSample s = at_trim(2.0);
-  s.Phi[0] = s.Phi_d[0] = 20 * kDeg;  // tracked exactly
+  s.Phi[0] = s.Phi_d[0] = 20 * kRadPerDeg;  // tracked exactly
   EXPECT_TRUE(m.observe(s));
   EXPECT_NEAR(m.finish().margins[static_cast<std::size_t>(Criterion::Bank)], 1.0, 1e-12);
 }

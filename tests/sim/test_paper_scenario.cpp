@@ -12,11 +12,12 @@
 #include "sim/scenario_file.h"
 #include "sim/metrics.h"
 #include "support/test_util.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180;
+constexpr double kRadPerDeg = ftcmc::units::kRadPerDeg;
 
 sim::RunMetrics run(const char* variant) {
   const sim::LoadedScenario ls = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", {{"controller.variant", variant}});
@@ -30,20 +31,20 @@ double worst_rms(const sim::RunMetrics& m) {
 }
 }  // namespace
 
-TEST(PaperScenario, MeetsTheIssueTargets) {
+TEST(PaperScenario, MeetsTheProjectTargets) {
   const sim::RunMetrics m = run("ndi_rbf_ndo");
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(m.tracking[i].from_s, 10.0, 1e-9);
-    EXPECT_LE(m.tracking[i].rms, 0.5 * kDeg) << "axis " << i;
-    EXPECT_LE(m.tracking[i].max, 3.0 * kDeg) << "axis " << i;
+    EXPECT_LE(m.tracking[i].rms, 0.5 * kRadPerDeg) << "axis " << i;
+    EXPECT_LE(m.tracking[i].max, 3.0 * kRadPerDeg) << "axis " << i;
     EXPECT_GT(m.gyro_estimate[i].samples, 0);
-    EXPECT_LE(m.gyro_estimate[i].rms, 0.15 * kDeg) << "axis " << i;
+    EXPECT_LE(m.gyro_estimate[i].rms, 0.15 * kRadPerDeg) << "axis " << i;
   }
   EXPECT_LE(m.actuator_estimate[0].rms, 0.30 * m.actuator_fault_rms[0]);
   const double want_track[3] = {0.103, 0.155, 0.229}, want_gyro[3] = {0.043, 0.105, 0.084};
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(m.tracking[i].rms / kDeg, want_track[i], 0.3 * want_track[i]) << "axis " << i;
-    EXPECT_NEAR(m.gyro_estimate[i].rms / kDeg, want_gyro[i], 0.4 * want_gyro[i]) << "axis " << i;
+    EXPECT_NEAR(m.tracking[i].rms / kRadPerDeg, want_track[i], 0.3 * want_track[i]) << "axis " << i;
+    EXPECT_NEAR(m.gyro_estimate[i].rms / kRadPerDeg, want_gyro[i], 0.4 * want_gyro[i]) << "axis " << i;
   }
   EXPECT_NEAR(m.actuator_estimate[0].rms / m.actuator_fault_rms[0], 0.09, 0.04);
 }
@@ -63,8 +64,8 @@ TEST(PaperScenario, ExtendedLawMeetsTheLateralEstimateGoal) {
     const sim::ClosedLoopResult r = sim::simulate_closed_loop(ls.scenario);
     const sim::RunMetrics m = sim::compute_metrics(r.series, ls.scenario);
     for (int i = 0; i < 3; ++i) {
-      EXPECT_LE(m.tracking[i].rms, 0.5 * kDeg) << "seed " << seed << ", axis " << i;
-      EXPECT_LE(m.tracking[i].max, 3.0 * kDeg) << "seed " << seed << ", axis " << i;
+      EXPECT_LE(m.tracking[i].rms, 0.5 * kRadPerDeg) << "seed " << seed << ", axis " << i;
+      EXPECT_LE(m.tracking[i].max, 3.0 * kRadPerDeg) << "seed " << seed << ", axis " << i;
       EXPECT_LE(m.actuator_estimate[i].rms, 0.30 * m.actuator_fault_rms[i]) << "seed " << seed << ", surface " << i;
     }
     EXPECT_LE(m.actuator_estimate[0].rms / m.actuator_fault_rms[0], 0.13) << "seed " << seed << ": the elevator estimate got worse";

@@ -6,6 +6,7 @@
 #include "sim/scenario_file.h"
 #include "support/test_util.h"
 #include "util/error.h"
+#include "util/units.h"
 
 using namespace ftcmc;
 
@@ -30,7 +31,7 @@ int line_of(const std::string& text, const std::string& needle) {
 TEST(ScenarioFile, PaperScenarioReadsAsSpecified) {
   const sim::LoadedScenario ls = sim::load_scenario("paper");
   const sim::Scenario& s = ls.scenario;
-  constexpr double d = 3.14159265358979323846 / 180;
+  constexpr double d = ftcmc::units::kPi / 180;
   EXPECT_EQ(s.aircraft.name, "aerosonde");
   EXPECT_EQ(s.aircraft.mass_kg, 13.5);
   EXPECT_EQ(s.trim.Va, 25);

@@ -8,13 +8,14 @@
 
 #include "stats/sensitivity.h"
 #include "util/rng.h"
+#include "util/units.h"
 
 using namespace ftcmc::stats;
 using ftcmc::Rng;
 
 namespace {
 
-constexpr double kPi = 3.141592653589793;
+constexpr double kPi = ftcmc::units::kPi;
 
 // ---- designs ----
 
