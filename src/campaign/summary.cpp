@@ -262,9 +262,12 @@ std::string format_summary(const CampaignSummary& s, bool json) {
   char b[512];
   std::snprintf(b, sizeof b, "%s: %ld runs x %zu variants\n\n", s.complete ? "complete" : "INCOMPLETE (resume it)", s.runs, s.variants.size());
   o << b;
-  o << "variant        runs  failures  rate     95% CI (Clopper-Pearson)   ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
+  int w = 12;  // the column of variant names: the longest name
+  for (const auto& v : s.variants) w = std::max(w, static_cast<int>(v.variant.size()));
+  std::snprintf(b, sizeof b, "%-*sruns  failures  rate     95%% CI (Clopper-Pearson)   ", w + 3, "variant");
+  o << b << "ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
   for (const auto& v : s.variants) {
-    std::snprintf(b, sizeof b, "%-13s %5ld  %8ld  %6.2f%%  [%6.2f%%, %6.2f%%]          ", v.variant.c_str(), v.runs, v.failures,
+    std::snprintf(b, sizeof b, "%-*s %5ld  %8ld  %6.2f%%  [%6.2f%%, %6.2f%%]          ", w + 1, v.variant.c_str(), v.runs, v.failures,
                   100 * v.failure_rate, 100 * v.ci_low, 100 * v.ci_high);
     o << b;
     for (std::size_t i = 0; i < v.status_counts.size(); ++i) o << (i ? " / " : "") << v.status_counts[i];
@@ -277,14 +280,17 @@ std::string format_summary(const CampaignSummary& s, bool json) {
     o << "  " << m << "\n";
     for (const auto& v : s.variants) {
       const auto& q = v.quantiles.at(m);
-      std::snprintf(b, sizeof b, "    %-13s %10.4g %10.4g %10.4g\n", v.variant.c_str(), q[0] * (ang ? d : 1), q[1] * (ang ? d : 1), q[2] * (ang ? d : 1));
+      if (std::isnan(q[0]) && std::isnan(q[1]) && std::isnan(q[2]))  // a law without that estimate
+        std::snprintf(b, sizeof b, "    %-*s %10s %10s %10s\n", w + 1, v.variant.c_str(), "none", "none", "none");
+      else
+        std::snprintf(b, sizeof b, "    %-*s %10.4g %10.4g %10.4g\n", w + 1, v.variant.c_str(), q[0] * (ang ? d : 1), q[1] * (ang ? d : 1), q[2] * (ang ? d : 1));
       o << b;
     }
   }
   o << "\npaired comparisons (same runs): McNemar exact test on failures, median difference a - b\n";
   for (const auto& p : s.pairs) {
-    std::snprintf(b, sizeof b, "  %-12s vs %-12s  a fails/b ok %4ld, b fails/a ok %4ld, p = %.3g;  median d(att_rms_theta) %+.4f deg, d(safety_margin) %+.4f\n",
-                  p.a.c_str(), p.b.c_str(), p.a_fail_b_ok, p.b_fail_a_ok, p.mcnemar_p, p.median_difference.at("att_rms_theta") * d,
+    std::snprintf(b, sizeof b, "  %-*s vs %-*s  a fails/b ok %4ld, b fails/a ok %4ld, p = %.3g;  median d(att_rms_theta) %+.4f deg, d(safety_margin) %+.4f\n",
+                  w, p.a.c_str(), w, p.b.c_str(), p.a_fail_b_ok, p.b_fail_a_ok, p.mcnemar_p, p.median_difference.at("att_rms_theta") * d,
                   p.median_difference.at("safety_margin"));
     o << b;
   }
