@@ -23,6 +23,31 @@ void add_common(po::options_description& d) {
       "out", po::value<std::string>(), "HDF5 output (required)")("resume", "continue an interrupted search from its journal")(
       "force", "overwrite an existing output")("quiet", "no progress and no summary line")("json", "print the result as JSON");
 }
+
+// The shared options into o; the campaign (the box) loaded with its overrides.
+campaign::CampaignSpec read_common(const po::variables_map& vm, const char* cmd, const std::vector<std::string>& args,
+                                   search::SearchCommon& o, model::SourceCache& cache) {
+  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
+  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
+  o.variant = required_string(vm, "variant");
+  o.out = required_string(vm, "out");
+  o.margin = vm["margin"].as<std::string>();
+  o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
+  o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
+  o.resume = vm.count("resume") > 0;
+  o.force = vm.count("force") > 0;
+  o.quiet = vm.count("quiet") > 0;
+  o.command = command_line(cmd, args);
+  campaign::CampaignOverrides ov;
+  ov.sets = sets_of(vm);
+  return campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
+}
+
+int interrupted(const char* cmd, long simulations, const std::string& out) {
+  std::fprintf(stderr, "ftcmc %s: interrupted after %ld simulations; the journal %s.journal keeps them: continue with --resume\n", cmd,
+               simulations, out.c_str());
+  return kExitInterrupted;
+}
 }  // namespace
 
 int cmd_falsify(const std::vector<std::string>& args) {
@@ -38,37 +63,20 @@ int cmd_falsify(const std::vector<std::string>& args) {
   const Parsed p = parse("falsify", args, d, &pos);
   if (p.help) return kExitOk;
   const auto& vm = p.vm;
-  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
-  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
   search::FalsifyOptions o;
-  o.variant = required_string(vm, "variant");
-  o.out = required_string(vm, "out");
-  o.margin = vm["margin"].as<std::string>();
+  model::SourceCache cache;
+  const campaign::CampaignSpec base = read_common(vm, "falsify", args, o, cache);
   try {
     o.method = search::parse_falsify_method(vm["method"].as<std::string>());
   } catch (const std::invalid_argument& e) {
     throw InputError("", 0, "--method", e.what());
   }
   o.budget = static_cast<long>(*integer_option(vm, "budget", 1, 1000000));
-  o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
   o.start_points = static_cast<int>(*integer_option(vm, "start-points", 0, 100000));
   o.local_budget = static_cast<long>(*integer_option(vm, "local-budget", 0, 1000000));
-  o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
-  o.resume = vm.count("resume") > 0;
-  o.force = vm.count("force") > 0;
-  o.quiet = vm.count("quiet") > 0;
-  o.command = command_line("falsify", args);
-  campaign::CampaignOverrides ov;
-  ov.sets = sets_of(vm);
-  model::SourceCache cache;
-  const campaign::CampaignSpec base = campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
   const search::FalsifyResult r = search::falsify(base, o, cache);
   if (r.already_complete) return kExitOk;
-  if (r.interrupted) {
-    std::fprintf(stderr, "ftcmc falsify: interrupted after %ld simulations; the journal %s.journal keeps them: continue with --resume\n",
-                 r.evaluations, o.out.c_str());
-    return kExitInterrupted;
-  }
+  if (r.interrupted) return interrupted("falsify", r.evaluations, o.out);
   if (vm.count("json")) std::cout << search::format_falsify(r, true);
   else if (!o.quiet) std::cout << search::format_falsify(r, false);
   return kExitOk;
@@ -88,14 +96,11 @@ int cmd_rare(const std::vector<std::string>& args) {
   const Parsed p = parse("rare", args, d, &pos);
   if (p.help) return kExitOk;
   const auto& vm = p.vm;
-  if (!vm.count("campaign")) throw InputError("", 0, "campaign", "give the campaign file");
-  if (vm.count("resume") && vm.count("force")) throw InputError("", 0, "--resume", "--resume and --force exclude each other");
   if (vm["method"].as<std::string>() != "subset")
     throw InputError("", 0, "--method", "'" + escaped_excerpt(vm["method"].as<std::string>()) + "' is not one of: subset");
   search::RareOptions o;
-  o.variant = required_string(vm, "variant");
-  o.out = required_string(vm, "out");
-  o.margin = vm["margin"].as<std::string>();
+  model::SourceCache cache;
+  const campaign::CampaignSpec base = read_common(vm, "rare", args, o, cache);
   try {
     o.method = search::parse_rare_method(vm["sampler"].as<std::string>());
   } catch (const std::invalid_argument& e) {
@@ -104,23 +109,9 @@ int cmd_rare(const std::vector<std::string>& args) {
   o.samples_per_level = static_cast<std::uint32_t>(*integer_option(vm, "samples-per-level", 10, 1000000));
   o.p0 = *number_option(vm, "p0", 1e-6, 0.5);
   o.max_levels = static_cast<int>(*integer_option(vm, "max-levels", 1, 100));
-  o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
-  o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
-  o.resume = vm.count("resume") > 0;
-  o.force = vm.count("force") > 0;
-  o.quiet = vm.count("quiet") > 0;
-  o.command = command_line("rare", args);
-  campaign::CampaignOverrides ov;
-  ov.sets = sets_of(vm);
-  model::SourceCache cache;
-  const campaign::CampaignSpec base = campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
   const search::RareResult r = search::rare(base, o, cache);
   if (r.already_complete) return kExitOk;
-  if (r.interrupted) {
-    std::fprintf(stderr, "ftcmc rare: interrupted after %ld simulations; the journal %s.journal keeps them: continue with --resume\n",
-                 r.flown + r.reused, o.out.c_str());
-    return kExitInterrupted;
-  }
+  if (r.interrupted) return interrupted("rare", r.flown + r.reused, o.out);
   if (vm.count("json")) std::cout << search::format_rare(r, true);
   else if (!o.quiet) std::cout << search::format_rare(r, false);
   return kExitOk;

@@ -137,6 +137,20 @@ std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const st
   return out;
 }
 
+EvaluatorOptions evaluator_options(const SearchCommon& o, const char* tool, long budget, int margin) {
+  EvaluatorOptions eo;
+  eo.session.out = o.out;
+  eo.session.command = o.command;
+  eo.session.range = {0, budget};
+  eo.session.resume = o.resume;
+  eo.session.force = o.force;
+  eo.session.quiet = o.quiet;
+  eo.session.tool = tool;
+  eo.threads = o.threads;
+  eo.margin = margin;
+  return eo;
+}
+
 double Evaluator::margin(const campaign::RunRecord& r) const {
   if (r.status == static_cast<std::int32_t>(sim::RunStatus::InvalidInput)) return std::numeric_limits<double>::quiet_NaN();
   return r.metrics[static_cast<std::size_t>(o_.margin)];

@@ -13,6 +13,7 @@
 #include "campaign/record.h"
 #include "campaign/session.h"
 #include "campaign/spec.h"
+#include "search/search_options.h"
 #include "model/aircraft_file.h"
 
 namespace ftcmc::search {
@@ -46,6 +47,9 @@ struct EvaluatorOptions {
   int threads = 0;  ///< 0 = number of cores
   int margin = 0;   ///< metric index (margin_index)
 };
+
+/// The evaluator's options for a search writing `tool`'s file over `budget` evaluations.
+EvaluatorOptions evaluator_options(const SearchCommon& o, const char* tool, long budget, int margin);
 
 class Evaluator {
  public:

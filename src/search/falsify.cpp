@@ -68,16 +68,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   const campaign::CampaignSpec c = search_campaign(base, o.variant, "falsify", opts, o.budget, &cache);
   const std::vector<BoxDimension> box = search_box(c);
 
-  EvaluatorOptions eo;
-  eo.session.out = o.out;
-  eo.session.command = o.command;
-  eo.session.range = {0, o.budget};
-  eo.session.resume = o.resume;
-  eo.session.force = o.force;
-  eo.session.quiet = o.quiet;
-  eo.session.tool = "falsify";
-  eo.threads = o.threads;
-  eo.margin = margin;
+  const EvaluatorOptions eo = evaluator_options(o, "falsify", o.budget, margin);
   // Signals are caught before the journal exists: a signal that finds the journal finds the handler.
   const campaign::StopSignals signals;
   Evaluator ev(c, eo, cache);

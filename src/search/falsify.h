@@ -8,6 +8,7 @@
 
 #include "campaign/spec.h"
 #include "model/aircraft_file.h"
+#include "search/search_options.h"
 
 namespace ftcmc::search {
 
@@ -24,17 +25,11 @@ FalsifyMethod parse_falsify_method(const std::string& s);  ///< throws std::inva
 const char* falsify_method_name(FalsifyMethod m);
 std::vector<FalsifyMethod> all_falsify_methods();
 
-struct FalsifyOptions {
-  std::string variant;
-  std::string margin = "safety_margin";
+struct FalsifyOptions : SearchCommon {
   FalsifyMethod method = FalsifyMethod::LhsSbplx;
   long budget = 200;
-  std::uint64_t seed = 1;
   int start_points = 0;  ///< of the start batch; 0 = 2 (d + 1) capped at a quarter of the budget
   long local_budget = 0; ///< lhs-*: simulations per local run before the next start; 0 = 4 (d + 1)
-  int threads = 0;
-  std::string out, command;
-  bool resume = false, force = false, quiet = false;
 };
 
 struct FalsifyResult {

@@ -71,16 +71,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   const campaign::CampaignSpec c = search_campaign(base, o.variant, "subset", opts, budget, &cache);
   const std::size_t d = c.dispersions.size();
 
-  EvaluatorOptions eo;
-  eo.session.out = o.out;
-  eo.session.command = o.command;
-  eo.session.range = {0, budget};
-  eo.session.resume = o.resume;
-  eo.session.force = o.force;
-  eo.session.quiet = o.quiet;
-  eo.session.tool = "rare";
-  eo.threads = o.threads;
-  eo.margin = margin;
+  const EvaluatorOptions eo = evaluator_options(o, "rare", budget, margin);
   // Signals are caught before the journal exists: a signal that finds the journal finds the handler.
   const campaign::StopSignals signals;
   Evaluator ev(c, eo, cache);

@@ -10,21 +10,16 @@
 
 #include "campaign/spec.h"
 #include "model/aircraft_file.h"
+#include "search/search_options.h"
 #include "search/subset_simulation.h"
 
 namespace ftcmc::search {
 
-struct RareOptions {
-  std::string variant;
-  std::string margin = "safety_margin";
+struct RareOptions : SearchCommon {
   Method method = Method::mma;
   std::uint32_t samples_per_level = 1000;
   double p0 = 0.1;
   int max_levels = 10;
-  std::uint64_t seed = 1;
-  int threads = 0;
-  std::string out, command;
-  bool resume = false, force = false, quiet = false;
 };
 Method parse_rare_method(const std::string& s);  ///< mma, acs; throws std::invalid_argument with the choices
 const char* rare_method_name(Method m);

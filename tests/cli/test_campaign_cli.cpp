@@ -82,7 +82,8 @@ int run_and_signal(const std::string& args, const std::string& journal, int sig)
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 
-const std::string kCampaign = "paper_robustness --runs 24 --set output.histories=failures,first:2";
+// Four of the campaign's laws keep the cost where it was when it flew four.
+const std::string kCampaign = "paper_robustness --runs 24 --set output.histories=failures,first:2 --set campaign.variants=ndi,ndi_rbf_ndo,indi,indi_ndo";
 
 }  // namespace
 

@@ -36,7 +36,10 @@ void expect_same_runs(const std::string& a, const std::string& b) {
   EXPECT_EQ(io::h5_read_string_attribute(b, "/", "complete"), "1");
 }
 
-const std::vector<std::string> kCampaign = {"paper_robustness", "--runs", "150", "--set", "output.histories=failures,first:2", "--quiet"};
+// Four of the campaign's laws (the paper's, its ablation without learning, INDI with and without the
+// NDO) keep these tests' cost where it was when the campaign flew four.
+const std::vector<std::string> kCampaign = {"paper_robustness", "--runs", "150", "--set", "output.histories=failures,first:2",
+                                            "--set", "campaign.variants=ndi,ndi_rbf_ndo,indi,indi_ndo", "--quiet"};
 std::vector<std::string> campaign_args(const std::string& out, std::vector<std::string> extra = {}) {
   std::vector<std::string> a{"campaign"};
   a.insert(a.end(), kCampaign.begin(), kCampaign.end());
@@ -234,7 +237,8 @@ TEST(Reliability, RandomDamageToAKilledJournalLosesNoIntactRun) {
 
 TEST(Reliability, SignalsDuringTheAssemblyStillWriteThePartialFile) {
   Folder dir("signals");
-  const std::vector<std::string> args = {"campaign", "paper_robustness", "--runs", "300", "--set", "output.histories=all", "--quiet", "--out", "S.h5"};
+  const std::vector<std::string> args = {"campaign", "paper_robustness", "--runs", "300", "--set", "output.histories=all", "--set",
+                                         "campaign.variants=ndi,ndi_rbf_ndo,indi,indi_ndo", "--quiet", "--out", "S.h5"};
   const pid_t pid = ftcmc::test::start(args, dir.path());
   ASSERT_TRUE(ftcmc::test::wait_for_size(dir / "S.h5.journal", 40 << 20));
   kill(pid, SIGINT);

@@ -31,7 +31,8 @@ class Sensitivity(unittest.TestCase):
                                "--out", cls.saltelli, "--quiet")
         assert code == 0, err
         cls.lhs = os.path.join(cls.dir, "lhs.h5")
-        code, out, err = ftcmc("campaign", "paper_robustness", "--runs", "150", "--out", cls.lhs, "--quiet")
+        code, out, err = ftcmc("campaign", "paper_robustness", "--runs", "150", "--set", "campaign.variants=ndi,ndi_rbf_ndo,indi,indi_ndo",
+                               "--out", cls.lhs, "--quiet")
         assert code == 0, err
 
     @classmethod

@@ -16,6 +16,10 @@ import h5py
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from ftcmc_files import CLI, ftcmc, same_file  # noqa: E402
 
+# Four of paper_robustness's laws (the paper's, its ablation without learning, INDI with and without the
+# NDO): the cost of these tests stays where it was when the campaign flew four.
+LAWS = "campaign.variants=ndi,ndi_rbf_ndo,indi,indi_ndo"
+
 
 class Shards(unittest.TestCase):
     def setUp(self):
@@ -47,7 +51,7 @@ class Shards(unittest.TestCase):
         same_file(self, single, self.path("merged.h5"), self.dir)
 
     def test_paper_robustness_300_runs_through_slurm_and_openmpi_environments(self):
-        extra = ("--runs", "300", "--set", "output.histories=failures,first:3")
+        extra = ("--runs", "300", "--set", "output.histories=failures,first:3", "--set", LAWS)
         single = self.single("paper_robustness", extra)
         for name, n, env_of in (
             ("slurm", 3, lambda i, n: {"SLURM_ARRAY_TASK_ID": str(5 + i), "SLURM_ARRAY_TASK_MIN": "5", "SLURM_ARRAY_TASK_MAX": str(4 + n),
@@ -65,7 +69,7 @@ class Shards(unittest.TestCase):
             same_file(self, single, self.path(name + ".h5"), self.dir)
 
     def test_a_killed_shard_resumes_and_merges_to_the_same_file(self):
-        extra = ("--runs", "120", "--set", "output.histories=failures,first:3")
+        extra = ("--runs", "120", "--set", "output.histories=failures,first:3", "--set", LAWS)
         single = self.single("paper_robustness", extra)
         os.mkdir(self.path("k"))
         for i in (0, 2):
@@ -133,7 +137,7 @@ class Shards(unittest.TestCase):
     def _any_journal(self):
         """A real journal of some interrupted campaign: start one, stop it by SIGKILL once it wrote."""
         out = self.path("killed.h5")
-        p = subprocess.Popen([CLI, "campaign", "paper_robustness", "--runs", "100", "--out", out, "--quiet"],
+        p = subprocess.Popen([CLI, "campaign", "paper_robustness", "--runs", "100", "--set", LAWS, "--out", out, "--quiet"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         t0 = time.time()
         while time.time() - t0 < 60 and not (os.path.exists(out + ".journal") and os.path.getsize(out + ".journal") > 5000):

@@ -55,6 +55,15 @@ class Search(unittest.TestCase):
     def path(self, name):
         return os.path.join(self.dir, name)
 
+    def assert_refused(self, cases, command, out):
+        """Each (extra args, key) is exit 2 naming the key, with no output and no journal left."""
+        for extra, key in cases:
+            code, text = ftcmc(*command, *extra, "--out", out)
+            self.assertEqual(code, 2, f"{extra}: {text}")
+            self.assertIn(key, text)
+            self.assertFalse(os.path.exists(out), extra)
+            self.assertFalse(os.path.exists(out + ".journal"), extra)
+
     def replays(self, out, run, variant):
         code, text = ftcmc("replay", out, "--run", str(run), "--variant", variant, "--out", self.path(f"replay{run}.h5"))
         self.assertEqual(code, 0, text)
@@ -156,12 +165,7 @@ class Search(unittest.TestCase):
             (("--variant", "ndi", "--budget", "0"), "--budget"),
             (("--variant", "ndi", "--set", "faults.elevator.loe=uniform(0, 2)"), "faults.elevator.loe"),
         ]
-        for extra, key in cases:
-            code, text = ftcmc("falsify", "smoke", *extra, "--out", out)
-            self.assertEqual(code, 2, f"{extra}: {text}")
-            self.assertIn(key, text)
-            self.assertFalse(os.path.exists(out), extra)
-            self.assertFalse(os.path.exists(out + ".journal"), extra)
+        self.assert_refused(cases, ("falsify", "smoke"), out)
         code, text = ftcmc("falsify", "smoke", "--variant", "ndi", "--budget", "2", "--out", out, "--quiet")
         self.assertEqual(code, 0, text)
         code, text = ftcmc("falsify", "smoke", "--variant", "ndi", "--budget", "2", "--out", out, "--quiet")
@@ -251,9 +255,10 @@ class Search(unittest.TestCase):
             delay = 2 * delay + 0.05
         self.assertLess(kept, n)
         per_record = os.path.getsize(journal) / kept
-        # 2. kill -9 thirty records later, inside a level's chains (batches of 10).
+        # 2. kill -9 up to thirty records later, inside a level's chains (batches of 10), and never
+        # past the end of the search however many the interrupt left to fly.
         self.assertTrue(kill_when_journal_has((*RARE, "--out", out, "--resume", "--quiet"), journal,
-                                              os.path.getsize(journal) + 30 * per_record))
+                                              os.path.getsize(journal) + min(30, (n - kept) // 2) * per_record))
         code, text = ftcmc(*RARE, "--out", out, "--resume")
         self.assertEqual(code, 0, text)
         self.assertFalse(os.path.exists(journal))
@@ -282,12 +287,7 @@ class Search(unittest.TestCase):
             (("--method", "importance"), "--method"),
             (("--margin", "nonsense"), "--margin"),
         ]
-        for extra, key in cases:
-            code, text = ftcmc(*RARE, *extra, "--out", out)
-            self.assertEqual(code, 2, f"{extra}: {text}")
-            self.assertIn(key, text)
-            self.assertFalse(os.path.exists(out), extra)
-            self.assertFalse(os.path.exists(out + ".journal"), extra)
+        self.assert_refused(cases, RARE, out)
         code, text = ftcmc("rare", "smoke", "--variant", "ndi_rbf", "--out", out)
         self.assertEqual(code, 2, text)
         self.assertIn("ndi_rbf", text)
