@@ -23,11 +23,6 @@
 
 namespace ftcmc::control {
 
-template <class T>
-using Vec3 = Eigen::Matrix<T, 3, 1>;
-template <class T>
-using Mat3 = Eigen::Matrix<T, 3, 3>;
-
 /// y'' = wn^2 (u - y) - 2 zeta wn y', per axis; semi-implicit Euler over dt (stable for wn dt < 2).
 template <class T>
 struct Lowpass2 {

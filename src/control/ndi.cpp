@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
-#include "util/units.h"
 
 namespace ftcmc::control {
 
@@ -21,12 +20,6 @@ Eigen::Matrix3d euler_rate_matrix_inverse(double phi, double theta) {
   return C;
 }
 
-double wrap_pi(double a) {
-  a = std::fmod(a + units::kPi, units::kTwoPi);
-  if (a < 0) a += units::kTwoPi;
-  return a - units::kPi;
-}
-
 Eigen::Matrix3d inertia_matrix(const model::AircraftParams& p) {
   Eigen::Matrix3d I;
   I << p.Jx, 0, -p.Jxz, 0, p.Jy, 0, -p.Jxz, 0, p.Jz;
@@ -40,26 +33,12 @@ Eigen::Vector3d ndi_outer(const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi
 
 Eigen::Vector3d ndi_outer(const Eigen::Matrix3d& Cn_inv, const Eigen::Vector3d& Phi, const Eigen::Vector3d& Phi_d,
                           const Eigen::Vector3d& Phi_dot_d, const NdiGains& g) {
-  Eigen::Vector3d e = Phi_d - Phi;
-  e[2] = wrap_pi(e[2]);
-  const Eigen::Vector3d v = Phi_dot_d + g.lambda_Phi.cwiseProduct(e);
-  return Cn_inv * v;
-}
-
-EulerRateMatrices euler_rate_matrices(double phi, double theta) {
-  const double sp = std::sin(phi), cp = std::cos(phi), st = std::sin(theta), ct = std::cos(theta), tt = st / ct;
-  EulerRateMatrices m;
-  m.Cn << 1, sp * tt, cp * tt, 0, cp, -sp, 0, sp / ct, cp / ct;
-  m.Cn_inv << 1, 0, -st, 0, cp, sp * ct, 0, -sp, cp * ct;
-  return m;
+  return ndi_outer<double>(Cn_inv, Phi, Phi_d, Phi_dot_d, g.lambda_Phi);
 }
 
 Eigen::Vector3d ndi_inner(const Eigen::Matrix3d& I, const model::MomentModel& mm, const Eigen::Vector3d& omega,
                           const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega_c_dot, const NdiGains& g) {
-  const Eigen::Vector3d v = g.lambda_omega.cwiseProduct(omega_c - omega) + omega_c_dot;
-  const Eigen::Vector3d Iw = I * omega;
-  const Eigen::Vector3d rhs = I * v + omega.cross(Iw) - mm.M_a0;
-  return mm.M_adelta.partialPivLu().solve(rhs);
+  return ndi_inner<double>(I, mm.M_a0, mm.M_adelta, omega, omega_c, omega_c_dot, g.lambda_omega);
 }
 
 }  // namespace ftcmc::control
