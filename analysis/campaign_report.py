@@ -278,15 +278,21 @@ def estimation_errors(runs, variants, out):
             ("gyro_est_rms_p", DEG, "p gyro fault est. RMS error [deg/s]"),
             ("gyro_est_rms_q", DEG, "q gyro fault est. RMS error [deg/s]"),
             ("gyro_est_rms_r", DEG, "r gyro fault est. RMS error [deg/s]")]):
-        data = []
+        data, names = [], []
         for vi in range(len(variants)):
             x = runs[m][runs["variant"] == vi] * scale
-            data.append(x[np.isfinite(x)])
-        ax.boxplot(data, labels=variants, showfliers=False)
+            x = x[np.isfinite(x)]  # NaN: the law makes no such estimate
+            if len(x):
+                data.append(x)
+                names.append(variants[vi])
+        if data:
+            ax.boxplot(data, labels=names, showfliers=False)
+        else:
+            ax.text(0.5, 0.5, "no law here makes this estimate", ha="center", va="center", transform=ax.transAxes)
         ax.set_ylabel(lab)
-        ax.tick_params(axis="x", labelsize=7)
+        ax.tick_params(axis="x", labelsize=7, labelrotation=20)
         ax.grid(alpha=0.3)
-    fig.suptitle("Estimation errors per variant (boxes: quartiles, whiskers: 1.5 IQR)")
+    fig.suptitle("Estimation errors per law (boxes: quartiles, whiskers: 1.5 IQR; laws without the estimate left out)")
     fig.tight_layout()
     fig.savefig(out, dpi=100)
     plt.close(fig)
