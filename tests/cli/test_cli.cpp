@@ -102,3 +102,24 @@ TEST(Cli, SimulateRejectsBadInputsWithoutWriting) {
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_EQ(cli("simulate --trim-airspeed 25 --inputs " + csv_in + " --duration 2 --out " + out + " --integrator euler").code, 2);
 }
+
+// Every registered law is listed and benchmarked by name: its own cost apart from the plant's, and
+// no heap allocation in its step; an unknown name is exit 2 naming the option.
+TEST(Cli, ControllersAndBenchPerLaw) {
+  const CliRun list = cli("controllers --json");
+  ASSERT_EQ(list.code, 0) << list.text;
+  for (const char* n : {"\"ndi\"", "\"ndi_rbf_ndo\"", "\"ndi_rbf_ndo_ext\"", "\"indi\"", "\"indi_ndo\""})
+    EXPECT_NE(list.text.find(n), std::string::npos) << n;
+  for (const char* v : {"indi_ndo", "ndi"}) {
+    const CliRun b = cli(std::string("bench --variant ") + v + " --runs 2 --threads 2 --json");
+    ASSERT_EQ(b.code, 0) << b.text;
+    EXPECT_NE(b.text.find(std::string("\"variant\": \"") + v + "\""), std::string::npos) << b.text;
+    EXPECT_NE(b.text.find("\"law_allocations_per_update\": 0,"), std::string::npos) << b.text;
+    EXPECT_NE(b.text.find("\"paper_run\": \"ok\""), std::string::npos) << b.text;
+    for (const char* k : {"\"law_ns_per_update\"", "\"plant_ns_per_period\"", "\"ns_per_step\"", "\"campaign_sims_per_s\""})
+      EXPECT_NE(b.text.find(k), std::string::npos) << k;
+  }
+  const CliRun bad = cli("bench --variant pid");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.text.find("--variant"), std::string::npos) << bad.text;
+}
