@@ -448,7 +448,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   in.filter_wn_rad_s = R.positive_upto("indi.filter_wn", 1e4, in.filter_wn_rad_s);
   in.filter_zeta = R.positive_upto("indi.filter_zeta", 10, in.filter_zeta);
   if (in.filter_wn_rad_s / s.control_rate_hz >= 1)
-    r.fail("indi.filter_wn", "must be below the control rate in rad/s per Hz (wn dt < 1 keeps the discrete filter stable)");
+    r.fail("indi.filter_wn", "must be below " + format_number(s.control_rate_hz) + " rad/s at this control rate (wn dt < 1 keeps the discrete filter stable)");
   in.lambda_omega = R.vec3("indi.lambda_omega", in.lambda_omega);
   if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
 
