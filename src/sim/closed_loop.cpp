@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "model/actuators.h"
 
@@ -95,7 +96,10 @@ std::unique_ptr<control::Controller> make_controller(const Scenario& s, const tr
   ctx.config = &s.controller;
   ctx.ndo = &ndo;
   const auto configured = s.controller.configured.find(s.controller.variant);
-  return (configured != s.controller.configured.end() ? configured->second : control::controller_factory(s.controller.variant))(ctx);
+  std::unique_ptr<control::Controller> law =
+      (configured != s.controller.configured.end() ? configured->second : control::controller_factory(s.controller.variant))(ctx);
+  if (!law) throw std::runtime_error("the factory of controller '" + s.controller.variant + "' made no law");
+  return law;
 }
 
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {

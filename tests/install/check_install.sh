@@ -27,6 +27,11 @@ pd summary "$work/pd.h5" > "$work/pd_summary.txt"
 grep -q '^pd ' "$work/pd_summary.txt"
 grep -q 'pd.*ndi_rbf_ndo' "$work/pd_summary.txt"   # the paired comparison on the same runs
 pd replay "$work/pd.h5" --run 3 --variant pd --out "$work/pd_run3.h5" > /dev/null   # bit-identical or exit 1
+pd campaign smoke --set campaign.variants=pd --shard 0/2 --threads 2 --out "$work/pds{shard}.h5" --quiet
+pd campaign smoke --set campaign.variants=pd --shard 1/2 --threads 2 --out "$work/pds{shard}.h5" --quiet
+pd merge --out "$work/pd_merged.h5" "$work/pds0.h5" "$work/pds1.h5" --quiet
+pd falsify smoke --set campaign.variants=pd --variant pd --budget 6 --threads 2 --out "$work/pd_falsify.h5" --quiet
+pd rare smoke --set campaign.variants=pd --variant pd --samples-per-level 20 --max-levels 2 --threads 2 --out "$work/pd_rare.h5" --quiet
 pd bench --variant pd --runs 8 --threads 2 > "$work/pd_bench.txt"
 grep -q 'law update' "$work/pd_bench.txt"
 # Its settings are checked with file, line and key; the stock CLI does not know the law.
