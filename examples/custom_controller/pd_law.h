@@ -9,8 +9,8 @@
 namespace pd_example {
 
 struct PdGains {
-  double kp = 16;  ///< [1/s^2]
-  double kd = 8;   ///< [1/s]
+  double kp = 100;  ///< [1/s^2]: with kd, a critically damped 10 rad/s attitude loop
+  double kd = 20;   ///< [1/s]
 };
 
 class PdLaw final : public ftcmc::control::Controller {
