@@ -9,7 +9,9 @@ namespace ftcmc::campaign {
 namespace ftcmc::campaign {
 
 std::uint64_t record_schema_hash() {
-  std::string s = "metrics:";
+  // "estimates:nan": an estimate a law does not make is NaN, where records of earlier builds hold 0
+  // (and an "error" equal to the fault); they must not resume or merge with these.
+  std::string s = "estimates:nan,metrics:";
   for (const auto& f : metric_fields()) s.append(f.name).append("[").append(f.units).append("],");
   s += "status:";
   for (int i = 0; i < sim::kRunStatusCount; ++i) s.append(sim::status_name(static_cast<sim::RunStatus>(i))).append(",");

@@ -25,7 +25,7 @@
 
 namespace ftcmc::control {
 
-/// What a law receives each control period.
+/// What a law receives each control period; meas and ref point at the loop's values for this call only.
 struct ControllerInput {
   double t_s = 0;                      ///< time of the samples [s]
   double dt_s = 0;                     ///< control period: the commands are held this long [s]
@@ -70,8 +70,9 @@ struct ControllerConfig {
   IndiParams indi;
 };
 
-/// Everything a law may use to build itself for one run: its own (clean, un-iced, fault-free) model
-/// of the aircraft, the trim it starts in, the control period and the designed NDO gains.
+/// Everything a law may use to build itself for one run: its model of the aircraft (the scenario's
+/// own, without the icing and the faults, which act on the plant only), the trim it starts in, the
+/// control period and the designed NDO gains. All of them outlive the law.
 struct ControllerContext {
   const model::AircraftParams* aircraft = nullptr;
   const trim::TrimResult* trim = nullptr;
@@ -99,7 +100,7 @@ struct ControllerInfo {
 
 class ControllerRegistry {
  public:
-  /// Adds a law; throws std::invalid_argument for a bad or taken name, or a section another law owns.
+  /// Adds a law; throws std::invalid_argument for a bad or taken name or a missing configure.
   void add(ControllerInfo info);
   const ControllerInfo* find(const std::string& name) const;
   const std::vector<ControllerInfo>& all() const { return laws_; }

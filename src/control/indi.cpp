@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "util/error.h"
+
 #include "model/plant.h"
 
 namespace ftcmc::control {
@@ -16,7 +18,12 @@ IndiLaw::IndiLaw(const ControllerContext& ctx, IndiLawOptions opt)
       ndo_(ctx.ndo->gains),
       hold_(ctx.config->airspeed, ctx.Va_trim, ctx.trim->controls.delta_t),
       delta_t_cmd_(ctx.trim->controls.delta_t),
-      surfaces_model_(ctx.trim->controls) {}
+      surfaces_model_(ctx.trim->controls) {
+  // The scenario reader checks this for a scenario that names an INDI law; a campaign that sets the
+  // law per variant (or disperses the control rate) meets it here: that run is not flown.
+  if (!lowpass2_stable(cfg_.indi.filter_wn_rad_s, cfg_.indi.filter_zeta, ctx.dt_s))
+    throw InputError("", 0, "indi.filter_wn", "the INDI filter (wn dt)^2 + 4 zeta wn dt must stay below 4 at this control rate");
+}
 
 ControllerOutput IndiLaw::step(const ControllerInput& in) {
   const sensors::Measurements& m = *in.meas;

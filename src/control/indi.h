@@ -9,9 +9,9 @@
 // omega_f and omega_dot_f come from a second-order low-pass on the (NDO-corrected, for indi_ndo)
 // gyro rates; delta_f is the same filter applied to the law's model of the surface positions (the
 // servo model driven by its own commands: the aircraft has no surface-position sensors), so the
-// two are delayed alike (Smeur et al.'s synchronisation). M_delta comes from the clean nominal model
+// two are delayed alike (Smeur et al.'s synchronisation). M_delta comes from the law's un-iced, fault-free model
 // at the measured air data. Only the increment depends on the model, which is why INDI tolerates
-// loss of effectiveness and model error without learning: the measured acceleration carries them.
+// loss of effectiveness and icing without learning: the measured acceleration carries them.
 //
 // The math is templated on the scalar so a batch of runs can later share SIMD lanes.
 #include <Eigen/Core>
@@ -23,7 +23,9 @@
 
 namespace ftcmc::control {
 
-/// y'' = wn^2 (u - y) - 2 zeta wn y', per axis; semi-implicit Euler over dt (stable for wn dt < 2).
+/// y'' = wn^2 (u - y) - 2 zeta wn y', per axis; semi-implicit Euler over dt. With x = wn dt its
+/// update matrix has determinant 1 - 2 zeta x and trace 2 - x^2 - 2 zeta x; the Jury conditions
+/// reduce to x^2 + 4 zeta x < 4 (lowpass2_stable).
 template <class T>
 struct Lowpass2 {
   Vec3<T> y = Vec3<T>::Zero(), ydot = Vec3<T>::Zero();
@@ -36,6 +38,11 @@ struct Lowpass2 {
     y += dt * ydot;
   }
 };
+
+inline bool lowpass2_stable(double wn, double zeta, double dt) {
+  const double x = wn * dt;
+  return x > 0 && x * x + 4 * zeta * x < 4;
+}
 
 /// The INDI surface command: delta_f + M_delta^-1 I (nu - omega_dot_f).
 template <class T>

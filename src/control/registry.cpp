@@ -66,10 +66,11 @@ void add_shipped(ControllerRegistry& reg) {
       int i = 0;
       for (std::string part; std::getline(ss, part, ',');) {
         const auto v = io::parse_number(io::trim(part));
-        if (i > 2 || !v || !(*v >= 0 && *v <= 1e6)) r.fail("rbf_ext.gamma", "give three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+        if (i > 2 || !v || !(*v >= 0 && *v <= 1e6)) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
         gamma[i++] = *v;
       }
-      if (i != 3) r.fail("rbf_ext.gamma", "give three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+      if (i == 1) gamma.setConstant(gamma[0]);  // one value for all three, as rbf.gamma takes
+      else if (i != 3) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
     }
     return [gamma](const ControllerContext& c) -> std::unique_ptr<Controller> {
       return std::make_unique<PaperLaw>(c, PaperLawOptions{true, true, gamma});

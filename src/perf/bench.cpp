@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <cstdio>
 #include <filesystem>
@@ -30,24 +31,50 @@
 #define FTCMC_CXX_FLAGS ""
 #endif
 
-// Counting replacements of the global allocation functions: the bench reports a law's heap
-// allocations per update. Linked only into programs that call run_bench; the count is one relaxed
-// atomic increment per allocation.
+// Counting replacements of the global allocation functions, for the bench's heap allocations per
+// law update. They are linked into every program that links the CLI (run_cli reaches run_bench), so
+// such a program cannot replace operator new itself; the count is one relaxed atomic increment per
+// allocation. Left out of sanitizer builds, whose own replacements check new/delete pairing there:
+// the count is then not measured (NaN).
+#if defined(__SANITIZE_ADDRESS__)
+#define FTCMC_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FTCMC_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef FTCMC_COUNT_ALLOCATIONS
+#define FTCMC_COUNT_ALLOCATIONS 1
+#endif
+
 namespace {
 std::atomic<long> g_heap_allocations{0};
 }
+
+#if FTCMC_COUNT_ALLOCATIONS
+namespace {
+// As the standard's: retry through the new-handler, else bad_alloc.
+template <class Alloc>
+void* allocate_counted(Alloc alloc) {
+  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  for (;;) {
+    if (void* p = alloc()) return p;
+    std::new_handler h = std::get_new_handler();
+    if (!h) throw std::bad_alloc();
+    h();
+  }
+}
+}  // namespace
+#pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc pairs with free by design
 void* operator new(std::size_t n) {
-  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return allocate_counted([n] { return std::malloc(n ? n : 1); });
 }
 void* operator new[](std::size_t n) { return operator new(n); }
 void* operator new(std::size_t n, std::align_val_t a) {
-  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
   const std::size_t al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (std::max<std::size_t>(n, 1) + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
+  if (n > std::numeric_limits<std::size_t>::max() - al) throw std::bad_alloc();
+  return allocate_counted([n, al] { return std::aligned_alloc(al, (std::max<std::size_t>(n, 1) + al - 1) / al * al); });
 }
 void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
 void operator delete(void* p) noexcept { std::free(p); }
@@ -58,6 +85,8 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+#endif
 
 namespace ftcmc::perf {
 
@@ -167,9 +196,11 @@ BenchReport run_bench(const BenchOptions& o) {
       plant_ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kBatch);
     }
   if (!std::isfinite(sink) && n > 0) r.run_status += " (non-finite output in the replay)";
-  r.law_ns_median = median(law_ns);
-  r.plant_ns_median = median(plant_ns);
-  r.law_allocs_per_update = updates ? static_cast<double>(allocs) / static_cast<double>(updates) : 0;
+  // A run shorter than one batch measures nothing: NaN, not 0.
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  r.law_ns_median = law_ns.empty() ? kNaN : median(law_ns);
+  r.plant_ns_median = plant_ns.empty() ? kNaN : median(plant_ns);
+  r.law_allocs_per_update = updates && FTCMC_COUNT_ALLOCATIONS ? static_cast<double>(allocs) / static_cast<double>(updates) : kNaN;
 
   model::SourceCache cache;
   campaign::CampaignOverrides ov;
@@ -211,8 +242,10 @@ std::string format_bench(const BenchReport& r, bool json) {
   s << "ftcmc " << r.version << " (" << r.commit << "), " << r.build_type << " build, " << r.compiler << "\n";
   s << r.cpu << ", " << r.cores << " cores, " << r.machine << "\n\n";
   s << "law " << r.variant << "; its paper run: " << r.run_status << "\n";
-  std::snprintf(b, sizeof b, "law update (step())         %8.0f ns   median, %.3g heap allocations per update (replayed on the paper run's inputs)\n",
-                r.law_ns_median, r.law_allocs_per_update);
+  std::snprintf(b, sizeof b, "law update (step())         %8.0f ns   median, %.3g heap allocations per update (replayed on the paper run's inputs%s)\n",
+                r.law_ns_median, r.law_allocs_per_update,
+                std::isnan(r.law_ns_median) ? "; its run flew under 64 steps: not measured"
+                : std::isnan(r.law_allocs_per_update) ? "; not counted in a sanitizer build" : "");
   s << b;
   std::snprintf(b, sizeof b, "plant over one period       %8.0f ns   median (RK4 over one control period, replayed on the run's states and controls)\n",
                 r.plant_ns_median);

@@ -86,8 +86,8 @@ long history_samples(const Scenario& s) {
 }
 
 std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim, const observer::NdoDesign& ndo) {
-  // The law's model is the same aircraft, clean: the icing and the faults act on the plant only
-  // (through s.icing and s.faults), never on s.aircraft.
+  // The law's model is the scenario's aircraft without the icing and the faults: those act on the
+  // plant only (through s.icing and s.faults), never on s.aircraft.
   control::ControllerContext ctx;
   ctx.aircraft = &s.aircraft;
   ctx.trim = &trim;
@@ -154,6 +154,13 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   control::ReferenceGenerator ref(s.reference, xe0.segment<3>(6), s.trim.Va, ac.gravity);
 
   const std::unique_ptr<control::Controller> law = make_controller(s, res.trim, res.ndo);
+  if (opt.trace) {
+    const auto n = static_cast<std::size_t>(n_steps + 1);
+    opt.trace->meas.reserve(n);
+    opt.trace->ref.reserve(n);
+    opt.trace->x.reserve(n);
+    opt.trace->applied.reserve(n);
+  }
   faults::ActuatorFaultState fault_state;
 
   model::StateVec x = res.trim.state;

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <sstream>
 
+#include "control/indi.h"
 #include "io/paths.h"
 #include "util/error.h"
 #include "util/units.h"
@@ -447,8 +448,12 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   auto& in = c.indi;
   in.filter_wn_rad_s = R.positive_upto("indi.filter_wn", 1e4, in.filter_wn_rad_s);
   in.filter_zeta = R.positive_upto("indi.filter_zeta", 10, in.filter_zeta);
-  if (in.filter_wn_rad_s / s.control_rate_hz >= 1)
-    r.fail("indi.filter_wn", "must be below " + format_number(s.control_rate_hz) + " rad/s at this control rate (wn dt < 1 keeps the discrete filter stable)");
+  // The discrete filter's stability (control/indi.h), checked where it matters: the INDI settings are
+  // written, or the scenario flies an INDI law. Other laws never run the filter.
+  if ((r.has("indi.filter_wn") || r.has("indi.filter_zeta") || c.variant.rfind("indi", 0) == 0) &&
+      !control::lowpass2_stable(in.filter_wn_rad_s, in.filter_zeta, 1.0 / s.control_rate_hz))
+    r.fail(r.has("indi.filter_wn") || !r.has("indi.filter_zeta") ? "indi.filter_wn" : "indi.filter_zeta",
+           "the INDI filter is unstable at " + format_number(s.control_rate_hz) + " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4");
   in.lambda_omega = R.vec3("indi.lambda_omega", in.lambda_omega);
   if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
 

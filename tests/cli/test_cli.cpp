@@ -114,7 +114,11 @@ TEST(Cli, ControllersAndBenchPerLaw) {
     const CliRun b = cli(std::string("bench --variant ") + v + " --runs 2 --threads 2 --json");
     ASSERT_EQ(b.code, 0) << b.text;
     EXPECT_NE(b.text.find(std::string("\"variant\": \"") + v + "\""), std::string::npos) << b.text;
+#if !defined(__SANITIZE_ADDRESS__)  // a sanitizer build does not count allocations (null)
     EXPECT_NE(b.text.find("\"law_allocations_per_update\": 0,"), std::string::npos) << b.text;
+#else
+    EXPECT_NE(b.text.find("\"law_allocations_per_update\": null,"), std::string::npos) << b.text;
+#endif
     EXPECT_NE(b.text.find("\"paper_run\": \"ok\""), std::string::npos) << b.text;
     for (const char* k : {"\"law_ns_per_update\"", "\"plant_ns_per_period\"", "\"ns_per_step\"", "\"campaign_sims_per_s\""})
       EXPECT_NE(b.text.find(k), std::string::npos) << k;

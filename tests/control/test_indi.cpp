@@ -9,6 +9,7 @@
 #include "sim/scenario_file.h"
 #include "support/test_util.h"
 #include "trim/trim.h"
+#include "util/error.h"
 
 using namespace ftcmc;
 
@@ -85,6 +86,29 @@ TEST(Indi, HoldsTrim) {
     EXPECT_TRUE(out.actuator_fault_est_rad.array().isNaN().all()) << v;
     EXPECT_EQ(out.gyro_fault_est_rad_s.array().isNaN().all(), std::string(v) == "indi") << v;
   }
+  // A rate disturbance at the first update (filter at rest: omega_dot_f = 0): the increment demands
+  // exactly the angular acceleration -Lambda_omega (omega - omega_c) through the model's M_delta,
+  // so each surface moves the way that opposes the disturbance, whatever its sign convention.
+  sim::Scenario s = quiet_paper("indi", 1);
+  const trim::TrimResult t = trim::trim(s.aircraft, s.trim);
+  const observer::NdoDesign nd = observer::design_ndo(s.controller.ndo);
+  const auto law = sim::make_controller(s, t, nd);
+  const model::EulerStateVec xe = model::euler_from_state(t.state);
+  sensors::Measurements m;
+  m.Phi_m = xe.segment<3>(6);
+  m.omega_m = Eigen::Vector3d(0.05, -0.03, 0.02);
+  m.Va_m = t.Va;
+  m.alpha_m = t.alpha;
+  control::AttitudeReference r;
+  r.Phi_d = m.Phi_m;
+  const control::ControllerOutput out = law->step({0, 0.005, &m, &r});
+  const Eigen::Vector3d omega_c = control::ndi_outer(m.Phi_m, r.Phi_d, r.Phi_dot_d, s.controller.ndi);  // 0 at the reference
+  const model::MomentModel mm = model::moment_model(s.aircraft, s.aircraft.aero, {t.Va, t.alpha, 0.0}, m.omega_m, t.controls.delta_t);
+  const Eigen::Vector3d d_delta = out.surface_cmd_rad - Eigen::Vector3d(t.controls.delta_e, t.controls.delta_a, t.controls.delta_r);
+  const Eigen::Vector3d achieved = control::inertia_matrix(s.aircraft).inverse() * (mm.M_adelta * d_delta);
+  const Eigen::Vector3d demanded = s.controller.indi.lambda_omega.cwiseProduct(omega_c - m.omega_m);
+  EXPECT_LT((achieved - demanded).norm(), 1e-9 * demanded.norm()) << achieved.transpose() << " vs " << demanded.transpose();
+  for (int i = 0; i < 3; ++i) EXPECT_LT(achieved[i] * m.omega_m[i], 0) << "axis " << i;
 }
 
 // Loss of effectiveness without learning: after a 60 % elevator loss during the paper's pitch and
@@ -108,4 +132,36 @@ TEST(Indi, ToleratesElevatorLossWithoutLearning) {
   const double ndi = theta_rms_after("ndi"), indi = theta_rms_after("indi");
   std::printf("theta RMS after the fault: indi %.5f rad, ndi %.5f rad\n", indi, ndi);
   EXPECT_LT(indi, 0.5 * ndi) << "theta RMS after the fault: indi " << indi << " rad, ndi " << ndi << " rad";
+}
+
+// The discrete filter's stability region (x = wn dt): x^2 + 4 zeta x < 4, from its update matrix;
+// checked against the filter itself, and only for scenarios that fly an INDI law.
+TEST(Indi, FilterStabilityRegionAndWhereItIsChecked) {
+  for (double zeta : {0.0, 0.7071, 2.0, 10.0})
+    for (double x : {0.05, 0.2, 0.5, 1.0, 1.5, 1.9}) {
+      control::Lowpass2<double> f;
+      f.reset(Eigen::Vector3d::Constant(1));
+      for (int k = 0; k < 2000; ++k) f.step(Eigen::Vector3d::Zero(), x / 0.005, zeta, 0.005);
+      const bool grew = !(f.y.norm() < 1e3);
+      const double margin = 4 - x * x - 4 * zeta * x;
+      if (std::abs(margin) > 0.05) {
+        EXPECT_EQ(control::lowpass2_stable(x / 0.005, zeta, 0.005), margin > 0) << "x " << x << " zeta " << zeta;
+        if (margin > 0 && zeta > 0) {
+          EXPECT_FALSE(grew) << "x " << x << " zeta " << zeta;
+        }
+        if (margin < 0) {
+          EXPECT_TRUE(grew) << "x " << x << " zeta " << zeta;
+        }
+      }
+    }
+  // 40 Hz: the default INDI filter (50 rad/s) is unstable there, which concerns INDI only.
+  const io::Overrides slow = {{"simulation.control_rate", "40"}, {"simulation.log_rate", "40"}};
+  EXPECT_NO_THROW(sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow));
+  io::Overrides slow_indi = slow;
+  slow_indi.emplace_back("controller.variant", "indi");
+  EXPECT_THROW(sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow_indi), InputError);
+  // A campaign sets the law after reading: the law refuses to be built, and that run is not flown.
+  sim::Scenario s = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow).scenario;
+  s.controller.variant = "indi";
+  EXPECT_THROW(sim::simulate_closed_loop(s), InputError);
 }

@@ -3,8 +3,10 @@
 the paper scenario (each of the paper's four variants) and of a 50-run paper_robustness campaign.
 
 The digests were recorded with the build before the control laws moved behind control::Controller
-(commit 20fa0f5, g++ 12.2, Release). Left out: provenance (attributes, wall_time) and the
-estimation channels and metrics, which became NaN for laws that make no such estimate.
+(commit 20fa0f5, g++ 12.2, Release). Left out: provenance (attributes, wall_time), and the estimates
+of a variant that makes none (they became NaN, where that build logged 0): its actuator estimates
+without the RBF, its gyro estimates without the NDO. The estimates of the variants that make them
+are digested, row by row in the campaign.
 
   paper_identity.py check            (FTCMC_CLI names the binary)
   paper_identity.py record DIR       (prints the digests of DIR/paper_<v>.h5 and DIR/c50.h5)
@@ -15,22 +17,60 @@ import h5py
 import numpy as np
 
 VARIANTS = ["ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo"]
-SKIP = ("est", "wall_time")
 HERE = os.path.dirname(os.path.abspath(__file__))
 DIGESTS = os.path.join(HERE, "paper_identity.json")
 
 
+def estimate_kind(name):
+    """'actuator' or 'gyro' for an estimate dataset, else None."""
+    if "actuator_est" in name or "actuator_fault_est" in name:
+        return "actuator"
+    if "gyro_est" in name or "gyro_fault_est" in name:
+        return "gyro"
+    return None
+
+
+def makes(variant, kind):
+    return ("rbf" in variant) if kind == "actuator" else ("ndo" in variant)
+
+
+def digest(a):
+    if isinstance(a, np.ndarray) and a.dtype.kind in "fiu":
+        data = np.ascontiguousarray(a.astype(a.dtype.newbyteorder("<"))).tobytes()
+    else:
+        data = repr(a.tolist() if isinstance(a, np.ndarray) else a).encode()
+    return hashlib.sha256(data).hexdigest()[:20]
+
+
 def digests(path):
+    """Every dataset's digest; an estimate only where its variant makes it."""
     out = {}
     with h5py.File(path, "r") as f:
+        single = os.path.basename(path).startswith("paper_")
+        variant = os.path.basename(path)[6:-3] if single else None
+        names = [v.decode() if isinstance(v, bytes) else str(v) for v in f["summary/variants"][()]] if not single else []
+
+        def rows_of(name):
+            # The variant index of each row of a campaign dataset with an estimate.
+            if name.startswith("runs/"):
+                return f["runs/variant"][()]
+            if name.startswith("timeseries/"):
+                return f["timeseries/index_variant"][()]
+            return np.arange(len(names))  # summary/quantiles: one row per variant
+
         def visit(name, obj):
-            if isinstance(obj, h5py.Dataset) and not any(s in name for s in SKIP):
-                a = obj[()]
-                if isinstance(a, np.ndarray) and a.dtype.kind in "fiu":
-                    data = np.ascontiguousarray(a.astype(a.dtype.newbyteorder("<"))).tobytes()
-                else:
-                    data = repr(a.tolist() if isinstance(a, np.ndarray) else a).encode()
-                out[name] = hashlib.sha256(data).hexdigest()[:20]
+            if not isinstance(obj, h5py.Dataset) or "wall_time" in name:
+                return
+            kind = estimate_kind(name)
+            a = obj[()]
+            if kind is None:
+                out[name] = digest(a)
+            elif single:
+                if makes(variant, kind):
+                    out[name] = digest(a)
+            else:
+                keep = np.array([makes(names[int(v)], kind) for v in rows_of(name)])
+                out[name] = digest(a[keep])
         f.visititems(visit)
     return out
 

@@ -43,7 +43,7 @@ double est_error_at_end(const sim::ClosedLoopResult& r) {
 
 TEST(ClosedLoop, EveryVariantRuns) {
   // A law without an estimate logs NaN for it (and its error metrics are NaN), not zero.
-  for (const std::string v : {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo", "indi", "indi_ndo"}) {
+  for (const std::string v : {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo", "ndi_rbf_ndo_ext", "indi", "indi_ndo"}) {
     sim::Scenario s = paper(12);
     s.controller.variant = v;
     const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
