@@ -41,7 +41,7 @@ ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp mod
             model/actuators.cpp model/aircraft_file.cpp trim/trim.cpp
             DEPS ftcmc::io ftcmc::solvers)
 ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/paper_law.cpp control/indi.cpp control/registry.cpp
-            observer/ndo.cpp observer/ndo_design.cpp
+            observer/ndo_design.cpp
             DEPS ftcmc::model)
 ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
             sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp

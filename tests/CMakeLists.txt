@@ -8,7 +8,7 @@ add_executable(ftcmc_tests
   trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
   io/test_ini.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp
   cli/test_cli.cpp
-  control/test_ndi.cpp control/test_indi.cpp control/test_controller.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
+  control/test_ndi.cpp control/test_rbf.cpp control/test_airspeed_hold.cpp control/test_indi.cpp control/test_controller.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
   sim/test_scenario_file.cpp sim/test_monitor.cpp campaign/test_journal.cpp campaign/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp
   stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp

@@ -43,3 +43,31 @@ TEST(Ndo, ConvergesToConstantBiasAtDesignedRate) {
   EXPECT_LT(e3, 0.1 * bias);
   EXPECT_LT(e3, e1);
 }
+
+// The observer run in float and long double follows the double run to their precision (the math is
+// instantiated on the scalar; a batched loop will use SIMD lane types), and the class is the double
+// instantiation exactly.
+TEST(Ndo, MathIsGenericInTheScalar) {
+  const observer::NdoGains g;
+  const Eigen::Vector3d bias(0.05, -0.03, 0.02), Phi0(0.1, 0.05, 3.1);
+  auto run = [&](auto scalar) {
+    using T = decltype(scalar);
+    observer::NdoState<T> s;
+    s.z1 = Phi0.cast<T>();
+    control::Vec3<T> f = control::Vec3<T>::Zero();
+    for (int k = 0; k < 1000; ++k) {
+      const double t = 0.005 * k;
+      const Eigen::Vector3d Phi = Phi0 + Eigen::Vector3d(0.1 * std::sin(t), 0.05 * std::sin(0.5 * t), 0.2 * t);
+      const Eigen::Vector3d omega = control::euler_rate_matrix_inverse(Phi[0], Phi[1]) *
+                                    Eigen::Vector3d(0.1 * std::cos(t), 0.025 * std::cos(0.5 * t), 0.2);
+      const auto C = control::euler_rate_matrices<T>(T(Phi[0]), T(Phi[1]));
+      f = observer::ndo_fault_estimate<T>(s, C.Cn_inv);
+      observer::ndo_update<T>(s, C.Cn, Phi.cast<T>(), (omega + bias).cast<T>(), g.l1.cast<T>(), g.l2.cast<T>(), T(0.005));
+    }
+    return Eigen::Vector3d(f.template cast<double>());
+  };
+  const Eigen::Vector3d d = run(0.0), fl = run(0.0f), l = run(0.0L);
+  EXPECT_LT((d - bias).norm(), 0.05 * bias.norm());  // it did estimate the bias
+  EXPECT_LT((fl - d).norm(), 1e-3 * d.norm());
+  EXPECT_LT((l - d).norm(), 1e-12 * d.norm());
+}
