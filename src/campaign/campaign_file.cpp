@@ -194,7 +194,11 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   auto probe = [&](const std::vector<campaign::ScenarioOverride>& extra) {
     std::vector<campaign::ScenarioOverride> ov = c.scenario_overrides;
     ov.insert(ov.end(), extra.begin(), extra.end());
-    sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
+    const IniDoc sdoc = scenario_doc(c, ov);
+    sim::Scenario s = sim::read_scenario(sdoc, parent_dir(c.scenario_path), cache);
+    // Every law the campaign flies meets its own check here, not only the scenario's own law.
+    IniReader sr(sdoc);
+    for (const std::string& v : c.variants) sim::check_law_settings(*control::controller_registry().find(v), s, sr);
     s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);
     // The history width is the longest run's: history_samples grows with the duration, whose
     // extremes are among the probes.

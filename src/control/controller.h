@@ -72,7 +72,8 @@ struct ControllerConfig {
 
 /// Everything a law may use to build itself for one run: its model of the aircraft (the scenario's
 /// own, without the icing and the faults, which act on the plant only), the trim it starts in, the
-/// control period and the designed NDO gains. All of them outlive the law.
+/// control period and the designed NDO gains. What the pointers point to outlives the law; the
+/// context itself is valid only during the factory call, so copy it (it is pointers) or what you need.
 struct ControllerContext {
   const model::AircraftParams* aircraft = nullptr;
   const trim::TrimResult* trim = nullptr;
@@ -84,6 +85,14 @@ struct ControllerContext {
 
 using ControllerFactory = std::function<std::unique_ptr<Controller>(const ControllerContext&)>;
 
+/// What ControllerInfo::check found wrong: the message, and the law's keys that cause it (the reader
+/// blames the first one the file writes, else simulation.control_rate: the period is the check's
+/// only other input). An empty message is no problem.
+struct ControllerSettingsProblem {
+  std::string message;
+  std::vector<std::string> keys;
+};
+
 struct ControllerInfo {
   std::string name;      ///< [a-z0-9_], at most 32 characters: what scenario and campaign files write
   std::string section;   ///< its settings section in scenario files ("" if none)
@@ -92,8 +101,14 @@ struct ControllerInfo {
   bool gyro_estimates = false;   ///< it reports gyro-fault estimates
   /// Reads its keys "<section>.*" (InputError with file, line and key when one is bad) and returns
   /// the factory of its runs. Called when a scenario file is read, for every registered law, so a
-  /// file's keys are checked whichever law flies.
+  /// file's keys are checked whichever law flies. A campaign reads its scenario once per run on its
+  /// worker threads: `configure` and the factory must be thread-safe and depend on their inputs only,
+  /// or results would depend on the thread count.
   std::function<ControllerFactory(io::IniReader&)> configure;
+  /// Optional: checks the shipped laws' settings against the control period dt_s, for every
+  /// scenario and campaign probe that flies this law (a campaign: every variant it lists), before
+  /// anything flies. Settings of its own section are checked in `configure`.
+  std::function<ControllerSettingsProblem(const ControllerConfig&, double dt_s)> check;
   /// Units of its keys ("pd.kp" -> "1/s"), for /runs columns of dispersed settings; "1" if absent.
   std::vector<std::pair<std::string, std::string>> key_units;
 };

@@ -19,8 +19,8 @@ IndiLaw::IndiLaw(const ControllerContext& ctx, IndiLawOptions opt)
       hold_(ctx.config->airspeed, ctx.Va_trim, ctx.trim->controls.delta_t),
       delta_t_cmd_(ctx.trim->controls.delta_t),
       surfaces_model_(ctx.trim->controls) {
-  // The scenario reader checks this for a scenario that names an INDI law; a campaign that sets the
-  // law per variant (or disperses the control rate) meets it here: that run is not flown.
+  // The readers check this (the registry's check) for every scenario and campaign that flies an INDI
+  // law; a program that builds its Scenario without them meets it here: that run is not flown.
   if (!lowpass2_stable(cfg_.indi.filter_wn_rad_s, cfg_.indi.filter_zeta, ctx.dt_s))
     throw InputError("", 0, "indi.filter_wn", "the INDI filter (wn dt)^2 + 4 zeta wn dt must stay below 4 at this control rate");
 }

@@ -51,6 +51,14 @@ void add_shipped(ControllerRegistry& reg) {
     i.configure = fixed([ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
       return std::make_unique<IndiLaw>(c, IndiLawOptions{ndo});
     });
+    i.check = [](const ControllerConfig& cfg, double dt_s) {
+      ControllerSettingsProblem p;
+      if (!lowpass2_stable(cfg.indi.filter_wn_rad_s, cfg.indi.filter_zeta, dt_s))
+        p = {"the INDI filter is unstable at " + io::format_number(1.0 / dt_s) +
+                 " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4",
+             {"indi.filter_wn", "indi.filter_zeta"}};
+      return p;
+    };
     reg.add(std::move(i));
   };
   // The paper's law with the aileron adaptation gain raised from 0.004 to 0.02 (rbf_ext.gamma): on

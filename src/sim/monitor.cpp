@@ -1,7 +1,9 @@
 #include "sim/monitor.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "control/ndi.h"
 #include "util/units.h"
@@ -69,6 +71,10 @@ bool Monitor::observe(const StepSample& s) {
   for (int i = 0; i < kCriterionCount; ++i) margins_[static_cast<std::size_t>(i)] = std::min(margins_[static_cast<std::size_t>(i)], now[i]);
   const double m = std::min({m_att, m_head, m_bank, m_pitch, m_alpha, m_vmin, m_vmax, m_alt});
 
+  for (int i = 0; i < 3; ++i) {
+    fa_seen_[i] = fa_seen_[i] || std::isfinite(s.fa_est[i]);
+    fs_seen_[i] = fs_seen_[i] || std::isfinite(s.fs_est[i]);
+  }
   if (s.t >= t0_) {
     ++n_;
     for (int i = 0; i < 3; ++i) {
@@ -118,8 +124,8 @@ RunMetricsOnline Monitor::finish() const {
     r.att_rms[i] = std::sqrt(att_s2_[i] / n);
     r.att_max[i] = att_max_[i];
     r.saturation_fraction[i] = sat_n_[i] / n;
-    r.actuator_est_rms[i] = std::sqrt(fa_s2_[i] / n);
-    r.gyro_est_rms[i] = std::sqrt(fs_s2_[i] / n);
+    r.actuator_est_rms[i] = fa_seen_[i] ? std::sqrt(fa_s2_[i] / n) : std::numeric_limits<double>::quiet_NaN();
+    r.gyro_est_rms[i] = fs_seen_[i] ? std::sqrt(fs_s2_[i] / n) : std::numeric_limits<double>::quiet_NaN();
   }
   const bool any = n_ > 0;
   r.airspeed_min = any ? va_min_ : 0;

@@ -104,6 +104,9 @@ class Monitor {
   }();
   long n_ = 0;
   std::array<double, 3> att_s2_{}, att_max_{}, sat_n_{}, fa_s2_{}, fs_s2_{};
+  // A law that never gives a finite estimate has no estimation error, even in a run that ends
+  // before the first fault onset (no sample in the sums, whose RMS would read 0).
+  std::array<bool, 3> fa_seen_{}, fs_seen_{};
   double va_min_ = std::numeric_limits<double>::infinity(), va_max_ = -std::numeric_limits<double>::infinity();
   double h_min_ = std::numeric_limits<double>::infinity(), alpha_max_ = -std::numeric_limits<double>::infinity();
   double last_out_of_band_ = -1;

@@ -293,6 +293,15 @@ std::optional<std::string> scenario_key_units(const std::string& key) {
   return std::nullopt;
 }
 
+void check_law_settings(const control::ControllerInfo& law, const Scenario& s, IniReader& r) {
+  if (!law.check) return;
+  const control::ControllerSettingsProblem p = law.check(s.controller, 1.0 / s.control_rate_hz);
+  if (p.message.empty()) return;
+  for (const std::string& k : p.keys)
+    if (r.has(k)) r.fail(k, law.name + ": " + p.message);
+  r.fail("simulation.control_rate", law.name + ": " + p.message);
+}
+
 sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache, std::set<std::string>* asked) {
   sim::Scenario s;
   // The run length first: every onset is checked against it.
@@ -448,11 +457,11 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   auto& in = c.indi;
   in.filter_wn_rad_s = R.positive_upto("indi.filter_wn", 1e4, in.filter_wn_rad_s);
   in.filter_zeta = R.positive_upto("indi.filter_zeta", 10, in.filter_zeta);
-  // The discrete filter's stability (control/indi.h), checked where it matters: the INDI settings are
-  // written, or the scenario flies an INDI law. Other laws never run the filter.
-  if ((r.has("indi.filter_wn") || r.has("indi.filter_zeta") || c.variant.rfind("indi", 0) == 0) &&
+  // The discrete filter's stability (control/indi.h) where the file writes its settings; where an INDI
+  // law flies, its registry check below sees it too.
+  if ((r.has("indi.filter_wn") || r.has("indi.filter_zeta")) &&
       !control::lowpass2_stable(in.filter_wn_rad_s, in.filter_zeta, 1.0 / s.control_rate_hz))
-    r.fail(r.has("indi.filter_wn") || !r.has("indi.filter_zeta") ? "indi.filter_wn" : "indi.filter_zeta",
+    r.fail(r.has("indi.filter_wn") ? "indi.filter_wn" : "indi.filter_zeta",
            "the INDI filter is unstable at " + format_number(s.control_rate_hz) + " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4");
   in.lambda_omega = R.vec3("indi.lambda_omega", in.lambda_omega);
   if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
@@ -460,6 +469,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   // Every registered law reads its own section, whichever flies, so that a file's keys are checked
   // for every variant a campaign lists.
   for (const auto& law : laws.all()) c.configured[law.name] = law.configure(r);
+  check_law_settings(*laws.find(c.variant), s, r);
 
   // Failure criteria (a campaign's [failure] section lands here too).
   auto& f = s.failure;

@@ -24,6 +24,10 @@ LoadedScenario load_scenario(const std::string& name_or_path, const io::Override
 sim::Scenario read_scenario(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr,
                             std::set<std::string>* asked = nullptr);
 
+/// Runs the law's registry check (ControllerInfo::check) on a scenario that flies it; an
+/// InputError blames the first of the law's keys the file writes, else simulation.control_rate.
+void check_law_settings(const control::ControllerInfo& law, const sim::Scenario& s, io::IniReader& r);
+
 /// The units of a scenario key, from the definitions beside the reader: "m/s" for trim.airspeed,
 /// "deg" for faults.elevator.bias_deg, "kg" for aircraft.mass (an aircraft key), "" for words and
 /// flags; nullopt for a key that is not defined.

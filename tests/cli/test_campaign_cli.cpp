@@ -171,6 +171,11 @@ TEST(CampaignCli, BadCampaignFilesAreRefusedAndNothingIsWritten) {
       {"missing scenario", "[campaign]\nscenario = /nonexistent/x.ini\nruns = 3\nseed = 1\ndesign = mc\nvariants = ndi\n", "campaign.scenario", 2},
       {"bad variant", "[campaign]\nscenario = " + scen + "\nruns = 3\nseed = 1\ndesign = mc\nvariants = ndi, pid\n", "campaign.variants", 6},
       {"bad design", "[campaign]\nscenario = " + scen + "\nruns = 3\nseed = 1\ndesign = grid\nvariants = ndi\n", "campaign.design", 5},
+      // A law the campaign lists, not the scenario's own, that cannot fly at the rate: INDI's filter.
+      {"INDI at 40 Hz", "[campaign]\nscenario = " + scen + "\nruns = 3\nseed = 1\ndesign = mc\nvariants = ndi, indi\n[simulation]\ncontrol_rate = 40\nlog_rate = 40\n",
+       "simulation.control_rate", 8},
+      {"INDI at a dispersed rate", "[campaign]\nscenario = " + scen + "\nruns = 4\nseed = 1\ndesign = mc\nvariants = ndi_rbf_ndo, indi_ndo\n\n[dispersions]\n"
+       "simulation.control_rate = uniform(30, 200)\n[simulation]\nlog_rate = 30\n", "dispersions.simulation.control_rate", 9},
   };
   for (const Bad& c : cases) {
     const std::string path = tmp("bad_campaign.ini"), out = tmp("bad_out.h5");

@@ -159,8 +159,21 @@ TEST(Indi, FilterStabilityRegionAndWhereItIsChecked) {
   EXPECT_NO_THROW(sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow));
   io::Overrides slow_indi = slow;
   slow_indi.emplace_back("controller.variant", "indi");
-  EXPECT_THROW(sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow_indi), InputError);
-  // A campaign sets the law after reading: the law refuses to be built, and that run is not flown.
+  try {
+    sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow_indi);
+    ADD_FAILURE() << "INDI at 40 Hz was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "simulation.control_rate");  // the file writes no [indi] key: the rate is to blame
+    EXPECT_NE(std::string(e.what()).find("indi: the INDI filter is unstable at 40 Hz"), std::string::npos) << e.what();
+  }
+  // A law registered under any name is checked through its registry entry, not its name.
+  const control::ControllerInfo* indi = control::controller_registry().find("indi");
+  ASSERT_TRUE(indi && indi->check);
+  EXPECT_FALSE(indi->check(sim::ControllerParams{}, 1.0 / 40).message.empty());
+  EXPECT_TRUE(indi->check(sim::ControllerParams{}, 1.0 / 200).message.empty());
+  EXPECT_FALSE(control::controller_registry().find("ndi_rbf_ndo")->check);
+  // A program that builds a Scenario itself and skips the reader: the law refuses to be built, and
+  // that run is not flown.
   sim::Scenario s = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow).scenario;
   s.controller.variant = "indi";
   EXPECT_THROW(sim::simulate_closed_loop(s), InputError);

@@ -98,3 +98,21 @@ TEST(Monitor, FailuresWithoutATrippedCriterionHaveNoMarginLeft) {
   EXPECT_LE(r.safety_margin, 0.0);
   EXPECT_NEAR(r.margins[0], 1.0, 1e-12);  // no criterion tripped
 }
+
+// A law that makes no estimate (NaN) has no estimation error, also in a run that ends before the
+// first fault onset, where no sample enters the sums; a law that makes one gets an RMS (0 here).
+TEST(Monitor, NoEstimateIsNaNEvenWithoutASample) {
+  for (bool estimates : {false, true}) {
+    Monitor m(FailureCriteria{}, 10.0, kTrim);
+    for (int k = 0; k < 5; ++k) {
+      StepSample s = at_trim(0.1 * k);
+      if (!estimates) s.fa_est.setConstant(std::nan("")), s.fs_est.setConstant(std::nan(""));
+      EXPECT_TRUE(m.observe(s));
+    }
+    const auto r = m.finish();
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(std::isnan(r.actuator_est_rms[i]), !estimates) << i;
+      EXPECT_EQ(std::isnan(r.gyro_est_rms[i]), !estimates) << i;
+    }
+  }
+}
