@@ -457,12 +457,9 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   auto& in = c.indi;
   in.filter_wn_rad_s = R.positive_upto("indi.filter_wn", 1e4, in.filter_wn_rad_s);
   in.filter_zeta = R.positive_upto("indi.filter_zeta", 10, in.filter_zeta);
-  // The discrete filter's stability (control/indi.h) where the file writes its settings; where an INDI
-  // law flies, its registry check below sees it too.
-  if ((r.has("indi.filter_wn") || r.has("indi.filter_zeta")) &&
-      !control::lowpass2_stable(in.filter_wn_rad_s, in.filter_zeta, 1.0 / s.control_rate_hz))
-    r.fail(r.has("indi.filter_wn") ? "indi.filter_wn" : "indi.filter_zeta",
-           "the INDI filter is unstable at " + format_number(s.control_rate_hz) + " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4");
+  // The discrete filter's stability where the file writes its settings, by the INDI law's own
+  // registry check; where an INDI law flies, the check below sees it too.
+  if (r.has("indi.filter_wn") || r.has("indi.filter_zeta")) check_law_settings(*laws.find("indi"), s, r);
   in.lambda_omega = R.vec3("indi.lambda_omega", in.lambda_omega);
   if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
 
