@@ -48,7 +48,60 @@ def load(path):
         keys = [k for k in text(f.attrs.get("dispersed_keys", "")).split(",") if k]
         status_names = [text(v) for v in f["summary/status_names"][()]]
         attrs = {k: text(v) for k, v in f.attrs.items()}
-    return runs, variants, keys, status_names, attrs
+        search = {}
+        for g in ("rare", "falsify"):
+            if g in f:
+                search = {"group": g, **{k: text(v) for k, v in f[g].attrs.items()}}
+                for name in ("trace_best", "threshold", "conditional_probability"):
+                    if name in f[g]:
+                        search[name] = f[g][name][()]
+    check_rows(path, runs, variants, status_names, attrs)
+    return runs, variants, keys, status_names, attrs, search
+
+
+def check_rows(path, runs, variants, status_names, attrs):
+    """Every row's indices in range, as ftcmc summary checks them: a row the report cannot place is an
+    error (exit 2), never dropped in silence."""
+    n = len(runs.get("run", []))
+    for name in ("run", "variant", "status"):
+        if name not in runs or len(runs[name]) != n:
+            raise ValueError(f"{path}: /runs/{name} is missing or of another length than /runs/run")
+    try:
+        lo, hi = int(attrs.get("run_begin", "0")), int(attrs.get("run_end", attrs.get("runs", "0")))
+    except ValueError:
+        raise ValueError(f"{path}: the run range attributes are not whole numbers")
+    for name, top in (("variant", len(variants)), ("status", len(status_names))):
+        bad = np.flatnonzero(~((runs[name] >= 0) & (runs[name] < top)))
+        if len(bad):
+            raise ValueError(f"{path}: /runs/{name}[{bad[0]}] = {runs[name][bad[0]]} is outside 0..{top - 1}")
+    bad = np.flatnonzero(~((runs["run"] >= lo) & (runs["run"] < hi)))
+    if len(bad):
+        raise ValueError(f"{path}: /runs/run[{bad[0]}] = {runs['run'][bad[0]]} is outside {lo}..{hi - 1}")
+
+
+def search_figure(runs, search, margin, out):
+    """A search's progress: the smallest margin so far (falsify) or each level's threshold (rare)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    if search["group"] == "falsify" and "trace_best" in search:
+        ax.plot(np.arange(1, len(search["trace_best"]) + 1), search["trace_best"], marker=".")
+        ax.set_xlabel("evaluation")
+        ax.set_ylabel(f"smallest {margin} so far [-]")
+        ax.set_title("Falsification: the worst case found against the simulations spent")
+    else:
+        if "level" in runs and margin in runs:
+            levels = sorted(set(int(x) for x in runs["level"]))
+            ax.boxplot([runs[margin][runs["level"] == lv] for lv in levels], labels=[str(lv) for lv in levels], showfliers=False)
+        if "threshold" in search:
+            ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="level threshold")
+            ax.legend(fontsize=8)
+        ax.set_xlabel("subset level")
+        ax.set_ylabel(f"{margin} [-]")
+        ax.set_title("Subset simulation: the samples' margins by level and each level's threshold")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
 
 
 def load_sensitivity(path):
@@ -305,11 +358,13 @@ def main(argv=None):
     ap.add_argument("--scatter", nargs=2, metavar=("KEY1", "KEY2"))
     a = ap.parse_args(argv)
     try:
-        runs, variants, keys, status_names, attrs = load(a.file)
+        runs, variants, keys, status_names, attrs, search = load(a.file)
         sens = load_sensitivity(a.file)
     except (OSError, ValueError, KeyError) as e:
         print(f"campaign_report: error: {e}", file=sys.stderr)
         return 2
+    if attrs.get("design") == "points":
+        return search_report(a, runs, variants, keys, status_names, attrs, search)
     if a.scatter and any(k not in keys for k in a.scatter):
         print(f"campaign_report: error: --scatter keys must be dispersed keys: {', '.join(keys)}", file=sys.stderr)
         return 2
@@ -348,9 +403,15 @@ def main(argv=None):
     figs.append(("Estimation errors", "estimation_errors.png", ""))
     with open(os.path.join(a.out, "index.md"), "w") as f:
         f.write(f"# Campaign report: {os.path.basename(a.file)}\n\n")
+        lo, hi = int(attrs.get("run_begin", "0")), int(attrs.get("run_end", attrs.get("runs", "0")))
+        held = f"{attrs.get('runs', '')} runs" if (lo, hi) == (0, int(attrs.get("runs", "0"))) else \
+            f"runs {lo}..{hi - 1} of {attrs.get('runs', '')} (a shard)"
         f.write(f"Campaign `{attrs.get('campaign', '')}`, scenario `{attrs.get('scenario', '')}`, design "
-                f"{attrs.get('design', '')}, seed {attrs.get('seed', '')}, {attrs.get('runs', '')} runs, "
+                f"{attrs.get('design', '')}, seed {attrs.get('seed', '')}, {held}, "
                 f"complete: {attrs.get('complete', '')}.{rows_note}\n\n")
+        if attrs.get("complete") != "1":
+            f.write(f"**INCOMPLETE file**: {len(runs['run'])} of {(hi - lo) * len(variants)} rows. The rates and figures are "
+                    "of the runs flown so far, which a stop does not choose at random; resume the campaign for its answer.\n\n")
         f.write("| variant | runs flown | failures | rate | 95 % CI |\n|---|---|---|---|---|\n")
         flown, failed = flown_and_failed(runs, status_names)
         for vi, v in enumerate(variants):
@@ -367,6 +428,42 @@ def main(argv=None):
         for title, name, body in sens_figs:
             f.write(f"\n### {title}\n\n![{title}]({name})\n{body}")
     print(f"campaign_report: wrote {len(figs) + len(sens_figs)} figures and index.md in {a.out}")
+    return 0
+
+
+def search_report(a, runs, variants, keys, status_names, attrs, search):
+    """A search's file: its result and how it got there; its rows are where it chose to look, so no
+    failure rate of them is shown (their fraction of failures estimates no probability)."""
+    os.makedirs(a.out, exist_ok=True)
+    figs = []
+    margin = search.get("margin", "safety_margin")
+    if search:
+        search_figure(runs, search, margin, os.path.join(a.out, "search.png"))
+        figs.append(("Search progress", "search.png", ""))
+    sk = a.scatter or keys[:2]
+    if len(sk) == 2:
+        scatter(runs, variants, list(sk), status_names, os.path.join(a.out, "scatter.png"))
+        figs.append((f"The evaluated points: {sk[0]} against {sk[1]}, by status", "scatter.png", ""))
+    with open(os.path.join(a.out, "index.md"), "w") as f:
+        kind = "subset simulation (ftcmc rare)" if search.get("group") == "rare" else "falsification (ftcmc falsify)"
+        f.write(f"# Search report: {os.path.basename(a.file)}\n\n")
+        f.write(f"A {kind} of campaign `{attrs.get('campaign', '')}` for `{', '.join(variants)}`, margin `{margin}`: "
+                f"{len(runs['run'])} evaluations of a budget of {attrs.get('runs', '')}, finished: {attrs.get('complete', '')}.\n\n")
+        if not search:
+            f.write("No result is stored (the search did not finish): resume it.\n")
+        elif search["group"] == "rare":
+            f.write(f"- failure probability p_f = {search.get('pf', '')}, coefficient of variation {search.get('cov', '')} "
+                    f"(upper bound {search.get('cov_upper', '')}), stopped: {search.get('stop', '')}\n")
+            f.write(f"- smallest margin found {search.get('worst_margin', '')} at run {search.get('worst_run', '')}\n")
+        else:
+            f.write(f"- falsified (a run with margin <= 0): {search.get('falsified', '')}\n")
+            f.write(f"- smallest margin found {search.get('best_margin', '')} at run {search.get('best_run', '')} "
+                    f"(`ftcmc replay {os.path.basename(a.file)} --run {search.get('best_run', '')}`)\n")
+        f.write("\nThe rows are the points the search chose to fly, steered towards failure: their share of failures is not "
+                "a failure probability, so no failure rate or interval is given for them.\n")
+        for title, name, body in figs:
+            f.write(f"\n## {title}\n\n{body}![{title}]({name})\n")
+    print(f"campaign_report: wrote {len(figs)} figures and index.md in {a.out}")
     return 0
 
 

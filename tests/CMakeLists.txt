@@ -6,7 +6,7 @@ add_executable(ftcmc_tests
   model/test_atmosphere.cpp
   sim/test_integrators.cpp sim/test_open_loop.cpp
   trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
-  io/test_ini.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp
+  io/test_ini.cpp io/test_paths.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp
   cli/test_cli.cpp
   control/test_ndi.cpp control/test_rbf.cpp control/test_airspeed_hold.cpp control/test_indi.cpp control/test_controller.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
@@ -43,6 +43,10 @@ set_tests_properties(cli.hostile_files PROPERTIES
 
 add_test(NAME cli.sensitivity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sensitivity.py -v)
 set_tests_properties(cli.sensitivity PROPERTIES
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
+
+add_test(NAME cli.outputs COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_outputs.py -v)
+set_tests_properties(cli.outputs PROPERTIES
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
 
 add_test(NAME cli.shards COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_shards.py -v)

@@ -44,6 +44,10 @@ IniDoc scenario_doc(const campaign::CampaignSpec& c, const std::vector<campaign:
 
 }  // namespace
 
+std::string run_scenario_text(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov) {
+  return scenario_doc(c, ov).effective_text();
+}
+
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
                                 const std::string& v, std::uint64_t run, model::SourceCache* cache) {
   sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
@@ -106,10 +110,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
         r.fail(e.key, "is written by falsify and rare into their files; a campaign does not take it");
   }
   {
-    std::stringstream ss(r.string("campaign.variants"));
-    for (std::string v; std::getline(ss, v, ',');) {
-      v = io::trim(v);
-      if (v.empty()) r.fail("campaign.variants", "empty name in the list (two commas, or a trailing comma)");
+    for (const std::string& v : r.list("campaign.variants")) {
       const std::string& var = parse_variant(v, r);
       for (auto x : c.variants)
         if (x == var) r.fail("campaign.variants", "variant '" + v + "' listed twice");
@@ -122,10 +123,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   auto& o = c.output;
   o.retention = {};
   o.retention.failures = false;
-  const std::string hist = r.string_or("output.histories", "failures");
-  std::stringstream hs(hist);
-  for (std::string item; std::getline(hs, item, ',');) {
-    item = io::trim(item);
+  for (const std::string& item : r.list_or("output.histories", {"failures"})) {
     if (item == "failures") o.retention.failures = true;
     else if (item == "all") o.retention.all = true;
     else if (item == "none") continue;
@@ -158,8 +156,12 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     d.key = e.key.substr(12);
     d.origin = e.origin;
     d.line = e.line;
-    if (d.key == "aircraft.file" || d.key.rfind("seeds.", 0) == 0 || d.key == "controller.variant")
+    if (d.key.rfind("seeds.", 0) == 0 || d.key == "controller.variant")
       r.fail(e.key, "this key cannot be dispersed (the variants and seeds are the campaign's own)");
+    // A file records the texts of the files it flew (for replay from the file alone), one of each.
+    if (d.key == "aircraft.file" || d.key == "aircraft.icing.kprime_file")
+      r.fail(e.key, "names a file and cannot be dispersed (the output stores the one file it flies); "
+                    "disperse its parameters instead (aircraft.<key>, icing.kprime_scale, aircraft.icing.kprime_set)");
     for (const auto& so : c.scenario_overrides) {
       if (so.key != d.key) continue;
       std::string where = so.origin;

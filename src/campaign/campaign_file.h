@@ -24,6 +24,10 @@ campaign::CampaignSpec load_campaign(const std::string& name_or_path, const Camp
 campaign::CampaignSpec read_campaign(const io::IniDoc& doc, const std::string& base_dir, model::SourceCache* cache = nullptr,
                                      bool search_file = false);
 
+/// The scenario text of a run as flown: the campaign's scenario with the overrides applied (INI text,
+/// for the provenance of a replayed run's file).
+std::string run_scenario_text(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov);
+
 /// The scenario of run k for one variant, with its overrides applied and parsed.
 sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
                                 const std::string& v, std::uint64_t run, model::SourceCache* cache);

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 
+#include "campaign/file_facts.h"
 #include "campaign/journal.h"
 #include "campaign/output.h"
 #include "campaign/record.h"
@@ -34,19 +35,11 @@ const char* kShared[] = {"format_version", "ftcmc_version", "git_commit", "campa
                          "scenario", "scenario_text", "aircraft_text", "kprime_text", "hash", "schema_hash", "seed",
                          "design", "runs", "variants", "dispersed_keys"};
 
-long whole_attr(const Shard& s, const char* name) {
-  const auto it = s.attrs.find(name);
-  const auto v = it == s.attrs.end() ? std::nullopt : io::parse_integer(it->second);
-  if (!v || *v < 0) throw InputError(s.path, 0, "", std::string("the root attribute '") + name + "' is missing or not a whole number");
-  return static_cast<long>(*v);
-}
-
 Shard read_shard(const std::string& path) {
   Shard s;
   s.path = path;
   const io::H5Reader f(path);
-  const auto version = f.attribute_if("/", "format_version");
-  if (!version || !f.has("/runs/run")) throw InputError(path, 0, "", "not an ftcmc campaign file");
+  const FileFacts x = read_file_facts(f);  // the stored campaign's hash, attributes, range and rows checked
   for (const char* a : kShared) {
     const auto v = f.attribute_if("/", a);
     if (!v) throw InputError(path, 0, "", std::string("not an ftcmc campaign file of this format (no attribute '") + a + "')");
@@ -54,20 +47,17 @@ Shard read_shard(const std::string& path) {
   }
   for (const char* a : {"created", "command", "complete", "run_begin", "run_end", "shard_index", "shard_count", "base_points"})
     if (const auto v = f.attribute_if("/", a)) s.attrs[a] = *v;
-  if (s.attrs["design"] == "points")
+  if (x.kind == FileFacts::Kind::Search)
     throw InputError(path, 0, "", "is the file of a search (falsify or rare), not a campaign shard: searches are not sharded");
-  if (s.attrs["complete"] != "1")
-    throw InputError(path, 0, "", "is incomplete (complete = " + s.attrs["complete"] + "): continue that shard with --resume first");
+  if (!x.complete) throw InputError(path, 0, "", "is incomplete (complete = 0): continue that shard with --resume first");
   std::error_code ec;
   if (fs::exists(journal_path(path), ec) && !scan_journal_header(journal_path(path)).empty)
     throw InputError(path, 0, "", "has a journal beside it (" + journal_path(path) + "): that shard is still running or was interrupted");
-  const long runs = whole_attr(s, "runs");
-  s.begin = s.attrs.count("run_begin") ? whole_attr(s, "run_begin") : 0;
-  s.end = s.attrs.count("run_end") ? whole_attr(s, "run_end") : runs;
-  if (!(s.begin < s.end && s.end <= runs)) throw InputError(path, 0, "", "its run range is not a range of the campaign's runs");
-  if (s.attrs.count("shard_index")) s.index = static_cast<int>(whole_attr(s, "shard_index"));
-  if (s.attrs.count("shard_count")) s.count = static_cast<int>(whole_attr(s, "shard_count"));
-  s.rows = f.length("/runs/run");
+  s.begin = x.run_begin;
+  s.end = x.run_end;
+  s.index = x.shard_index;
+  s.count = x.shard_count;
+  s.rows = x.rows;
   if (f.has("/timeseries/index_run")) s.history_rows = f.length("/timeseries/index_run");
   return s;
 }
@@ -104,7 +94,7 @@ class ShardStream : public RecordStream {
   std::unique_ptr<H5CampaignStream> current_;
 };
 
-std::string range_text(long b, long e) { return "runs " + std::to_string(b) + ".." + std::to_string(e - 1); }
+std::string range_text(long b, long e) { return runs_text(b, e); }
 
 }  // namespace
 
@@ -132,8 +122,9 @@ MergeReport merge_shards(const MergeOptions& o) {
     for (std::size_t j = 0; j < i; ++j)
       if (fs::exists(files[i], ec) && fs::equivalent(files[i], files[j], ec))
         throw InputError(files[i], 0, "", "is given twice (also as " + files[j] + ")");
-  io::check_output_path(o.out, files, "--out");
-  if (fs::exists(o.out, ec) && !o.force) throw InputError(o.out, 0, "--out", "output exists; pass --force to overwrite");
+  // The output is ours alone before anything is read or written: the same lock as a campaign's, and
+  // an existing output refused without --force whoever wrote it.
+  const io::OutputClaim claim(o.out, files, "--out", o.force);
 
   std::vector<Shard> shards;
   for (const auto& f : files) shards.push_back(read_shard(f));
@@ -153,9 +144,14 @@ MergeReport merge_shards(const MergeOptions& o) {
   if (first.attrs.at("schema_hash") != schema)
     throw InputError(first.path, 0, "", "was written by an ftcmc build with other metrics than this one (schema hash differs): merge with that build");
 
+  // The campaign, from the first shard's stored texts (every shard's are the same: same hash), whose
+  // run count, variants and keys read_file_facts found the attributes to repeat.
+  const io::H5Reader f(first.path);
+  const StoredCampaign stored(f);
+  const CampaignSpec& spec = stored.spec();
   // The run ranges must tile [0, runs): overlaps and gaps named, with the shards that cover a gap.
   std::sort(shards.begin(), shards.end(), [](const Shard& a, const Shard& b) { return a.begin < b.begin; });
-  const long runs = whole_attr(first, "runs");
+  const long runs = spec.runs;
   int count = 0;
   for (const auto& s : shards) count = std::max(count, s.count);
   std::vector<std::pair<long, long>> gaps;
@@ -188,9 +184,6 @@ MergeReport merge_shards(const MergeOptions& o) {
     throw InputError("", 0, "", msg);
   }
 
-  // The campaign, from the first shard's stored texts (every shard's are the same: same hash).
-  const io::H5Reader f(first.path);
-  const StoredCampaign stored(f);
   std::map<std::string, std::string> attrs;
   for (const char* a : kShared) attrs[a] = first.attrs.at(a);
   if (first.attrs.count("base_points")) attrs["base_points"] = first.attrs.at("base_points");
@@ -204,10 +197,13 @@ MergeReport merge_shards(const MergeOptions& o) {
   std::string from;
   for (const auto& s : shards) from += (from.empty() ? "" : "\n") + s.path;
   attrs["merged_from"] = from;
-  ShardStream stream(shards, stored.spec());
-  const AssemblyReport ar = assemble_campaign(o.out, stream, stored.spec(), attrs, RunRange{0, runs});
-  if (!ar.complete) throw std::logic_error("merge: complete shards that tile the runs gave an incomplete file");
-  return {ar.records, static_cast<int>(shards.size()), runs};
+  ShardStream stream(shards, spec);
+  try {
+    const AssemblyReport ar = assemble_campaign(o.out, stream, spec, attrs, RunRange{0, runs}, {}, /*require_complete=*/true);
+    return {ar.records, static_cast<int>(shards.size()), runs};
+  } catch (const IoError& e) {
+    throw IoError(std::string("cannot write ") + o.out + ": " + e.what() + io::free_space_note(o.out) + "; the shards are unchanged");
+  }
 }
 
 }  // namespace ftcmc::campaign

@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "campaign/file_facts.h"
 #include "campaign/record.h"
 #include "sim/scenario_file.h"
 #include "stats/stats.h"
@@ -303,8 +304,7 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
 // ---- the file -------------------------------------------------------------------------------------
 
 std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, const CampaignProvenance& p) {
-  char hash[20];
-  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(p.hash));
+  const std::string hash = hash_text(p.hash);
   char schema[20];
   std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
   std::string vnames, dkeys;
@@ -327,9 +327,14 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
   return a;
 }
 
+std::string runs_text(long begin, long end) {
+  if (end - begin == 1) return "run " + std::to_string(begin);
+  return "runs " + std::to_string(begin) + ".." + std::to_string(end - 1);
+}
+
 AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, const CampaignSpec& c,
                                  const std::map<std::string, std::string>& attributes, const RunRange& range,
-                                 const std::function<void(io::H5Writer&)>& add) {
+                                 const std::function<void(io::H5Writer&)>& add, bool require_complete) {
   // Complete means each (run, variant) of the range exactly once: the stream gives them in strictly
   // increasing order (checked here), so every record in range and the full count make the whole grid.
   AssemblyReport rep;
@@ -343,8 +348,10 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     prev = key;
   };
 
-  H5Writer w(out);
   const bool complete = src.size() == expected;
+  if (require_complete && !complete)
+    throw std::logic_error("assembly: " + std::to_string(src.size()) + " records for the " + std::to_string(expected) + " of a complete file");
+  H5Writer w(out);
   w.group("/runs");
   for (const auto& [k, v] : attributes) w.attribute("/", k, v);
   w.attribute("/", "complete", std::string(complete ? "1" : "0"));
@@ -480,9 +487,13 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     w.dataset_strings("/timeseries/channel_units", units, "units of the channels");
   }
 
+  if (require_complete && static_cast<std::uint64_t>(rep.records) != expected) throw std::logic_error("assembly: an incomplete stream");
   std::vector<std::string> vlist;
   for (const auto& v : c.variants) vlist.push_back(v);
-  const CampaignSummary s = summarize(WriterRows(w, rep.records), vlist, complete, range.begin, range.end, out);
+  SummaryRows of;
+  if (c.design == Design::Points) of.of = SummaryRows::Of::Search;
+  if (c.design == Design::Saltelli) of = {SummaryRows::Of::Saltelli, saltelli_rows(c.dispersions.size())};
+  const CampaignSummary s = summarize(WriterRows(w, rep.records), vlist, complete, range.begin, range.end, out, of);
   write_summary(w, s);
   if (add) add(w);
   w.commit();

@@ -24,6 +24,9 @@ struct RunRange {
   bool is_shard() const { return shard >= 0; }
 };
 
+/// "runs 150..299" (both ends included) or "run 150": how every message names a range of runs.
+std::string runs_text(long begin, long end);
+
 /// What a file records beside its rows: where the campaign came from and when.
 struct CampaignProvenance {
   std::string created;         ///< campaign start (from the journal)
@@ -94,9 +97,10 @@ struct AssemblyReport {
 /// depend on their number. complete is decided here from the records, never assumed: every (run,
 /// variant) of the range present exactly once. Throws IoError if OUT cannot be written (the records
 /// stay where they were). `add`, if given, writes further groups (a search's results) into the file
-/// before it is committed.
+/// before it is committed. `require_complete`: a stream that cannot make a complete file is an error
+/// (std::logic_error) and nothing is written.
 AssemblyReport assemble_campaign(const std::string& out, RecordStream& records, const CampaignSpec& c,
                                  const std::map<std::string, std::string>& attributes, const RunRange& range,
-                                 const std::function<void(io::H5Writer&)>& add = {});
+                                 const std::function<void(io::H5Writer&)>& add = {}, bool require_complete = false);
 
 }  // namespace ftcmc::campaign

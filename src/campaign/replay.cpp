@@ -29,7 +29,7 @@ bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)
 ReplayResult replay_run(const std::string& file, long k, const std::optional<std::string>& variant) {
   const io::H5Reader f(file);
   StoredCampaign stored(f);
-  (void)read_summary(file);  // every index, length and enum of /runs checked before a row is looked up
+  const CampaignSummary summary = read_summary(file);  // every index, length and enum checked before a row is looked up
   const CampaignSpec& c = stored.spec();
   model::SourceCache& cache = stored.cache();
   if (k < 0 || k >= c.runs) throw InputError(file, 0, "--run", "run " + std::to_string(k) + " is outside 0.." + std::to_string(c.runs - 1));
@@ -44,13 +44,21 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   ReplayResult res;
   res.run = k;
   res.variant = c.variants[vi];
-  res.scenario_text = c.scenario_text;
   // The file's row for (k, variant).
   const auto runs = f.ints("/runs/run"), vars = f.ints("/runs/variant");
   if (vars.size() != runs.size()) throw InputError(file, 0, "", "/runs/run and /runs/variant differ in length");
   std::size_t row = runs.size();
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (runs[i] == k && vars[i] == static_cast<std::int64_t>(vi)) row = i;
+  if (row == runs.size()) {
+    // Nothing to compare with: replay checks a row, it does not fly runs the file does not hold.
+    std::string holds = summary.kind + " holding " +
+                        (c.design == Design::Points ? std::to_string(summary.rows) + " evaluations"
+                                                    : runs_text(summary.run_begin, summary.run_end));
+    if (!summary.complete) holds += ", partial (" + std::to_string(summary.rows) + " rows)";
+    throw InputError(file, 0, "--run", "has no row for run " + std::to_string(k) + " and variant " + res.variant + ": it is a " + holds +
+                                           (c.design == Design::Points ? "" : "; replay it from the file that holds it (the shard, or the merged file)"));
+  }
   auto value = [&](const std::string& col) {
     double v = 0;
     f.read_doubles(col, row, 1, &v);
@@ -59,7 +67,6 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   // The design point: from the design, or for a search's points from the row itself.
   std::vector<double> u;
   if (c.design == Design::Points) {
-    if (row == runs.size()) throw InputError(file, 0, "--run", "this search file has no row for run " + std::to_string(k) + " and " + res.variant);
     for (const auto& d : c.dispersions) {
       const double x = value("/runs/" + coordinate_column(d.key));
       if (!(x >= 0 && x < 1)) throw InputError(file, 0, "", "/runs/" + coordinate_column(d.key) + " of run " + std::to_string(k) + " is outside [0, 1)");
@@ -68,11 +75,13 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   } else {
     u = campaign_sampler(c).point(static_cast<std::uint64_t>(k));
   }
+  res.scenario_text = run_scenario_text(c, run_overrides(c, u));
+  res.aircraft_text = f.attribute("/", "aircraft_text");
+  res.kprime_text = f.attribute("/", "kprime_text");
   res.record = simulate_point(c, u, static_cast<std::uint64_t>(k), vi, cache, true, &res.full, /*full_rate=*/true);
   if (res.record.status != static_cast<std::int32_t>(sim::RunStatus::InvalidInput))
     res.scenario = campaign::campaign_scenario(c, run_overrides(c, u), c.variants[vi], static_cast<std::uint64_t>(k), &cache);
 
-  if (row == runs.size()) return res;
   res.row_found = true;
   for (std::size_t j = 0; j < c.dispersions.size(); ++j) {
     const double a = value("/runs/" + c.dispersions[j].key), b = res.record.inputs[j];

@@ -19,7 +19,8 @@ struct ReplayResult {
   std::vector<std::string> differences;  ///< "name: file X, replay Y" for each input, metric or status that differs
   sim::ClosedLoopResult full;        ///< the replayed run at the control rate
   sim::Scenario scenario;            ///< as replayed
-  std::string scenario_text;         ///< the file's
+  std::string scenario_text;         ///< the run's scenario as flown (the file's, with the campaign's overrides and the run's values)
+  std::string aircraft_text, kprime_text;  ///< the file's: the aircraft and k' table flown
 };
 
 /// Flies run k of `file` (for `variant`, default the campaign's first). Throws InputError for a file

@@ -22,12 +22,7 @@ namespace ftcmc::campaign {
 
 namespace {
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string x; std::getline(ss, x, ',');) out.push_back(io::trim(x));
-  return out;
-}
+std::vector<std::string> split_list(const std::string& s) { return io::split_list(s); }
 
 }  // namespace
 
@@ -38,13 +33,30 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
   res.file = file;
   res.metric = o.metric;
   res.confidence = o.confidence;
+  res.complete = summary.complete;
+  res.rows = summary.rows;
+  res.expected_rows = (summary.run_end - summary.run_begin) * static_cast<long>(summary.variants.size());
+  if (summary.rows_of.of == SummaryRows::Of::Search)
+    throw InputError(file, 0, "", "is the file of a search (" + summary.kind +
+                                      "): its rows are the points the search chose to fly, not a sample of the dispersions, so no "
+                                      "sensitivity index of them means anything; run a campaign of the same file (design = lhs, or saltelli)");
+  if (o.bootstrap != 0 && o.bootstrap < kMinBootstrap)
+    throw InputError("", 0, "--bootstrap", "give 0 (no intervals) or at least " + std::to_string(kMinBootstrap) +
+                                               " resamples: a 95 % percentile interval of fewer lies on their extremes");
+  if (o.permutations != 0 && o.permutations < kMinPermutations)
+    throw InputError("", 0, "--permutations", "give 0 (no p-values) or at least " + std::to_string(kMinPermutations) +
+                                                  " permutations: a p-value from P of them is at least 1 / (P + 1)");
   const std::string design = f.attribute("/", "design");
   res.method = o.method == "auto" ? (design == "saltelli" ? "sobol" : "hsic") : o.method;
   if (res.method != "sobol" && res.method != "hsic") throw InputError("", 0, "--method", "'" + escaped_excerpt(o.method) + "' is not one of: auto, sobol, hsic");
   if (res.method == "sobol" && design != "saltelli")
     throw InputError(file, 0, "--method", "Sobol' indices need a design = saltelli campaign (this one is " + design + "); use --method hsic");
   const bool failure = o.metric == "failure";
-  if (!failure && sim::metric_index(o.metric) < 0) throw InputError("", 0, "--metric", "'" + escaped_excerpt(o.metric) + "' is not a /runs metric nor 'failure'");
+  if (!failure && sim::metric_index(o.metric) < 0) {
+    if (o.metric_option == "--margin")
+      throw InputError("", 0, "--margin", "'" + escaped_excerpt(o.metric) + "' is not a margin (" + sim::margin_names() + ")");
+    throw InputError("", 0, o.metric_option, "'" + escaped_excerpt(o.metric) + "' is not a /runs metric nor 'failure'");
+  }
   if (o.seed) {
     res.seed = *o.seed;
   } else {
@@ -91,13 +103,23 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
       const std::size_t N = bp ? static_cast<std::size_t>(*bp) : 0;
       // f by base point and block; a base point without all its d + 2 values is left out whole.
       std::vector<std::vector<double>> fk(N, std::vector<double>(per, std::numeric_limits<double>::quiet_NaN()));
+      std::vector<bool> present(N * per, false);  // the runs with a row (a partial file lacks some)
       for (std::size_t i : rows) {
         const auto r = static_cast<std::size_t>(run[i]);
-        if (r / per < N) fk[r / per][r % per] = value(i);
+        if (r / per < N) fk[r / per][r % per] = value(i), present[r] = true;
       }
       stats::SaltelliOutputs out;
       out.fAB.resize(d);
       for (std::size_t k = 0; k < N; ++k) {
+        if (!summary.complete) {
+          // A partial file: rows of this base point may simply not be flown yet.
+          bool absent = false;
+          for (std::size_t b = 0; b < per && !absent; ++b) absent = !present[k * per + b];
+          if (absent) {
+            ++vs.not_in_file;
+            continue;
+          }
+        }
         const bool whole = std::all_of(fk[k].begin(), fk[k].end(), [](double y) { return std::isfinite(y); });
         if (!whole) {
           ++vs.left_out;
@@ -153,7 +175,7 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
         const stats::HsicResult h = stats::hsic_index(xs[j], categorical[j] ? stats::KernelKind::Categorical : stats::KernelKind::Gaussian, y,
                                                       ky, o.permutations, s);
         k.r2 = h.r2;
-        k.p_value = h.p_value;
+        k.p_value = o.permutations > 0 ? h.p_value : std::numeric_limits<double>::quiet_NaN();  // none computed
         vs.keys.push_back(k);
       }
       vs.degenerate = !(vs.variance > 0);
@@ -165,9 +187,12 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
 }
 
 void write_sensitivity(const SensitivityResult& r) {
-  // Under the campaign's lock: no campaign resumes this file while it is rewritten.
-  const io::FileLock lock(lock_path(r.file), r.file, "file");
-  io::H5Writer w(r.file, io::H5Writer::Edit{});
+  // The file the user named: a link's target, under the target's lock (no campaign resumes it while
+  // it is rewritten), and the temporary copy beside the target, so that the rename replaces it.
+  const std::string target = io::edit_target(r.file, "file");
+  const io::FileLock lock(lock_path(target), r.file, "file");
+  io::remove_stale_temporaries(target);
+  io::H5Writer w(target, io::H5Writer::Edit{});
   const std::string g = "/sensitivity/" + r.method + "/" + r.metric;
   w.remove(g);
   w.group(g);
@@ -209,6 +234,9 @@ void write_sensitivity(const SensitivityResult& r) {
   w.attribute(g, "confidence", r.confidence);
   w.attribute(g, "bootstrap", static_cast<std::int64_t>(r.bootstrap));
   w.attribute(g, "permutations", static_cast<std::int64_t>(r.permutations));
+  // Of a partial file: the indices are of the rows flown so far, which a later resume changes.
+  w.attribute(g, "complete", static_cast<std::int64_t>(r.complete ? 1 : 0));
+  w.attribute(g, "rows", static_cast<std::int64_t>(r.rows));
   w.commit();
 }
 
@@ -229,12 +257,14 @@ std::string format_sensitivity(const SensitivityResult& r, bool json) {
       for (const auto& [s, c] : v.left_out_by_status) lo.num(s, static_cast<double>(c));
       JsonObject j;
       j.str("variant", v.variant).num(sobol ? "base_points" : "rows", static_cast<double>(v.used)).num("left_out", static_cast<double>(v.left_out));
+      if (sobol) j.num("base_points_not_in_file", static_cast<double>(v.not_in_file));
       j.object("left_out_rows_by_status", lo).num("mean", v.mean).num("variance", v.variance).boolean("degenerate", v.degenerate);
       j.raw("keys", "[" + ks + "]");
       vs += (vs.empty() ? "" : ", ") + j.str();
     }
     JsonObject top;
     top.str("file", r.file).str("metric", r.metric).str("method", r.method).num("seed", static_cast<double>(r.seed));
+    top.boolean("complete", r.complete).num("rows", static_cast<double>(r.rows)).num("expected_rows", static_cast<double>(r.expected_rows));
     top.num("confidence", r.confidence).raw("variants", "[" + vs + "]");
     return top.str() + "\n";
   }
@@ -243,10 +273,14 @@ std::string format_sensitivity(const SensitivityResult& r, bool json) {
   out << r.file << ": sensitivity of " << r.metric << " ("
       << (sobol ? "Sobol' indices, " + std::to_string(r.bootstrap) + " bootstrap resamples" : "R2-HSIC, " + std::to_string(r.permutations) + " permutations")
       << ")\n";
+  if (!r.complete)
+    out << "PARTIAL file (complete = 0): " << r.rows << " of " << r.expected_rows
+        << " rows; these indices are of the runs flown so far, which a stop does not choose at random: resume it for the campaign's\n";
   for (const auto& v : r.variants) {
     out << "\n" << v.variant << ": " << v.used << (sobol ? " base points" : " rows");
+    if (v.not_in_file > 0) out << ", " << v.not_in_file << " base points not in this partial file";
     if (v.left_out > 0) {
-      out << ", " << v.left_out << (sobol ? " base points" : " rows") << " left out (no value:";
+      out << ", " << v.left_out << (sobol ? " base points" : " rows") << " left out (a row without a value:";
       for (const auto& [s, c] : v.left_out_by_status) out << " " << s << " " << c;
       out << ")";
     }
@@ -264,11 +298,14 @@ std::string format_sensitivity(const SensitivityResult& r, bool json) {
     if (sobol) out << "  key                              S    [95% CI]               ST   [95% CI]\n";
     else out << "  key                              R2-HSIC   p\n";
     for (const auto* k : ranked) {
-      if (sobol)
+      if (sobol) {
         std::snprintf(b, sizeof b, "  %-28s %7.3f [%6.3f, %6.3f]   %6.3f [%6.3f, %6.3f]\n", k->key.c_str(), k->S, k->S_low, k->S_high, k->ST,
                       k->ST_low, k->ST_high);
-      else
-        std::snprintf(b, sizeof b, "  %-28s %8.4f  %.3g%s\n", k->key.c_str(), k->r2, k->p_value, k->categorical ? "  (choice)" : "");
+      } else {
+        char p[32] = "none";
+        if (!std::isnan(k->p_value)) std::snprintf(p, sizeof p, "%.3g", k->p_value);
+        std::snprintf(b, sizeof b, "  %-28s %8.4f  %s%s\n", k->key.c_str(), k->r2, p, k->categorical ? "  (choice)" : "");
+      }
       out << b;
     }
   }

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "campaign/campaign_file.h"
+#include "campaign/file_facts.h"
 #include "io/hdf5_file.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
@@ -81,7 +83,7 @@ StopSignals::~StopSignals() {
 }
 
 std::string journal_path(const std::string& out) { return out + ".journal"; }
-std::string lock_path(const std::string& out) { return out + ".lock"; }
+std::string lock_path(const std::string& out) { return io::lock_path(out); }
 
 OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, model::SourceCache& cache)
     : c_(c), o_(o), jpath_(campaign::journal_path(o.out)) {
@@ -92,12 +94,12 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, mod
   // Provenance: the campaign hash binds the journal to the effective campaign and scenario.
   prov_.command = o.command;
   prov_.range = range;
-  const std::string hashed = c.effective_text + "\n--scenario--\n" + c.scenario_text;
-  prov_.hash = fnv1a64(hashed.data(), hashed.size());
+  prov_.hash = campaign_text_hash(c.effective_text, c.scenario_text);
   std::vector<std::string> inputs{c.path, c.scenario_path};
   {
-    io::IniDoc sd = io::IniDoc::parse_string(c.scenario_text, c.scenario_path);
-    const sim::Scenario base = sim::read_scenario(sd, io::parent_dir(c.scenario_path), &cache);
+    // The aircraft and k' table flown: the scenario's with the campaign's own overrides (--set
+    // aircraft.file=..., [failure] keys), which every run applies; no file-naming key is dispersed.
+    const sim::Scenario base = campaign_scenario(c, c.scenario_overrides, c.variants.front(), 0, &cache);
     prov_.aircraft_text = cache.text(base.aircraft.source_path);
     prov_.kprime_text = cache.text(base.aircraft.icing_kprime_path);
     inputs.push_back(base.aircraft.source_path);
@@ -105,6 +107,9 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, mod
   }
 
   // Nothing is removed or written before the paths are checked and the output is ours alone.
+  if (io::is_companion_name(o.out))
+    throw InputError(escaped_excerpt(o.out, 200), 0, "--out",
+                     "is named like the journal, lock or temporary file of another output (*.journal, *.lock, *.tmp-PID); give another name");
   for (const std::string& p : {o.out, jpath_, lock_path(o.out)}) io::check_output_path(p, inputs, "--out");
   lock_ = std::make_unique<io::FileLock>(lock_path(o.out), o.out, "--out");
 
@@ -124,32 +129,37 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, mod
   std::error_code ec;
   // A journal that holds nothing (killed or out of space before its header) counts as none.
   auto has_journal = [&] { return fs::exists(jpath_, ec) && !scan_journal_header(jpath_).empty; };
-  if (o.force) {
-    fs::remove(o.out, ec);
-    fs::remove(jpath_, ec);
-  }
+  // --force starts a new journal; an old output stays until the new one is renamed over it, so that
+  // a kill before that leaves it whole (and a reader of it meanwhile reads it).
+  if (o.force) fs::remove(jpath_, ec);
   bool journal_found = has_journal();
   const bool out_exists = fs::exists(o.out, ec);
-  if (!o.resume && (out_exists || journal_found))
+  if (!o.resume && !o.force && out_exists)
     throw InputError(o.out, 0, "--out", "output exists; pass --resume to continue it or --force to overwrite");
+  if (!o.resume && !o.force && journal_found)
+    throw InputError(o.out, 0, "--out", "the journal " + jpath_ + " of an interrupted " + o.tool +
+                                            " is there; pass --resume to continue it or --force to start again");
   if (!journal_found) fs::remove(jpath_, ec);
   if (o.resume && !journal_found && out_exists) {
     // Assembled earlier: complete (its journal removed), or partial with its journal lost.
     const io::H5Reader f(o.out);
-    char hash[20];
-    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(prov_.hash));
+    const std::string hash = hash_text(prov_.hash);
     const auto fh = f.attribute_if("/", "hash");
     if (!fh) throw InputError(o.out, 0, "--resume", "is not an ftcmc campaign file (no hash attribute)");
     if (*fh != hash)
       throw InputError(o.out, 0, "--resume", "belongs to another campaign (its hash " + escaped_excerpt(*fh) + ", this one " + hash +
                                                  "): another campaign file, --runs, --seed or --set");
+    // The file's run range, as a message names it.
+    const auto file_runs = [&] {
+      const auto b = io::parse_integer(f.attribute_if("/", "run_begin").value_or("0"));
+      const auto e = io::parse_integer(f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)));
+      return b && e && *e > *b ? runs_text(static_cast<long>(*b), static_cast<long>(*e)) : std::string("a damaged run range");
+    };
     if (f.attribute("/", "complete") == "1") {
       if (c.design != Design::Points &&
           (f.attribute_if("/", "run_begin").value_or("0") != std::to_string(range.begin) ||
            f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)) != std::to_string(range.end)))
-        throw InputError(o.out, 0, "--resume", "holds runs " + f.attribute_if("/", "run_begin").value_or("0") + ".." +
-                                                   f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)) + ", not this shard's " +
-                                                   std::to_string(range.begin) + ".." + std::to_string(range.end));
+        throw InputError(o.out, 0, "--resume", "holds " + file_runs() + ", not this shard's " + runs_text(range.begin, range.end));
       already_complete_ = true;
       if (!o.quiet) std::fprintf(stderr, "ftcmc %s: %s is complete; nothing to resume\n", o.tool, o.out.c_str());
       return;
@@ -158,9 +168,7 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, mod
       throw InputError(o.out, 0, "--resume", "is an incomplete search file without its journal; start it again with --force");
     if (f.attribute_if("/", "run_begin").value_or("0") != std::to_string(range.begin) ||
         f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)) != std::to_string(range.end))
-      throw InputError(o.out, 0, "--resume", "holds runs " + f.attribute_if("/", "run_begin").value_or("0") + ".." +
-                                                 f.attribute_if("/", "run_end").value_or(std::to_string(c.runs)) + ", not this shard's " +
-                                                 std::to_string(range.begin) + ".." + std::to_string(range.end));
+      throw InputError(o.out, 0, "--resume", "holds " + file_runs() + ", not this shard's " + runs_text(range.begin, range.end));
     hdr.created = f.attribute("/", "created");
     journal_from_output(o.out, jpath_, c, hdr);
     journal_found = true;

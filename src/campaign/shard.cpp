@@ -50,19 +50,45 @@ ShardChoice parse_shard(const std::string& text, FunctionRef<const char*(const c
         bad(std::string("$") + iname + " gives the index but nothing gives the count: use --shard auto/N");
       }
     };
+    if (get("FTCMC_SHARD_INDEX").empty() && !get("FTCMC_SHARD_COUNT").empty())
+      bad("$FTCMC_SHARD_COUNT is set but $FTCMC_SHARD_INDEX is not: set both");
     if (!get("FTCMC_SHARD_INDEX").empty()) {
       use("FTCMC_SHARD_INDEX", get("FTCMC_SHARD_INDEX"), "FTCMC_SHARD_COUNT", get("FTCMC_SHARD_COUNT"));
     } else if (!get("SLURM_ARRAY_TASK_ID").empty()) {
       const int id = whole(get("SLURM_ARRAY_TASK_ID"), "$SLURM_ARRAY_TASK_ID", 0, kMaxShards);
       s.source = "SLURM_ARRAY_TASK_ID";
+      // An MPI launch inside an array task gives every rank the task's index: they would all fly one
+      // shard, so say what to do rather than guess which variable was meant.
+      for (const char* size : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+        const auto n = io::parse_integer(get(size));
+        if (n && *n > 1)
+          bad(std::string("both $SLURM_ARRAY_TASK_ID and $") + size + " = " + get(size) +
+              " are set: an array task launching several ranks would fly one shard in each; set FTCMC_SHARD_INDEX and "
+              "FTCMC_SHARD_COUNT for each rank, or give --shard I/N");
+      }
       if (has_count) {  // absolute: resubmitting one index of an array numbered 0..N-1 keeps it
         s.index = id, s.count = given;
       } else {
         const int lo = whole(get("SLURM_ARRAY_TASK_MIN"), "$SLURM_ARRAY_TASK_MIN", 0, kMaxShards);
         const std::string step_text = get("SLURM_ARRAY_TASK_STEP");
         const int step = step_text.empty() ? 1 : whole(step_text, "$SLURM_ARRAY_TASK_STEP", 1, kMaxShards);
-        s.index = (id - lo) / step;
         s.count = whole(get("SLURM_ARRAY_TASK_COUNT"), "$SLURM_ARRAY_TASK_COUNT", 1, kMaxShards);
+        if (id < lo) bad("$SLURM_ARRAY_TASK_ID = " + std::to_string(id) + " is below $SLURM_ARRAY_TASK_MIN = " + std::to_string(lo));
+        if ((id - lo) % step != 0)
+          bad("$SLURM_ARRAY_TASK_ID = " + std::to_string(id) + " is not on the array's step: MIN " + std::to_string(lo) + ", STEP " +
+              std::to_string(step));
+        // The index is the task's place in MIN, MIN + STEP, ..., which only a regular array has: one
+        // given as a list (--array=1,4,9) is refused, not numbered by guess.
+        const std::string max_text = get("SLURM_ARRAY_TASK_MAX");
+        if (!max_text.empty()) {
+          const int hi = whole(max_text, "$SLURM_ARRAY_TASK_MAX", 0, kMaxShards);
+          if (id > hi) bad("$SLURM_ARRAY_TASK_ID = " + std::to_string(id) + " is above $SLURM_ARRAY_TASK_MAX = " + std::to_string(hi));
+          if ((hi - lo) % step != 0 || (hi - lo) / step + 1 != s.count)
+            bad("the array is not MIN..MAX:STEP with COUNT tasks ($SLURM_ARRAY_TASK_MIN " + std::to_string(lo) + ", MAX " + std::to_string(hi) +
+                ", STEP " + std::to_string(step) + ", COUNT " + std::to_string(s.count) +
+                "): number it 0..N-1 (--array=0-" + std::to_string(s.count - 1) + ") and give --shard auto/N");
+        }
+        s.index = (id - lo) / step;
       }
     } else if (!get("OMPI_COMM_WORLD_RANK").empty()) {
       use("OMPI_COMM_WORLD_RANK", get("OMPI_COMM_WORLD_RANK"), "OMPI_COMM_WORLD_SIZE", get("OMPI_COMM_WORLD_SIZE"));

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "campaign/campaign_file.h"
+#include "campaign/file_facts.h"
 #include "campaign/output.h"
 #include "util/error.h"
 #include "util/hash.h"
@@ -17,20 +18,8 @@ namespace ftcmc::campaign {
 StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<model::SourceCache>()) {
   namespace fs = std::filesystem;
   const std::string& file = f.path();
-  const auto version = f.attribute_if("/", "format_version");
-  if (!version || !f.has("/runs/run") || !f.attribute_if("/", "campaign_effective"))
-    throw InputError(file, 0, "", "not an ftcmc campaign output (no format_version, /runs or stored campaign)");
-  if (*version != kCampaignFormatVersion)
-    throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version " +
-                                      kCampaignFormatVersion);
-  const std::string effective = f.attribute("/", "campaign_effective"), scenario_text = f.attribute("/", "scenario_text");
-  {  // The stored texts are what was flown only if they still hash to the campaign's hash.
-    const std::string hashed = effective + "\n--scenario--\n" + scenario_text;
-    char h[20];
-    std::snprintf(h, sizeof h, "%016llx", static_cast<unsigned long long>(fnv1a64(hashed.data(), hashed.size())));
-    if (f.attribute("/", "hash") != h)
-      throw InputError(file, 0, "", "its stored campaign and scenario texts do not match its hash: the file was edited or damaged");
-  }
+  (void)read_file_facts(f);  // the version, the hash of the stored texts, the attributes and the rows, checked
+  const std::string effective = f.attribute("/", "campaign_effective");
   static std::atomic<int> serial{0};
   const fs::path dir = fs::temp_directory_path() / ("ftcmc-stored-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
   std::error_code ec;

@@ -6,6 +6,9 @@
 #include <limits>
 #include <sstream>
 
+#include "campaign/design.h"
+#include "campaign/file_facts.h"
+#include "campaign/output.h"
 #include "campaign/record.h"
 #include "campaign/spec.h"
 #include "io/ini.h"
@@ -29,12 +32,19 @@ constexpr std::size_t kBlock = 8192;  // rows per read: enough to amortise a rea
 }  // namespace
 
 CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>& variant_names, bool complete, long run_begin,
-                          long run_end, const std::string& file) {
+                          long run_end, const std::string& file, const SummaryRows& of) {
   auto bad = [&](const std::string& what) { throw InputError(file, 0, "", what); };
   CampaignSummary s;
   s.complete = complete;
   s.runs = run_end - run_begin;
+  s.run_begin = run_begin;
+  s.run_end = run_end;
+  s.rows_of = of;
   const std::size_t V = variant_names.size(), n = rows.rows();
+  s.rows = static_cast<long>(n);
+  // A Saltelli design's points are its A and B rows; the rest re-combine their coordinates.
+  const bool ab_only = of.of == SummaryRows::Of::Saltelli && of.rows_per_base > 2;
+  auto counts = [&](long run) { return !ab_only || static_cast<std::size_t>(run) % of.rows_per_base <= 1; };
   if (V == 0) bad("no variants in /summary/variants");
   for (const char* c : {"/runs/variant", "/runs/status"})
     if (rows.length(c) != n) bad(std::string("/runs/run and ") + c + " differ in length (" + std::to_string(n) + ", " + std::to_string(rows.length(c)) + ")");
@@ -86,7 +96,7 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
         if (key <= prev_key) bad("/runs is not sorted by run and variant, or holds run " + std::to_string(k) + ", variant " + variant_names[v] + " twice");
         prev_key = key;
         if (k != cur) {
-          if (cur >= 0) per_run(vals, status);
+          if (cur >= 0 && counts(cur)) per_run(vals, status);
           std::fill(vals.begin(), vals.end(), kNaN);
           std::fill(status.begin(), status.end(), -1);
           cur = k;
@@ -95,7 +105,7 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
         status[v] = sv;
       }
     }
-    if (cur >= 0) per_run(vals, status);
+    if (cur >= 0 && counts(cur)) per_run(vals, status);
   };
 
   // Counts, rates and McNemar's discordant pairs.
@@ -117,12 +127,14 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
       if (!failed(a) && failed(b)) ++s.pairs[p].b_fail_a_ok;
     }
   });
+  // A search's rows are where it chose to look: their failure fraction estimates no probability.
+  const bool search = of.of == SummaryRows::Of::Search;
   for (auto& vs : s.variants) {
     const long valid = vs.runs - vs.invalid;
-    vs.failure_rate = valid ? static_cast<double>(vs.failures) / valid : kNaN;
-    std::tie(vs.ci_low, vs.ci_high) = stats::clopper_pearson(vs.failures, valid);
+    vs.failure_rate = valid && !search ? static_cast<double>(vs.failures) / valid : kNaN;
+    std::tie(vs.ci_low, vs.ci_high) = search ? std::pair<double, double>(kNaN, kNaN) : stats::clopper_pearson(vs.failures, valid);
   }
-  for (auto& pc : s.pairs) pc.mcnemar_p = stats::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
+  for (auto& pc : s.pairs) pc.mcnemar_p = search ? kNaN : stats::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
 
   // Quantiles of each metric by variant (groups 0..V-1) and of the paired differences a - b over the
   // runs where both are finite (groups V + pair), exact, in passes over the column.
@@ -208,26 +220,106 @@ class FileRows : public RowColumns {
 
 }  // namespace
 
+namespace {
+
+// /timeseries/index_*: each history row names a (run, variant) of /runs, in the /runs order, once;
+// its length is within the table's width. Checked in blocks against /runs, in flat memory.
+void check_history_index(const H5Reader& f, std::size_t V) {
+  if (!f.has("/timeseries/index_run")) return;
+  const std::string& file = f.path();
+  auto bad = [&](const std::string& what) { throw InputError(file, 0, "", what); };
+  const std::size_t h = f.length("/timeseries/index_run"), n = f.length("/runs/run");
+  if (f.length("/timeseries/index_variant") != h || f.length("/timeseries/length") != h) bad("/timeseries indices differ in length");
+  if (h > n) bad("/timeseries holds more rows than /runs");
+  std::size_t width = 0;
+  if (h > 0) {
+    const auto [rows, cols] = f.shape2("/timeseries/phi");
+    if (rows != h) bad("/timeseries/phi does not have a row per index");
+    width = cols;
+  }
+  std::vector<double> hr(kBlock), hv(kBlock), hl(kBlock), rr(kBlock), rv(kBlock);
+  std::size_t at = 0, have = 0, base = 0;  // the /runs cursor: rows [base, base + have) are in rr, rv
+  double prev = -1;
+  for (std::size_t b0 = 0; b0 < h; b0 += kBlock) {
+    const std::size_t m = std::min(kBlock, h - b0);
+    f.read_doubles("/timeseries/index_run", b0, m, hr.data());
+    f.read_doubles("/timeseries/index_variant", b0, m, hv.data());
+    f.read_doubles("/timeseries/length", b0, m, hl.data());
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::string row = "/timeseries/index_*[" + std::to_string(b0 + i) + "]";
+      if (!(hv[i] >= 0 && hv[i] < static_cast<double>(V) && hv[i] == std::floor(hv[i]))) bad(row + ": variant is out of range");
+      if (!(hl[i] >= 1 && hl[i] <= static_cast<double>(width) && hl[i] == std::floor(hl[i]))) bad("/timeseries/length[" + std::to_string(b0 + i) + "] is out of range");
+      if (!(hr[i] >= 0 && hr[i] <= 9e15 && hr[i] == std::floor(hr[i]))) bad(row + ": run is out of range");
+      const double key = hr[i] * static_cast<double>(V) + hv[i];
+      if (key <= prev) bad(row + ": the history rows are not in the /runs order, or one is there twice");
+      prev = key;
+      // The /runs row of the same key, ahead of the cursor.
+      for (;;) {
+        if (at == base + have) {
+          base = at, have = std::min(kBlock, n - at);
+          if (have == 0) bad(row + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
+          f.read_doubles("/runs/run", base, have, rr.data());
+          f.read_doubles("/runs/variant", base, have, rv.data());
+        }
+        const double k = rr[at - base] * static_cast<double>(V) + rv[at - base];
+        ++at;
+        if (k == key) break;
+        if (k > key) bad(row + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
+      }
+    }
+  }
+}
+
+// A search's result, from the group it wrote, as "name: value" lines.
+std::vector<std::string> search_result(const H5Reader& f, const std::string& search) {
+  std::vector<std::string> out;
+  const char* g = search == "subset" ? "/rare" : "/falsify";
+  if (!f.has(g)) {
+    out.push_back(std::string("result: none stored (no ") + g + " group: the search did not finish)");
+    return out;
+  }
+  auto add = [&](const char* label, const char* attr) {
+    if (const auto v = f.attribute_text_if(g, attr)) out.push_back(std::string(label) + ": " + *v);
+  };
+  if (search == "subset") {
+    add("failure probability p_f", "pf");
+    add("its coefficient of variation", "cov");
+    add("CoV upper bound (levels fully correlated)", "cov_upper");
+    add("stopped", "stop");
+    add("simulations", "evaluations");
+    add("smallest margin found", "worst_margin");
+    add("at run", "worst_run");
+  } else {
+    add("falsified (a run with margin <= 0)", "falsified");
+    add("smallest margin found", "best_margin");
+    add("at run", "best_run");
+    add("simulations", "evaluations");
+    add("budget", "budget");
+  }
+  return out;
+}
+
+}  // namespace
+
 CampaignSummary read_summary(const std::string& file) {
   const H5Reader f(file);
-  const auto version = f.attribute_if("/", "format_version");
-  if (!version || !f.has("/summary/variants") || !f.has("/runs/run"))
-    throw InputError(file, 0, "", "not an ftcmc campaign output (no format_version, /runs or /summary)");
-  if (*version != "1")
-    throw InputError(file, 0, "", "campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version 1");
+  const FileFacts x = read_file_facts(f);  // the stored campaign, its attributes, range and row count
+  if (!f.has("/summary/variants")) throw InputError(file, 0, "", "not an ftcmc campaign output (no /summary)");
   const std::vector<std::string> vlist = f.strings("/summary/variants");
-  if (vlist.empty() || vlist.size() > 64) throw InputError(file, 0, "", "/summary/variants lists " + std::to_string(vlist.size()) + " variants");
-  const auto runs = parse_integer(f.attribute("/", "runs"));
-  if (!runs || *runs < 1 || *runs > kMaxRuns) throw InputError(file, 0, "", "the root attribute 'runs' is not a run count");
-  long begin = 0, end = static_cast<long>(*runs);
-  if (const auto rb = f.attribute_if("/", "run_begin")) {
-    const auto b = parse_integer(*rb), e = parse_integer(f.attribute("/", "run_end"));
-    if (!b || !e || *b < 0 || *e <= *b || *e > *runs) throw InputError(file, 0, "", "the run range attributes are not a range of the campaign's runs");
-    begin = static_cast<long>(*b), end = static_cast<long>(*e);
+  if (vlist != x.variants) throw InputError(file, 0, "", "/summary/variants is not the stored campaign's list of variants");
+  SummaryRows of;
+  if (x.kind == FileFacts::Kind::Search) of.of = SummaryRows::Of::Search;
+  if (x.design == "saltelli") of = {SummaryRows::Of::Saltelli, saltelli_rows(x.keys.size())};
+  CampaignSummary s = summarize(FileRows(f), vlist, x.complete, x.run_begin, x.run_end, file, of);
+  check_history_index(f, vlist.size());  // against /runs, which summarize found sorted and in range
+  s.kind = x.describe();
+  s.base_points = x.base_points;
+  s.campaign_runs = x.runs;
+  if (x.kind == FileFacts::Kind::Search) {
+    s.search_result = search_result(f, x.search);
+    s.runs = x.runs;
   }
-  const std::string complete = f.attribute("/", "complete");
-  if (complete != "0" && complete != "1") throw InputError(file, 0, "", "the root attribute 'complete' is neither 0 nor 1");
-  return summarize(FileRows(f), vlist, complete == "1", begin, end, file);
+  return s;
 }
 
 std::string format_summary(const CampaignSummary& s, bool json) {
@@ -256,14 +348,59 @@ std::string format_summary(const CampaignSummary& s, bool json) {
       ps += (ps.empty() ? "" : ", ") + j.str();
     }
     JsonObject top;
-    top.boolean("complete", s.complete).num("runs", static_cast<double>(s.runs)).raw("variants", "[" + vs + "]").raw("pairs", "[" + ps + "]");
+    top.boolean("complete", s.complete).num("runs", static_cast<double>(s.runs)).num("rows", static_cast<double>(s.rows));
+    if (!s.kind.empty()) top.str("kind", s.kind);
+    top.num("run_begin", static_cast<double>(s.run_begin)).num("run_end", static_cast<double>(s.run_end));
+    top.str("rates_over", s.rows_of.of == SummaryRows::Of::Search     ? "none: a search's rows are not a sample"
+                          : s.rows_of.of == SummaryRows::Of::Saltelli ? "the A and B rows of the Saltelli design"
+                                                                      : "every row");
+    if (!s.search_result.empty()) {
+      std::vector<std::string> lines(s.search_result.begin(), s.search_result.end());
+      std::string arr;
+      for (const auto& l : lines) arr += (arr.empty() ? "" : ", ") + JsonObject::quote(l);
+      top.raw("search_result", "[" + arr + "]");
+    }
+    top.raw("variants", "[" + vs + "]").raw("pairs", "[" + ps + "]");
     return top.str() + "\n";
   }
   char b[512];
-  std::snprintf(b, sizeof b, "%s: %ld runs x %zu variants\n\n", s.complete ? "complete" : "INCOMPLETE (resume it)", s.runs, s.variants.size());
-  o << b;
+  const bool search = s.rows_of.of == SummaryRows::Of::Search;
+  if (!s.kind.empty()) o << s.kind << "\n";
+  if (search) {
+    std::snprintf(b, sizeof b, "%s: %ld evaluations (rows) of a budget of %ld, %zu variant%s\n", s.complete ? "finished" : "INCOMPLETE (resume it)",
+                  s.rows, s.runs, s.variants.size(), s.variants.size() == 1 ? "" : "s");
+    o << b;
+    for (const auto& l : s.search_result) o << "  " << l << "\n";
+    o << "The rows are the points the search chose to fly, steered towards failure: their failure fraction is not a failure\n"
+         "probability (rare's estimate is p_f above), and no interval is given for it.\n\n";
+  } else {
+    const bool part = s.campaign_runs > 0 && s.runs != s.campaign_runs;
+    const std::string runs = part ? runs_text(s.run_begin, s.run_end) + " (" + std::to_string(s.runs) + " of the campaign's " +
+                                        std::to_string(s.campaign_runs) + ")"
+                                  : std::to_string(s.runs) + " runs";
+    std::snprintf(b, sizeof b, "%s: %s x %zu variants, %ld rows\n", s.complete ? "complete" : "INCOMPLETE (resume it)", runs.c_str(),
+                  s.variants.size(), s.rows);
+    o << b;
+    if (!s.complete)
+      o << "The rates below are of the rows flown so far, which may not be a sample of the design (a stop keeps the runs that ended first).\n";
+    if (s.rows_of.of == SummaryRows::Of::Saltelli)
+      o << "Saltelli design (" << s.base_points << " base points): the rates, quantiles and comparisons are over its A and B rows only;\n"
+        << "the AB rows re-combine their coordinates and are not further points of the design.\n";
+    o << "\n";
+  }
   int w = 12;  // the column of variant names: the longest name
   for (const auto& v : s.variants) w = std::max(w, static_cast<int>(v.variant.size()));
+  if (search) {
+    std::snprintf(b, sizeof b, "%-*srows  failures   ", w + 3, "variant");
+    o << b << "ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
+    for (const auto& v : s.variants) {
+      std::snprintf(b, sizeof b, "%-*s %5ld  %8ld   ", w + 1, v.variant.c_str(), v.runs, v.failures);
+      o << b;
+      for (std::size_t i = 0; i < v.status_counts.size(); ++i) o << (i ? " / " : "") << v.status_counts[i];
+      o << "\n";
+    }
+    return o.str();
+  }
   std::snprintf(b, sizeof b, "%-*sruns  failures  rate     95%% CI (Clopper-Pearson)   ", w + 3, "variant");
   o << b << "ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
   for (const auto& v : s.variants) {

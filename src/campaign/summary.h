@@ -25,9 +25,29 @@ struct PairComparison {
   double mcnemar_p = 1;
   std::map<std::string, double> median_difference;  ///< metric -> median over runs of (a - b)
 };
+/// Which rows a summary's statistics are over, by what the rows are.
+struct SummaryRows {
+  enum class Of {
+    Sample,    ///< a campaign's design points: every row
+    Saltelli,  ///< a Saltelli design: the A and B rows (the design's points); the AB rows reuse their coordinates
+    Search,    ///< a search's evaluations, steered towards failure: counts only, no rate is a probability
+  };
+  Of of = Of::Sample;
+  std::size_t rows_per_base = 0;  ///< Saltelli: d + 2
+};
+
 struct CampaignSummary {
   bool complete = false;
   long runs = 0;
+  SummaryRows rows_of;
+  std::string kind;     ///< what the file is (FileFacts::describe), when read from a file
+  long run_begin = 0, run_end = 0;
+  long campaign_runs = 0;  ///< the whole campaign's runs (a shard holds some), when read from a file
+  long rows = 0;        ///< of /runs
+  long base_points = 0; ///< Saltelli: N
+  /// A search's result, as "name: value" lines (pf and CoV of a subset simulation, the worst case of a
+  /// falsification), when read from a file.
+  std::vector<std::string> search_result;
   std::vector<VariantSummary> variants;
   std::vector<PairComparison> pairs;
 };
@@ -43,11 +63,13 @@ class RowColumns {
 /// Validates and summarises the rows in passes over the columns, in memory that does not depend on
 /// their number: every index, length and enum is checked (InputError naming `file` and the dataset),
 /// and the rows must be sorted by run, then variant, each once, with runs in [run_begin, run_end).
+/// `of` says which rows count (a Saltelli design: the A and B rows; a search: the rates are NaN).
 CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>& variants, bool complete, long run_begin,
-                          long run_end, const std::string& file);
+                          long run_end, const std::string& file, const SummaryRows& of = {});
 /// /summary of a file being written.
 void write_summary(io::H5Writer& w, const CampaignSummary& s);
-/// Reads and validates a campaign file's rows, then computes the summary.
+/// Reads and validates a campaign file (read_file_facts: its stored campaign, attributes and rows;
+/// every index of /runs and /timeseries), then computes the summary.
 CampaignSummary read_summary(const std::string& file);
 /// The summary as text (terminal) or JSON.
 std::string format_summary(const CampaignSummary& s, bool json);

@@ -111,8 +111,8 @@ int cmd_sensitivity(const std::vector<std::string>& args) {
       "metric", po::value<std::string>(), "or any /runs metric, or failure (the 0/1 indicator)")(
       "variant", po::value<std::string>(), "one variant (default: every variant)")(
       "method", po::value<std::string>()->default_value("auto"), "auto (sobol for a saltelli design, else hsic), sobol, hsic")(
-      "bootstrap", number_value("1000"), "Sobol': bootstrap resamples of the base points")(
-      "permutations", number_value("500"), "HSIC: permutations for the p-values")(
+      "bootstrap", number_value("1000"), "Sobol': bootstrap resamples of the base points (0: no intervals, else >= 100)")(
+      "permutations", number_value("500"), "HSIC: permutations for the p-values (0: no p-values, else >= 99)")(
       "seed", number_value(), "seed of the resampling streams (default: the campaign's)")(
       "no-write", "print only; do not store the result in the file's /sensitivity group")("json", "print JSON");
   po::positional_options_description pos;
@@ -125,6 +125,7 @@ int cmd_sensitivity(const std::vector<std::string>& args) {
   if (vm.count("margin") && vm.count("metric")) throw InputError("", 0, "--margin", "give --margin or --metric, not both");
   if (vm.count("margin")) {
     o.metric = vm["margin"].as<std::string>();
+    o.metric_option = "--margin";
     if (o.metric != "safety_margin" && o.metric.rfind("margin_", 0) != 0)
       throw InputError("", 0, "--margin", "'" + escaped_excerpt(o.metric) + "' is not a margin (safety_margin, margin_<criterion>); use --metric for others");
   }
@@ -183,7 +184,7 @@ int cmd_replay(const std::vector<std::string>& args) {
   const auto run = integer_option(vm, "run", 0, campaign::kMaxRuns - 1);
   if (!run) throw InputError("", 0, "--run", "required option missing");
   const long k = static_cast<long>(*run);
-  check_output(out, vm.count("force") > 0, {f});
+  const io::OutputClaim claim = check_output(out, vm.count("force") > 0, {f});
   const std::optional<std::string> variant = vm.count("variant") ? std::optional<std::string>(vm["variant"].as<std::string>()) : std::nullopt;
   const campaign::ReplayResult rr = campaign::replay_run(f, k, variant);
   if (rr.full.series.size() > 0) {
@@ -191,7 +192,8 @@ int cmd_replay(const std::vector<std::string>& args) {
     const std::map<std::string, std::string> attrs = {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"created", utc_now()},
         {"command", command_line("replay", args)}, {"scenario", f + " run " + std::to_string(k)},
-        {"scenario_text", rr.scenario_text}, {"aircraft", rr.scenario.aircraft.name}, {"variant", rr.variant},
+        {"scenario_text", rr.scenario_text}, {"aircraft", rr.scenario.aircraft.name}, {"aircraft_file", rr.aircraft_text},
+        {"kprime_text", rr.kprime_text}, {"variant", rr.variant},
         {"status", sim::status_name(rr.full.status)}, {"reason", rr.full.reason}, {"run", std::to_string(k)}};
     sim::write_run_h5(out, rr.full, m, attrs);
   }

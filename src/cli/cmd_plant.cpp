@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -136,7 +137,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   if (!vm.count("scenario")) throw InputError("", 0, "scenario", "give the scenario file");
   const sim::LoadedScenario ls = sim::load_scenario(vm["scenario"].as<std::string>(), sets_of(vm));
   const sim::Scenario& sc = ls.scenario;
-  check_output(out, vm.count("force") > 0, {ls.path, sc.aircraft.source_path, sc.aircraft.icing_kprime_path});
+  const io::OutputClaim claim = check_output(out, vm.count("force") > 0, {ls.path, sc.aircraft.source_path, sc.aircraft.icing_kprime_path});
   const sim::ClosedLoopResult r = sim::simulate_closed_loop(sc);
   const sim::RunMetrics m = sim::compute_metrics(r.series, sc);
   {
@@ -144,6 +145,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
         {"created", utc_now()}, {"command", command_line("simulate", args)}, {"scenario", ls.path}, {"scenario_text", ls.text},
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
+        {"kprime_text", read_text(sc.aircraft.icing_kprime_path)},
         {"variant", sc.controller.variant}, {"status", sim::status_name(r.status)},
         {"reason", r.reason}};
     sim::write_run_h5(out, r, m, attrs);
@@ -253,8 +255,9 @@ int cmd_simulate(const std::vector<std::string>& args) {
     throw InputError("", 0, "--relative-inputs", "needs --trim-airspeed (offsets are from the trim)");
   const model::AircraftParams ac = aircraft_from(vm);
   std::vector<std::string> inputs{inputs_path, ac.source_path, ac.icing_kprime_path};
-  check_output(out, vm.count("force") > 0, inputs);
-  if (vm.count("csv")) check_output(vm["csv"].as<std::string>(), true, inputs);
+  const io::OutputClaim claim = check_output(out, vm.count("force") > 0, inputs);
+  std::optional<io::OutputClaim> csv_claim;
+  if (vm.count("csv")) csv_claim.emplace(vm["csv"].as<std::string>(), inputs, "--csv", true);
   sim::InputTable table = sim::read_input_table(inputs_path);
 
   model::StateVec x0;
@@ -281,6 +284,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
       {"created", utc_now()}, {"command", command_line("simulate", args)}, {"aircraft", ac.name}, {"initial", start},
       {"integrator", sim::integrator_name(opt.integrator)}, {"dt", JsonObject::number(opt.dt_s)},
       {"aircraft_file", read_text(ac.source_path)}, {"aircraft_overrides", overrides_text(vm)},
+      {"kprime_text", read_text(ac.icing_kprime_path)}, {"inputs_text", read_text(inputs_path)},
       {"actuators", act}, {"inputs", inputs_path + (relative ? " (offsets from trim)" : "")}, {"status", r.finite ? "ok" : "non_finite"}};
   sim::write_timeseries_h5(out, r.series, attrs);
   if (vm.count("csv")) sim::write_timeseries_csv(vm["csv"].as<std::string>(), r.series);

@@ -56,8 +56,8 @@ int cmd_falsify(const std::vector<std::string>& args) {
   d.add_options()("budget", number_value("200"), "simulations at most")(
       "method", po::value<std::string>()->default_value("lhs-sbplx"),
       "lhs-sbplx, lhs-cobyla, lhs-bobyqa, crs2, direct-l, isres, random")(
-      "start-points", number_value("0"), "lhs-*: points of the space-filling start batch (0 = 2 (d + 1), at most budget / 4)")(
-      "local-budget", number_value("0"), "lhs-*: simulations per local run before it restarts from the next start (0 = 4 (d + 1))");
+      "start-points", number_value("auto"), "lhs-*: points of the space-filling start batch (auto: 2 (d + 1), at most budget / 4, at least 2)")(
+      "local-budget", number_value("auto"), "lhs-*: simulations per local run before it restarts from the next start (auto: 4 (d + 1))");
   po::positional_options_description pos;
   pos.add("campaign", 1);
   const Parsed p = parse("falsify", args, d, &pos);
@@ -72,8 +72,16 @@ int cmd_falsify(const std::vector<std::string>& args) {
     throw InputError("", 0, "--method", e.what());
   }
   o.budget = static_cast<long>(*integer_option(vm, "budget", 1, 1000000));
-  o.start_points = static_cast<int>(*integer_option(vm, "start-points", 0, 100000));
-  o.local_budget = static_cast<long>(*integer_option(vm, "local-budget", 0, 1000000));
+  // Options of the lhs-* methods: "auto" (0 inside), or a count of at least 1; refused with the
+  // methods that have no start batch and no local runs, which would ignore them.
+  const bool lhs = vm["method"].as<std::string>().rfind("lhs-", 0) == 0;
+  for (const char* k : {"start-points", "local-budget"})
+    if (!lhs && !vm[k].defaulted())
+      throw InputError("", 0, std::string("--") + k, "applies only to the lhs-* methods, not to --method " + vm["method"].as<std::string>());
+  if (vm["start-points"].as<std::string>() != "auto")
+    o.start_points = static_cast<int>(*integer_option(vm, "start-points", 1, std::min<long long>(100000, o.budget)));
+  if (vm["local-budget"].as<std::string>() != "auto")
+    o.local_budget = static_cast<long>(*integer_option(vm, "local-budget", 1, 1000000));
   const search::FalsifyResult r = search::falsify(base, o, cache);
   if (r.already_complete) return kExitOk;
   if (r.interrupted) return interrupted("falsify", r.evaluations, o.out);

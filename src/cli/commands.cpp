@@ -4,6 +4,7 @@
 #include <new>
 
 #include "cli/options.h"
+#include "io/paths.h"
 #include "util/error.h"
 #include "version.h"
 
@@ -36,6 +37,7 @@ const char* kUsage =
 }  // namespace
 
 int run_cli(const std::vector<std::string>& args) {
+  io::install_cleanup_on_signals();  // no temporary file outlives a SIGINT, SIGTERM or SIGHUP
   try {
     if (args.empty()) {
       std::cerr << kUsage;

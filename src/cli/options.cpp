@@ -120,10 +120,8 @@ std::string command_line(const std::string& cmd, const std::vector<std::string>&
   return s;
 }
 
-void check_output(const std::string& out, bool force, const std::vector<std::string>& inputs) {
-  io::check_output_path(out, inputs, "--out");
-  std::error_code ec;
-  if (std::filesystem::exists(out, ec) && !force) throw InputError(escaped_excerpt(out, 200), 0, "--out", "output exists; pass --force to overwrite");
+io::OutputClaim check_output(const std::string& out, bool force, const std::vector<std::string>& inputs) {
+  return io::OutputClaim(out, inputs, "--out", force);
 }
 
 }  // namespace ftcmc::cli

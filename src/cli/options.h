@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "io/paths.h"
 #include "model/aircraft_file.h"
 
 namespace ftcmc::cli {
@@ -48,8 +49,9 @@ std::string overrides_text(const po::variables_map& vm);
 std::string read_text(const std::string& path);
 std::string command_line(const std::string& cmd, const std::vector<std::string>& args);
 
-/// An output option checked before any work: a regular file or absent, not one of the inputs, and
-/// refused if it exists without --force.
-void check_output(const std::string& out, bool force, const std::vector<std::string>& inputs);
+/// An output option claimed before any work (io::OutputClaim): a regular file or absent, not one of
+/// the inputs, not written by another process (its lock, held while the claim lives), and refused if
+/// it exists without --force.
+[[nodiscard]] io::OutputClaim check_output(const std::string& out, bool force, const std::vector<std::string>& inputs);
 
 }  // namespace ftcmc::cli

@@ -1,5 +1,4 @@
 // The registry of control laws: the one place where a law's name meets its code.
-#include <sstream>
 #include <stdexcept>
 
 #include "control/controller.h"
@@ -69,11 +68,9 @@ void add_shipped(ControllerRegistry& reg) {
   ext.configure = [](io::IniReader& r) -> ControllerFactory {
     Eigen::Vector3d gamma(0.04, 0.02, 0.02);
     if (r.has("rbf_ext.gamma")) {
-      const std::string text = r.string("rbf_ext.gamma");
-      std::stringstream ss(text);
       int i = 0;
-      for (std::string part; std::getline(ss, part, ',');) {
-        const auto v = io::parse_number(io::trim(part));
+      for (const std::string& part : r.list("rbf_ext.gamma")) {
+        const auto v = io::parse_number(part);
         if (i > 2 || !v || !(*v >= 0 && *v <= 1e6)) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
         gamma[i++] = *v;
       }

@@ -1,10 +1,13 @@
 #include "io/hdf5_file.h"
 
 #include <hdf5.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -131,8 +134,48 @@ void with_object(hid_t file, const std::string& object, F&& f) {
 }
 }  // namespace
 
+namespace {
+// Copies a file's bytes; "" on success, else why it failed (errno's text: std::filesystem's copy
+// reports success for a short write on a full disk).
+std::string copy_file_contents(const std::string& from, const std::string& to) {
+  const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) return std::string("cannot read it: ") + std::strerror(errno);
+  const int out = ::open(to.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) {
+    const int e = errno;
+    ::close(in);
+    return std::strerror(e);
+  }
+  std::string why;
+  std::vector<char> buf(1 << 20);
+  for (;;) {
+    const ssize_t n = ::read(in, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      why = std::string("reading it: ") + std::strerror(errno);
+      break;
+    }
+    if (n == 0) break;
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(out, buf.data() + done, static_cast<std::size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        why = w < 0 ? std::strerror(errno) : "no space written";
+        break;
+      }
+      done += w;
+    }
+    if (!why.empty()) break;
+  }
+  if (::close(out) != 0 && why.empty()) why = std::strerror(errno);
+  ::close(in);
+  return why;
+}
+}  // namespace
+
 H5Writer::H5Writer(const std::string& path) : path_(path) {
   tmp_ = temporary_path(path);
+  cleanup_ = std::make_unique<CleanupOnSignal>(tmp_);
   // A bounded metadata cache (HDF5's adaptive default may grow to 32 MiB with the file): memory then
   // stays flat in the number of runs written.
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
@@ -151,11 +194,10 @@ H5Writer::H5Writer(const std::string& path) : path_(path) {
 
 H5Writer::H5Writer(const std::string& path, Edit) : path_(path) {
   tmp_ = temporary_path(path);
-  std::error_code ec;
-  std::filesystem::copy_file(path, tmp_, std::filesystem::copy_options::overwrite_existing, ec);
-  if (ec) {
-    std::filesystem::remove(tmp_, ec);
-    throw IoError("cannot copy '" + path + "' to edit it: " + ec.message() + free_space_note(tmp_));
+  cleanup_ = std::make_unique<CleanupOnSignal>(tmp_);
+  if (const std::string why = copy_file_contents(path, tmp_); !why.empty()) {
+    std::remove(tmp_.c_str());
+    throw IoError("cannot copy '" + path + "' to '" + tmp_ + "' to edit it: " + why + free_space_note(tmp_) + "; the file is unchanged");
   }
   file_ = H5Fopen(tmp_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (file_ < 0) {
@@ -175,6 +217,7 @@ H5Writer::~H5Writer() {
     file_ = -1;
     std::remove(tmp_.c_str());
   }
+  cleanup_.reset();
 }
 
 void H5Writer::group(const std::string& path) {
@@ -410,6 +453,7 @@ void H5Writer::commit() {
     std::remove(tmp_.c_str());
     throw IoError("cannot rename '" + tmp_ + "' to '" + path_ + "': " + ec.message());
   }
+  cleanup_.reset();
 }
 
 // ---- Reading ----------------------------------------------------------------------------------
@@ -623,6 +667,36 @@ std::optional<std::string> H5Reader::attribute_if(const std::string& object, con
   h5read_check(H5Aread(attr.id, type.id, out.data()), path_, "attribute " + name);
   out.resize(std::min(out.size(), out.find('\0')));
   return out;
+}
+
+std::optional<std::string> H5Reader::attribute_text_if(const std::string& object, const std::string& name) const {
+  if (!has(object)) return std::nullopt;
+  {
+    const Handle obj(H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose);
+    h5read_check(obj.id, path_, object);
+    const htri_t ex = H5Aexists(obj.id, name.c_str());
+    H5Eclear2(H5E_DEFAULT);
+    if (ex <= 0) return std::nullopt;
+    const Handle attr(H5Aopen(obj.id, name.c_str(), H5P_DEFAULT), H5Aclose);
+    h5read_check(attr.id, path_, "attribute " + name);
+    const Handle type(H5Aget_type(attr.id), H5Tclose);
+    const Handle space(H5Aget_space(attr.id), H5Sclose);
+    const H5T_class_t cls = H5Tget_class(type.id);
+    if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && H5Sget_simple_extent_npoints(space.id) == 1) {
+      char b[40];
+      if (cls == H5T_INTEGER) {
+        long long v = 0;
+        h5read_check(H5Aread(attr.id, H5T_NATIVE_LLONG, &v), path_, "attribute " + name);
+        std::snprintf(b, sizeof b, "%lld", v);
+      } else {
+        double v = 0;
+        h5read_check(H5Aread(attr.id, H5T_NATIVE_DOUBLE, &v), path_, "attribute " + name);
+        std::snprintf(b, sizeof b, "%.17g", v);
+      }
+      return std::string(b);
+    }
+  }
+  return attribute_if(object, name);
 }
 
 std::string H5Reader::attribute(const std::string& object, const std::string& name) const {

@@ -2,6 +2,7 @@
 // The one adapter that sees HDF5. Files are written to a temporary name and renamed on commit(), so a
 // reader never sees a partial file and a failed run leaves none.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -9,12 +10,15 @@
 
 namespace ftcmc::io {
 
+class CleanupOnSignal;
+
 class H5Writer {
  public:
   /// Creates "<path>.tmp-<pid>"; the final name appears only at commit().
   explicit H5Writer(const std::string& path);
   /// Edits an existing file the same way: a copy "<path>.tmp-<pid>" is changed, and renamed over
-  /// the original at commit(); a failure or a kill leaves the original as it was.
+  /// the original at commit(); a failure or a kill leaves the original as it was. `path` must be
+  /// the file itself (edit_target() in io/paths.h), not a link to it.
   struct Edit {};
   H5Writer(const std::string& path, Edit);
   ~H5Writer();  // an uncommitted file is removed
@@ -109,6 +113,7 @@ class H5Writer {
  private:
   std::string path_, tmp_;
   std::int64_t file_ = -1;
+  std::unique_ptr<CleanupOnSignal> cleanup_;  // the temporary file, removed if a signal ends the process
 };
 
 /// A file opened for reading, validated at every step: InputError names the file and the object
@@ -144,6 +149,8 @@ class H5Reader {
   /// A scalar fixed-length string attribute ("/" for the root); attribute_if: nullopt if absent.
   std::string attribute(const std::string& object, const std::string& name) const;
   std::optional<std::string> attribute_if(const std::string& object, const std::string& name) const;
+  /// A scalar attribute as text: a string as it is, a number as %.17g (a whole int64 in digits).
+  std::optional<std::string> attribute_text_if(const std::string& object, const std::string& name) const;
   /// Member names of a group (empty if it does not exist).
   std::vector<std::string> list(const std::string& group) const;
 

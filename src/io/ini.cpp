@@ -273,6 +273,37 @@ std::string IniReader::string_or(const std::string& key, const std::string& fall
   return has(key) ? string(key) : fallback;
 }
 
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::string cur;
+  int depth = 0;
+  for (char c : text) {
+    if (c == '(') ++depth;
+    if (c == ')') --depth;
+    if (c == ',' && depth == 0) {
+      out.push_back(trim(cur));
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!trim(cur).empty() || !out.empty()) out.push_back(trim(cur));
+  return out;
+}
+
+std::vector<std::string> IniReader::list(const std::string& key) {
+  const std::vector<std::string> items = split_list(string(key));
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (items[i].empty())
+      fail(key, i == 0 ? "the list starts with a comma" : i + 1 == items.size() ? "the list ends with a comma" : "two commas in a row (an empty item)");
+  if (items.empty()) fail(key, "empty list");
+  return items;
+}
+
+std::vector<std::string> IniReader::list_or(const std::string& key, const std::vector<std::string>& fallback) {
+  return has(key) ? list(key) : fallback;
+}
+
 std::string IniReader::choice(const std::string& key, const std::vector<std::string>& allowed) {
   const std::string v = string(key);
   for (const auto& a : allowed)

@@ -45,6 +45,11 @@ class IniDoc {
 /// Without leading and trailing blanks (space, tab, CR, LF).
 std::string trim(const std::string& s);
 
+/// The items of a comma-separated list, trimmed; a comma inside parentheses does not split
+/// ("none, doublet(1, 2, 3)" is two items). An empty text gives none; an empty item (two commas in a
+/// row, a leading or a trailing comma) is kept as "", for the caller to refuse.
+std::vector<std::string> split_list(const std::string& text);
+
 /// Splits "key=value" (from --set) into its parts; throws InputError if there is no '=' or if the
 /// key or value is refused by check_assignment.
 std::pair<std::string, std::string> split_assignment(const std::string& kv);
@@ -69,6 +74,10 @@ class IniReader {
   long long integer_or(const std::string& key, long long lo, long long hi, long long fallback);
   std::string string(const std::string& key);
   std::string string_or(const std::string& key, const std::string& fallback);
+  /// A comma-separated list (split_list), every item non-empty: two commas in a row, a leading or a
+  /// trailing comma, and an empty list are refused with the key's file and line.
+  std::vector<std::string> list(const std::string& key);
+  std::vector<std::string> list_or(const std::string& key, const std::vector<std::string>& fallback);
   /// One of the listed words.
   std::string choice(const std::string& key, const std::vector<std::string>& allowed);
   std::string choice_or(const std::string& key, const std::vector<std::string>& allowed,

@@ -7,6 +7,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -59,6 +60,15 @@ namespace {
 std::string show(const std::string& p) { return escaped_excerpt(p, 200); }
 }  // namespace
 
+bool is_companion_name(const std::string& path) {
+  const std::string name = fs::path(path).filename().string();
+  auto ends = [&](const std::string& s) { return name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0; };
+  if (ends(".journal") || ends(".lock")) return true;
+  const auto t = name.rfind(".tmp-");
+  return t != std::string::npos && t > 0 && t + 5 < name.size() &&
+         name.find_first_not_of("0123456789", t + 5) == std::string::npos;
+}
+
 void check_output_path(const std::string& path, const std::vector<std::string>& inputs, const std::string& option) {
   std::error_code ec;
   if (path.empty()) throw InputError("", 0, option, "empty path");
@@ -99,6 +109,9 @@ FileLock::FileLock(const std::string& path, const std::string& guarded, const st
       if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, who.data(), who.size(), 0) < 0) {
         // The lock holds without the note; nothing to do.
       }
+      // A lock file left by a process that a signal ended is harmless (the kernel released the
+      // lock), but it is removed all the same.
+      cleanup_ = std::make_unique<CleanupOnSignal>(path);
       return;
     }
     ::close(fd_);
@@ -108,6 +121,7 @@ FileLock::FileLock(const std::string& path, const std::string& guarded, const st
 }
 
 FileLock::~FileLock() {
+  cleanup_.reset();
   if (fd_ < 0) return;
   ::unlink(path_.c_str());  // while still held: nobody can lock this file after it is gone
   ::close(fd_);
@@ -125,6 +139,103 @@ std::string free_space_note(const std::string& path) {
 }
 
 std::string temporary_path(const std::string& path) { return path + ".tmp-" + std::to_string(::getpid()); }
+
+std::string lock_path(const std::string& out) { return out + ".lock"; }
+
+namespace {
+void check_output_name(const std::string& path, const std::string& option) {
+  if (is_companion_name(path))
+    throw InputError(show(path), 0, option,
+                     "is named like the journal, lock or temporary file of another output (*.journal, *.lock, *.tmp-PID); "
+                     "ftcmc keeps those beside each output, so give another name");
+}
+}  // namespace
+
+OutputClaim::OutputClaim(const std::string& path, const std::vector<std::string>& inputs, const std::string& option, bool replace)
+    : path_(path), lock_((check_output_name(path, option), check_output_path(path, inputs, option),
+                          check_output_path(lock_path(path), inputs, option), lock_path(path)),
+                         path, option) {
+  // Only now, with the lock held, can an existence check not be overtaken by another writer.
+  std::error_code ec;
+  if (!replace && fs::exists(fs::symlink_status(path, ec))) throw InputError(show(path), 0, option, "output exists; pass --force to overwrite");
+  remove_stale_temporaries(path);
+}
+
+std::string edit_target(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  const fs::path target = fs::canonical(path, ec);
+  if (ec) throw InputError(show(path), 0, option, "cannot be opened: " + ec.message());
+  struct stat st {};
+  if (::stat(target.c_str(), &st) != 0) throw InputError(show(path), 0, option, std::string("cannot be opened: ") + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw InputError(show(path), 0, option, "is not a regular file");
+  if (st.st_nlink > 1)
+    throw InputError(show(path), 0, option,
+                     "has " + std::to_string(st.st_nlink) +
+                         " hard links: an edit (a copy renamed over the file) would split them; run on a copy, or with --no-write");
+  if (::access(target.parent_path().c_str(), W_OK) != 0)
+    throw InputError(show(path), 0, option, "its folder " + show(target.parent_path().string()) + " is not writable");
+  return target.string();
+}
+
+// ---- cleanup on signals -------------------------------------------------------------------------
+
+namespace {
+constexpr int kCleanupSlots = 64;
+struct CleanupSlot {
+  std::atomic<int> state{0};  // 0 free, 1 being filled, 2 armed
+  bool folder = false;
+  std::uint64_t order = 0;
+  char path[4096] = {};
+};
+CleanupSlot g_cleanup[kCleanupSlots];
+std::atomic<std::uint64_t> g_cleanup_order{0};
+
+// Async-signal-safe: unlink, rmdir and raise only.
+void cleanup_and_die(int sig) {
+  for (auto& s : g_cleanup)
+    if (s.state.load() == 2 && !s.folder) ::unlink(s.path);
+  for (;;) {  // folders latest first: a folder made inside another is removed before it
+    CleanupSlot* last = nullptr;
+    for (auto& s : g_cleanup)
+      if (s.state.load() == 2 && s.folder && (!last || s.order > last->order)) last = &s;
+    if (!last) break;
+    ::rmdir(last->path);
+    last->state.store(3);  // done: never looked at again in this process, which is ending
+  }
+  ::raise(sig);  // SA_RESETHAND: the default action, now that the files are gone
+}
+}  // namespace
+
+void install_cleanup_on_signals() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // nohup: stays ignored
+    struct sigaction sa {};
+    sa.sa_handler = cleanup_and_die;
+    sa.sa_flags = SA_RESETHAND;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+CleanupOnSignal::CleanupOnSignal(const std::string& path, Kind kind) {
+  if (path.size() >= sizeof(CleanupSlot::path)) return;  // no such path on Linux (PATH_MAX)
+  for (int i = 0; i < kCleanupSlots; ++i) {
+    int free = 0;
+    if (!g_cleanup[i].state.compare_exchange_strong(free, 1)) continue;
+    CleanupSlot& s = g_cleanup[i];
+    std::memcpy(s.path, path.c_str(), path.size() + 1);
+    s.folder = kind == Kind::Folder;
+    s.order = ++g_cleanup_order;
+    s.state.store(2);
+    slot_ = i;
+    return;
+  }
+}
+
+CleanupOnSignal::~CleanupOnSignal() {
+  if (slot_ >= 0) g_cleanup[slot_].state.store(0);
+}
 
 void remove_stale_temporaries(const std::string& path) {
   const fs::path p(path);

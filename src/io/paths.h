@@ -1,4 +1,5 @@
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ void check_output_path(const std::string& path, const std::vector<std::string>& 
 /// An exclusive lock, held on the lock file `path`, on the files it guards: a second process that asks
 /// for it is refused at once (flock, so the kernel releases it when the holder dies, even by kill -9).
 /// The lock file says who holds it; it is removed on release.
+class CleanupOnSignal;
 class FileLock {
  public:
   /// Throws InputError (naming `guarded`, `option` and the holder) if another process holds it.
@@ -39,6 +41,7 @@ class FileLock {
  private:
   int fd_ = -1;
   std::string path_;
+  std::unique_ptr<CleanupOnSignal> cleanup_;
 };
 
 /// Temporary files "<path>.tmp-<pid>" whose process is gone (a kill during a write). Only those: a
@@ -51,5 +54,50 @@ std::string free_space_note(const std::string& path);
 
 /// "<path>.tmp-<pid>" of this process.
 std::string temporary_path(const std::string& path);
+
+/// The lock file of an output: "<path>.lock".
+std::string lock_path(const std::string& out);
+
+/// An output claimed by this process for the claim's life. In this order, so that two writers of one
+/// name can never both pass: the path is checked (check_output_path), the output's lock is taken
+/// (another writer, whatever its command, is refused at once), then an existing output is refused
+/// unless `replace` (--force: the old file stays until the new one is renamed over it), and the
+/// temporary files of dead writers of this name are removed. Throws InputError naming `option`.
+class OutputClaim {
+ public:
+  OutputClaim(const std::string& path, const std::vector<std::string>& inputs, const std::string& option, bool replace);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  FileLock lock_;
+};
+
+/// The file an edit in place must change, so that the file the user named is the one edited: a
+/// symbolic link is followed (the target is edited, the link stays a link); a file with more than one
+/// hard link is refused, since a copy renamed over one name would split them. Throws InputError.
+std::string edit_target(const std::string& path, const std::string& option);
+
+/// Files and folders this process is writing that a SIGINT, SIGTERM or SIGHUP must not leave behind
+/// (a kill -9 cannot be caught: the next writer of the same name removes what a dead process left).
+/// install_cleanup_on_signals() sets handlers that remove every registered path (files, then
+/// folders, latest first) and then end the process as the signal would have; a handler installed
+/// later (a campaign's StopSignals) takes precedence while it lives.
+void install_cleanup_on_signals();
+class CleanupOnSignal {
+ public:
+  enum class Kind { File, Folder };
+  explicit CleanupOnSignal(const std::string& path, Kind kind = Kind::File);
+  ~CleanupOnSignal();
+  CleanupOnSignal(const CleanupOnSignal&) = delete;
+  CleanupOnSignal& operator=(const CleanupOnSignal&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
+/// Names ftcmc gives to the files that belong to an output (its journal, lock and temporary files):
+/// an output named like one is refused, so that it can never be taken for another output's.
+bool is_companion_name(const std::string& path);
 
 }  // namespace ftcmc::io

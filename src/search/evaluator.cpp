@@ -74,10 +74,9 @@ std::vector<BoxDimension> search_box(const campaign::CampaignSpec& c) {
 }
 
 int margin_index(const std::string& name) {
-  if (name != "safety_margin" && name.rfind("margin_", 0) != 0)
-    throw InputError("", 0, "--margin", "'" + escaped_excerpt(name) + "' is not a margin (safety_margin, margin_<criterion>)");
   const int i = sim::metric_index(name);
-  if (i < 0) throw InputError("", 0, "--margin", "'" + escaped_excerpt(name) + "' is not a margin of this build");
+  if ((name != "safety_margin" && name.rfind("margin_", 0) != 0) || i < 0)
+    throw InputError("", 0, "--margin", "'" + escaped_excerpt(name) + "' is not a margin (" + sim::margin_names() + ")");
   return i;
 }
 

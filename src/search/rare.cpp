@@ -56,6 +56,12 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
       throw InputError("", 0, "--p0",
                        "samples-per-level x p0 (the chains per level) must be a whole number that divides samples-per-level; got " +
                            std::to_string(seeds));
+    // A level's CoV comes from the correlation along its chains, averaged over them: one chain
+    // cannot estimate it (a CoV of NaN or 0 was reported), so fewer than 2 are refused.
+    if (chains < 2)
+      throw InputError("", 0, "--samples-per-level",
+                       "samples-per-level x p0 = " + std::to_string(chains) +
+                           " chain per level: the CoV needs at least 2 (e.g. --samples-per-level 20 with --p0 0.1)");
   }
   const int margin = margin_index(o.margin);
   const long budget = evaluation_bound(o);

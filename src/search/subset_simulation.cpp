@@ -57,6 +57,9 @@ struct LevelSamples {
 /// Au & Beck (2001) eq. 29: gamma = 2 sum_{k=1}^{L-1} (1 - k/L) rho(k), with rho(k) = R(k) / R(0) the
 /// lag-k correlation of the indicator g <= b along the chains, R(k) averaged over all chains and
 /// R(0) = p (1 - p). It ignores correlation between chains (e.g. two chains from one repeated state).
+/// Chains started in the failure domain are positively correlated; an estimate below 0 is the noise
+/// of a few chains (it reached -1 and below, a CoV of 0 or NaN, with 1 or 2 chains), so it is taken
+/// as 0: the CoV is never claimed below that of independent samples.
 double chain_gamma(const LevelSamples& s, double b, double p) {
   if (s.length < 2 || !(p > 0 && p < 1)) return 0;
   const double r0 = p * (1 - p);
@@ -70,7 +73,7 @@ double chain_gamma(const LevelSamples& s, double b, double p) {
     const double rk = static_cast<double>(both) / (static_cast<double>(s.chains) * (s.length - k)) - p * p;
     gamma += (1 - static_cast<double>(k) / s.length) * rk / r0;
   }
-  return 2 * gamma;
+  return std::max(0.0, 2 * gamma);
 }
 
 /// Threshold, statistics and seeds from a completed level. The threshold is the midpoint of the

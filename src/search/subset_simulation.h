@@ -82,7 +82,7 @@ struct Options {
 struct LevelStats {
   double threshold = 0;                ///< b_{j+1}, from level j's samples; 0 at the last level of a converged run
   double conditional_probability = 0;  ///< fraction of level j's samples with g <= threshold
-  double gamma = 0;                    ///< Au & Beck's (2001) eq. 29 chain correlation factor; 0 at level 0
+  double gamma = 0;                    ///< Au & Beck's (2001) eq. 29 chain correlation factor, at least 0; 0 at level 0
   double cov = 0;                      ///< delta_j = sqrt((1 - P_j) / (P_j N) (1 + gamma_j)), CoV of conditional_probability
   double acceptance_rate = 1;          ///< accepted proposals / proposals; 1 at level 0 (direct sampling)
   double proposal_scale = 0;           ///< MMA: the proposal SD; ACS: lambda at the start of the level

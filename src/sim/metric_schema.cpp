@@ -57,4 +57,11 @@ int metric_index(std::string_view name) {
   return -1;
 }
 
+std::string margin_names() {
+  std::string s = "safety_margin";
+  for (const auto& f : metric_fields())
+    if (std::string_view(f.name).rfind("margin_", 0) == 0) s.append(", ").append(f.name);
+  return s;
+}
+
 }  // namespace ftcmc::sim

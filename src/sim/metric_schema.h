@@ -2,6 +2,7 @@
 // The metric schema of a run, defined once: the names, units and long names of the values every
 // campaign row, run file and journal record carries, in their order.
 #include <array>
+#include <string>
 #include <string_view>
 
 #include "sim/closed_loop.h"
@@ -19,6 +20,8 @@ const std::array<MetricField, kMetricCount>& metric_fields();
 std::array<double, kMetricCount> metric_values(const ClosedLoopResult& r);
 /// Index of a metric by name, -1 if there is none.
 int metric_index(std::string_view name);
+/// The margins, "safety_margin, margin_attitude, ...": what --margin accepts, for its messages.
+std::string margin_names();
 /// Index of the measured wall time: the one metric that differs between repeats of a run.
 inline constexpr int kWallTimeMetric = 21;
 

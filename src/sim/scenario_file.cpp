@@ -22,24 +22,6 @@ namespace {
 using units::kRadPerDeg;
 constexpr double kMaxDuration = 1e7;  // [s], 116 days: past any flight, and control steps stay in range
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  int depth = 0;
-  for (char c : s) {
-    if (c == '(') ++depth;
-    if (c == ')') --depth;
-    if (c == sep && depth == 0) {
-      out.push_back(io::trim(cur));
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (!io::trim(cur).empty() || !out.empty()) out.push_back(io::trim(cur));
-  return out;
-}
-
 // Typed reads on top of IniReader, with the checks scenario values need.
 class Reader {
  public:
@@ -83,7 +65,7 @@ class Reader {
   }
   Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& fallback, double scale = 1.0) {
     if (!r_.has(key)) return fallback;
-    const auto parts = split(r_.string(key), ',');
+    const auto parts = io::split_list(r_.string(key));
     if (parts.size() == 1) {
       const auto v = parse_number(parts[0]);
       if (!v) r_.fail(key, "not a number: '" + parts[0] + "'");
@@ -106,11 +88,9 @@ class Reader {
   control::Schedule schedule(const std::string& key) {
     control::Schedule s;
     if (!r_.has(key)) return s;
-    const std::string text = r_.string_or(key, "");
-    for (const std::string& item : split(text, ',')) {
-      if (item.empty()) continue;
+    for (const std::string& item : r_.list(key)) {
       if (item.rfind("doublet(", 0) == 0 && item.back() == ')') {
-        const auto args = split(item.substr(8, item.size() - 9), ',');
+        const auto args = io::split_list(item.substr(8, item.size() - 9));
         if (args.size() != 3) r_.fail(key, "doublet(t0, amplitude, width) takes three numbers");
         double a[3];
         for (int i = 0; i < 3; ++i) {
@@ -426,7 +406,9 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   auto& b = c.rbf;
   b.law = R.choice("rbf.law", {"stable", "paper_printed"}, "stable") == "stable" ? control::RbfLaw::Stable : control::RbfLaw::PaperPrinted;
   b.input = R.choice("rbf.input", {"command", "command_rate"}, "command") == "command" ? control::RbfInput::Command : control::RbfInput::CommandRate;
-  // The kernel count is centres^dims (+1): bounding centres first keeps that product small.
+  // The kernel count is centres^dims (+1): bounding centres first keeps that product small. On the
+  // two-dimensional input the default is 5 centres (26 kernels), the most that fit.
+  if (b.input == control::RbfInput::CommandRate) b.centres = 5;
   b.centres = static_cast<int>(r.integer_or("rbf.centres", 1, control::kMaxRbfFeatures, b.centres));
   b.centre_min = R.in("rbf.centre_min", -1e3, 1e3, b.centre_min);
   b.centre_max = R.in("rbf.centre_max", -1e3, 1e3, b.centre_max);
@@ -434,7 +416,15 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   b.width = R.positive_upto("rbf.width", 1e3, b.width);
   b.rate_scale_rad_s = R.positive_upto("rbf.rate_scale", 1e3, b.rate_scale_rad_s);
   b.constant_unit = R.boolean("rbf.constant_unit", b.constant_unit);
-  if (b.features() > control::kMaxRbfFeatures) r.fail("rbf.centres", "too many kernels: at most " + std::to_string(control::kMaxRbfFeatures) + " per surface");
+  if (b.features() > control::kMaxRbfFeatures) {
+    control::RbfParams most = b;
+    while (most.centres > 1 && most.features() > control::kMaxRbfFeatures) --most.centres;
+    const std::string why = std::to_string(b.centres) + " centres make " + std::to_string(b.features()) + " kernels per surface (" +
+                            (b.input == control::RbfInput::CommandRate ? "centres^2 on rbf.input = command_rate" : "one per centre") +
+                            (b.constant_unit ? ", + 1 for rbf.constant_unit" : "") + "), above the " +
+                            std::to_string(control::kMaxRbfFeatures) + " allowed: at most " + std::to_string(most.centres) + " centres here";
+    r.fail(r.has("rbf.centres") ? "rbf.centres" : "rbf.constant_unit", why);
+  }
   b.gamma = R.vec3("rbf.gamma", b.gamma);
   if ((b.gamma.array() < 0).any() || (b.gamma.array() > 1e6).any()) r.fail("rbf.gamma", "adaptation gains must be in [0, 1e6]");
   const std::string mod = R.choice("rbf.modification", {"none", "sigma", "e"}, "sigma");
@@ -445,7 +435,7 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
 
   auto& n = c.ndo;
   if (r.has("ndo.poles")) {
-    const auto parts = split(r.string("ndo.poles"), ',');
+    const auto parts = io::split_list(r.string("ndo.poles"));
     if (parts.size() != 2) r.fail("ndo.poles", "give two eigenvalues per channel, e.g. -4, -5 or -4+2j, -4-2j");
     n.poles_per_channel = {parse_complex(parts[0], r, "ndo.poles"), parse_complex(parts[1], r, "ndo.poles")};
     for (const auto& p : n.poles_per_channel)

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <vector>
 
 #include <algorithm>
 #include <set>
@@ -106,6 +107,44 @@ TEST(Shards, RangesTileTheRunsAndTheEnvironmentGivesTheIndex) {
   EXPECT_EQ(shard_path("out/s{shard}.h5", ShardChoice{3, 16, ""}), "out/s03.h5");
   EXPECT_EQ(shard_path("s{shard}-{shard}", ShardChoice{3, 5, ""}), "s3-3");
   EXPECT_THROW(shard_range(3, ShardChoice{0, 4, ""}), ftcmc::InputError);
+}
+
+TEST(Shards, LauncherVariablesOffTheArrayAreRefusedNotRenumbered) {
+  using namespace ftcmc::campaign;
+  std::map<std::string, std::string> env;
+  auto get = [&](const char* n) -> const char* {
+    const auto it = env.find(n);
+    return it == env.end() ? nullptr : it->second.c_str();
+  };
+  // A regular strided array: --array=0-4:2 is tasks 0, 2, 4.
+  env = {{"SLURM_ARRAY_TASK_ID", "4"}, {"SLURM_ARRAY_TASK_MIN", "0"}, {"SLURM_ARRAY_TASK_MAX", "4"},
+         {"SLURM_ARRAY_TASK_STEP", "2"}, {"SLURM_ARRAY_TASK_COUNT", "3"}};
+  EXPECT_EQ(parse_shard("auto", get).index, 2);
+  const std::vector<std::pair<std::map<std::string, std::string>, std::string>> bad = {
+      {{{"SLURM_ARRAY_TASK_ID", "2"}, {"SLURM_ARRAY_TASK_MIN", "4"}, {"SLURM_ARRAY_TASK_COUNT", "3"}}, "below"},
+      {{{"SLURM_ARRAY_TASK_ID", "5"}, {"SLURM_ARRAY_TASK_MIN", "0"}, {"SLURM_ARRAY_TASK_STEP", "2"}, {"SLURM_ARRAY_TASK_COUNT", "3"}},
+       "not on the array's step"},
+      {{{"SLURM_ARRAY_TASK_ID", "9"}, {"SLURM_ARRAY_TASK_MIN", "1"}, {"SLURM_ARRAY_TASK_MAX", "9"}, {"SLURM_ARRAY_TASK_COUNT", "3"}},
+       "is not MIN..MAX:STEP"},  // --array=1,4,9: a list, not a range
+      {{{"SLURM_ARRAY_TASK_ID", "7"}, {"SLURM_ARRAY_TASK_MIN", "0"}, {"SLURM_ARRAY_TASK_MAX", "5"}, {"SLURM_ARRAY_TASK_COUNT", "6"}},
+       "above"},
+      {{{"SLURM_ARRAY_TASK_ID", "1"}, {"SLURM_ARRAY_TASK_MIN", "0"}, {"SLURM_ARRAY_TASK_COUNT", "2"}, {"OMPI_COMM_WORLD_RANK", "1"},
+        {"OMPI_COMM_WORLD_SIZE", "4"}},
+       "OMPI_COMM_WORLD_SIZE"},
+      {{{"FTCMC_SHARD_COUNT", "4"}}, "FTCMC_SHARD_INDEX"},
+      {{{"SLURM_ARRAY_TASK_ID", "3"}, {"SLURM_ARRAY_TASK_MIN", "3"}, {"SLURM_ARRAY_TASK_COUNT", "-2"}}, "SLURM_ARRAY_TASK_COUNT"},
+      {{{"OMPI_COMM_WORLD_RANK", "3"}, {"OMPI_COMM_WORLD_SIZE", "3"}}, "outside 0..2"},
+  };
+  for (const auto& [e, phrase] : bad) {
+    env = e;
+    try {
+      const ShardChoice s = parse_shard("auto", get);
+      ADD_FAILURE() << phrase << ": accepted as shard " << s.index << " of " << s.count;
+    } catch (const ftcmc::InputError& err) {
+      EXPECT_NE(std::string(err.what()).find(phrase), std::string::npos) << err.what();
+      EXPECT_EQ(err.key(), "--shard");
+    }
+  }
 }
 
 TEST(Design, TheLhsPermutationIsOneForEverySizeAndKey) {

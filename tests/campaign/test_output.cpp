@@ -6,6 +6,7 @@
 
 #include "campaign/runner.h"
 #include "campaign/campaign_file.h"
+#include "campaign/file_facts.h"
 #include "campaign/output.h"
 #include "io/hdf5_file.h"
 #include "support/test_util.h"
@@ -41,6 +42,7 @@ campaign::CampaignSpec smoke(long runs) {
 campaign::CampaignProvenance provenance(const campaign::CampaignSpec& c) {
   campaign::CampaignProvenance p;
   p.range = {0, c.runs};
+  p.hash = campaign::campaign_text_hash(c.effective_text, c.scenario_text);  // a reader checks it
   return p;
 }
 

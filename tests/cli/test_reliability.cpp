@@ -96,7 +96,7 @@ TEST(Reliability, BadInputIsRefusedWithTheKeyAndNothingIsLeft) {
       {{"simulate", "paper", "--out", "o.h5", "--set", "simulation.duration=1e9"}, "key 'simulation.duration': must be in (0, "},
       {{"campaign", "smoke", "--out", "o.h5", "--set", "simulation.duration=1e6", "--set", "output.log_rate=200"}, "MB of history"},
       // campaign nonsense
-      {{"campaign", "smoke", "--out", "o.h5", "--set", "campaign.variants=ndi,,ndi_rbf"}, "empty name"},
+      {{"campaign", "smoke", "--out", "o.h5", "--set", "campaign.variants=ndi,,ndi_rbf"}, "two commas in a row"},
       {{"campaign", "smoke", "--out", "o.h5", "--set", "dispersions.faults.pitot.mode=choice(none, none)"}, "listed twice"},
       {{"campaign", "smoke", "--out", "o.h5", "--set", "faults.elevator.loe=0.3"}, "either set or dispersed"},
       {{"campaign", "smoke", "--out", "o.h5", "--set", "dispersions.faults.elevator.loe_end=uniform(12, 30)", "--set",

@@ -114,7 +114,7 @@ class Sensitivity(unittest.TestCase):
         for path, method in ((self.saltelli, "sobol"), (self.lhs, "hsic")):
             work = os.path.join(self.dir, "report-" + method + ".h5")
             shutil.copy(path, work)
-            code, out, err = ftcmc("sensitivity", work, "--json", "--bootstrap", "100", "--permutations", "50")
+            code, out, err = ftcmc("sensitivity", work, "--json", "--bootstrap", "100", "--permutations", "99")
             self.assertEqual(code, 0, err)
             got = json.loads(out)
             field = "ST" if method == "sobol" else "r2"
@@ -137,7 +137,7 @@ class Sensitivity(unittest.TestCase):
                     self.assertIn("A and B rows", index)
                     self.assertIn("95% CI", index)
                 else:
-                    self.assertIn("p-value (50 permutations)", index)
+                    self.assertIn("p-value (99 permutations)", index)
 
 
 if __name__ == "__main__":

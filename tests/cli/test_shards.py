@@ -12,6 +12,7 @@ import time
 import unittest
 
 import h5py
+import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from ftcmc_files import CLI, ftcmc, same_file  # noqa: E402
@@ -108,7 +109,8 @@ class Shards(unittest.TestCase):
         partial = self.path("partial.h5")
         shutil.copy(s[1], partial)
         with h5py.File(partial, "r+") as f:
-            f.attrs.modify("complete", b"0")
+            del f.attrs["complete"]  # modify() would keep the 1-byte NUL-terminated type, which holds ""
+            f.attrs["complete"] = np.bytes_("0")
         journaled = self.path("journaled.h5")
         shutil.copy(s[1], journaled)
         code, text = ftcmc("campaign", "smoke", "--shard", "1/4", "--out", self.path("j.h5"), "--quiet")

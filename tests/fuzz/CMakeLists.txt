@@ -1,7 +1,8 @@
 # libFuzzer targets (clang only): the INI, aircraft, scenario and campaign parsers, the journal
-# reader, and the HDF5 readers behind summary, replay and resume. Built by -DFTCMC_FUZZ=ON, run by
+# reader, the HDF5 readers behind summary, replay and resume, merge's reader, and --shard's parser of
+# the launchers' environment. Built by -DFTCMC_FUZZ=ON, run by
 # tests/fuzz/run_fuzzers.sh for a bounded time each with ASan and UBSan.
-set(fuzz_targets fuzz_ini fuzz_aircraft fuzz_scenario fuzz_campaign fuzz_journal fuzz_campaign_file)
+set(fuzz_targets fuzz_ini fuzz_aircraft fuzz_scenario fuzz_campaign fuzz_journal fuzz_campaign_file fuzz_merge fuzz_shard_env)
 foreach(t ${fuzz_targets})
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE ftcmc)
@@ -12,4 +13,5 @@ foreach(t ${fuzz_targets})
   add_dependencies(${t} ftcmc_data)
 endforeach()
 target_link_libraries(fuzz_campaign_file PRIVATE hdf5::hdf5)
+target_link_libraries(fuzz_merge PRIVATE hdf5::hdf5)
 add_custom_target(fuzzers DEPENDS ${fuzz_targets})

@@ -13,15 +13,19 @@ art=$build/fuzz-artifacts
 rm -rf "$work"
 mkdir -p "$work" "$art"
 export FTCMC_DATA_DIR=$build/share/ftcmc
-mkdir -p "$work"/{ini,aircraft,scenario,campaign,journal,campaign_file}
+mkdir -p "$work"/{ini,aircraft,scenario,campaign,journal,campaign_file,merge,shard_env}
 cp "$src"/campaigns/*.ini "$src"/campaigns/aircraft/*.ini "$src"/campaigns/scenarios/*.ini "$work/ini/"
 cp "$src"/campaigns/aircraft/*.ini "$work/aircraft/"
 cp "$src"/campaigns/scenarios/*.ini "$work/scenario/"
 cp "$src"/campaigns/*.ini "$work/campaign/"
 FTCMC_FUZZ_WRITE_SEEDS="$work/journal" "$bin/fuzz_journal"
-for i in 1 2 3 4; do head -c $((i * 16)) /dev/urandom > "$work/campaign_file/random-$i"; done
+for i in 1 2 3 4; do
+  head -c $((i * 16)) /dev/urandom > "$work/campaign_file/random-$i"
+  head -c $((i * 16)) /dev/urandom > "$work/merge/random-$i"
+  head -c $((i * 16)) /dev/urandom > "$work/shard_env/random-$i"
+done
 status=0
-for t in ini aircraft scenario campaign journal campaign_file; do
+for t in ini aircraft scenario campaign journal campaign_file merge shard_env; do
   echo "+ fuzz_$t for ${secs} s"
   if ! "$bin/fuzz_$t" "$work/$t" -max_total_time="$secs" -timeout=20 -rss_limit_mb=3072 -max_len=65536 \
        -artifact_prefix="$art/$t-" -print_final_stats=1 > "$work/$t.log" 2>&1; then

@@ -130,3 +130,25 @@ TEST(Ini, BinaryTextIsRefusedWithAnEscapedExcerpt) {
     for (char c : m) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << static_cast<int>(c);
   }
 }
+
+TEST(Ini, ListsRefuseEmptyItemsWithTheKeysLine) {
+  EXPECT_EQ(split_list("a, b(1, 2),c"), (std::vector<std::string>{"a", "b(1, 2)", "c"}));
+  EXPECT_EQ(split_list(""), std::vector<std::string>{});
+  EXPECT_EQ(split_list("a,"), (std::vector<std::string>{"a", ""}));  // kept for the caller to refuse
+  const IniDoc d = IniDoc::parse_string("[c]\nok = x, y\ntrail = x, y,\nlead = ,x\ndouble = x,,y\nblank = ,\n", "l.ini");
+  IniReader r(d);
+  EXPECT_EQ(r.list("c.ok"), (std::vector<std::string>{"x", "y"}));
+  EXPECT_EQ(r.list_or("c.none", {"z"}), std::vector<std::string>{"z"});
+  const std::pair<const char*, const char*> bad[] = {
+      {"c.trail", "ends with a comma"}, {"c.lead", "starts with a comma"}, {"c.double", "two commas"}, {"c.blank", "starts with a comma"}};
+  for (const auto& [key, phrase] : bad) {
+    try {
+      (void)r.list(key);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), key);
+      EXPECT_GT(e.line(), 0);
+      EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+    }
+  }
+}

@@ -480,3 +480,29 @@ TEST(SubsetSimulation, GammaOfChainsThatNeverMoveIsLMinusOne) {
   EXPECT_EQ(r.levels[0].gamma, 0.0);
   EXPECT_DOUBLE_EQ(r.levels[0].cov, std::sqrt(0.9 / (0.1 * n)));  // delta_0^2 = (1 - p0) / (p0 N)
 }
+
+TEST(SubsetSimulation, FewChainsNeverClaimACovBelowIndependentSamples) {
+  // With 2 chains per level Au & Beck's gamma estimate is mostly noise and fell below -1 (a NaN CoV)
+  // or to -1 (a CoV of 0): it is taken as 0, so each level's CoV is at least sqrt((1 - P) / (P N)).
+  const std::uint32_t d = 2, n = 20;
+  const BatchEval g = linear(d, beta_of(1e-3));
+  int below = 0;
+  for (std::uint64_t seed = 1; seed <= 150; ++seed) {
+    Options o;
+    o.samples_per_level = n;
+    o.max_levels = 4;
+    o.seed = seed;
+    const Result r = subset_simulation(d, g, o);
+    for (const LevelStats& l : r.levels) {
+      EXPECT_GE(l.gamma, 0.0) << "seed " << seed;
+      const double p = l.conditional_probability;
+      if (p > 0 && p < 1) {
+        EXPECT_TRUE(std::isfinite(l.cov)) << "seed " << seed;
+        EXPECT_GE(l.cov, std::sqrt((1 - p) / (p * n)) * (1 - 1e-12)) << "seed " << seed;
+      }
+      below += l.gamma == 0.0 && p > 0 && p < 1 && &l != &r.levels.front();
+    }
+    EXPECT_TRUE(std::isfinite(r.cov)) << "seed " << seed;
+  }
+  EXPECT_GT(below, 0);  // the clamp is reached: these seeds do give a negative raw estimate
+}
