@@ -16,7 +16,10 @@ Writes in DIR:
 
 The sensitivity figures and tables come from the /sensitivity group that `ftcmc sensitivity` writes
 into the file; the report computes no index itself. In a saltelli design, the failure rates use the
-A and B rows only (independent points; the AB rows reuse their coordinates).
+A and B rows only (independent points; the AB rows reuse their coordinates). A partial file is marked
+INCOMPLETE. A search's file (ftcmc falsify, ftcmc rare) gets search.png (its progress), scatter.png
+(the evaluated points) and its result in index.md, and no failure rate: its rows are where the search
+chose to look. Rows whose indices are out of range are an error (exit 2), never dropped.
 """
 import argparse
 import math

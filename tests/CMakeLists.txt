@@ -19,57 +19,82 @@ target_compile_definitions(ftcmc_tests PRIVATE
   FTCMC_TEST_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}"
   FTCMC_CLI="$<TARGET_FILE:ftcmc_cli>")
 add_dependencies(ftcmc_tests ftcmc_cli ftcmc_data)
-gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+
+# CTest labels, one of them on every test (ctest -L LABEL):
+#   unit         fast checks of one piece against its definition or a reference (ctest -L unit)
+#   integration  the CLI and the file formats end to end, processes started, killed and resumed
+#   statistical  estimators checked against analytic values over many samples (Sobol', HSIC, subset simulation)
+#   cluster      the real Slurm and mpirun (cli.cluster)
+#   install      the installed package and an out-of-tree consumer (install.find_package)
+# and `long` beside `integration` on the process tests that take minutes under a sanitizer; the
+# sanitizer pass of .ci/run runs unit and integration without long, the Release pass runs everything.
+set(statistical_tests
+    "Distributions.MomentsMatch*:Distributions.TruncatedNormalTails*:Sobol.*WithinBootstrapIntervals:Sobol.*Converges"
+    ":Sobol.BootstrapCoverage*:Hsic.LowRankMatchesExactAt10000:Hsic.IndependentColumns*:Hsic.DetectsUncorrelated*"
+    ":Hsic.IshigamiGivenData:SubsetSimulation.Linear*:SubsetSimulation.Parabolic:SubsetSimulation.*Goal*")
+string(JOIN "" statistical_tests ${statistical_tests})
+set(long_tests Reliability.RandomDamageToAKilledJournalLosesNoIntactRun Reliability.ASecondWriterIsRefusedAtOnceAndTheFileHoldsEveryRow
+    Reliability.SignalsDuringTheAssemblyStillWriteThePartialFile Reliability.ResumeChecksTheCampaignAndResumesAPartialFileWithoutItsJournal)
+set(integration_tests "Cli.*:CampaignCli.*:Reliability.*")
+set(test_env "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${statistical_tests}:${integration_tests}"
+  PROPERTIES ENVIRONMENT "${test_env}" LABELS unit)
+gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${statistical_tests}"
+  PROPERTIES ENVIRONMENT "${test_env}" LABELS statistical)
+gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${integration_tests}"
+  PROPERTIES ENVIRONMENT "${test_env}" LABELS integration)
+# A discovered test's properties cannot hold a list: the second label comes from a file CTest reads
+# after the discovered tests (a name that no longer exists is an error there, not a silent miss).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/long_labels.cmake "set_tests_properties(${long_tests} PROPERTIES LABELS \"integration;long\")\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/long_labels.cmake)
 
 # Allocation counting replaces the global operator new: its own executable.
 add_executable(ftcmc_alloc_tests sim/test_allocations.cpp)
 target_link_libraries(ftcmc_alloc_tests PRIVATE ftcmc GTest::gtest_main)
 target_compile_definitions(ftcmc_alloc_tests PRIVATE FTCMC_TEST_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
 add_dependencies(ftcmc_alloc_tests ftcmc_data)
-gtest_discover_tests(ftcmc_alloc_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
+gtest_discover_tests(ftcmc_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${test_env}" LABELS unit)
 
 # Analysis scripts' tests, with Debian's interpreter (the python3 first on PATH may lack h5py).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
           ${PROJECT_SOURCE_DIR}/examples/custom_controller)
-set_tests_properties(install.find_package PROPERTIES TIMEOUT 600)
+set_tests_properties(install.find_package PROPERTIES TIMEOUT 600 LABELS install)
 
 add_test(NAME cli.hostile_files COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_hostile_files.py -v)
-set_tests_properties(cli.hostile_files PROPERTIES
+set_tests_properties(cli.hostile_files PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)
 
 add_test(NAME cli.sensitivity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sensitivity.py -v)
-set_tests_properties(cli.sensitivity PROPERTIES
+set_tests_properties(cli.sensitivity PROPERTIES LABELS "integration;long"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
 
 add_test(NAME cli.outputs COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_outputs.py -v)
-set_tests_properties(cli.outputs PROPERTIES
+set_tests_properties(cli.outputs PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
 
 add_test(NAME cli.shards COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_shards.py -v)
-set_tests_properties(cli.shards PROPERTIES
+set_tests_properties(cli.shards PROPERTIES LABELS "integration;long"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)
 
 # The real engines (Slurm, mpirun): skipped, and shown as such, where their packages are missing;
 # .ci/run installs them and sets FTCMC_REQUIRE_CLUSTER=1 so that they cannot be skipped there.
 add_test(NAME cli.cluster COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cluster.py)
-set_tests_properties(cli.cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+set_tests_properties(cli.cluster PROPERTIES LABELS "cluster" SKIP_RETURN_CODE 77 TIMEOUT 900
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
 
 add_test(NAME analysis.python
   COMMAND ${DEBIAN_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis/tests -t ${PROJECT_SOURCE_DIR}/analysis -v)
-set_tests_properties(analysis.python PROPERTIES
+set_tests_properties(analysis.python PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR};PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 600)
 
 add_test(NAME search.cli COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/search/test_search_cli.py -v)
-set_tests_properties(search.cli PROPERTIES
+set_tests_properties(search.cli PROPERTIES LABELS "integration;long"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)
 
 # The shipped laws against the digests recorded before they moved behind control::Controller.
 add_test(NAME sim.paper_identity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sim/paper_identity.py check)
-set_tests_properties(sim.paper_identity PROPERTIES
+set_tests_properties(sim.paper_identity PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)

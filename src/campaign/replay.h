@@ -15,7 +15,7 @@ struct ReplayResult {
   long run = 0;
   std::string variant;
   RunRecord record;                  ///< as replayed
-  bool row_found = false;            ///< the file holds a row for (run, variant)
+  bool row_found = false;            ///< the file holds a row for (run, variant): always, or replay_run refuses
   std::vector<std::string> differences;  ///< "name: file X, replay Y" for each input, metric or status that differs
   sim::ClosedLoopResult full;        ///< the replayed run at the control rate
   sim::Scenario scenario;            ///< as replayed
@@ -25,7 +25,7 @@ struct ReplayResult {
 
 /// Flies run k of `file` (for `variant`, default the campaign's first). Throws InputError for a file
 /// that is not a valid, unedited campaign file (its stored texts must hash to its hash attribute), a
-/// run outside the campaign or an unknown variant.
+/// run outside the campaign or without a row in the file, or an unknown variant.
 ReplayResult replay_run(const std::string& file, long k, const std::optional<std::string>& variant);
 
 }  // namespace ftcmc::campaign

@@ -33,6 +33,7 @@ void on_stop_signal(int) {
 void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const JournalHeader& h) {
   H5CampaignStream src(out, c);
   const std::string tmp = io::temporary_path(jpath);
+  const io::CleanupOnSignal cleanup(tmp);
   {
     JournalWriter w(tmp, h, false, 0);
     std::vector<RunRecord> block;

@@ -1,15 +1,19 @@
 #include "campaign/stored.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "campaign/campaign_file.h"
 #include "campaign/file_facts.h"
 #include "campaign/output.h"
+#include "io/ini.h"
 #include "util/error.h"
 #include "util/hash.h"
 
@@ -21,14 +25,26 @@ StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<
   (void)read_file_facts(f);  // the version, the hash of the stored texts, the attributes and the rows, checked
   const std::string effective = f.attribute("/", "campaign_effective");
   static std::atomic<int> serial{0};
-  const fs::path dir = fs::temp_directory_path() / ("ftcmc-stored-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
   std::error_code ec;
+  {  // The folders of processes that died (kill -9) without removing theirs.
+    static const std::string prefix = "ftcmc-stored-";
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(prefix, 0) != 0) continue;
+      const auto pid = io::parse_integer(name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size()));
+      if (pid && *pid > 0 && *pid <= std::numeric_limits<pid_t>::max() && ::kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH)
+        fs::remove_all(e.path(), ec);
+    }
+  }
+  const fs::path dir = fs::temp_directory_path() / ("ftcmc-stored-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
   fs::create_directories(dir, ec);
   if (ec) throw IoError("cannot create " + dir.string() + ": " + ec.message());
   dir_ = dir.string();
+  cleanup_.push_back(std::make_unique<io::CleanupOnSignal>(dir_, io::CleanupOnSignal::Kind::Folder));
   try {
     auto dump = [&](const std::string& name, const std::string& attr) {
       const std::string path = (dir / name).string();
+      cleanup_.push_back(std::make_unique<io::CleanupOnSignal>(path));
       std::ofstream out(path);
       out << f.attribute("/", attr);
       if (!out) throw IoError("cannot write " + path);

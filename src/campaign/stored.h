@@ -3,9 +3,11 @@
 // so that replay and merge need the file alone. The texts must still hash to the file's hash.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "campaign/spec.h"
 #include "io/hdf5_file.h"
+#include "io/paths.h"
 #include "model/aircraft_file.h"
 
 namespace ftcmc::campaign {
@@ -22,7 +24,8 @@ class StoredCampaign {
   model::SourceCache& cache() { return *cache_; }
 
  private:
-  std::string dir_;  // a private temporary folder with the texts, removed with this object
+  std::string dir_;  // a private temporary folder with the texts, removed with this object (or a signal)
+  std::vector<std::unique_ptr<io::CleanupOnSignal>> cleanup_;
   std::unique_ptr<model::SourceCache> cache_;
   CampaignSpec spec_;
 };

@@ -246,25 +246,25 @@ void check_history_index(const H5Reader& f, std::size_t V) {
     f.read_doubles("/timeseries/index_variant", b0, m, hv.data());
     f.read_doubles("/timeseries/length", b0, m, hl.data());
     for (std::size_t i = 0; i < m; ++i) {
-      const std::string row = "/timeseries/index_*[" + std::to_string(b0 + i) + "]";
-      if (!(hv[i] >= 0 && hv[i] < static_cast<double>(V) && hv[i] == std::floor(hv[i]))) bad(row + ": variant is out of range");
+      const auto row = [&] { return "/timeseries/index_*[" + std::to_string(b0 + i) + "]"; };
+      if (!(hv[i] >= 0 && hv[i] < static_cast<double>(V) && hv[i] == std::floor(hv[i]))) bad(row() + ": variant is out of range");
       if (!(hl[i] >= 1 && hl[i] <= static_cast<double>(width) && hl[i] == std::floor(hl[i]))) bad("/timeseries/length[" + std::to_string(b0 + i) + "] is out of range");
-      if (!(hr[i] >= 0 && hr[i] <= 9e15 && hr[i] == std::floor(hr[i]))) bad(row + ": run is out of range");
+      if (!(hr[i] >= 0 && hr[i] <= 9e15 && hr[i] == std::floor(hr[i]))) bad(row() + ": run is out of range");
       const double key = hr[i] * static_cast<double>(V) + hv[i];
-      if (key <= prev) bad(row + ": the history rows are not in the /runs order, or one is there twice");
+      if (key <= prev) bad(row() + ": the history rows are not in the /runs order, or one is there twice");
       prev = key;
       // The /runs row of the same key, ahead of the cursor.
       for (;;) {
         if (at == base + have) {
           base = at, have = std::min(kBlock, n - at);
-          if (have == 0) bad(row + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
+          if (have == 0) bad(row() + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
           f.read_doubles("/runs/run", base, have, rr.data());
           f.read_doubles("/runs/variant", base, have, rv.data());
         }
         const double k = rr[at - base] * static_cast<double>(V) + rv[at - base];
         ++at;
         if (k == key) break;
-        if (k > key) bad(row + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
+        if (k > key) bad(row() + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
       }
     }
   }
@@ -279,7 +279,16 @@ std::vector<std::string> search_result(const H5Reader& f, const std::string& sea
     return out;
   }
   auto add = [&](const char* label, const char* attr) {
-    if (const auto v = f.attribute_text_if(g, attr)) out.push_back(std::string(label) + ": " + *v);
+    const auto v = f.attribute_text_if(g, attr);
+    if (!v) return;
+    const auto x = io::parse_number(*v);
+    std::string shown = *v;
+    if (x && !io::parse_integer(*v)) {  // a measured number: 4 significant digits
+      char b[32];
+      std::snprintf(b, sizeof b, "%.4g", *x);
+      shown = b;
+    }
+    out.push_back(std::string(label) + ": " + shown);
   };
   if (search == "subset") {
     add("failure probability p_f", "pf");

@@ -200,9 +200,8 @@ int cmd_replay(const std::vector<std::string>& args) {
   for (const auto& diff : rr.differences) std::fprintf(stderr, "ftcmc replay: %s differs: %s\n", rr.variant.c_str(), diff.c_str());
   std::printf("replayed run %ld, variant %s: %s%s%s; inputs and metrics %s the campaign's row\n", k, rr.variant.c_str(),
               sim::status_name(static_cast<sim::RunStatus>(rr.record.status)), rr.record.reason.empty() ? "" : " - ",
-              rr.record.reason.c_str(),
-              !rr.row_found ? "(no row: the run is not in the file)" : rr.differences.empty() ? "bit-identical to" : "DIFFER from");
-  return rr.row_found && !rr.differences.empty() ? kExitMismatch : kExitOk;
+              rr.record.reason.c_str(), rr.differences.empty() ? "bit-identical to" : "DIFFER from");
+  return !rr.differences.empty() ? kExitMismatch : kExitOk;
 }
 
 }  // namespace ftcmc::cli

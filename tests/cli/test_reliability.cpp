@@ -345,4 +345,23 @@ TEST(Reliability, AFullDiskIsAnErrorWithEveryCompletedRunKept) {
   const std::string ref = dir / "ref.h5";
   ASSERT_EQ(run({"campaign", "smoke", "--set", "output.histories=all", "--quiet", "--out", ref}).code, 0);
   expect_same_runs(ref, small + "/C.h5");
+  // An edit in place (sensitivity) and a merge on a disk with no room for their copy: the error says
+  // why and names the file, and C.h5 is as it was.
+  const auto kb = static_cast<long>(fs::file_size(small + "/C.h5") / 1024);
+  disk.resize(std::to_string(kb + 64) + "k");
+  auto bytes = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string before = bytes(small + "/C.h5");
+  r = run({"sensitivity", "C.h5"}, small);
+  EXPECT_EQ(r.code, 4) << r.text;
+  EXPECT_NE(r.text.find("C.h5"), std::string::npos) << r.text;
+  EXPECT_NE(r.text.find("No space left on device"), std::string::npos) << r.text;
+  EXPECT_EQ(r.text.find("Success"), std::string::npos) << r.text;
+  r = run({"merge", "--out", "M.h5", "C.h5", "--quiet"}, small);
+  EXPECT_EQ(r.code, 4) << r.text;
+  EXPECT_NE(r.text.find("cannot write M.h5"), std::string::npos) << r.text;
+  EXPECT_TRUE(bytes(small + "/C.h5") == before);
+  for (const auto& e : fs::directory_iterator(small)) EXPECT_EQ(e.path().filename().string(), "C.h5") << e.path();
 }

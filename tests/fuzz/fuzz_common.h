@@ -25,6 +25,8 @@ inline void write_file(const std::string& path, const std::uint8_t* data, std::s
   std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
 }
 
+inline void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::trunc) << text; }
+
 /// Runs f; InputError is the expected answer to bad input, anything else aborts with its message.
 template <class F>
 void expect_clean(F&& f) {

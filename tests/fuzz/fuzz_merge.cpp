@@ -34,11 +34,14 @@ const char* kAttributes[] = {"format_version", "runs", "complete", "hash", "sche
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  // One dispersed key: merge rebuilds the campaign (and probes its dispersions) for every input, so
+  // a small campaign gives the fuzzer many more inputs per second.
+  const std::string camp = "/tmp/ftcmc-fuzz-merge-" + std::to_string(::getpid()) + ".ini";
+  ftcmc::fuzz::write_text(camp, "[campaign]\nscenario = " + ftcmc::fuzz::data_dir() +
+                                    "/scenarios/paper.ini\nruns = 4\nseed = 7\ndesign = mc\nvariants = ndi, ndi_rbf_ndo\n"
+                                    "[dispersions]\nfaults.elevator.loe = uniform(0, 0.8)\n[output]\nhistories = all\nlog_rate = 20\n");
   ftcmc::model::SourceCache cache;
-  ftcmc::campaign::CampaignOverrides ov;
-  ov.runs = 4;
-  ov.sets = {{"output.histories", "all"}};
-  const auto spec = ftcmc::campaign::load_campaign(ftcmc::fuzz::data_dir() + "/smoke.ini", ov, &cache);
+  const auto spec = ftcmc::campaign::load_campaign(camp, {}, &cache);
   g_rows = spec.runs * static_cast<long>(spec.variants.size());
   for (int i = 0; i < 2; ++i) {
     ftcmc::campaign::RunnerOptions o;
