@@ -22,7 +22,6 @@ INCOMPLETE. A search's file (ftcmc falsify, ftcmc rare) gets search.png (its pro
 chose to look. Rows whose indices are out of range are an error (exit 2), never dropped.
 """
 import argparse
-import math
 import os
 import sys
 
@@ -35,11 +34,17 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-DEG = 180.0 / math.pi
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ftcmc_h5  # noqa: E402
+from ftcmc_h5 import text  # noqa: E402
+
+UNITS = {}  # /runs/<column> -> its units attribute, set by load()
 
 
-def text(v):
-    return v.decode() if isinstance(v, bytes) else str(v)
+def shown(column, values):
+    """Values of a /runs column in display units (rad -> deg), and the label's unit text."""
+    unit, factor = ftcmc_h5.display_units(UNITS.get(column, ""))
+    return values * factor, ftcmc_h5.unit_text(UNITS.get(column, ""))
 
 
 def load(path):
@@ -47,6 +52,7 @@ def load(path):
         if "runs" not in f or "summary" not in f:
             raise ValueError(f"{path}: not an ftcmc campaign output (no /runs or /summary)")
         runs = {k: f["runs"][k][()] for k in f["runs"].keys()}
+        UNITS.update({k: text(f["runs"][k].attrs.get("units", "")) for k in f["runs"].keys()})
         variants = [text(v) for v in f["summary/variants"][()]]
         keys = [k for k in text(f.attrs.get("dispersed_keys", "")).split(",") if k]
         status_names = [text(v) for v in f["summary/status_names"][()]]
@@ -88,7 +94,7 @@ def search_figure(runs, search, margin, out):
     if search["group"] == "falsify" and "trace_best" in search:
         ax.plot(np.arange(1, len(search["trace_best"]) + 1), search["trace_best"], marker=".")
         ax.set_xlabel("evaluation")
-        ax.set_ylabel(f"smallest {margin} so far [-]")
+        ax.set_ylabel(f"smallest {margin} so far {shown(margin, np.zeros(0))[1]}")
         ax.set_title("Falsification: the worst case found against the simulations spent")
     else:
         if "level" in runs and margin in runs:
@@ -98,13 +104,11 @@ def search_figure(runs, search, margin, out):
             ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="level threshold")
             ax.legend(fontsize=8)
         ax.set_xlabel("subset level")
-        ax.set_ylabel(f"{margin} [-]")
+        ax.set_ylabel(f"{margin} {shown(margin, np.zeros(0))[1]}")
         ax.set_title("Subset simulation: the samples' margins by level and each level's threshold")
     ax.axhline(0, color="k", lw=0.8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def load_sensitivity(path):
@@ -159,16 +163,14 @@ def sobol_chart(r, out):
             ax.barh(y + off, val, height=0.38, xerr=np.clip(err, 0, None), capsize=2, label=lab)
         ax.axvline(0, color="k", lw=0.6)
         ax.set_title(v, fontsize=9)
-        ax.set_xlabel("index")
+        ax.set_xlabel(f"index {ftcmc_h5.unit_text('1')}")
         ax.grid(alpha=0.3, axis="x")
     axes[0][0].set_yticks(y, [keys[i] for i in order], fontsize=7)
     axes[0][0].invert_yaxis()
     axes[0][0].legend(fontsize=7)
     conf = float(r["attrs"].get("confidence", 0.95))
     fig.suptitle(f"Sobol' indices of {r['metric']} ({conf:.0%} bootstrap intervals)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def hsic_chart(r, out):
@@ -181,13 +183,11 @@ def hsic_chart(r, out):
         ax.barh(y - 0.4 + h * (vi + 0.5), r["r2"][vi, order], height=h, label=v)
     ax.set_yticks(y, [keys[i] for i in order], fontsize=7)
     ax.invert_yaxis()
-    ax.set_xlabel("R2-HSIC")
+    ax.set_xlabel(f"R2-HSIC {ftcmc_h5.unit_text('1')}")
     ax.grid(alpha=0.3, axis="x")
     ax.legend(fontsize=7)
     ax.set_title(f"R2-HSIC of {r['metric']} (p-values in index.md)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def sensitivity_tables(r):
@@ -248,15 +248,13 @@ def failure_vs_parameter(runs, variants, key, out, status_names, bins=8):
         rate, lo, hi = map(np.array, (rate, lo, hi))
         ax.errorbar(centres + (vi - len(variants) / 2) * 0.01 * (edges[-1] - edges[0]), rate,
                     yerr=[rate - lo, hi - rate], marker="o", capsize=3, label=v)
-    ax.set_xlabel(key)
-    ax.set_ylabel("failure rate")
+    ax.set_xlabel(f"{key} {shown(key, x)[1]}")
+    ax.set_ylabel(f"failure rate {ftcmc_h5.unit_text('1')}")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"Failure rate against {key} (95 % Clopper-Pearson)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 MARGINS = ("margin_attitude", "margin_heading", "margin_bank", "margin_pitch", "margin_alpha",
@@ -273,37 +271,32 @@ def margins_cdf(runs, variants, out):
             if len(x):
                 ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=v)
         ax.axvline(0, color="k", lw=0.8)
-        ax.set_xlabel(m + " [-]")
+        ax.set_xlabel(f"{m} {shown(m, runs[m])[1]}")
         ax.set_ylabel("CDF")
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(present):]:
         ax.set_visible(False)
     axes.flat[0].legend(fontsize=8)
     fig.suptitle("Per-criterion margins (1 at the trim, 0 at the limit, <= 0: tripped)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def metrics_cdf(runs, variants, out):
-    metrics = [("att_rms_phi", DEG, "roll RMS error [deg]"), ("att_rms_theta", DEG, "pitch RMS error [deg]"),
-               ("att_rms_psi", DEG, "yaw RMS error [deg]"), ("safety_margin", 1, "safety margin [-]"),
-               ("recovery_time", 1, "recovery time [s]"), ("altitude_loss", 1, "altitude loss [m]")]
+    metrics = [("att_rms_phi", "roll RMS error"), ("att_rms_theta", "pitch RMS error"), ("att_rms_psi", "yaw RMS error"),
+               ("safety_margin", "safety margin"), ("recovery_time", "recovery time"), ("altitude_loss", "altitude loss")]
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
-    for ax, (m, scale, lab) in zip(axes.flat, metrics):
+    for ax, (m, lab) in zip(axes.flat, metrics):
         for vi, v in enumerate(variants):
-            x = np.sort(runs[m][runs["variant"] == vi] * scale)
+            x = np.sort(shown(m, runs[m][runs["variant"] == vi])[0])
             x = x[np.isfinite(x)]
             if len(x):
                 ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=v)
-        ax.set_xlabel(lab)
+        ax.set_xlabel(f"{lab} {shown(m, runs[m])[1]}")
         ax.set_ylabel("CDF")
         ax.grid(alpha=0.3)
     axes.flat[0].legend(fontsize=8)
     fig.suptitle("Metric distributions per variant")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def scatter(runs, variants, keys, status_names, out):
@@ -315,28 +308,26 @@ def scatter(runs, variants, keys, status_names, out):
             m = sel & (runs["status"] == si)
             if m.any():
                 ax.scatter(runs[kx][m], runs[ky][m], s=10, label=sname, alpha=0.8)
-        ax.set_xlabel(kx)
-        ax.set_ylabel(ky)
+        ax.set_xlabel(f"{kx} {shown(kx, runs[kx])[1]}")
+        ax.set_ylabel(f"{ky} {shown(ky, runs[ky])[1]}")
         ax.set_title(v)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def estimation_errors(runs, variants, out):
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
-    for ax, (m, scale, lab) in zip(axes.flat, [
-            ("actuator_est_rms_e", DEG, "elevator fault est. RMS error [deg]"),
-            ("actuator_est_rms_a", DEG, "aileron fault est. RMS error [deg]"),
-            ("actuator_est_rms_r", DEG, "rudder fault est. RMS error [deg]"),
-            ("gyro_est_rms_p", DEG, "p gyro fault est. RMS error [deg/s]"),
-            ("gyro_est_rms_q", DEG, "q gyro fault est. RMS error [deg/s]"),
-            ("gyro_est_rms_r", DEG, "r gyro fault est. RMS error [deg/s]")]):
+    for ax, (m, lab) in zip(axes.flat, [
+            ("actuator_est_rms_e", "elevator fault est. RMS error"),
+            ("actuator_est_rms_a", "aileron fault est. RMS error"),
+            ("actuator_est_rms_r", "rudder fault est. RMS error"),
+            ("gyro_est_rms_p", "p gyro fault est. RMS error"),
+            ("gyro_est_rms_q", "q gyro fault est. RMS error"),
+            ("gyro_est_rms_r", "r gyro fault est. RMS error")]):
         data, names = [], []
         for vi in range(len(variants)):
-            x = runs[m][runs["variant"] == vi] * scale
+            x = shown(m, runs[m][runs["variant"] == vi])[0]
             x = x[np.isfinite(x)]  # NaN: the law makes no such estimate
             if len(x):
                 data.append(x)
@@ -345,13 +336,11 @@ def estimation_errors(runs, variants, out):
             ax.boxplot(data, labels=names, showfliers=False)
         else:
             ax.text(0.5, 0.5, "no law here makes this estimate", ha="center", va="center", transform=ax.transAxes)
-        ax.set_ylabel(lab)
+        ax.set_ylabel(f"{lab} {shown(m, runs[m])[1]}")
         ax.tick_params(axis="x", labelsize=7, labelrotation=20)
         ax.grid(alpha=0.3)
     fig.suptitle("Estimation errors per law (boxes: quartiles, whiskers: 1.5 IQR; laws without the estimate left out)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out)
 
 
 def main(argv=None):

@@ -12,26 +12,25 @@ import os
 import sys
 
 import h5py
-import numpy as np
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-DEG = 180.0 / math.pi
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ftcmc_h5  # noqa: E402
 
-# (panel title, y label, [(channel, legend, scale)])
+# (panel title, [(channel, legend)]); the units come from the datasets.
 PANELS = [
-    ("Airspeed", "m/s", [("Va", "Va", 1.0)]),
-    ("Height", "m", [("h", "h", 1.0)]),
-    ("Aerodynamic angles", "deg", [("alpha", "alpha", DEG), ("beta", "beta", DEG)]),
-    ("Attitude", "deg", [("phi", "phi", DEG), ("theta", "theta", DEG), ("psi", "psi", DEG)]),
-    ("Body rates", "deg/s", [("p", "p", DEG), ("q", "q", DEG), ("r", "r", DEG)]),
-    ("Body velocity", "m/s", [("u", "u", 1.0), ("v", "v", 1.0), ("w", "w", 1.0)]),
-    ("Surfaces (applied)", "deg",
-     [("delta_e", "elevator", DEG), ("delta_a", "aileron", DEG), ("delta_r", "rudder", DEG)]),
-    ("Throttle (applied)", "-", [("delta_t", "throttle", 1.0)]),
+    ("Airspeed", [("Va", "Va")]),
+    ("Height", [("h", "h")]),
+    ("Aerodynamic angles", [("alpha", "alpha"), ("beta", "beta")]),
+    ("Attitude", [("phi", "phi"), ("theta", "theta"), ("psi", "psi")]),
+    ("Body rates", [("p", "p"), ("q", "q"), ("r", "r")]),
+    ("Body velocity", [("u", "u"), ("v", "v"), ("w", "w")]),
+    ("Surfaces (applied)", [("delta_e", "elevator"), ("delta_a", "aileron"), ("delta_r", "rudder")]),
+    ("Throttle (applied)", [("delta_t", "throttle")]),
 ]
 
 
@@ -39,37 +38,37 @@ def load(path):
     with h5py.File(path, "r") as f:
         if "timeseries" not in f or "time" not in f["timeseries"]:
             raise ValueError(f"{path}: no /timeseries/time dataset")
-        g = f["timeseries"]
-        data = {k: np.asarray(g[k][()], dtype=float) for k in g.keys()}
-        attrs = {k: (v.decode() if isinstance(v, bytes) else str(v)) for k, v in f.attrs.items()}
+        data = ftcmc_h5.read_group(f, "timeseries")
+        attrs = {k: ftcmc_h5.text(v) for k, v in f.attrs.items()}
     return data, attrs
 
 
 def plot(data, attrs, out, title=None):
-    panels = [p for p in PANELS if any(ch in data for ch, _, _ in p[2])]
+    panels = [p for p in PANELS if any(ch in data for ch, _ in p[1])]
     n = len(panels)
     cols = 2
     rows = max(1, math.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(12, 2.6 * rows), sharex=True, squeeze=False)
-    t = data["time"]
-    for ax, (name, unit, chans) in zip(axes.flat, panels):
-        for ch, label, scale in chans:
+    t = data["time"].values
+    for ax, (name, chans) in zip(axes.flat, panels):
+        units = set()
+        for ch, label in chans:
             if ch in data:
-                ax.plot(t, data[ch] * scale, label=label, lw=1.2)
+                y, unit = ftcmc_h5.shown(data[ch])
+                ax.plot(t, y, label=label, lw=1.2)
+                units.add(data[ch].units)
         ax.set_title(name, fontsize=10)
-        ax.set_ylabel(unit)
+        ax.set_ylabel(" ".join(ftcmc_h5.unit_text(u) for u in sorted(units)))
         ax.grid(True, alpha=0.3)
         if len(chans) > 1:
             ax.legend(fontsize=8, loc="best")
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
+        ax.set_xlabel(ftcmc_h5.label(data["time"]))
     heading = title or f"{attrs.get('aircraft', '')}  {attrs.get('initial', '')}".strip()
     fig.suptitle(heading, fontsize=11)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    ftcmc_h5.save(fig, out, dpi=110)
 
 
 def main(argv=None):

@@ -13,6 +13,11 @@ env -u FTCMC_DATA_DIR "$work/prefix/bin/ftcmc" trim --aircraft aerosonde_mavsim 
 grep -q '"delta_t"' "$work/trim.json"
 test -f "$work/prefix/share/ftcmc/reference/icing_kprime_twin_otter.csv"
 test -f "$work/prefix/share/ftcmc/analysis/plot_timeseries.py"
+# The installed scripts run from where they are installed (their shared loader beside them).
+env -u FTCMC_DATA_DIR "$work/prefix/bin/ftcmc" simulate --trim-airspeed 25 --relative-inputs \
+  --inputs "$work/prefix/share/ftcmc/inputs/doublet.csv" --duration 2 --out "$work/ol.h5" 2> /dev/null
+/usr/bin/python3 "$work/prefix/share/ftcmc/analysis/plot_timeseries.py" "$work/ol.h5" --out "$work/ol.png" > /dev/null
+test -s "$work/ol.png"
 cmake -S "$consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/cfg.log"
 cmake --build "$work/consumer" -j2 > "$work/build.log"
 env -u FTCMC_DATA_DIR FTCMC_DATA_DIR="$work/prefix/share/ftcmc" "$work/consumer/consumer" "$work/prefix/share/ftcmc/aircraft/aerosonde.ini"
