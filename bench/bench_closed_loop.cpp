@@ -9,6 +9,7 @@
 #include "campaign/runner.h"
 #include "control/ndi.h"
 #include "control/rbf.h"
+#include "control/settings.h"
 #include "campaign/campaign_file.h"
 #include "sim/scenario_file.h"
 #include "observer/ndo.h"
@@ -22,6 +23,19 @@ namespace {
 const sim::Scenario& paper() {
   static const sim::Scenario s = sim::load_scenario(std::string(FTCMC_BENCH_DATA_DIR) + "/scenarios/paper.ini").scenario;
   return s;
+}
+// The paper's law settings, read from the paper scenario by the laws' own readers.
+const io::IniDoc& paper_doc() {
+  static const io::IniDoc d = io::IniDoc::parse_file(std::string(FTCMC_BENCH_DATA_DIR) + "/scenarios/paper.ini");
+  return d;
+}
+control::RbfParams paper_rbf() {
+  io::IniReader r(paper_doc());
+  return control::read_rbf(r);
+}
+observer::NdoDesignRequest paper_ndo() {
+  io::IniReader r(paper_doc());
+  return control::read_ndo_request(r);
 }
 const trim::TrimResult& paper_trim() {
   static const trim::TrimResult t = trim::trim(paper().aircraft, paper().trim);
@@ -47,7 +61,7 @@ static void BM_Ndi(benchmark::State& st) {
 BENCHMARK(BM_Ndi);
 
 static void BM_RbfForward(benchmark::State& st) {
-  control::RbfCompensator rbf(paper().controller.rbf);
+  control::RbfCompensator rbf(paper_rbf());
   Eigen::Vector3d z(-0.25, 0.01, 0.02), w(0.01, 0.02, 0.0);
   for (auto _ : st) {
     const control::RbfFeatures phi = rbf.features(z, w);
@@ -59,7 +73,7 @@ static void BM_RbfForward(benchmark::State& st) {
 BENCHMARK(BM_RbfForward);
 
 static void BM_RbfUpdate(benchmark::State& st) {
-  control::RbfCompensator rbf(paper().controller.rbf);
+  control::RbfCompensator rbf(paper_rbf());
   const control::RbfFeatures phi = rbf.features(Eigen::Vector3d(-0.25, 0.01, 0.02), Eigen::Vector3d::Zero());
   Eigen::Matrix3d M;
   M << 0, 50, 66, -20, 0, 0, 0, 38, -20;
@@ -72,7 +86,7 @@ static void BM_RbfUpdate(benchmark::State& st) {
 BENCHMARK(BM_RbfUpdate);
 
 static void BM_Ndo(benchmark::State& st) {
-  const observer::NdoDesign d = observer::design_ndo(paper().controller.ndo);
+  const observer::NdoDesign d = observer::design_ndo(paper_ndo());
   observer::Ndo ndo(d.gains);
   Eigen::Vector3d Phi(0.1, 0.08, 0.3), w(0.01, 0.02, 0.0);
   ndo.reset(Phi);
@@ -85,7 +99,7 @@ static void BM_Ndo(benchmark::State& st) {
 BENCHMARK(BM_Ndo);
 
 static void BM_NdoDesign(benchmark::State& st) {
-  for (auto _ : st) benchmark::DoNotOptimize(observer::design_ndo(paper().controller.ndo));
+  for (auto _ : st) benchmark::DoNotOptimize(observer::design_ndo(paper_ndo()));
 }
 BENCHMARK(BM_NdoDesign);
 
@@ -107,10 +121,8 @@ BENCHMARK(BM_SensorsAndFaults);
 
 // One 60-s paper run (12,000 control steps), metrics included; the counter gives ns per control step.
 static void BM_PaperRun(benchmark::State& st) {
-  const observer::NdoDesign d = observer::design_ndo(paper().controller.ndo);
   sim::RunOptions o;
   o.log = st.range(0) != 0;
-  o.ndo_design = &d;
   sim::ClosedLoopResult r;
   for (auto _ : st) {
     sim::simulate_closed_loop(paper(), o, r);

@@ -40,7 +40,7 @@ ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt
 ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
             model/actuators.cpp model/aircraft_file.cpp trim/trim.cpp
             DEPS ftcmc::io ftcmc::solvers)
-ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/paper_law.cpp control/indi.cpp control/registry.cpp
+ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/settings.cpp control/paper_law.cpp control/indi.cpp control/registry.cpp
             observer/ndo_design.cpp
             DEPS ftcmc::model)
 ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp

@@ -94,6 +94,12 @@ add_test(NAME search.cli COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/s
 set_tests_properties(search.cli PROPERTIES LABELS "integration;long"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)
 
+# Every shipped law and every kind of file against the digests recorded before the campaign was
+# compiled once (the model/run split): results stay bit-identical through that redesign.
+add_test(NAME sim.model_identity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sim/model_identity.py check)
+set_tests_properties(sim.model_identity PROPERTIES LABELS "integration;long"
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 900)
+
 # The shipped laws against the digests recorded before they moved behind control::Controller.
 add_test(NAME sim.paper_identity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sim/paper_identity.py check)
 set_tests_properties(sim.paper_identity PROPERTIES LABELS "integration"

@@ -12,7 +12,7 @@ PdLaw::PdLaw(const control::ControllerContext& ctx, PdGains g)
     : g_(g),
       trim_surfaces_(ctx.trim->controls.delta_e, ctx.trim->controls.delta_a, ctx.trim->controls.delta_r),
       limits_(ctx.aircraft->actuators.elevator.max_rad, ctx.aircraft->actuators.aileron.max_rad, ctx.aircraft->actuators.rudder.max_rad),
-      hold_(ctx.config->airspeed, ctx.Va_trim, ctx.trim->controls.delta_t) {
+      hold_(g.airspeed, ctx.Va_trim, ctx.trim->controls.delta_t) {
   // The effectiveness once, at the trim point of the law's clean model.
   const model::AirData air{ctx.Va_trim, ctx.trim->alpha, 0.0};
   const model::MomentModel mm = model::moment_model(*ctx.aircraft, ctx.aircraft->aero, air, Eigen::Vector3d::Zero(), ctx.trim->controls.delta_t);
@@ -36,12 +36,13 @@ void register_pd_law() {
   info.name = "pd";
   info.section = "pd";
   info.summary = "PD attitude law with trim-point effectiveness (examples/custom_controller)";
-  info.key_units = {{"pd.kp", "1/s^2"}, {"pd.kd", "1/s"}};
-  // Read and check [pd] when a scenario file is read; the factory keeps the gains.
-  info.configure = [](io::IniReader& r) -> control::ControllerFactory {
+  info.key_units = {{"pd.kp", "1/s^2"}, {"pd.kd", "1/s"}, {"airspeed.kp", "1/(m/s)"}, {"airspeed.ki", "1/m"}};
+  // Read and check [pd] and [airspeed] when a scenario file is read; the factory keeps the gains.
+  info.configure = [](io::IniReader& r, const control::LawEnvironment&) -> control::LawSetup {
     PdGains g;
     g.kp = r.number_in_or("pd.kp", 0, 1e4, g.kp);
     g.kd = r.number_in_or("pd.kd", 0, 1e3, g.kd);
+    g.airspeed = control::read_airspeed_hold(r);
     return [g](const control::ControllerContext& ctx) { return std::make_unique<PdLaw>(ctx, g); };
   };
   control::controller_registry().add(std::move(info));

@@ -5,12 +5,14 @@
 // delta = delta_trim + M_delta(trim)^-1 I a, and the throttle by ftcmc's airspeed hold. Fixed gains:
 // no inversion at the current flight condition, no fault estimates.
 #include "control/controller.h"
+#include "control/settings.h"
 
 namespace pd_example {
 
 struct PdGains {
   double kp = 100;  ///< [1/s^2]: with kd, a critically damped 10 rad/s attitude loop
   double kd = 20;   ///< [1/s]
+  ftcmc::control::AirspeedHoldGains airspeed;  ///< [airspeed], shared with the shipped laws
 };
 
 class PdLaw final : public ftcmc::control::Controller {
@@ -25,7 +27,7 @@ class PdLaw final : public ftcmc::control::Controller {
   ftcmc::control::AirspeedHold hold_;
 };
 
-/// Adds "pd" (settings in [pd]: kp, kd) to the registry.
+/// Adds "pd" (settings in [pd]: kp, kd; and [airspeed]) to the registry.
 void register_pd_law();
 
 }  // namespace pd_example

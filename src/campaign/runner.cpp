@@ -99,18 +99,6 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, st
     if (full_rate) s.log_rate_hz = s.control_rate_hz;  // the monitors, not the log, give the metrics
     sim::RunOptions opt;
     opt.log = keep_history;
-    // The NDO gains depend only on the requested poles: design them once per thread and poles.
-    thread_local std::vector<std::pair<observer::NdoDesignRequest, observer::NdoDesign>> designs;
-    const auto& rq = s.controller.ndo;
-    const auto same = [&](const observer::NdoDesignRequest& a) {
-      return a.poles_per_channel == rq.poles_per_channel && a.match == rq.match && a.tolerance == rq.tolerance;
-    };
-    auto it = std::find_if(designs.begin(), designs.end(), [&](const auto& d) { return same(d.first); });
-    if (it == designs.end()) {
-      designs.emplace_back(rq, observer::design_ndo(rq));
-      it = designs.end() - 1;
-    }
-    opt.ndo_design = &it->second;
     // A thread's workspace: the result and its history buffers are reused run after run.
     thread_local sim::ClosedLoopResult workspace;
     sim::ClosedLoopResult& r = full ? *full : workspace;

@@ -154,9 +154,11 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
     const double d = units::kDegPerRad;
     std::printf("%s, variant %s, %.2f s flown: %s%s%s\n", ls.path.c_str(), sc.controller.variant.c_str(), r.t_end_s,
                 sim::status_name(r.status), r.reason.empty() ? "" : " - ", r.reason.c_str());
-    std::printf("NDO: l1 = %.4g, l2 = %.4g (each axis); eigenvalues", r.ndo.gains.l1[0], r.ndo.gains.l2[0]);
-    for (const auto& e : r.ndo.eigenvalues) std::printf(" %.4g%+.4gj", e.real(), e.imag());
-    std::printf("; DC gain diag %.6f %.6f %.6f\n", r.ndo.dc_gain(0, 0), r.ndo.dc_gain(1, 1), r.ndo.dc_gain(2, 2));
+    if (r.ndo) {
+      std::printf("NDO: l1 = %.4g, l2 = %.4g (each axis); eigenvalues", r.ndo->gains.l1[0], r.ndo->gains.l2[0]);
+      for (const auto& e : r.ndo->eigenvalues) std::printf(" %.4g%+.4gj", e.real(), e.imag());
+      std::printf("; DC gain diag %.6f %.6f %.6f\n", r.ndo->dc_gain(0, 0), r.ndo->dc_gain(1, 1), r.ndo->dc_gain(2, 2));
+    }
     if (r.series.channels().empty()) std::printf("no history kept (simulation.log = none): windowed metrics not computed\n");
     const char* ax[3] = {"phi", "theta", "psi"};
     for (int i = 0; i < 3; ++i)

@@ -9,13 +9,11 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "control/airspeed_hold.h"
-#include "control/ndi.h"
-#include "control/rbf.h"
 #include "control/reference.h"
 #include "io/ini.h"
 #include "model/aircraft.h"
@@ -48,49 +46,49 @@ class Controller {
   virtual ~Controller() = default;
   /// Called once per control period, first at t = 0 with the aircraft in trim.
   virtual ControllerOutput step(const ControllerInput& in) = 0;
-};
-
-/// INDI baseline settings (section [indi]); see control/indi.h.
-struct IndiParams {
-  double filter_wn_rad_s = 50;      ///< second-order low-pass on the rates and on the actuator model (synchronised)
-  double filter_zeta = 0.7071;
-  Eigen::Vector3d lambda_omega = Eigen::Vector3d(20, 20, 15);  ///< angular-acceleration gain on the rate error [1/s]
-};
-
-/// Settings of the shipped laws, read from scenario files. A law registered from outside reads its
-/// own section when the file is read (ControllerInfo::configure).
-struct ControllerConfig {
-  std::string variant = "ndi_rbf_ndo";  ///< a registered controller name
-  NdiGains ndi;
-  bool omega_c_dot_feedforward = false;  ///< add I omega_c_dot to the inner loop (the paper has none)
-  double omega_c_dot_tau_s = 0.02;       ///< low-pass on the differenced omega_c
-  RbfParams rbf;
-  observer::NdoDesignRequest ndo;
-  AirspeedHoldGains airspeed;
-  IndiParams indi;
+  /// The NDO this law flies, for the run's provenance (a run file's /ndo); null if it has none.
+  virtual const observer::NdoDesign* ndo_design() const { return nullptr; }
 };
 
 /// Everything a law may use to build itself for one run: its model of the aircraft (the scenario's
-/// own, without the icing and the faults, which act on the plant only), the trim it starts in, the
-/// control period and the designed NDO gains. What the pointers point to outlives the law; the
-/// context itself is valid only during the factory call, so copy it (it is pointers) or what you need.
+/// own, without the icing and the faults, which act on the plant only), the trim it starts in and the
+/// control period. Its settings are its own: the law read them from the scenario (configure) and its
+/// factory holds them. What the pointers point to outlives the law; the context itself is valid only
+/// during the factory call, so copy it (it is pointers) or what you need.
 struct ControllerContext {
   const model::AircraftParams* aircraft = nullptr;
   const trim::TrimResult* trim = nullptr;
   double Va_trim = 0;   ///< [m/s]
   double dt_s = 0;      ///< control period [s]
-  const ControllerConfig* config = nullptr;
-  const observer::NdoDesign* ndo = nullptr;
 };
 
 using ControllerFactory = std::function<std::unique_ptr<Controller>(const ControllerContext&)>;
 
-/// What ControllerInfo::check found wrong: the message, and the law's keys that cause it (the reader
-/// blames the first one the file writes, else simulation.control_rate: the period is the check's
-/// only other input). An empty message is no problem.
+/// What is wrong with a law's settings at the scenario's control period: the message, and the law's
+/// keys that cause it (the reader blames the first one the file writes, else
+/// simulation.control_rate). An empty message is no problem. It is reported only where the law
+/// flies (a scenario's law, every law a campaign lists), so a slow rate that suits one law does not
+/// refuse a file for another's sake.
 struct ControllerSettingsProblem {
   std::string message;
   std::vector<std::string> keys;
+};
+
+/// A law configured from a scenario: the factory of its runs, with its settings inside, and what
+/// is wrong with them at the scenario's control period. A law that checks nothing against the period
+/// returns its factory alone (it converts).
+struct LawSetup {
+  LawSetup() = default;
+  template <class F, class = std::enable_if_t<std::is_invocable_v<F&, const ControllerContext&>>>
+  LawSetup(F f) : factory(std::move(f)) {}  // NOLINT: a factory is a setup without a problem
+  LawSetup(ControllerFactory f, ControllerSettingsProblem p) : factory(std::move(f)), problem(std::move(p)) {}
+  ControllerFactory factory;
+  ControllerSettingsProblem problem;
+};
+
+/// What a law's configure sees besides its keys.
+struct LawEnvironment {
+  double dt_s = 0;  ///< the scenario's control period [s]
 };
 
 struct ControllerInfo {
@@ -99,16 +97,13 @@ struct ControllerInfo {
   std::string summary;   ///< one line for `ftcmc controllers` and the docs
   bool fault_estimates = false;  ///< it reports actuator-fault estimates
   bool gyro_estimates = false;   ///< it reports gyro-fault estimates
-  /// Reads its keys "<section>.*" (InputError with file, line and key when one is bad) and returns
-  /// the factory of its runs. Called when a scenario file is read, for every registered law, so a
-  /// file's keys are checked whichever law flies. A campaign reads its scenario once per run on its
-  /// worker threads: `configure` and the factory must be thread-safe and depend on their inputs only,
-  /// or results would depend on the thread count.
-  std::function<ControllerFactory(io::IniReader&)> configure;
-  /// Optional: checks the shipped laws' settings against the control period dt_s, for every
-  /// scenario and campaign probe that flies this law (a campaign: every variant it lists), before
-  /// anything flies. Settings of its own section are checked in `configure`.
-  std::function<ControllerSettingsProblem(const ControllerConfig&, double dt_s)> check;
+  /// Reads its settings (its own keys and the shared sections it uses, with the readers of
+  /// control/settings.h; InputError with file, line and key when one is bad), checks them against the
+  /// control period, and returns the setup of its runs. Called when a scenario file is read, for every
+  /// registered law, so a file's keys are checked whichever law flies; a campaign reads its scenario
+  /// once and each run's factory call builds one law. `configure` and the factory must be
+  /// thread-safe and depend on their inputs only, or results would depend on the thread count.
+  std::function<LawSetup(io::IniReader&, const LawEnvironment&)> configure;
   /// Units of its keys ("pd.kp" -> "1/s"), for /runs columns of dispersed settings; "1" if absent.
   std::vector<std::pair<std::string, std::string>> key_units;
 };
@@ -129,8 +124,8 @@ class ControllerRegistry {
 /// The process's registry, the shipped laws already in it. Add a law before reading files.
 ControllerRegistry& controller_registry();
 
-/// The factory for a run of `variant` (the configured one if given, else its defaults); throws
-/// std::invalid_argument for an unknown name.
-ControllerFactory controller_factory(const std::string& variant);
+/// The setup of `variant` with its default settings at control period dt_s (no scenario keys);
+/// throws std::invalid_argument for an unknown name.
+LawSetup default_law_setup(const std::string& variant, double dt_s);
 
 }  // namespace ftcmc::control

@@ -8,21 +8,39 @@
 
 namespace ftcmc::control {
 
-IndiLaw::IndiLaw(const ControllerContext& ctx, IndiLawOptions opt)
-    : opt_(opt),
+IndiSettings read_indi_settings(io::IniReader& r) {
+  IndiSettings s;
+  s.ndi = read_ndi_settings(r);
+  s.airspeed = read_airspeed_hold(r);
+  IndiParams& in = s.indi;
+  in.filter_wn_rad_s = r.positive_upto_or("indi.filter_wn", 1e4, in.filter_wn_rad_s);
+  in.filter_zeta = r.positive_upto_or("indi.filter_zeta", 10, in.filter_zeta);
+  in.lambda_omega = vec3_or(r, "indi.lambda_omega", in.lambda_omega);
+  if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
+  return s;
+}
+
+ControllerSettingsProblem indi_rate_problem(const IndiParams& p, double dt_s) {
+  if (lowpass2_stable(p.filter_wn_rad_s, p.filter_zeta, dt_s)) return {};
+  return {"the INDI filter is unstable at " + io::format_number(1.0 / dt_s) + " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4",
+          {"indi.filter_wn", "indi.filter_zeta"}};
+}
+
+IndiLaw::IndiLaw(const ControllerContext& ctx, const IndiSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo)
+    : cfg_(settings),
+      ndo_design_(std::move(ndo)),
       ac_(*ctx.aircraft),
-      cfg_(*ctx.config),
       I_(inertia_matrix(*ctx.aircraft)),
       limits_(ctx.aircraft->actuators.elevator.max_rad, ctx.aircraft->actuators.aileron.max_rad, ctx.aircraft->actuators.rudder.max_rad),
       servo_(model::servo_factors(ctx.aircraft->actuators, ctx.dt_s)),
-      ndo_(ctx.ndo->gains),
-      hold_(ctx.config->airspeed, ctx.Va_trim, ctx.trim->controls.delta_t),
+      ndo_(ndo_design_ ? ndo_design_->gains : observer::NdoGains{}),
+      hold_(settings.airspeed, ctx.Va_trim, ctx.trim->controls.delta_t),
       delta_t_cmd_(ctx.trim->controls.delta_t),
       surfaces_model_(ctx.trim->controls) {
-  // The readers check this (the registry's check) for every scenario and campaign that flies an INDI
-  // law; a program that builds its Scenario without them meets it here: that run is not flown.
-  if (!lowpass2_stable(cfg_.indi.filter_wn_rad_s, cfg_.indi.filter_zeta, ctx.dt_s))
-    throw InputError("", 0, "indi.filter_wn", "the INDI filter (wn dt)^2 + 4 zeta wn dt must stay below 4 at this control rate");
+  // The scenario readers refuse this rate where an INDI law flies (indi_rate_problem); a program
+  // that builds its law without them meets it here: that run is not flown.
+  if (const ControllerSettingsProblem p = indi_rate_problem(cfg_.indi, ctx.dt_s); !p.message.empty())
+    throw InputError("", 0, "indi.filter_wn", p.message);
 }
 
 ControllerOutput IndiLaw::step(const ControllerInput& in) {
@@ -35,7 +53,7 @@ ControllerOutput IndiLaw::step(const ControllerInput& in) {
   if (first_) ndo_.reset(m.Phi_m);
   const EulerRateMatrices Cm = euler_rate_matrices(m.Phi_m[0], m.Phi_m[1]);
   Eigen::Vector3d f_hat = Eigen::Vector3d::Zero();
-  if (opt_.ndo) f_hat = ndo_.fault_estimate(Cm.Cn_inv);
+  if (ndo_design_) f_hat = ndo_.fault_estimate(Cm.Cn_inv);
   const Eigen::Vector3d omega_hat = m.omega_m - f_hat;
 
   // Rates and the modelled surface positions through the same filter (synchronised).
@@ -48,7 +66,7 @@ ControllerOutput IndiLaw::step(const ControllerInput& in) {
     surface_filter_.step(surf, p.filter_wn_rad_s, p.filter_zeta, Ts);
   }
 
-  const Eigen::Vector3d omega_c = ndi_outer(Cm.Cn_inv, m.Phi_m, r.Phi_d, r.Phi_dot_d, cfg_.ndi);
+  const Eigen::Vector3d omega_c = ndi_outer(Cm.Cn_inv, m.Phi_m, r.Phi_d, r.Phi_dot_d, cfg_.ndi.gains);
   const Eigen::Vector3d nu = p.lambda_omega.cwiseProduct(omega_c - rate_filter_.y);
   const model::AirData air_m{m.Va_m, m.alpha_m, m.beta_m};
   const model::MomentModel mm = model::moment_model(ac_, ac_.aero, air_m, rate_filter_.y, delta_t_cmd_);
@@ -58,7 +76,7 @@ ControllerOutput IndiLaw::step(const ControllerInput& in) {
 
   delta_t_cmd_ = hold_.step(m.Va_m, Ts);
   out.throttle_cmd = delta_t_cmd_;
-  if (opt_.ndo) {
+  if (ndo_design_) {
     ndo_.step(Cm.Cn, m.Phi_m, m.omega_m, Ts);
     out.gyro_fault_est_rad_s = f_hat;
   }

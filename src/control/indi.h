@@ -18,6 +18,7 @@
 #include <Eigen/LU>
 
 #include "control/controller.h"
+#include "control/settings.h"
 #include "model/actuators.h"
 #include "observer/ndo.h"
 
@@ -51,19 +52,34 @@ Vec3<T> indi_command(const Mat3<T>& I, const Mat3<T>& M_delta, const Vec3<T>& nu
   return delta_f + M_delta.partialPivLu().solve(I * (nu - omega_dot_f));
 }
 
-struct IndiLawOptions {
-  bool ndo = false;  ///< correct the rates with the paper's NDO first (indi_ndo)
+/// INDI's own settings (section [indi]).
+struct IndiParams {
+  double filter_wn_rad_s = 50;      ///< second-order low-pass on the rates and on the actuator model (synchronised)
+  double filter_zeta = 0.7071;
+  Eigen::Vector3d lambda_omega = Eigen::Vector3d(20, 20, 15);  ///< angular-acceleration gain on the rate error [1/s]
 };
+
+/// Everything an INDI law flies with: [indi], the NDI outer loop of [controller] and [airspeed].
+struct IndiSettings {
+  IndiParams indi;
+  NdiSettings ndi;  ///< only the outer-loop gains lambda_phi are used
+  AirspeedHoldGains airspeed;
+};
+/// Reads them; the filter's stability at the control period dt_s is the problem it returns.
+IndiSettings read_indi_settings(io::IniReader& r);
+ControllerSettingsProblem indi_rate_problem(const IndiParams& p, double dt_s);
 
 class IndiLaw final : public Controller {
  public:
-  IndiLaw(const ControllerContext& ctx, IndiLawOptions opt);
+  /// `ndo`: the NDO correcting the rates first (indi_ndo), or null (indi).
+  IndiLaw(const ControllerContext& ctx, const IndiSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo);
   ControllerOutput step(const ControllerInput& in) override;
+  const observer::NdoDesign* ndo_design() const override { return ndo_design_.get(); }
 
  private:
-  IndiLawOptions opt_;
+  IndiSettings cfg_;
+  std::shared_ptr<const observer::NdoDesign> ndo_design_;
   const model::AircraftParams& ac_;
-  const ControllerConfig& cfg_;
   Eigen::Matrix3d I_;
   Eigen::Vector3d limits_;
   model::ServoFactors servo_;

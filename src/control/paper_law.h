@@ -2,29 +2,34 @@
 // The seed paper's law as one Controller: NDO -> NDI outer/inner -> RBF compensation, and the
 // airspeed hold on throttle. The RBF and the NDO are options; the four names ndi, ndi_rbf, ndi_ndo
 // and ndi_rbf_ndo are its four combinations.
-#include <optional>
+#include <memory>
 
 #include "control/controller.h"
+#include "control/settings.h"
 #include "observer/ndo.h"
 
 namespace ftcmc::control {
 
-struct PaperLawOptions {
-  bool rbf = true;
-  bool ndo = true;
-  /// Replaces rbf.gamma when set: ndi_rbf_ndo_ext's lateral adaptation gains (docs/controller.md).
-  std::optional<Eigen::Vector3d> rbf_gamma;
+/// Everything the paper's law flies with: the NDI loops of [controller], the network of [rbf] (its
+/// gains replaced by [rbf_ext] for ndi_rbf_ndo_ext), [airspeed], and whether the RBF flies.
+struct PaperLawSettings {
+  NdiSettings ndi;
+  RbfParams rbf;
+  AirspeedHoldGains airspeed;
+  bool use_rbf = true;
 };
 
 class PaperLaw final : public Controller {
  public:
-  PaperLaw(const ControllerContext& ctx, PaperLawOptions opt);
+  /// `ndo`: the NDO whose gyro-fault estimate corrects the rates, or null (no NDO).
+  PaperLaw(const ControllerContext& ctx, const PaperLawSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo);
   ControllerOutput step(const ControllerInput& in) override;
+  const observer::NdoDesign* ndo_design() const override { return ndo_design_.get(); }
 
  private:
-  PaperLawOptions opt_;
+  PaperLawSettings cfg_;
+  std::shared_ptr<const observer::NdoDesign> ndo_design_;
   const model::AircraftParams& ac_;
-  const ControllerConfig& cfg_;
   Eigen::Matrix3d I_;
   Eigen::Vector3d limits_;
   RbfCompensator rbf_;

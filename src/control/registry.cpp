@@ -4,6 +4,7 @@
 #include "control/controller.h"
 #include "control/indi.h"
 #include "control/paper_law.h"
+#include "control/settings.h"
 
 namespace ftcmc::control {
 
@@ -16,13 +17,6 @@ bool valid_name(const std::string& n) {
   return true;
 }
 
-// The shipped laws read their settings with the rest of the scenario (sim/scenario_file.cpp), into
-// ControllerConfig; their factories only pick the options.
-template <class Make>
-std::function<ControllerFactory(io::IniReader&)> fixed(Make make) {
-  return [make](io::IniReader&) -> ControllerFactory { return make; };
-}
-
 ControllerInfo info(const char* name, const char* section, const char* summary, bool fault_estimates, bool gyro_estimates) {
   ControllerInfo i;
   i.name = name;
@@ -33,55 +27,88 @@ ControllerInfo info(const char* name, const char* section, const char* summary, 
   return i;
 }
 
+// The units of the shared sections' keys (control/settings.h), for the laws that read them.
+const std::vector<std::pair<std::string, std::string>> kNdiUnits = {
+    {"controller.lambda_phi", "1/s"}, {"controller.lambda_omega", "1/s"}, {"controller.omega_c_dot_feedforward", ""},
+    {"controller.omega_c_dot_tau", "s"}};
+const std::vector<std::pair<std::string, std::string>> kAirspeedUnits = {{"airspeed.kp", "1/(m/s)"}, {"airspeed.ki", "1/m"}};
+const std::vector<std::pair<std::string, std::string>> kRbfUnits = {
+    {"rbf.law", ""}, {"rbf.input", ""}, {"rbf.centres", "1"}, {"rbf.centre_min", "1"}, {"rbf.centre_max", "1"},
+    {"rbf.width", "1"}, {"rbf.rate_scale", "rad/s"}, {"rbf.constant_unit", ""}, {"rbf.gamma", "1"},
+    {"rbf.modification", ""}, {"rbf.sigma", "1"}, {"rbf.e_mod", "1"}, {"rbf.projection_bound", "rad"}};
+const std::vector<std::pair<std::string, std::string>> kNdoUnits = {{"ndo.poles", "1/s"}, {"ndo.match", ""}, {"ndo.tolerance", "1"}};
+const std::vector<std::pair<std::string, std::string>> kIndiUnits = {
+    {"indi.filter_wn", "rad/s"}, {"indi.filter_zeta", "1"}, {"indi.lambda_omega", "1/s"}};
+
+std::vector<std::pair<std::string, std::string>> units(std::initializer_list<const std::vector<std::pair<std::string, std::string>>*> tables) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto* t : tables) out.insert(out.end(), t->begin(), t->end());
+  return out;
+}
+
+// The NDO of a run, designed once per request in the process (observer::shared_ndo_design).
+std::shared_ptr<const observer::NdoDesign> ndo_if(bool ndo, const observer::NdoDesignRequest& rq) {
+  return ndo ? observer::shared_ndo_design(rq) : nullptr;
+}
+
 void add_shipped(ControllerRegistry& reg) {
+  // The paper's law and its ablations: [controller], [rbf], [ndo], [airspeed]. Every variant reads
+  // all four, so that a file's keys are checked whichever flies.
   auto paper = [&](const char* name, bool rbf, bool ndo, const char* summary) {
     ControllerInfo i = info(name, "controller", summary, rbf, ndo);
-    i.configure = fixed([rbf, ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
-      return std::make_unique<PaperLaw>(c, PaperLawOptions{rbf, ndo, std::nullopt});
-    });
+    i.key_units = units({&kNdiUnits, &kRbfUnits, &kNdoUnits, &kAirspeedUnits});
+    i.configure = [rbf, ndo](io::IniReader& r, const LawEnvironment&) -> LawSetup {
+      const PaperLawSettings s{read_ndi_settings(r), read_rbf(r), read_airspeed_hold(r), rbf};
+      const observer::NdoDesignRequest rq = read_ndo_request(r);
+      return ControllerFactory([s, ndo, rq](const ControllerContext& c) -> std::unique_ptr<Controller> {
+        return std::make_unique<PaperLaw>(c, s, ndo_if(ndo, rq));
+      });
+    };
     reg.add(std::move(i));
   };
   paper("ndi", false, false, "the paper's NDI attitude law alone");
   paper("ndi_rbf", true, false, "NDI with the RBF actuator-fault compensation");
   paper("ndi_ndo", false, true, "NDI with the NDO gyro-fault correction");
   paper("ndi_rbf_ndo", true, true, "the paper's law: NDI, RBF and NDO");
-  auto indi = [&](const char* name, bool ndo, const char* summary) {
-    ControllerInfo i = info(name, "indi", summary, false, ndo);
-    i.configure = fixed([ndo](const ControllerContext& c) -> std::unique_ptr<Controller> {
-      return std::make_unique<IndiLaw>(c, IndiLawOptions{ndo});
-    });
-    i.check = [](const ControllerConfig& cfg, double dt_s) {
-      ControllerSettingsProblem p;
-      if (!lowpass2_stable(cfg.indi.filter_wn_rad_s, cfg.indi.filter_zeta, dt_s))
-        p = {"the INDI filter is unstable at " + io::format_number(1.0 / dt_s) +
-                 " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4",
-             {"indi.filter_wn", "indi.filter_zeta"}};
-      return p;
-    };
-    reg.add(std::move(i));
-  };
   // The paper's law with the aileron adaptation gain raised from 0.004 to 0.02 (rbf_ext.gamma): on
   // the paper scenario the rudder network then stops absorbing the aileron fault's yaw coupling
   // (lateral estimate errors 21 % / 45 % -> 14 % / 23 %, measured in docs/controller.md).
   ControllerInfo ext = info("ndi_rbf_ndo_ext", "rbf_ext", "the paper's law with retuned lateral RBF gains (rbf_ext.gamma)", true, true);
-  ext.key_units = {{"rbf_ext.gamma", "1"}};
-  ext.configure = [](io::IniReader& r) -> ControllerFactory {
-    Eigen::Vector3d gamma(0.04, 0.02, 0.02);
+  ext.key_units = units({&kNdiUnits, &kRbfUnits, &kNdoUnits, &kAirspeedUnits});
+  ext.key_units.emplace_back("rbf_ext.gamma", "1");
+  ext.configure = [](io::IniReader& r, const LawEnvironment&) -> LawSetup {
+    PaperLawSettings s{read_ndi_settings(r), read_rbf(r), read_airspeed_hold(r), true};
+    s.rbf.gamma = Eigen::Vector3d(0.04, 0.02, 0.02);
     if (r.has("rbf_ext.gamma")) {
-      int i = 0;
-      for (const std::string& part : r.list("rbf_ext.gamma")) {
-        const auto v = io::parse_number(part);
-        if (i > 2 || !v || !(*v >= 0 && *v <= 1e6)) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
-        gamma[i++] = *v;
-      }
-      if (i == 1) gamma.setConstant(gamma[0]);  // one value for all three, as rbf.gamma takes
-      else if (i != 3) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+      // One value for all three, as rbf.gamma takes, or three.
+      const std::vector<double> g = r.numbers("rbf_ext.gamma");
+      bool ok = g.size() == 1 || g.size() == 3;
+      for (double v : g) ok = ok && v >= 0 && v <= 1e6;
+      if (!ok) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+      s.rbf.gamma = g.size() == 1 ? Eigen::Vector3d::Constant(g[0]) : Eigen::Vector3d(g[0], g[1], g[2]);
     }
-    return [gamma](const ControllerContext& c) -> std::unique_ptr<Controller> {
-      return std::make_unique<PaperLaw>(c, PaperLawOptions{true, true, gamma});
-    };
+    const observer::NdoDesignRequest rq = read_ndo_request(r);
+    return ControllerFactory([s, rq](const ControllerContext& c) -> std::unique_ptr<Controller> {
+      return std::make_unique<PaperLaw>(c, s, observer::shared_ndo_design(rq));
+    });
   };
   reg.add(std::move(ext));
+  // INDI, without and with the NDO: [indi], [controller] (its outer loop), [airspeed], [ndo]. The
+  // filter's stability at the control period is the problem a scenario or campaign that flies it is
+  // refused for.
+  auto indi = [&](const char* name, bool ndo, const char* summary) {
+    ControllerInfo i = info(name, "indi", summary, false, ndo);
+    i.key_units = units({&kIndiUnits, &kNdiUnits, &kNdoUnits, &kAirspeedUnits});
+    i.configure = [ndo](io::IniReader& r, const LawEnvironment& env) -> LawSetup {
+      const IndiSettings s = read_indi_settings(r);
+      const observer::NdoDesignRequest rq = read_ndo_request(r);
+      return LawSetup(ControllerFactory([s, ndo, rq](const ControllerContext& c) -> std::unique_ptr<Controller> {
+                        return std::make_unique<IndiLaw>(c, s, ndo_if(ndo, rq));
+                      }),
+                      indi_rate_problem(s.indi, env.dt_s));
+    };
+    reg.add(std::move(i));
+  };
   indi("indi", false, "incremental NDI (Sieberling 2010, Smeur 2016): no learning, acceleration feedback");
   indi("indi_ndo", true, "INDI on the rates corrected by the paper's NDO");
 }
@@ -117,12 +144,12 @@ ControllerRegistry& controller_registry() {
   return reg;
 }
 
-ControllerFactory controller_factory(const std::string& variant) {
+LawSetup default_law_setup(const std::string& variant, double dt_s) {
   const ControllerInfo* info = controller_registry().find(variant);
   if (!info) throw std::invalid_argument("unknown controller '" + variant + "' (registered: " + controller_registry().names() + ")");
   const io::IniDoc empty = io::IniDoc::parse_string("", "(defaults)");
   io::IniReader r(empty);
-  return info->configure(r);
+  return info->configure(r, LawEnvironment{dt_s});
 }
 
 }  // namespace ftcmc::control

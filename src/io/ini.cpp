@@ -291,6 +291,31 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+double IniReader::positive_upto_or(const std::string& key, double hi, double fallback) {
+  const double v = number_or(key, fallback);
+  if (!(v > 0)) fail(key, "must be > 0");
+  if (v > hi) fail(key, "must be at most " + format_number(hi) + ", got " + format_number(v));
+  return v;
+}
+
+bool IniReader::boolean_or(const std::string& key, bool fallback) {
+  if (!has(key)) return fallback;
+  const std::string v = string(key);
+  if (v == "true" || v == "on" || v == "yes" || v == "1") return true;
+  if (v == "false" || v == "off" || v == "no" || v == "0") return false;
+  fail(key, "'" + v + "' is not a boolean (true/false)");
+}
+
+std::vector<double> IniReader::numbers(const std::string& key) {
+  std::vector<double> out;
+  for (const std::string& item : split_list(string(key))) {
+    const auto v = parse_number(item);
+    if (!v) fail(key, "not a number: '" + escaped_excerpt(item) + "'");
+    out.push_back(*v);
+  }
+  return out;
+}
+
 std::vector<std::string> IniReader::list(const std::string& key) {
   const std::vector<std::string> items = split_list(string(key));
   for (std::size_t i = 0; i < items.size(); ++i)

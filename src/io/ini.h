@@ -74,6 +74,12 @@ class IniReader {
   long long integer_or(const std::string& key, long long lo, long long hi, long long fallback);
   std::string string(const std::string& key);
   std::string string_or(const std::string& key, const std::string& fallback);
+  /// In (0, hi]: "must be > 0", "must be at most hi, got v".
+  double positive_upto_or(const std::string& key, double hi, double fallback);
+  /// true/on/yes/1 or false/off/no/0.
+  bool boolean_or(const std::string& key, bool fallback);
+  /// A comma-separated list of finite numbers (parse_number: deg(x) allowed), at least one.
+  std::vector<double> numbers(const std::string& key);
   /// A comma-separated list (split_list), every item non-empty: two commas in a row, a leading or a
   /// trailing comma, and an empty list are refused with the key's file and line.
   std::vector<std::string> list(const std::string& key);

@@ -1,5 +1,8 @@
 #include "observer/ndo_design.h"
 
+#include <mutex>
+#include <utility>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -107,6 +110,29 @@ NdoDesign design_ndo(const NdoDesignRequest& req) {
       << (p1.real() >= 0 || p2.real() >= 0 ? " (the targets are not stable; the observer must be)" : "");
     throw SolveError(s.str());
   }
+  return d;
+}
+
+std::shared_ptr<const NdoDesign> shared_ndo_design(const NdoDesignRequest& req) {
+  static std::mutex m;
+  static std::vector<std::pair<NdoDesignRequest, std::shared_ptr<const NdoDesign>>> designs;
+  const auto same = [&](const NdoDesignRequest& a) {
+    return a.poles_per_channel == req.poles_per_channel && a.match == req.match && a.tolerance == req.tolerance;
+  };
+  {
+    const std::lock_guard<std::mutex> l(m);
+    for (const auto& [r, d] : designs)
+      if (same(r)) return d;
+  }
+  // Designed outside the lock (NLopt takes milliseconds); two threads may both design a new request,
+  // and both get the same gains: the design is deterministic.
+  auto d = std::make_shared<const NdoDesign>(design_ndo(req));
+  const std::lock_guard<std::mutex> l(m);
+  for (const auto& [r, have] : designs)
+    if (same(r)) return have;
+  designs.emplace_back(req, d);
+  // A campaign that disperses the poles asks for a new design every run: keep the latest few only.
+  if (designs.size() > 64) designs.erase(designs.begin());
   return d;
 }
 

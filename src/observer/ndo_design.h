@@ -3,6 +3,7 @@
 // A = [[L1, -I], [L2, 0]], B = [I; 0], C = [0, I], solved with NLopt over diagonal L1, L2 inside the
 // stability region (l1 < 0 < l2).
 #include <complex>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,5 +40,10 @@ Eigen::Matrix3d ndo_dc_gain(const NdoGains& g);
 
 /// Throws SolveError when the optimiser cannot reach the desired eigenvalues (e.g. unstable ones).
 NdoDesign design_ndo(const NdoDesignRequest& req);
+
+/// design_ndo, once per request in the process: the gains depend on the request alone, so every run
+/// of a campaign (on any thread) that asks for the same poles shares one design. A request whose
+/// design fails throws SolveError each time it is asked for.
+std::shared_ptr<const NdoDesign> shared_ndo_design(const NdoDesignRequest& req);
 
 }  // namespace ftcmc::observer

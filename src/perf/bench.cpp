@@ -121,7 +121,6 @@ BenchReport run_bench(const BenchOptions& o) {
 
   const sim::LoadedScenario ls = sim::load_scenario("paper", {{"controller.variant", o.variant}});
   const sim::Scenario& sc = ls.scenario;
-  const observer::NdoDesign design = observer::design_ndo(sc.controller.ndo);
   long steps_flown = 0;
   auto time_run = [&](bool log) {
     std::vector<double> t;
@@ -129,7 +128,6 @@ BenchReport run_bench(const BenchOptions& o) {
     for (int i = 0; i < o.repeats + 1; ++i) {
       sim::RunOptions opt;
       opt.log = log;
-      opt.ndo_design = &design;
       const auto t0 = std::chrono::steady_clock::now();
       sim::simulate_closed_loop(sc, opt, res);
       if (i == 0) continue;  // warm-up: first touch of the buffers
@@ -152,7 +150,6 @@ BenchReport run_bench(const BenchOptions& o) {
   {
     sim::RunOptions opt;
     opt.log = false;
-    opt.ndo_design = &design;
     opt.trace = &trace;
     (void)sim::simulate_closed_loop(sc, opt);
   }
@@ -164,7 +161,7 @@ BenchReport run_bench(const BenchOptions& o) {
   long allocs = 0, updates = 0;
   double sink = 0;
   for (int rep = 0; rep < std::max(1, o.repeats); ++rep) {
-    const std::unique_ptr<control::Controller> law = sim::make_controller(sc, trim, design);
+    const std::unique_ptr<control::Controller> law = sim::make_controller(sc, trim);
     for (std::size_t b = 0; b + kBatch <= n; b += kBatch) {
       const long a0 = g_heap_allocations.load(std::memory_order_relaxed);
       const auto t0 = std::chrono::steady_clock::now();

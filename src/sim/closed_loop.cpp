@@ -85,7 +85,7 @@ long history_samples(const Scenario& s) {
   return control_steps(s) / log_every_steps(s) + 1;
 }
 
-std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim, const observer::NdoDesign& ndo) {
+std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim) {
   // The law's model is the scenario's aircraft without the icing and the faults: those act on the
   // plant only (through s.icing and s.faults), never on s.aircraft.
   control::ControllerContext ctx;
@@ -93,11 +93,10 @@ std::unique_ptr<control::Controller> make_controller(const Scenario& s, const tr
   ctx.trim = &trim;
   ctx.Va_trim = s.trim.Va;
   ctx.dt_s = 1.0 / s.control_rate_hz;
-  ctx.config = &s.controller;
-  ctx.ndo = &ndo;
   const auto configured = s.controller.configured.find(s.controller.variant);
   std::unique_ptr<control::Controller> law =
-      (configured != s.controller.configured.end() ? configured->second : control::controller_factory(s.controller.variant))(ctx);
+      (configured != s.controller.configured.end() ? configured->second.factory
+                                                   : control::default_law_setup(s.controller.variant, ctx.dt_s).factory)(ctx);
   if (!law) throw std::runtime_error("the factory of controller '" + s.controller.variant + "' made no law");
   return law;
 }
@@ -119,7 +118,7 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   if (!log) res.series = TimeSeries();
   const model::AircraftParams& ac = s.aircraft;
   res.trim = trim::trim(ac, s.trim);
-  res.ndo = opt.ndo_design ? *opt.ndo_design : observer::design_ndo(s.controller.ndo);
+  res.ndo.reset();
   const model::EulerStateVec trim_euler = model::euler_from_state(res.trim.state);
   Monitor monitor(s.failure, std::min(s.faults.first_onset(), s.duration_s),
                   TrimPoint{s.trim.Va, res.trim.alpha, trim_euler[6], trim_euler[7], s.trim.altitude_m});
@@ -153,7 +152,8 @@ void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopRe
   const model::EulerStateVec xe0 = model::euler_from_state(res.trim.state);
   control::ReferenceGenerator ref(s.reference, xe0.segment<3>(6), s.trim.Va, ac.gravity);
 
-  const std::unique_ptr<control::Controller> law = make_controller(s, res.trim, res.ndo);
+  const std::unique_ptr<control::Controller> law = make_controller(s, res.trim);
+  if (const observer::NdoDesign* d = law->ndo_design()) res.ndo = *d;
   if (opt.trace) {
     const auto n = static_cast<std::size_t>(n_steps + 1);
     opt.trace->meas.reserve(n);

@@ -4,6 +4,7 @@
 // integrated over the period. Pure: no I/O, all randomness from the seeds.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "control/controller.h"
@@ -20,10 +21,12 @@
 
 namespace ftcmc::sim {
 
-/// The law of a run: its name and the shipped laws' settings, and the factories the scenario file
-/// configured, by law name (a law missing here flies with its registered defaults).
-struct ControllerParams : control::ControllerConfig {
-  std::map<std::string, control::ControllerFactory> configured;
+/// The law of a run: its name, and every registered law as the scenario file configured it (its
+/// settings read from the file, inside its factory), by name; a law missing here flies with its
+/// registered defaults.
+struct LawChoice {
+  std::string variant = "ndi_rbf_ndo";  ///< a registered controller name
+  std::map<std::string, control::LawSetup> configured;
 };
 
 /// What a run keeps of its history: every log_rate sample, the whole run thinned to at most
@@ -44,7 +47,7 @@ struct Scenario {
   faults::FaultSet faults;
   model::IcingSchedule icing;
   sensors::SensorParams sensors;
-  ControllerParams controller;
+  LawChoice controller;
   Eigen::Vector3d wind_NED = Eigen::Vector3d::Zero();
   bool gusts = false;
   model::DrydenParams dryden;
@@ -64,7 +67,6 @@ struct StepTrace {
 struct RunOptions {
   StepTrace* trace = nullptr;                       ///< filled when given (allocates: not for campaigns)
   bool log = true;                                  ///< keep the time history
-  const observer::NdoDesign* ndo_design = nullptr;  ///< precomputed gains (else designed here)
   bool stop_on_failure = true;                      ///< end the run when a criterion trips
 };
 
@@ -73,7 +75,7 @@ struct ClosedLoopResult {
   bool finite = true;
   double t_end_s = 0;
   trim::TrimResult trim;
-  observer::NdoDesign ndo;  ///< the gains used (designed even for variants without the NDO)
+  std::optional<observer::NdoDesign> ndo;  ///< the law's NDO (Controller::ndo_design), if it has one
   RunStatus status = RunStatus::Ok;
   double t_fail_s = 0;      ///< NaN when ok
   std::string reason;
@@ -87,10 +89,10 @@ std::vector<Channel> closed_loop_channels();
 long log_every_steps(const Scenario& s);
 long history_samples(const Scenario& s);
 
-/// The law of a run of s, as the loop builds it; s, trim and ndo must outlive it.
-std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim, const observer::NdoDesign& ndo);
+/// The law of a run of s, as the loop builds it; s and trim must outlive it.
+std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim);
 
-/// Runs one scenario. Throws SolveError before the run if the trim or the NDO design fails. A run that
+/// Runs one scenario. Throws SolveError before the run if the trim or the law's design (its NDO) fails. A run that
 /// trips a failure criterion, goes non-finite or exceeds its wall-time limit ends early with its
 /// status; that is a result, not an error.
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt = {});

@@ -16,14 +16,16 @@ void write_run_h5(const std::string& out, const sim::ClosedLoopResult& r, const 
     w.dataset("/timeseries/" + c.name, r.series.column(i), c.units, c.long_name);
   }
   for (const auto& [k, v] : attrs) w.attribute("/", k, v);
-  const auto& g = r.ndo.gains;
-  std::vector<double> er, ei;
-  for (const auto& e : r.ndo.eigenvalues) er.push_back(e.real()), ei.push_back(e.imag());
-  w.dataset("/ndo/l1", {g.l1[0], g.l1[1], g.l1[2]}, "1/s", "NDO gain L1 (diagonal)");
-  w.dataset("/ndo/l2", {g.l2[0], g.l2[1], g.l2[2]}, "1/s^2", "NDO gain L2 (diagonal)");
-  w.dataset("/ndo/eigenvalues_real", er, "1/s", "achieved error-system eigenvalues, real part");
-  w.dataset("/ndo/eigenvalues_imag", ei, "1/s", "achieved error-system eigenvalues, imaginary part");
-  w.dataset("/ndo/dc_gain", std::vector<double>(r.ndo.dc_gain.data(), r.ndo.dc_gain.data() + 9), "1", "DC gain -C A^-1 B, column-major 3x3");
+  if (r.ndo) {  // only a law with an NDO has one to describe
+    const auto& g = r.ndo->gains;
+    std::vector<double> er, ei;
+    for (const auto& e : r.ndo->eigenvalues) er.push_back(e.real()), ei.push_back(e.imag());
+    w.dataset("/ndo/l1", {g.l1[0], g.l1[1], g.l1[2]}, "1/s", "NDO gain L1 (diagonal)");
+    w.dataset("/ndo/l2", {g.l2[0], g.l2[1], g.l2[2]}, "1/s^2", "NDO gain L2 (diagonal)");
+    w.dataset("/ndo/eigenvalues_real", er, "1/s", "achieved error-system eigenvalues, real part");
+    w.dataset("/ndo/eigenvalues_imag", ei, "1/s", "achieved error-system eigenvalues, imaginary part");
+    w.dataset("/ndo/dc_gain", std::vector<double>(r.ndo->dc_gain.data(), r.ndo->dc_gain.data() + 9), "1", "DC gain -C A^-1 B, column-major 3x3");
+  }
   auto put3 = [&](const std::string& name, const std::array<sim::WindowStats, 3>& a, bool rms, const std::string& units, const std::string& ln) {
     w.dataset("/summary/" + name, {rms ? a[0].rms : a[0].max, rms ? a[1].rms : a[1].max, rms ? a[2].rms : a[2].max}, units, ln);
   };

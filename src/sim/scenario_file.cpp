@@ -8,7 +8,7 @@
 #include <string_view>
 #include <sstream>
 
-#include "control/indi.h"
+#include "control/settings.h"
 #include "io/paths.h"
 #include "util/error.h"
 #include "util/units.h"
@@ -37,11 +37,7 @@ class Reader {
   /// In [lo, hi]; the bounds keep physically meaningless values (1e308 kg) out of the run.
   double in(const std::string& key, double lo, double hi, double fallback) { return r_.number_in_or(key, lo, hi, fallback); }
   /// In (0, hi].
-  double positive_upto(const std::string& key, double hi, double fallback) {
-    const double v = positive(key, fallback);
-    if (v > hi) r_.fail(key, "must be at most " + format_number(hi) + ", got " + format_number(v));
-    return v;
-  }
+  double positive_upto(const std::string& key, double hi, double fallback) { return r_.positive_upto_or(key, hi, fallback); }
   /// A time within the run: 0 <= t <= duration.
   double onset(const std::string& key, double fallback) {
     const double v = num(key, fallback);
@@ -56,29 +52,9 @@ class Reader {
     if (!(w.end_s > w.onset_s)) r_.fail(prefix + "end", "end must be after onset");
     return w;
   }
-  bool boolean(const std::string& key, bool fallback) {
-    if (!r_.has(key)) return fallback;
-    const std::string v = r_.string(key);
-    if (v == "true" || v == "on" || v == "yes" || v == "1") return true;
-    if (v == "false" || v == "off" || v == "no" || v == "0") return false;
-    r_.fail(key, "'" + v + "' is not a boolean (true/false)");
-  }
+  bool boolean(const std::string& key, bool fallback) { return r_.boolean_or(key, fallback); }
   Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& fallback, double scale = 1.0) {
-    if (!r_.has(key)) return fallback;
-    const auto parts = io::split_list(r_.string(key));
-    if (parts.size() == 1) {
-      const auto v = parse_number(parts[0]);
-      if (!v) r_.fail(key, "not a number: '" + parts[0] + "'");
-      return Eigen::Vector3d::Constant(*v * scale);
-    }
-    if (parts.size() != 3) r_.fail(key, "expected one number or three comma-separated numbers");
-    Eigen::Vector3d out;
-    for (int i = 0; i < 3; ++i) {
-      const auto v = parse_number(parts[i]);
-      if (!v) r_.fail(key, "not a number: '" + parts[i] + "'");
-      out[i] = *v * scale;
-    }
-    return out;
+    return control::vec3_or(r_, key, fallback, scale);
   }
   std::string choice(const std::string& key, const std::vector<std::string>& allowed, const std::string& fallback) {
     return r_.choice_or(key, allowed, fallback);
@@ -124,28 +100,6 @@ class Reader {
   IniReader r_;
   double duration_;
 };
-
-std::complex<double> parse_complex(const std::string& text, IniReader& r, const std::string& key) {
-  std::string s = io::trim(text);
-  if (s.empty()) r.fail(key, "empty eigenvalue");
-  if (s.back() != 'j' && s.back() != 'i') {
-    const auto v = parse_number(s);
-    if (!v) r.fail(key, "not a number: '" + s + "'");
-    return {*v, 0.0};
-  }
-  s.pop_back();
-  // split "a+b" / "a-b" at the last sign that is not an exponent's or the leading one
-  std::size_t pos = std::string::npos;
-  for (std::size_t i = s.size(); i-- > 1;)
-    if ((s[i] == '+' || s[i] == '-') && s[i - 1] != 'e' && s[i - 1] != 'E') {
-      pos = i;
-      break;
-    }
-  const auto re = pos == std::string::npos ? std::optional<double>(0.0) : parse_number(s.substr(0, pos));
-  const auto im = parse_number(pos == std::string::npos ? s : s.substr(pos));
-  if (!re || !im) r.fail(key, "not a complex number: '" + text + "'");
-  return {*re, *im};
-}
 
 void read_surface(Reader& R, const std::string& name, faults::SurfaceFault& f) {
   const std::string p = "faults." + name + ".";
@@ -224,14 +178,7 @@ constexpr std::pair<const char*, const char*> kKeyUnits[] = {
     {"icing.eta_final", "1"}, {"icing.onset", "s"}, {"icing.transient", "s"}, {"icing.kprime_scale", "1"},
     {"sensors.noise", ""}, {"sensors.gyro_noise_density_deg_s_rthz", "deg/s/sqrt(Hz)"}, {"sensors.gyro_bias_deg_s", "deg/s"},
     {"sensors.attitude_noise_deg", "deg"}, {"sensors.pitot_noise_pa", "Pa"}, {"sensors.airdata_noise_deg", "deg"},
-    {"controller.variant", ""}, {"controller.lambda_phi", "1/s"}, {"controller.lambda_omega", "1/s"},
-    {"controller.omega_c_dot_feedforward", ""}, {"controller.omega_c_dot_tau", "s"},
-    {"indi.filter_wn", "rad/s"}, {"indi.filter_zeta", "1"}, {"indi.lambda_omega", "1/s"},
-    {"airspeed.kp", "1/(m/s)"}, {"airspeed.ki", "1/m"},
-    {"rbf.law", ""}, {"rbf.input", ""}, {"rbf.centres", "1"}, {"rbf.centre_min", "1"}, {"rbf.centre_max", "1"},
-    {"rbf.width", "1"}, {"rbf.rate_scale", "rad/s"}, {"rbf.constant_unit", ""}, {"rbf.gamma", "1"},
-    {"rbf.modification", ""}, {"rbf.sigma", "1"}, {"rbf.e_mod", "1"}, {"rbf.projection_bound", "rad"},
-    {"ndo.poles", "1/s"}, {"ndo.match", ""}, {"ndo.tolerance", "1"},
+    {"controller.variant", ""},
     {"failure.attitude_error_deg", "deg"}, {"failure.heading_error_deg", "deg"}, {"failure.bank_deg", "deg"},
     {"failure.pitch_deg", "deg"}, {"failure.alpha_deg", "deg"}, {"failure.airspeed_min", "m/s"},
     {"failure.airspeed_max", "m/s"}, {"failure.altitude_loss", "m"}, {"failure.recovery_band_deg", "deg"},
@@ -274,8 +221,9 @@ std::optional<std::string> scenario_key_units(const std::string& key) {
 }
 
 void check_law_settings(const control::ControllerInfo& law, const Scenario& s, IniReader& r) {
-  if (!law.check) return;
-  const control::ControllerSettingsProblem p = law.check(s.controller, 1.0 / s.control_rate_hz);
+  const auto it = s.controller.configured.find(law.name);
+  if (it == s.controller.configured.end()) return;
+  const control::ControllerSettingsProblem& p = it->second.problem;
   if (p.message.empty()) return;
   for (const std::string& k : p.keys)
     if (r.has(k)) r.fail(k, law.name + ": " + p.message);
@@ -388,74 +336,22 @@ sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, mode
   s.sensors.pitot_noise_pa = R.in("sensors.pitot_noise_pa", 0, 1e5, s.sensors.pitot_noise_pa);
   s.sensors.airdata_angle_noise_rad = R.in("sensors.airdata_noise_deg", 0, 180, s.sensors.airdata_angle_noise_rad / kRadPerDeg) * kRadPerDeg;
 
-  // Controller.
+  // Controller: the law's name here; its settings are its own (control::ControllerInfo::configure).
   auto& c = s.controller;
   const auto& laws = control::controller_registry();
   c.variant = r.string_or("controller.variant", "ndi_rbf_ndo");
   if (!laws.find(c.variant))
     r.fail("controller.variant", "'" + escaped_excerpt(c.variant) + "' is not a registered controller (" + laws.names() + ")");
-  c.ndi.lambda_Phi = R.vec3("controller.lambda_phi", c.ndi.lambda_Phi);
-  c.ndi.lambda_omega = R.vec3("controller.lambda_omega", c.ndi.lambda_omega);
-  if ((c.ndi.lambda_Phi.array() <= 0).any() || (c.ndi.lambda_Phi.array() > 1e4).any()) r.fail("controller.lambda_phi", "gains must be in (0, 1e4]");
-  if ((c.ndi.lambda_omega.array() <= 0).any() || (c.ndi.lambda_omega.array() > 1e4).any()) r.fail("controller.lambda_omega", "gains must be in (0, 1e4]");
-  c.omega_c_dot_feedforward = R.boolean("controller.omega_c_dot_feedforward", false);
-  c.omega_c_dot_tau_s = R.in("controller.omega_c_dot_tau", 0, 1e3, c.omega_c_dot_tau_s);
-  c.airspeed.kp = R.in("airspeed.kp", 0, 1e3, c.airspeed.kp);
-  c.airspeed.ki = R.in("airspeed.ki", 0, 1e3, c.airspeed.ki);
 
-  auto& b = c.rbf;
-  b.law = R.choice("rbf.law", {"stable", "paper_printed"}, "stable") == "stable" ? control::RbfLaw::Stable : control::RbfLaw::PaperPrinted;
-  b.input = R.choice("rbf.input", {"command", "command_rate"}, "command") == "command" ? control::RbfInput::Command : control::RbfInput::CommandRate;
-  // The kernel count is centres^dims (+1): bounding centres first keeps that product small. On the
-  // two-dimensional input the default is 5 centres (26 kernels), the most that fit.
-  if (b.input == control::RbfInput::CommandRate) b.centres = 5;
-  b.centres = static_cast<int>(r.integer_or("rbf.centres", 1, control::kMaxRbfFeatures, b.centres));
-  b.centre_min = R.in("rbf.centre_min", -1e3, 1e3, b.centre_min);
-  b.centre_max = R.in("rbf.centre_max", -1e3, 1e3, b.centre_max);
-  if (!(b.centre_max >= b.centre_min)) r.fail("rbf.centre_max", "must be >= centre_min");
-  b.width = R.positive_upto("rbf.width", 1e3, b.width);
-  b.rate_scale_rad_s = R.positive_upto("rbf.rate_scale", 1e3, b.rate_scale_rad_s);
-  b.constant_unit = R.boolean("rbf.constant_unit", b.constant_unit);
-  if (b.features() > control::kMaxRbfFeatures) {
-    control::RbfParams most = b;
-    while (most.centres > 1 && most.features() > control::kMaxRbfFeatures) --most.centres;
-    const std::string why = std::to_string(b.centres) + " centres make " + std::to_string(b.features()) + " kernels per surface (" +
-                            (b.input == control::RbfInput::CommandRate ? "centres^2 on rbf.input = command_rate" : "one per centre") +
-                            (b.constant_unit ? ", + 1 for rbf.constant_unit" : "") + "), above the " +
-                            std::to_string(control::kMaxRbfFeatures) + " allowed: at most " + std::to_string(most.centres) + " centres here";
-    r.fail(r.has("rbf.centres") ? "rbf.centres" : "rbf.constant_unit", why);
-  }
-  b.gamma = R.vec3("rbf.gamma", b.gamma);
-  if ((b.gamma.array() < 0).any() || (b.gamma.array() > 1e6).any()) r.fail("rbf.gamma", "adaptation gains must be in [0, 1e6]");
-  const std::string mod = R.choice("rbf.modification", {"none", "sigma", "e"}, "sigma");
-  b.modification = mod == "sigma" ? control::RbfModification::Sigma : mod == "e" ? control::RbfModification::E : control::RbfModification::None;
-  b.sigma = R.in("rbf.sigma", 0, 1e6, b.sigma);
-  b.e_mod = R.in("rbf.e_mod", 0, 1e6, b.e_mod);
-  b.projection_bound = R.in("rbf.projection_bound", 0, 1e3, b.projection_bound);
-
-  auto& n = c.ndo;
-  if (r.has("ndo.poles")) {
-    const auto parts = io::split_list(r.string("ndo.poles"));
-    if (parts.size() != 2) r.fail("ndo.poles", "give two eigenvalues per channel, e.g. -4, -5 or -4+2j, -4-2j");
-    n.poles_per_channel = {parse_complex(parts[0], r, "ndo.poles"), parse_complex(parts[1], r, "ndo.poles")};
-    for (const auto& p : n.poles_per_channel)
-      if (std::abs(p) > 1e4) r.fail("ndo.poles", "eigenvalues must be within 1e4 of the origin");
-  }
-  n.match = R.choice("ndo.match", {"polynomial", "sorted"}, "polynomial") == "polynomial" ? observer::EigenMatch::Polynomial : observer::EigenMatch::Sorted;
-  n.tolerance = R.positive_upto("ndo.tolerance", 1.0, n.tolerance);
-
-  auto& in = c.indi;
-  in.filter_wn_rad_s = R.positive_upto("indi.filter_wn", 1e4, in.filter_wn_rad_s);
-  in.filter_zeta = R.positive_upto("indi.filter_zeta", 10, in.filter_zeta);
-  // The discrete filter's stability where the file writes its settings, by the INDI law's own
-  // registry check; where an INDI law flies, the check below sees it too.
-  if (r.has("indi.filter_wn") || r.has("indi.filter_zeta")) check_law_settings(*laws.find("indi"), s, r);
-  in.lambda_omega = R.vec3("indi.lambda_omega", in.lambda_omega);
-  if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
-
-  // Every registered law reads its own section, whichever flies, so that a file's keys are checked
-  // for every variant a campaign lists.
-  for (const auto& law : laws.all()) c.configured[law.name] = law.configure(r);
+  // Every registered law reads its own settings, whichever flies, so that a file's keys are checked
+  // for every variant a campaign lists; its settings against the control period only where it flies.
+  const control::LawEnvironment env{1.0 / s.control_rate_hz};
+  for (const auto& law : laws.all()) c.configured[law.name] = law.configure(r, env);
+  // A law's settings that the file writes are checked whichever law flies (the user wrote them for
+  // this rate); the rest only for the law that flies.
+  for (const auto& law : laws.all())
+    for (const std::string& k : c.configured[law.name].problem.keys)
+      if (r.has(k)) check_law_settings(law, s, r);
   check_law_settings(*laws.find(c.variant), s, r);
 
   // Failure criteria (a campaign's [failure] section lands here too).

@@ -42,7 +42,7 @@ void register_test_laws() {
     info.name = mode == 0 ? "hold_test" : mode == 1 ? "nan_test" : "throw_test";
     info.section = "hold_test";
     info.key_units = {{"hold_test.offset_rad", "rad"}};
-    info.configure = [mode](io::IniReader& r) -> control::ControllerFactory {
+    info.configure = [mode](io::IniReader& r, const control::LawEnvironment&) -> control::LawSetup {
       // Every registered law reads the file: only the first owns the key, the others ignore it.
       const double offset = mode == 0 ? r.number_in_or("hold_test.offset_rad", -0.1, 0.1, 0.0) : 0.0;
       return [offset, mode](const control::ControllerContext& c) { return std::make_unique<HoldLaw>(c, offset, mode); };
@@ -65,7 +65,7 @@ TEST(Controller, RegistryRefusesBadNamesDuplicatesAndMissingConfigure) {
   auto law = [](const std::string& name, bool with_configure) {
     control::ControllerInfo i;
     i.name = name;
-    if (with_configure) i.configure = [](io::IniReader&) -> control::ControllerFactory { return {}; };
+    if (with_configure) i.configure = [](io::IniReader&, const control::LawEnvironment&) -> control::LawSetup { return {}; };
     return i;
   };
   control::ControllerRegistry reg;
@@ -77,7 +77,7 @@ TEST(Controller, RegistryRefusesBadNamesDuplicatesAndMissingConfigure) {
   EXPECT_THROW(reg.add(law("mine", true)), std::invalid_argument);
   EXPECT_EQ(reg.names(), "mine");
   EXPECT_EQ(control::controller_registry().find("ndi_rbf_ndo")->name, "ndi_rbf_ndo");
-  EXPECT_THROW(control::controller_factory("nobody"), std::invalid_argument);
+  EXPECT_THROW(control::default_law_setup("nobody", 0.005), std::invalid_argument);
 }
 
 // A law registered from outside: chosen by name, its section's keys read and checked with file, line

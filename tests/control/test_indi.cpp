@@ -67,8 +67,7 @@ TEST(Indi, HoldsTrim) {
   for (const char* v : {"indi", "indi_ndo"}) {
     sim::Scenario s = quiet_paper(v, 1);
     const trim::TrimResult t = trim::trim(s.aircraft, s.trim);
-    const observer::NdoDesign nd = observer::design_ndo(s.controller.ndo);
-    const auto law = sim::make_controller(s, t, nd);
+    const auto law = sim::make_controller(s, t);
     const model::EulerStateVec xe = model::euler_from_state(t.state);
     sensors::Measurements m;
     m.omega_m = xe.segment<3>(9);
@@ -91,8 +90,7 @@ TEST(Indi, HoldsTrim) {
   // so each surface moves the way that opposes the disturbance, whatever its sign convention.
   sim::Scenario s = quiet_paper("indi", 1);
   const trim::TrimResult t = trim::trim(s.aircraft, s.trim);
-  const observer::NdoDesign nd = observer::design_ndo(s.controller.ndo);
-  const auto law = sim::make_controller(s, t, nd);
+  const auto law = sim::make_controller(s, t);
   const model::EulerStateVec xe = model::euler_from_state(t.state);
   sensors::Measurements m;
   m.Phi_m = xe.segment<3>(6);
@@ -102,11 +100,12 @@ TEST(Indi, HoldsTrim) {
   control::AttitudeReference r;
   r.Phi_d = m.Phi_m;
   const control::ControllerOutput out = law->step({0, 0.005, &m, &r});
-  const Eigen::Vector3d omega_c = control::ndi_outer(m.Phi_m, r.Phi_d, r.Phi_dot_d, s.controller.ndi);  // 0 at the reference
+  const control::IndiSettings settings;  // the defaults the scenario flies (it sets none of [indi])
+  const Eigen::Vector3d omega_c = control::ndi_outer(m.Phi_m, r.Phi_d, r.Phi_dot_d, settings.ndi.gains);  // 0 at the reference
   const model::MomentModel mm = model::moment_model(s.aircraft, s.aircraft.aero, {t.Va, t.alpha, 0.0}, m.omega_m, t.controls.delta_t);
   const Eigen::Vector3d d_delta = out.surface_cmd_rad - Eigen::Vector3d(t.controls.delta_e, t.controls.delta_a, t.controls.delta_r);
   const Eigen::Vector3d achieved = control::inertia_matrix(s.aircraft).inverse() * (mm.M_adelta * d_delta);
-  const Eigen::Vector3d demanded = s.controller.indi.lambda_omega.cwiseProduct(omega_c - m.omega_m);
+  const Eigen::Vector3d demanded = settings.indi.lambda_omega.cwiseProduct(omega_c - m.omega_m);
   EXPECT_LT((achieved - demanded).norm(), 1e-9 * demanded.norm()) << achieved.transpose() << " vs " << demanded.transpose();
   for (int i = 0; i < 3; ++i) EXPECT_LT(achieved[i] * m.omega_m[i], 0) << "axis " << i;
 }
@@ -166,12 +165,11 @@ TEST(Indi, FilterStabilityRegionAndWhereItIsChecked) {
     EXPECT_EQ(e.key(), "simulation.control_rate");  // the file writes no [indi] key: the rate is to blame
     EXPECT_NE(std::string(e.what()).find("indi: the INDI filter is unstable at 40 Hz"), std::string::npos) << e.what();
   }
-  // A law registered under any name is checked through its registry entry, not its name.
-  const control::ControllerInfo* indi = control::controller_registry().find("indi");
-  ASSERT_TRUE(indi && indi->check);
-  EXPECT_FALSE(indi->check(sim::ControllerParams{}, 1.0 / 40).message.empty());
-  EXPECT_TRUE(indi->check(sim::ControllerParams{}, 1.0 / 200).message.empty());
-  EXPECT_FALSE(control::controller_registry().find("ndi_rbf_ndo")->check);
+  // The check is the law's own, made by its configure at the scenario's period (the setup's problem),
+  // not found by its name.
+  EXPECT_FALSE(control::default_law_setup("indi", 1.0 / 40).problem.message.empty());
+  EXPECT_TRUE(control::default_law_setup("indi", 1.0 / 200).problem.message.empty());
+  EXPECT_TRUE(control::default_law_setup("ndi_rbf_ndo", 1.0 / 40).problem.message.empty());
   // A program that builds a Scenario itself and skips the reader: the law refuses to be built, and
   // that run is not flown.
   sim::Scenario s = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", slow).scenario;

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The shipped laws fly bit-identically to the recorded build: SHA-256 digests of every dataset of
 the paper scenario (each of the paper's four variants) and of a 50-run paper_robustness campaign.
+A run file of a law without an NDO no longer holds /ndo (its recorded digests are left unchecked).
 
 The digests were recorded with the build before the control laws moved behind control::Controller
 (commit 20fa0f5, g++ 12.2, Release). Left out: provenance (attributes, wall_time), and the estimates
@@ -11,10 +12,13 @@ are digested, row by row in the campaign.
   paper_identity.py check            (FTCMC_CLI names the binary)
   paper_identity.py record DIR       (prints the digests of DIR/paper_<v>.h5 and DIR/c50.h5)
 """
-import hashlib, json, os, subprocess, sys, tempfile
+import json, os, subprocess, sys, tempfile
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from digests import compare, digest  # noqa: E402
 
 VARIANTS = ["ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo"]
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -32,14 +36,6 @@ def estimate_kind(name):
 
 def makes(variant, kind):
     return ("rbf" in variant) if kind == "actuator" else ("ndo" in variant)
-
-
-def digest(a):
-    if isinstance(a, np.ndarray) and a.dtype.kind in "fiu":
-        data = np.ascontiguousarray(a.astype(a.dtype.newbyteorder("<"))).tobytes()
-    else:
-        data = repr(a.tolist() if isinstance(a, np.ndarray) else a).encode()
-    return hashlib.sha256(data).hexdigest()[:20]
 
 
 def digests(path):
@@ -61,6 +57,8 @@ def digests(path):
         def visit(name, obj):
             if not isinstance(obj, h5py.Dataset) or "wall_time" in name:
                 return
+            if name.startswith("ndo/") and single and "ndo" not in variant:
+                return  # a run file holds /ndo only for a law that has an NDO (it was designed for every law)
             kind = estimate_kind(name)
             a = obj[()]
             if kind is None:
@@ -98,19 +96,8 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         fly(cli, d)
         got = all_digests(d)
-    bad = []
-    for fname, ds in want.items():
-        for name, h in ds.items():
-            if got.get(fname, {}).get(name) != h:
-                bad.append(f"{fname}:/{name}")
-        for name in got.get(fname, {}):
-            if name not in ds:
-                bad.append(f"{fname}:/{name} (new dataset, no recorded digest)")
-    if bad:
-        print(f"{len(bad)} datasets differ from the recorded build:\n  " + "\n  ".join(bad[:40]))
-        return 1
-    print(f"identical: {sum(len(v) for v in want.values())} datasets in {len(want)} files")
-    return 0
+    # No /ndo in the run file of a law without one.
+    return compare(want, got, lambda fname, name: name.startswith("ndo/") and fname.startswith("paper_") and "ndo" not in fname[6:-3])
 
 
 if __name__ == "__main__":

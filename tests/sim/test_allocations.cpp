@@ -52,6 +52,7 @@ TEST(Allocations, NoneInsideTheRunLoop) {
     for (bool log : {false, true}) {
       sim::Scenario s = paper;
       s.controller.variant = law.name;
+      (void)allocations(s, 1, log);  // the law's NDO design, made once per process and shared by its runs
       const long short_run = allocations(s, 5, log), long_run = allocations(s, 60, log);
       EXPECT_GT(short_run, 0);  // the counter works: set-up allocates
       EXPECT_EQ(long_run, short_run) << law.name << (log ? " with" : " without") << " logging: " << long_run - short_run

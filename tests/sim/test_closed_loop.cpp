@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sim/scenario_file.h"
+#include "control/rbf.h"
 #include "sim/closed_loop.h"
 #include "sim/metrics.h"
 #include "support/test_util.h"
@@ -17,17 +18,20 @@ sim::Scenario paper(double duration) {
   return s;
 }
 
-// Only the elevator LoE of the paper, noise off: isolates the RBF adaptation.
+// Only the elevator LoE of the paper, noise off: isolates the RBF adaptation. The law's settings are
+// its own: they reach it through the scenario's keys.
 sim::Scenario elevator_only(const std::string& v, control::RbfLaw law) {
-  sim::Scenario s = paper(30);
+  sim::Scenario s = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini",
+                                       {{"rbf.law", law == control::RbfLaw::Stable ? "stable" : "paper_printed"},
+                                        {"rbf.projection_bound", "0"}})  // let the printed law show what it does
+                        .scenario;
+  s.duration_s = 30;
   s.faults = faults::FaultSet{};
   s.faults.surface[0].loe = 0.4;
   s.faults.surface[0].loe_window = {10, faults::kNever};
   s.icing = {};
   s.sensors.noise = false;
   s.controller.variant = v;
-  s.controller.rbf.law = law;
-  s.controller.rbf.projection_bound = 0;  // let the printed law show what it does
   return s;
 }
 
