@@ -133,6 +133,21 @@ static void BM_PaperRun(benchmark::State& st) {
 }
 BENCHMARK(BM_PaperRun)->Arg(0)->Arg(1)->ArgName("log")->Unit(benchmark::kMillisecond);
 
+// Per-run set-up: a run's scenario built from the campaign for one of paper_robustness's 1000 LHS
+// points (14 dispersed keys), as a worker does before it flies the run.
+static void BM_RunSetup(benchmark::State& st) {
+  model::SourceCache cache;
+  const campaign::CampaignSpec c = campaign::load_campaign(std::string(FTCMC_BENCH_DATA_DIR) + "/paper_robustness.ini", {}, &cache);
+  const campaign::DesignSampler sampler = campaign::campaign_sampler(c);
+  std::uint64_t k = 0;
+  for (auto _ : st) {
+    const sim::Scenario s = campaign::campaign_scenario(c, sampler.point(k), 0, k);
+    benchmark::DoNotOptimize(s.faults);
+    k = (k + 1) % static_cast<std::uint64_t>(c.runs);
+  }
+}
+BENCHMARK(BM_RunSetup)->Unit(benchmark::kMicrosecond);
+
 // Campaign throughput: paper_robustness, 30 runs x 4 variants; args: threads, HDF5 output on/off.
 static void BM_Campaign(benchmark::State& st) {
   model::SourceCache cache;
@@ -146,7 +161,7 @@ static void BM_Campaign(benchmark::State& st) {
   o.force = true;
   o.out = (std::filesystem::temp_directory_path() / ("ftcmc-bench-campaign-" + std::to_string(::getpid()) + ".h5")).string();
   long sims = 0;
-  for (auto _ : st) sims += campaign::run_campaign(c, o, cache).simulations_done;
+  for (auto _ : st) sims += campaign::run_campaign(c, o).simulations_done;
   std::filesystem::remove(o.out);
   st.counters["sims_per_s"] = benchmark::Counter(static_cast<double>(sims), benchmark::Counter::kIsRate);
 }

@@ -48,7 +48,7 @@ ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed
             DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})
 ftcmc_layer(stats SOURCES stats/stats.cpp stats/order_statistics.cpp stats/sensitivity.cpp)
 ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp
-            campaign/record.cpp campaign/journal.cpp campaign/file_facts.cpp campaign/output.cpp campaign/summary.cpp campaign/session.cpp campaign/runner.cpp campaign/replay.cpp campaign/stored.cpp campaign/shard.cpp campaign/merge.cpp campaign/sensitivity.cpp
+            campaign/model.cpp campaign/record.cpp campaign/journal.cpp campaign/file_facts.cpp campaign/output.cpp campaign/summary.cpp campaign/session.cpp campaign/runner.cpp campaign/replay.cpp campaign/stored.cpp campaign/shard.cpp campaign/merge.cpp campaign/sensitivity.cpp
             DEPS ftcmc::sim ftcmc::stats OpenMP::OpenMP_CXX)
 ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::campaign)
 ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/rare.cpp

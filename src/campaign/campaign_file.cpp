@@ -1,9 +1,11 @@
 #include "campaign/campaign_file.h"
 
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 
+#include "campaign/model.h"
 #include "io/paths.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
@@ -48,14 +50,8 @@ std::string run_scenario_text(const campaign::CampaignSpec& c, const std::vector
   return scenario_doc(c, ov).effective_text();
 }
 
-sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
-                                const std::string& v, std::uint64_t run, model::SourceCache* cache) {
-  sim::Scenario s = sim::read_scenario(scenario_doc(c, ov), parent_dir(c.scenario_path), cache);
-  s.controller.variant = v;
-  s.seed = c.seed;
-  s.run_index = stream_index(c, run);
-  s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);
-  return s;
+sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<double>& u, std::uint32_t vi, std::uint64_t run) {
+  return c.model->scenario(c.dispersions, u, run, vi);
 }
 
 campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache,
@@ -189,16 +185,28 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.runs = static_cast<long>(total);
   }
 
+  // The campaign compiled once: the scenario read with the campaign's own keys, each dispersion a
+  // setter. Every run's scenario is made from it.
+  try {
+    c.model = std::make_shared<const CampaignModel>(c, cache);
+  } catch (const InputError& e) {
+    relocate(e, doc, "");
+  }
+
   // Probes, before any run: the base scenario with the campaign's own overrides, each dispersion at
   // the ends of its support, and every pair of dispersions at the corners of their supports (an onset
   // and an end dispersed across each other), must all be valid scenarios. A history too large for the
   // journal is refused too.
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t j = 0; j < c.dispersions.size(); ++j) index_of[c.dispersions[j].key] = j;
   auto probe = [&](const std::vector<campaign::ScenarioOverride>& extra) {
+    std::vector<std::pair<std::size_t, std::string>> values;
+    for (const auto& o : extra) values.emplace_back(index_of.at(o.key), o.value);
+    sim::Scenario s = c.model->probe(values);
+    // Every law the campaign flies meets its own check here, not only the scenario's own law.
     std::vector<campaign::ScenarioOverride> ov = c.scenario_overrides;
     ov.insert(ov.end(), extra.begin(), extra.end());
     const IniDoc sdoc = scenario_doc(c, ov);
-    sim::Scenario s = sim::read_scenario(sdoc, parent_dir(c.scenario_path), cache);
-    // Every law the campaign flies meets its own check here, not only the scenario's own law.
     IniReader sr(sdoc);
     for (const std::string& v : c.variants) sim::check_law_settings(*control::controller_registry().find(v), s, sr);
     s.log_rate_hz = std::min(c.output.log_rate_hz, s.control_rate_hz);

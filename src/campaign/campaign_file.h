@@ -28,8 +28,7 @@ campaign::CampaignSpec read_campaign(const io::IniDoc& doc, const std::string& b
 /// for the provenance of a replayed run's file).
 std::string run_scenario_text(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov);
 
-/// The scenario of run k for one variant, with its overrides applied and parsed.
-sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<campaign::ScenarioOverride>& ov,
-                                const std::string& v, std::uint64_t run, model::SourceCache* cache);
+/// The scenario of run k for variant vi at design point u, from the compiled campaign (c.model).
+sim::Scenario campaign_scenario(const campaign::CampaignSpec& c, const std::vector<double>& u, std::uint32_t vi, std::uint64_t run);
 
 }  // namespace ftcmc::campaign

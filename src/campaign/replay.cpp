@@ -10,6 +10,7 @@
 #include "campaign/runner.h"
 #include "campaign/stored.h"
 #include "campaign/campaign_file.h"
+#include "campaign/model.h"
 #include "campaign/output.h"
 #include "io/hdf5_file.h"
 #include "util/error.h"
@@ -31,7 +32,6 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   StoredCampaign stored(f);
   const CampaignSummary summary = read_summary(file);  // every index, length and enum checked before a row is looked up
   const CampaignSpec& c = stored.spec();
-  model::SourceCache& cache = stored.cache();
   if (k < 0 || k >= c.runs) throw InputError(file, 0, "--run", "run " + std::to_string(k) + " is outside 0.." + std::to_string(c.runs - 1));
   std::uint32_t vi = 0;
   if (variant) {
@@ -78,9 +78,13 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   res.scenario_text = run_scenario_text(c, run_overrides(c, u));
   res.aircraft_text = f.attribute("/", "aircraft_text");
   res.kprime_text = f.attribute("/", "kprime_text");
-  res.record = simulate_point(c, u, static_cast<std::uint64_t>(k), vi, cache, true, &res.full, /*full_rate=*/true);
+  RunRequest req{static_cast<std::uint64_t>(k), vi};
+  req.keep_history = true;
+  req.full_rate = true;
+  req.full = &res.full;
+  res.record = simulate_point(c, u, req);
   if (res.record.status != static_cast<std::int32_t>(sim::RunStatus::InvalidInput))
-    res.scenario = campaign::campaign_scenario(c, run_overrides(c, u), c.variants[vi], static_cast<std::uint64_t>(k), &cache);
+    res.scenario = c.model->scenario(c.dispersions, u, static_cast<std::uint64_t>(k), vi);
 
   res.row_found = true;
   for (std::size_t j = 0; j < c.dispersions.size(); ++j) {

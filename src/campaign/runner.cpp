@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "campaign/campaign_file.h"
+#include "campaign/model.h"
 #include "io/chunk_codec.h"
 #include "io/hdf5_file.h"
 #include "campaign/output.h"
@@ -74,19 +75,22 @@ std::string fmt_time(double s) {
 
 }  // namespace
 
+int worker_threads(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 DesignSampler campaign_sampler(const CampaignSpec& c) {
   return DesignSampler(c.design, c.seed, c.dispersions.size(), static_cast<std::size_t>(c.runs));
 }
 
-RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
-                       model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate,
-                       const std::function<bool(std::int32_t)>* retain) {
-  return simulate_point(c, sampler.point(k), k, vi, cache, keep_history, full, full_rate, retain);
+RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, const RunRequest& r) {
+  return simulate_point(c, sampler.point(r.run), r);
 }
 
-RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, std::uint64_t k, std::uint32_t vi,
-                         model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full, bool full_rate,
-                         const std::function<bool(std::int32_t)>* retain) {
+RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& req) {
+  const std::uint64_t k = req.run;
+  const std::uint32_t vi = req.variant;
+  const bool keep_history = req.keep_history;
   RunRecord rec;
   rec.run = static_cast<std::uint32_t>(k);
   rec.variant = vi;
@@ -95,19 +99,19 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, st
   rec.metrics.fill(std::numeric_limits<double>::quiet_NaN());
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    sim::Scenario s = campaign::campaign_scenario(c, run_overrides(c, u), c.variants[vi], k, &cache);
-    if (full_rate) s.log_rate_hz = s.control_rate_hz;  // the monitors, not the log, give the metrics
+    sim::Scenario s = c.model->scenario(c.dispersions, u, k, vi);
+    if (req.full_rate) s.log_rate_hz = s.control_rate_hz;  // the monitors, not the log, give the metrics
     sim::RunOptions opt;
     opt.log = keep_history;
     // A thread's workspace: the result and its history buffers are reused run after run.
     thread_local sim::ClosedLoopResult workspace;
-    sim::ClosedLoopResult& r = full ? *full : workspace;
+    sim::ClosedLoopResult& r = req.full ? *req.full : workspace;
     sim::simulate_closed_loop(s, opt, r);
     rec.status = static_cast<std::int32_t>(r.status);
     rec.t_fail = r.t_fail_s;
     rec.reason = r.reason;
     rec.metrics = sim::metric_values(r);
-    if (keep_history && retain && (*retain)(rec.status) && r.series.size() > 0) {
+    if (keep_history && req.retain && req.retain(rec.status) && r.series.size() > 0) {
       // Each channel's row at the campaign's history width, NaN after the run's end, encoded as the
       // file's chunk here, on the worker.
       thread_local std::unique_ptr<io::ChunkEncoder> encoder;
@@ -144,10 +148,10 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, st
 
 namespace {
 // The same parallel loop and queue, with a writer that only counts: for benchmarks of the output cost.
-RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, model::SourceCache& cache, RunnerReport rep,
+RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, RunnerReport rep,
                                 std::chrono::steady_clock::time_point wall0) {
   const long V = static_cast<long>(c.variants.size());
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = worker_threads(o.threads);
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
   const DesignSampler sampler = campaign_sampler(c);
   std::atomic<long> n{0}, failed{0};
@@ -161,7 +165,7 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, m
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (long k = 0; k < c.runs; ++k)
     for (long v = 0; v < V; ++v)
-      queue.push(simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, false));
+      queue.push(simulate_run(c, sampler, RunRequest{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)}));
   queue.close();
   writer.join();
   rep.simulations_done = n.load();
@@ -172,13 +176,13 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, m
 }
 }  // namespace
 
-RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::SourceCache& cache) {
+RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
   RunnerReport rep;
   const auto wall0 = std::chrono::steady_clock::now();
   const long V = static_cast<long>(c.variants.size());
   const RunRange range = o.range.end > o.range.begin ? o.range : RunRange{0, c.runs};
   rep.total = (range.end - range.begin) * V;
-  if (!o.write_output) return run_without_output(c, o, cache, rep, wall0);
+  if (!o.write_output) return run_without_output(c, o, rep, wall0);
 
   SessionOptions so;
   so.out = o.out;
@@ -187,7 +191,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   so.resume = o.resume;
   so.force = o.force;
   so.quiet = o.quiet;
-  OutputSession session(c, so, cache);
+  OutputSession session(c, so);
   if (session.already_complete()) {
     rep.complete = true;
     rep.already_complete = true;
@@ -198,7 +202,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
   const long already = session.already();
   auto is_done = [&](long k, long v) { return done.test(static_cast<std::uint64_t>(k - range.begin) * static_cast<std::uint64_t>(V) + static_cast<std::uint64_t>(v)); };
 
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = worker_threads(o.threads);
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
   const DesignSampler sampler = campaign_sampler(c);
   JournalWriter* journal = &session.journal();
@@ -276,13 +280,10 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::
       if (stop_requested()) break;
       // The history is kept only if retained; failures are known only afterwards, so record it when
       // failures are retained and drop it from passing runs.
-      const bool may_keep = c.output.retention.all || c.output.retention.failures || k < c.output.retention.first ||
-                            (c.output.retention.every > 0 && k % c.output.retention.every == 0);
-      const std::function<bool(std::int32_t)> retain = [&](std::int32_t st) {
-        return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st)));
-      };
-      queue.push(simulate_run(c, sampler, static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v), cache, may_keep, nullptr,
-                              false, &retain));
+      RunRequest req{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)};
+      req.keep_history = c.output.retention.may_keep(k);
+      req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
+      queue.push(simulate_run(c, sampler, req));
     }
   }
   queue.close();

@@ -37,20 +37,30 @@ struct RunnerReport {
 /// journal of another campaign, an output another process is writing) before anything is written,
 /// and IoError when the journal or the file cannot be written (the completed runs stay in the
 /// journal); per-run failures are results.
-RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o, model::SourceCache& cache);
+RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o);
 
-/// Simulates run k for variant index vi of the campaign, as the runner does (used by replay). The
+/// What to fly and keep of one run of a campaign.
+struct RunRequest {
+  std::uint64_t run = 0;       ///< k: its noise and gust streams derive from (seed, k)
+  std::uint32_t variant = 0;   ///< index into the campaign's variants
+  bool keep_history = false;   ///< log the run's history
+  bool full_rate = false;      ///< log at the control rate (replay), not the campaign's log rate
+  /// If given, whether to keep a logged history, by the run's status; a kept history is encoded as
+  /// the file's chunks (on the calling thread: the workers share the cost).
+  std::function<bool(std::int32_t)> retain;
+  sim::ClosedLoopResult* full = nullptr;  ///< if given, receives the whole result (replay)
+  RunRequest(std::uint64_t run_, std::uint32_t variant_) : run(run_), variant(variant_) {}
+};
+
+/// Flies run r.run of the campaign at its design point (the sampler's), as the runner does. The
 /// sampler is the campaign's (built once: an LHS sampler holds N permutations).
-/// `keep_history`: log the run's history; `retain(status)`, if given, says whether to keep it, and a
-/// kept history is encoded as the file's chunks (on the calling thread: the workers share the cost).
-RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, std::uint64_t k, std::uint32_t vi,
-                       model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
-                       bool full_rate = false, const std::function<bool(std::int32_t)>* retain = nullptr);
-/// The same for the design point u (one coordinate in [0, 1) per dispersed key) flown as run k: its
-/// noise and gust streams derive from (seed, k). What a search evaluates.
-RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, std::uint64_t k, std::uint32_t vi,
-                         model::SourceCache& cache, bool keep_history, sim::ClosedLoopResult* full = nullptr,
-                         bool full_rate = false, const std::function<bool(std::int32_t)>* retain = nullptr);
+RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, const RunRequest& r);
+/// The same for the design point u (one coordinate in [0, 1) per dispersed key) flown as run r.run:
+/// what a search evaluates.
+RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& r);
 DesignSampler campaign_sampler(const CampaignSpec& c);
+
+/// The worker threads of an option: `requested`, or with 0 the machine's cores (at least 1).
+int worker_threads(int requested);
 
 }  // namespace ftcmc::campaign

@@ -7,6 +7,7 @@
 
 #include "campaign/campaign_file.h"
 #include "campaign/file_facts.h"
+#include "campaign/model.h"
 #include "io/hdf5_file.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
@@ -86,7 +87,7 @@ StopSignals::~StopSignals() {
 std::string journal_path(const std::string& out) { return out + ".journal"; }
 std::string lock_path(const std::string& out) { return io::lock_path(out); }
 
-OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, model::SourceCache& cache)
+OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
     : c_(c), o_(o), jpath_(campaign::journal_path(o.out)) {
   namespace fs = std::filesystem;
   const RunRange& range = o_.range;
@@ -98,11 +99,9 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o, mod
   prov_.hash = campaign_text_hash(c.effective_text, c.scenario_text);
   std::vector<std::string> inputs{c.path, c.scenario_path};
   {
-    // The aircraft and k' table flown: the scenario's with the campaign's own overrides (--set
-    // aircraft.file=..., [failure] keys), which every run applies; no file-naming key is dispersed.
-    const sim::Scenario base = campaign_scenario(c, c.scenario_overrides, c.variants.front(), 0, &cache);
-    prov_.aircraft_text = cache.text(base.aircraft.source_path);
-    prov_.kprime_text = cache.text(base.aircraft.icing_kprime_path);
+    const sim::Scenario base = c.model->base();
+    prov_.aircraft_text = c.model->aircraft_text();
+    prov_.kprime_text = c.model->kprime_text();
     inputs.push_back(base.aircraft.source_path);
     inputs.push_back(base.aircraft.icing_kprime_path);
   }

@@ -30,7 +30,7 @@ class OutputSession {
  public:
   /// Accepts the output or throws InputError (a refused invocation: nothing was written or removed)
   /// or IoError. A `--resume` of a complete output leaves it as it is (already_complete()).
-  OutputSession(const CampaignSpec& c, const SessionOptions& o, model::SourceCache& cache);
+  OutputSession(const CampaignSpec& c, const SessionOptions& o);
   ~OutputSession();
   OutputSession(const OutputSession&) = delete;
   OutputSession& operator=(const OutputSession&) = delete;

@@ -2,6 +2,7 @@
 // A campaign: the base scenario, the design over the dispersed keys, the paired controller variants,
 // the failure criteria and what to keep.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,8 @@
 #include "sim/closed_loop.h"
 
 namespace ftcmc::campaign {
+
+class CampaignModel;
 
 /// Run indices fit the journal's 32-bit fields, with room: 10^8 runs is weeks of a large cluster.
 constexpr long kMaxRuns = 100000000;
@@ -30,9 +33,10 @@ struct Retention {
   bool all = false;
   long first = 0;  ///< runs 0 .. first-1
   long every = 0;  ///< runs divisible by every
-  bool keep(long run, bool failed) const {
-    return all || (failures && failed) || run < first || (every > 0 && run % every == 0);
-  }
+  bool keep(long run, bool failed) const { return (failures && failed) || may_keep_whatever_happens(run); }
+  /// Whether the run's history may be kept: before its status is known, only a failure can add it.
+  bool may_keep(long run) const { return failures || may_keep_whatever_happens(run); }
+  bool may_keep_whatever_happens(long run) const { return all || run < first || (every > 0 && run % every == 0); }
   bool any() const { return all || failures || first > 0 || every > 0; }
 };
 
@@ -75,6 +79,8 @@ struct CampaignSpec {
   std::string search;
   std::vector<std::pair<std::string, std::string>> search_options;
   std::vector<ExtraColumn> extra_columns;
+  /// The campaign compiled once (campaign/model.h): what every run's scenario is made from.
+  std::shared_ptr<const CampaignModel> model;
 };
 
 /// The name of the /runs column of key's design coordinate in a points design.

@@ -70,7 +70,7 @@ int cmd_campaign(const std::vector<std::string>& args) {
   o.resume = vm.count("resume") > 0;
   o.force = vm.count("force") > 0;
   o.quiet = vm.count("quiet") > 0;
-  const campaign::RunnerReport r = campaign::run_campaign(c, o, cache);
+  const campaign::RunnerReport r = campaign::run_campaign(c, o);
   if (r.interrupted && !r.complete) {
     std::fprintf(stderr, "ftcmc campaign: interrupted; %s holds the %ld completed simulations; continue with --resume\n", o.out.c_str(), r.records);
     return kExitInterrupted;

@@ -216,21 +216,12 @@ const IniEntry& IniReader::require(const std::string& key) {
   return *e;
 }
 
+KeyValue IniReader::value(const std::string& key) { return KeyValue(require(key)); }
+
 void IniReader::fail(const std::string& key, const std::string& message) const {
   const IniEntry* e = doc_.find(key);
   if (e) throw InputError(e->origin, e->line, key, message);
   throw InputError(doc_.name(), 0, key, message);
-}
-
-double IniReader::number(const std::string& key) {
-  const IniEntry& e = require(key);
-  const auto v = parse_number(e.value);
-  if (!v) throw InputError(e.origin, e.line, key, "not a number: '" + escaped_excerpt(e.value) + "'");
-  return *v;
-}
-
-double IniReader::number_or(const std::string& key, double fallback) {
-  return has(key) ? number(key) : fallback;
 }
 
 std::string format_number(double v) {
@@ -239,39 +230,110 @@ std::string format_number(double v) {
   return b;
 }
 
-double IniReader::number_in(const std::string& key, double lo, double hi) {
-  const double v = number(key);
-  if (!(v >= lo && v <= hi))
-    fail(key, "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " + format_number(v));
-  return v;
+// ---- one value ------------------------------------------------------------------------------
+
+KeyValue::KeyValue(const IniEntry& e) : key_(e.key), text_(e.value), origin_(e.origin), line_(e.line) {}
+
+KeyValue::KeyValue(std::string key, double number) : key_(std::move(key)), has_number_(true), number_(number) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", number);
+  text_ = b;
 }
 
-double IniReader::number_in_or(const std::string& key, double lo, double hi, double fallback) {
-  return has(key) ? number_in(key, lo, hi) : fallback;
-}
+KeyValue::KeyValue(std::string key, std::string word) : key_(std::move(key)), text_(std::move(word)) {}
 
-long long IniReader::integer(const std::string& key, long long lo, long long hi) {
-  const IniEntry& e = require(key);
-  const auto v = parse_integer(e.value);
-  if (!v || *v < lo || *v > hi)
-    throw InputError(e.origin, e.line, key, "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                                "], got '" + escaped_excerpt(e.value) + "'");
+void KeyValue::fail(const std::string& message) const { throw InputError(origin_, line_, key_, message); }
+
+double KeyValue::number() const {
+  if (has_number_) {
+    if (!std::isfinite(number_)) fail("not a number: '" + text_ + "'");
+    return number_;
+  }
+  const auto v = parse_number(text_);
+  if (!v) fail("not a number: '" + escaped_excerpt(text_) + "'");
   return *v;
 }
 
+double KeyValue::number_in(double lo, double hi) const {
+  const double v = number();
+  if (!(v >= lo && v <= hi)) fail("must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " + format_number(v));
+  return v;
+}
+
+double KeyValue::positive_upto(double hi) const {
+  const double v = number();
+  if (!(v > 0)) fail("must be > 0");
+  if (v > hi) fail("must be at most " + format_number(hi) + ", got " + format_number(v));
+  return v;
+}
+
+long long KeyValue::integer(long long lo, long long hi) const {
+  std::optional<long long> v;
+  if (has_number_) {
+    constexpr double kExact = 9007199254740992.0;  // 2^53: every whole double below it is exact
+    if (number_ == std::floor(number_) && std::abs(number_) < kExact) v = static_cast<long long>(number_);
+  } else {
+    v = parse_integer(text_);
+  }
+  if (!v || *v < lo || *v > hi)
+    fail("must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + escaped_excerpt(text_) + "'");
+  return *v;
+}
+
+const std::string& KeyValue::string() const {
+  if (text_.empty()) fail("empty value");
+  return text_;
+}
+
+std::string KeyValue::choice(const std::vector<std::string>& allowed) const {
+  const std::string& v = string();
+  for (const auto& a : allowed)
+    if (v == a) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  fail("'" + escaped_excerpt(v) + "' is not one of: " + list);
+}
+
+bool KeyValue::boolean() const {
+  const std::string& v = string();
+  if (v == "true" || v == "on" || v == "yes" || v == "1") return true;
+  if (v == "false" || v == "off" || v == "no" || v == "0") return false;
+  fail("'" + v + "' is not a boolean (true/false)");
+}
+
+std::vector<std::string> KeyValue::list() const {
+  const std::vector<std::string> items = split_list(string());
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (items[i].empty())
+      fail(i == 0 ? "the list starts with a comma" : i + 1 == items.size() ? "the list ends with a comma" : "two commas in a row (an empty item)");
+  if (items.empty()) fail("empty list");
+  return items;
+}
+
+std::vector<double> KeyValue::numbers() const {
+  std::vector<double> out;
+  for (const std::string& item : split_list(string())) {
+    const auto v = parse_number(item);
+    if (!v) fail("not a number: '" + escaped_excerpt(item) + "'");
+    out.push_back(*v);
+  }
+  return out;
+}
+
+// ---- the reader: the typed reads of KeyValue on the document's entries -------------------------
+
+double IniReader::number(const std::string& key) { return value(key).number(); }
+double IniReader::number_or(const std::string& key, double fallback) { return has(key) ? number(key) : fallback; }
+double IniReader::number_in(const std::string& key, double lo, double hi) { return value(key).number_in(lo, hi); }
+double IniReader::number_in_or(const std::string& key, double lo, double hi, double fallback) {
+  return has(key) ? number_in(key, lo, hi) : fallback;
+}
+long long IniReader::integer(const std::string& key, long long lo, long long hi) { return value(key).integer(lo, hi); }
 long long IniReader::integer_or(const std::string& key, long long lo, long long hi, long long fallback) {
   return has(key) ? integer(key, lo, hi) : fallback;
 }
-
-std::string IniReader::string(const std::string& key) {
-  const IniEntry& e = require(key);
-  if (e.value.empty()) throw InputError(e.origin, e.line, key, "empty value");
-  return e.value;
-}
-
-std::string IniReader::string_or(const std::string& key, const std::string& fallback) {
-  return has(key) ? string(key) : fallback;
-}
+std::string IniReader::string(const std::string& key) { return value(key).string(); }
+std::string IniReader::string_or(const std::string& key, const std::string& fallback) { return has(key) ? string(key) : fallback; }
 
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> out;
@@ -292,54 +354,20 @@ std::vector<std::string> split_list(const std::string& text) {
 }
 
 double IniReader::positive_upto_or(const std::string& key, double hi, double fallback) {
-  const double v = number_or(key, fallback);
-  if (!(v > 0)) fail(key, "must be > 0");
-  if (v > hi) fail(key, "must be at most " + format_number(hi) + ", got " + format_number(v));
-  return v;
+  if (has(key)) return value(key).positive_upto(hi);
+  // A default outside the range is the program's error, stated as the key's.
+  if (!(fallback > 0)) fail(key, "must be > 0");
+  if (fallback > hi) fail(key, "must be at most " + format_number(hi) + ", got " + format_number(fallback));
+  return fallback;
 }
-
-bool IniReader::boolean_or(const std::string& key, bool fallback) {
-  if (!has(key)) return fallback;
-  const std::string v = string(key);
-  if (v == "true" || v == "on" || v == "yes" || v == "1") return true;
-  if (v == "false" || v == "off" || v == "no" || v == "0") return false;
-  fail(key, "'" + v + "' is not a boolean (true/false)");
-}
-
-std::vector<double> IniReader::numbers(const std::string& key) {
-  std::vector<double> out;
-  for (const std::string& item : split_list(string(key))) {
-    const auto v = parse_number(item);
-    if (!v) fail(key, "not a number: '" + escaped_excerpt(item) + "'");
-    out.push_back(*v);
-  }
-  return out;
-}
-
-std::vector<std::string> IniReader::list(const std::string& key) {
-  const std::vector<std::string> items = split_list(string(key));
-  for (std::size_t i = 0; i < items.size(); ++i)
-    if (items[i].empty())
-      fail(key, i == 0 ? "the list starts with a comma" : i + 1 == items.size() ? "the list ends with a comma" : "two commas in a row (an empty item)");
-  if (items.empty()) fail(key, "empty list");
-  return items;
-}
-
+bool IniReader::boolean_or(const std::string& key, bool fallback) { return has(key) ? value(key).boolean() : fallback; }
+std::vector<double> IniReader::numbers(const std::string& key) { return value(key).numbers(); }
+std::vector<std::string> IniReader::list(const std::string& key) { return value(key).list(); }
 std::vector<std::string> IniReader::list_or(const std::string& key, const std::vector<std::string>& fallback) {
   return has(key) ? list(key) : fallback;
 }
-
-std::string IniReader::choice(const std::string& key, const std::vector<std::string>& allowed) {
-  const std::string v = string(key);
-  for (const auto& a : allowed)
-    if (v == a) return v;
-  std::string list;
-  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-  fail(key, "'" + escaped_excerpt(v) + "' is not one of: " + list);
-}
-
-std::string IniReader::choice_or(const std::string& key, const std::vector<std::string>& allowed,
-                                 const std::string& fallback) {
+std::string IniReader::choice(const std::string& key, const std::vector<std::string>& allowed) { return value(key).choice(allowed); }
+std::string IniReader::choice_or(const std::string& key, const std::vector<std::string>& allowed, const std::string& fallback) {
   return has(key) ? choice(key, allowed) : fallback;
 }
 

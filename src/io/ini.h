@@ -59,6 +59,44 @@ std::pair<std::string, std::string> split_assignment(const std::string& kv);
 /// effective text is read back), so that the stored text always parses to what was run.
 void check_assignment(const std::string& key, const std::string& value, const std::string& origin, int line);
 
+/// One key's value, read with the checks every reader applies: from an entry of a file (its text,
+/// with the file and line its messages name), or a number or word a program gives (a campaign's
+/// drawn value: no text is parsed). IniReader's typed reads are these, on the file's entries.
+class KeyValue {
+ public:
+  explicit KeyValue(const IniEntry& e);
+  KeyValue(std::string key, double number);     ///< a drawn number; its text, for messages, is %.17g
+  KeyValue(std::string key, std::string word);  ///< a drawn word (a choice of words)
+  const std::string& key() const { return key_; }
+  const std::string& text() const { return text_; }
+
+  double number() const;
+  /// A finite number in [lo, hi].
+  double number_in(double lo, double hi) const;
+  /// In (0, hi]: "must be > 0", "must be at most hi, got v".
+  double positive_upto(double hi) const;
+  /// A whole number in [lo, hi] (see parse_integer).
+  long long integer(long long lo, long long hi) const;
+  /// The text, which must not be empty.
+  const std::string& string() const;
+  /// One of the listed words.
+  std::string choice(const std::vector<std::string>& allowed) const;
+  /// true/on/yes/1 or false/off/no/0.
+  bool boolean() const;
+  /// A comma-separated list without empty items (split_list).
+  std::vector<std::string> list() const;
+  /// A comma-separated list of finite numbers.
+  std::vector<double> numbers() const;
+  /// Throws InputError at the value's file, line and key.
+  [[noreturn]] void fail(const std::string& message) const;
+
+ private:
+  std::string key_, text_, origin_;
+  int line_ = 0;
+  bool has_number_ = false;
+  double number_ = 0;
+};
+
 /// Typed, checked access to an IniDoc. Every key read is marked used; finish() rejects the rest.
 class IniReader {
  public:
@@ -100,6 +138,8 @@ class IniReader {
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
   /// Throws for the first key present in the document and never read.
   void finish() const;
+  /// The value of a key that is present (marked used), for the checks of KeyValue.
+  KeyValue value(const std::string& key);
 
  private:
   const IniEntry& require(const std::string& key);

@@ -133,6 +133,14 @@ std::optional<std::string> aircraft_key_units(const std::string& key) {
 
 model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache,
                                     std::set<std::string>* asked) {
+  const KprimeLookup kprime = [cache](const std::string& path, model::IcingSet set) {
+    return cache ? cache->kprime(path, set) : read_icing_kprime(path, set);
+  };
+  return read_aircraft(doc, base_dir, kprime, asked);
+}
+
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, const KprimeLookup& kprime,
+                                    std::set<std::string>* asked) {
   IniReader r(doc);
   model::AircraftParams p;
   p.name = r.string("aircraft.name");
@@ -201,7 +209,7 @@ model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_d
     else if (fs::is_regular_file(shipped, ec)) csv_path = shipped.string();
     else r.fail("icing.kprime_file", "file not found (looked in " + local.string() + " and " + shipped.string() + ")");
   }
-  p.icing_kprime = cache ? cache->kprime(csv_path, p.icing_set) : read_icing_kprime(csv_path, p.icing_set);
+  p.icing_kprime = kprime(csv_path, p.icing_set);
   p.icing_kprime_path = csv_path;
   r.finish();
   if (asked) *asked = r.asked();

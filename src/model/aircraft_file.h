@@ -1,5 +1,6 @@
 #pragma once
 // Aircraft parameter files (INI): reading, validation, and the icing k' table.
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -37,6 +38,10 @@ model::AircraftParams load_aircraft(const std::string& name_or_path, const Overr
 /// Reads a parsed aircraft document; icing CSV paths resolve against base_dir, then the data folder.
 /// `asked`, if given, receives every key the reader asked for.
 model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, SourceCache* cache = nullptr,
+                                    std::set<std::string>* asked = nullptr);
+/// The same with the k' tables given by `kprime` (csv path, set): a draft's, loaded once.
+using KprimeLookup = std::function<model::AeroCoeffs(const std::string& csv_path, model::IcingSet set)>;
+model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_dir, const KprimeLookup& kprime,
                                     std::set<std::string>* asked = nullptr);
 
 /// The units of an aircraft-file key ("aircraft.mass" -> "kg", "aero.C_m_q" -> "1"), from the

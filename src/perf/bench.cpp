@@ -209,10 +209,10 @@ BenchReport run_bench(const BenchOptions& o) {
   ro.quiet = true;
   ro.force = true;
   ro.out = (std::filesystem::temp_directory_path() / ("ftcmc-bench-" + std::to_string(::getpid()) + ".h5")).string();
-  const campaign::RunnerReport a = campaign::run_campaign(c, ro, cache);
+  const campaign::RunnerReport a = campaign::run_campaign(c, ro);
   std::filesystem::remove(ro.out);
   ro.write_output = false;
-  const campaign::RunnerReport b = campaign::run_campaign(c, ro, cache);
+  const campaign::RunnerReport b = campaign::run_campaign(c, ro);
   r.campaign_sims = a.simulations_done;
   r.campaign_s = a.wall_s;
   r.campaign_no_output_s = b.wall_s;

@@ -80,8 +80,7 @@ int margin_index(const std::string& name) {
   return i;
 }
 
-Evaluator::Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o, model::SourceCache& cache)
-    : c_(c), o_(o), cache_(cache), session_(c, o.session, cache) {
+Evaluator::Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o) : c_(c), o_(o), session_(c, o.session) {
   budget_ = static_cast<std::uint64_t>(o.session.range.end);
   written_.assign(static_cast<std::size_t>(budget_), false);
   if (session_.resuming()) {
@@ -119,16 +118,16 @@ std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const st
       todo.push_back(i);
     }
   }
-  const int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = campaign::worker_threads(o_.threads);
   const auto& ret = c_.output.retention;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (std::size_t t = 0; t < todo.size(); ++t) {
     const std::size_t i = todo[t];
     const std::uint64_t id = first_id + i;
-    const std::function<bool(std::int32_t)> retain = [&](std::int32_t st) {
-      return ret.keep(static_cast<long>(id), sim::is_failure(static_cast<sim::RunStatus>(st)));
-    };
-    out[i] = campaign::simulate_point(c_, u[i], id, 0, cache_, ret.any(), nullptr, false, &retain);
+    campaign::RunRequest req{id, 0};
+    req.keep_history = ret.may_keep(static_cast<long>(id));
+    req.retain = [&ret, id](std::int32_t st) { return ret.keep(static_cast<long>(id), sim::is_failure(static_cast<sim::RunStatus>(st))); };
+    out[i] = campaign::simulate_point(c_, u[i], req);
     out[i].extra.assign(extra, 0.0);
     for (std::size_t k = 0; k < d; ++k) out[i].extra[k] = u[i][k];
   }

@@ -53,7 +53,7 @@ EvaluatorOptions evaluator_options(const SearchCommon& o, const char* tool, long
 
 class Evaluator {
  public:
-  Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o, model::SourceCache& cache);
+  Evaluator(const campaign::CampaignSpec& c, const EvaluatorOptions& o);
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
@@ -80,7 +80,6 @@ class Evaluator {
  private:
   const campaign::CampaignSpec& c_;
   EvaluatorOptions o_;
-  model::SourceCache& cache_;
   campaign::OutputSession session_;
   std::unordered_map<std::uint64_t, campaign::RunRecord> journaled_;  // by id: the journal's at the start, not yet reused
   std::vector<bool> written_;                                         // by id (one bit each): in the journal

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "campaign/design.h"
+#include "campaign/runner.h"
 #include "search/evaluator.h"
 #include "solvers/nlopt_minimize.h"
 #include "util/error.h"
@@ -71,7 +72,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   const EvaluatorOptions eo = evaluator_options(o, "falsify", o.budget, margin);
   // Signals are caught before the journal exists: a signal that finds the journal finds the handler.
   const campaign::StopSignals signals;
-  Evaluator ev(c, eo, cache);
+  Evaluator ev(c, eo);
 
   FalsifyResult res;
   res.method = falsify_method_name(o.method);
@@ -128,7 +129,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
     for (std::size_t j = 0; j < d; ++j) u[j] = box[j].fixed ? box[j].lower : box[j].lower + unit[j] * (box[j].upper - box[j].lower);
     return u;
   };
-  const int threads_batch = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads_batch = campaign::worker_threads(o.threads);
 
   // Uniform draws for the rest of the budget, in batches of the thread count (the draws do not depend
   // on the batching): random search, and what the lhs-* methods go on with when no key is continuous.

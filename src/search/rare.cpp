@@ -80,7 +80,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   const EvaluatorOptions eo = evaluator_options(o, "rare", budget, margin);
   // Signals are caught before the journal exists: a signal that finds the journal finds the handler.
   const campaign::StopSignals signals;
-  Evaluator ev(c, eo, cache);
+  Evaluator ev(c, eo);
 
   RareResult res;
   res.variant = o.variant;

@@ -1,12 +1,11 @@
 #include "sim/scenario_file.h"
 
 #include <cmath>
-#include <complex>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <string_view>
-#include <sstream>
 
 #include "control/settings.h"
 #include "io/paths.h"
@@ -17,208 +16,564 @@ namespace ftcmc::sim {
 
 using namespace io;  // the generic adapters: INI, HDF5, paths
 
+/// What a draft was read from, parsed once and shared by every copy: the file's entries (for the
+/// messages of the checks), the aircraft file's entries and the scenario's overrides of them, the
+/// k' tables of every set of its table, and the entries of the laws' settings.
+struct ScenarioSources {
+  IniDoc doc;
+  std::string aircraft_path, aircraft_dir;
+  IniDoc aircraft_doc;                       // the aircraft file with the scenario's aircraft.* applied
+  std::vector<IniEntry> aircraft_overrides;  // those entries of the scenario, for its messages
+  std::map<std::pair<std::string, int>, model::AeroCoeffs> kprime;
+  IniDoc law_doc;  // the entries of no scenario or aircraft key: the laws' settings
+  model::AircraftParams aircraft;            // as read, k' not scaled
+  std::map<std::string, control::LawSetup> laws;  // configured at the control period laws_dt_s
+  double laws_dt_s = 0;
+};
+
 namespace {
 
 using units::kRadPerDeg;
 constexpr double kMaxDuration = 1e7;  // [s], 116 days: past any flight, and control steps stay in range
 
-// Typed reads on top of IniReader, with the checks scenario values need.
-class Reader {
- public:
-  Reader(const IniDoc& doc, double duration) : r_(doc), duration_(duration) {}
-  IniReader& raw() { return r_; }
+// ---- the key table -----------------------------------------------------------------------------
 
-  double num(const std::string& key, double fallback) { return r_.number_or(key, fallback); }
-  double positive(const std::string& key, double fallback) {
-    const double v = num(key, fallback);
-    if (!(v > 0)) r_.fail(key, "must be > 0");
-    return v;
-  }
-  /// In [lo, hi]; the bounds keep physically meaningless values (1e308 kg) out of the run.
-  double in(const std::string& key, double lo, double hi, double fallback) { return r_.number_in_or(key, lo, hi, fallback); }
-  /// In (0, hi].
-  double positive_upto(const std::string& key, double hi, double fallback) { return r_.positive_upto_or(key, hi, fallback); }
-  /// A time within the run: 0 <= t <= duration.
-  double onset(const std::string& key, double fallback) {
-    const double v = num(key, fallback);
-    if (v < 0) r_.fail(key, "onset must be >= 0");
-    if (r_.has(key) && v > duration_) r_.fail(key, "onset " + format_number(v) + " s is after the end of the run (" + format_number(duration_) + " s)");
-    return v;
-  }
-  faults::Window window(const std::string& prefix) {
-    faults::Window w;
-    w.onset_s = onset(prefix + "onset", 0.0);
-    w.end_s = in(prefix + "end", 0, kMaxDuration, faults::kNever);
-    if (!(w.end_s > w.onset_s)) r_.fail(prefix + "end", "end must be after onset");
-    return w;
-  }
-  bool boolean(const std::string& key, bool fallback) { return r_.boolean_or(key, fallback); }
-  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& fallback, double scale = 1.0) {
-    return control::vec3_or(r_, key, fallback, scale);
-  }
-  std::string choice(const std::string& key, const std::vector<std::string>& allowed, const std::string& fallback) {
-    return r_.choice_or(key, allowed, fallback);
-  }
+// The words '*' stands for.
+const std::vector<std::string> kSurfaces = {"elevator", "aileron", "rudder"};
+const std::vector<std::string> kGyros = {"gyro_p", "gyro_q", "gyro_r"};
 
-  /// "t:value, t:value, doublet(t0, amplitude, width)" in degrees -> a step schedule in radians.
-  control::Schedule schedule(const std::string& key) {
-    control::Schedule s;
-    if (!r_.has(key)) return s;
-    for (const std::string& item : r_.list(key)) {
-      if (item.rfind("doublet(", 0) == 0 && item.back() == ')') {
-        const auto args = io::split_list(item.substr(8, item.size() - 9));
-        if (args.size() != 3) r_.fail(key, "doublet(t0, amplitude, width) takes three numbers");
-        double a[3];
-        for (int i = 0; i < 3; ++i) {
-          const auto v = parse_number(args[i]);
-          if (!v) r_.fail(key, "not a number in doublet: '" + args[i] + "'");
-          a[i] = *v;
-        }
-        if (!(a[2] > 0)) r_.fail(key, "doublet width must be > 0");
-        if (!(a[0] >= 0 && a[0] <= kMaxDuration) || std::abs(a[1]) > 360) r_.fail(key, "doublet time must be in [0, 1e7] s and its amplitude within +/-360 deg");
-        s.points.push_back({a[0], a[1] * kRadPerDeg});
-        s.points.push_back({a[0] + a[2], -a[1] * kRadPerDeg});
-        s.points.push_back({a[0] + 2 * a[2], 0.0});
-        continue;
+using Apply = void (*)(ScenarioDraft& d, const KeyValue& v, int word);
+struct KeyDef {
+  const char* pattern;
+  const std::vector<std::string>* words;
+  const char* units;
+  KeyKind kind;
+  Apply apply;
+};
+
+constexpr KeyKind S = KeyKind::Structural, P = KeyKind::Parametric;
+
+// A time within the run (the run length is checked in finalize), and a window's end.
+double onset(const KeyValue& v) {
+  const double t = v.number();
+  if (t < 0) v.fail("onset must be >= 0");
+  return t;
+}
+double end(const KeyValue& v) { return v.number_in(0, kMaxDuration); }
+double deg(const KeyValue& v, double lo, double hi) { return v.number_in(lo, hi) * kRadPerDeg; }
+double positive_deg(const KeyValue& v, double hi) { return v.positive_upto(hi) * kRadPerDeg; }
+
+faults::BiasShape bias_shape(const std::string& s) {
+  return s == "constant" ? faults::BiasShape::Constant
+       : s == "ramp"     ? faults::BiasShape::Ramp
+       : s == "sine"     ? faults::BiasShape::Sine
+                         : faults::BiasShape::None;
+}
+
+/// "t:value, t:value, doublet(t0, amplitude, width)" in degrees -> a step schedule in radians.
+control::Schedule schedule(const KeyValue& v) {
+  control::Schedule s;
+  for (const std::string& item : v.list()) {
+    if (item.rfind("doublet(", 0) == 0 && item.back() == ')') {
+      const auto args = io::split_list(item.substr(8, item.size() - 9));
+      if (args.size() != 3) v.fail("doublet(t0, amplitude, width) takes three numbers");
+      double a[3];
+      for (int i = 0; i < 3; ++i) {
+        const auto x = parse_number(args[i]);
+        if (!x) v.fail("not a number in doublet: '" + args[i] + "'");
+        a[i] = *x;
       }
-      const auto colon = item.find(':');
-      if (colon == std::string::npos) r_.fail(key, "expected 'time:value' or doublet(t0, amplitude, width), got '" + item + "'");
-      const auto t = parse_number(item.substr(0, colon));
-      const auto v = parse_number(item.substr(colon + 1));
-      if (!t || !v) r_.fail(key, "not a number in '" + item + "'");
-      if (*t < 0) r_.fail(key, "time " + item.substr(0, colon) + " is negative");
-      if (*t > kMaxDuration || std::abs(*v) > 360) r_.fail(key, "'" + item + "': time at most 1e7 s, offset within +/-360 deg");
-      s.points.push_back({*t, *v * kRadPerDeg});
+      if (!(a[2] > 0)) v.fail("doublet width must be > 0");
+      if (!(a[0] >= 0 && a[0] <= kMaxDuration) || std::abs(a[1]) > 360) v.fail("doublet time must be in [0, 1e7] s and its amplitude within +/-360 deg");
+      s.points.push_back({a[0], a[1] * kRadPerDeg});
+      s.points.push_back({a[0] + a[2], -a[1] * kRadPerDeg});
+      s.points.push_back({a[0] + 2 * a[2], 0.0});
+      continue;
     }
-    for (std::size_t i = 1; i < s.points.size(); ++i)
-      if (!(s.points[i].first > s.points[i - 1].first)) r_.fail(key, "times must increase");
-    return s;
+    const auto colon = item.find(':');
+    if (colon == std::string::npos) v.fail("expected 'time:value' or doublet(t0, amplitude, width), got '" + item + "'");
+    const auto t = parse_number(item.substr(0, colon));
+    const auto x = parse_number(item.substr(colon + 1));
+    if (!t || !x) v.fail("not a number in '" + item + "'");
+    if (*t < 0) v.fail("time " + item.substr(0, colon) + " is negative");
+    if (*t > kMaxDuration || std::abs(*x) > 360) v.fail("'" + item + "': time at most 1e7 s, offset within +/-360 deg");
+    s.points.push_back({*t, *x * kRadPerDeg});
   }
-  void finish() { r_.finish(); }
-
- private:
-  IniReader r_;
-  double duration_;
-};
-
-void read_surface(Reader& R, const std::string& name, faults::SurfaceFault& f) {
-  const std::string p = "faults." + name + ".";
-  f.loe = R.in(p + "loe", 0, 1, 0.0);
-  if (f.loe < 0 || f.loe >= 1) R.raw().fail(p + "loe", "loss of effectiveness gamma must be in [0, 1)");
-  f.loe_window = R.window(p + "loe_");
-  const std::string shape = R.choice(p + "bias", {"none", "constant", "ramp", "sine"}, "none");
-  f.bias_shape = shape == "constant" ? faults::BiasShape::Constant
-               : shape == "ramp"     ? faults::BiasShape::Ramp
-               : shape == "sine"     ? faults::BiasShape::Sine
-                                     : faults::BiasShape::None;
-  f.bias_rad = R.in(p + "bias_deg", -180, 180, 0.0) * kRadPerDeg;
-  f.bias_rate_rad_s = R.in(p + "bias_rate_deg_s", -1e4, 1e4, 0.0) * kRadPerDeg;
-  f.bias_freq_hz = R.in(p + "bias_freq_hz", 0, 1e4, 0.0);
-  if (f.bias_shape == faults::BiasShape::Sine && !(f.bias_freq_hz > 0)) R.raw().fail(p + "bias_freq_hz", "a sine bias needs a frequency > 0");
-  f.bias_window = R.window(p + "bias_");
-  f.stuck = R.raw().has(p + "stuck_onset");
-  f.stuck_window = R.window(p + "stuck_");
-  f.hardover = R.raw().has(p + "hardover_deg");
-  f.hardover_rad = R.in(p + "hardover_deg", -180, 180, 0.0) * kRadPerDeg;
-  f.hardover_window = R.window(p + "hardover_");
+  for (std::size_t i = 1; i < s.points.size(); ++i)
+    if (!(s.points[i].first > s.points[i - 1].first)) v.fail("times must increase");
+  return s;
 }
 
-void read_gyro(Reader& R, const std::string& axis, faults::GyroAxisFault& g) {
-  const std::string p = "faults.gyro_" + axis + ".";
-  g.bias_rad_s = R.in(p + "bias_deg_s", -1e4, 1e4, 0.0) * kRadPerDeg;
-  g.bias_window = R.window(p + "bias_");
-  g.drift_rate_rad_s2 = R.in(p + "drift_deg_s2", -1e4, 1e4, 0.0) * kRadPerDeg;
-  g.drift_cap_rad_s = R.in(p + "drift_cap_deg_s", 0, 1e4, 0.0) * kRadPerDeg;
-  g.drift_window = R.window(p + "drift_");
-  g.noise_multiplier = R.in(p + "noise_multiplier", 0, 1e6, 1.0);
-  g.noise_window = R.window(p + "noise_");
+Eigen::Vector3d vec3(const KeyValue& v, double scale) {
+  const std::vector<double> x = v.numbers();
+  if (x.size() == 1) return Eigen::Vector3d::Constant(x[0] * scale);
+  if (x.size() != 3) v.fail("expected one number or three comma-separated numbers");
+  return Eigen::Vector3d(x[0] * scale, x[1] * scale, x[2] * scale);
+}
+
+// An entry: its pattern, the words '*' stands for, its units, its kind, and the statements that apply
+// a value v (of word w) to the draft d.
+#define KEY(pattern, words, units, kind, ...) \
+  KeyDef {                                                                             \
+    pattern, words, units, kind, [](ScenarioDraft & d, const KeyValue& v, int w) {     \
+      (void)d, (void)w;                                                                \
+      __VA_ARGS__;                                                                     \
+    }                                                                                  \
+  }
+
+// Every scenario key, in the order of docs/scenario-file.md. A key's value is applied here and only
+// here, whether it comes from a file or a campaign's draw; what depends on other keys is checked in
+// finalize_scenario.
+const std::vector<KeyDef>& key_defs() {
+  static const std::vector<KeyDef> defs = {
+      KEY("scenario.name", nullptr, "", P, (void)v.string()),
+      KEY("scenario.description", nullptr, "", P, (void)v.string()),
+      KEY("trim.airspeed", nullptr, "m/s", P, d.s.trim.Va = v.positive_upto(1000.0)),
+      KEY("trim.altitude", nullptr, "m", P, d.s.trim.altitude_m = v.number_in(-1e3, 1e5)),
+      KEY("trim.gamma", nullptr, "rad", P, d.s.trim.gamma = v.number_in(-1.2, 1.2)),
+      KEY("simulation.duration", nullptr, "s", S, {
+        const double t = v.number();
+        if (!(t > 0 && t <= kMaxDuration)) v.fail("must be in (0, " + format_number(kMaxDuration) + "] s");
+        d.s.duration_s = t;
+      }),
+      KEY("simulation.control_rate", nullptr, "Hz", S, d.s.control_rate_hz = v.positive_upto(1e5)),
+      KEY("simulation.plant_steps", nullptr, "1", S, d.s.plant_steps_per_period = static_cast<int>(v.integer(1, 1000))),
+      KEY("simulation.integrator", nullptr, "", S,
+          d.s.integrator = sim::parse_integrator(v.choice({"rk4", "arkode", "arkode-adaptive", "cvode"}))),
+      KEY("simulation.log_rate", nullptr, "Hz", S, {
+        const double r = v.number();
+        if (!(r > 0)) v.fail("must be > 0");
+        d.s.log_rate_hz = r;
+        d.log_rate_set = true;
+      }),
+      KEY("simulation.log", nullptr, "", S, {
+        const std::string m = v.choice({"full", "bounded", "none"});
+        d.s.log_mode = m == "bounded" ? sim::LogMode::Bounded : m == "none" ? sim::LogMode::None : sim::LogMode::Full;
+      }),
+      KEY("simulation.log_max_samples", nullptr, "1", S, {
+        d.s.log_max_samples = static_cast<long>(v.integer(2, 10000000));
+        d.log_max_samples_set = true;
+      }),
+      KEY("reference.roll_deg", nullptr, "deg", P, d.s.reference.roll = schedule(v)),
+      KEY("reference.pitch_deg", nullptr, "deg", P, d.s.reference.pitch = schedule(v)),
+      KEY("reference.yaw_deg", nullptr, "deg", P, d.s.reference.yaw = schedule(v)),
+      KEY("reference.yaw", nullptr, "", P, d.s.reference.yaw_coordinated = v.choice({"coordinated", "schedule"}) == "coordinated"),
+      KEY("reference.smoothing", nullptr, "", P,
+          d.s.reference.smoothing = v.choice({"prefilter", "none"}) == "prefilter" ? control::Smoothing::Prefilter : control::Smoothing::None),
+      KEY("reference.prefilter_wn", nullptr, "rad/s", P, d.s.reference.prefilter_wn = v.positive_upto(1e3)),
+      KEY("reference.prefilter_zeta", nullptr, "1", P, d.s.reference.prefilter_zeta = v.positive_upto(100)),
+      // Surface faults.
+      KEY("faults.*.loe", &kSurfaces, "1", P, {
+        const double x = v.number_in(0, 1);
+        if (x < 0 || x >= 1) v.fail("loss of effectiveness gamma must be in [0, 1)");
+        d.s.faults.surface[w].loe = x;
+      }),
+      KEY("faults.*.loe_onset", &kSurfaces, "s", P, d.s.faults.surface[w].loe_window.onset_s = onset(v)),
+      KEY("faults.*.loe_end", &kSurfaces, "s", P, d.s.faults.surface[w].loe_window.end_s = end(v)),
+      KEY("faults.*.bias", &kSurfaces, "", P, d.s.faults.surface[w].bias_shape = bias_shape(v.choice({"none", "constant", "ramp", "sine"}))),
+      KEY("faults.*.bias_deg", &kSurfaces, "deg", P, d.s.faults.surface[w].bias_rad = deg(v, -180, 180)),
+      KEY("faults.*.bias_rate_deg_s", &kSurfaces, "deg/s", P, d.s.faults.surface[w].bias_rate_rad_s = deg(v, -1e4, 1e4)),
+      KEY("faults.*.bias_freq_hz", &kSurfaces, "Hz", P, d.s.faults.surface[w].bias_freq_hz = v.number_in(0, 1e4)),
+      KEY("faults.*.bias_onset", &kSurfaces, "s", P, d.s.faults.surface[w].bias_window.onset_s = onset(v)),
+      KEY("faults.*.bias_end", &kSurfaces, "s", P, d.s.faults.surface[w].bias_window.end_s = end(v)),
+      KEY("faults.*.stuck_onset", &kSurfaces, "s", P, {
+        d.s.faults.surface[w].stuck_window.onset_s = onset(v);
+        d.s.faults.surface[w].stuck = true;  // a stuck fault is one whose onset is written
+      }),
+      KEY("faults.*.stuck_end", &kSurfaces, "s", P, d.s.faults.surface[w].stuck_window.end_s = end(v)),
+      KEY("faults.*.hardover_deg", &kSurfaces, "deg", P, {
+        d.s.faults.surface[w].hardover_rad = deg(v, -180, 180);
+        d.s.faults.surface[w].hardover = true;  // a hard-over is one whose deflection is written
+      }),
+      KEY("faults.*.hardover_onset", &kSurfaces, "s", P, d.s.faults.surface[w].hardover_window.onset_s = onset(v)),
+      KEY("faults.*.hardover_end", &kSurfaces, "s", P, d.s.faults.surface[w].hardover_window.end_s = end(v)),
+      KEY("faults.throttle.loe", nullptr, "1", P, {
+        const double x = v.number_in(0, 1);
+        if (x < 0 || x >= 1) v.fail("must be in [0, 1)");
+        d.s.faults.throttle_loe = x;
+      }),
+      KEY("faults.throttle.onset", nullptr, "s", P, d.s.faults.throttle_window.onset_s = onset(v)),
+      KEY("faults.throttle.end", nullptr, "s", P, d.s.faults.throttle_window.end_s = end(v)),
+      // Gyro faults.
+      KEY("faults.*.bias_deg_s", &kGyros, "deg/s", P, d.s.faults.gyro[w].bias_rad_s = deg(v, -1e4, 1e4)),
+      KEY("faults.*.bias_onset", &kGyros, "s", P, d.s.faults.gyro[w].bias_window.onset_s = onset(v)),
+      KEY("faults.*.bias_end", &kGyros, "s", P, d.s.faults.gyro[w].bias_window.end_s = end(v)),
+      KEY("faults.*.drift_deg_s2", &kGyros, "deg/s^2", P, d.s.faults.gyro[w].drift_rate_rad_s2 = deg(v, -1e4, 1e4)),
+      KEY("faults.*.drift_cap_deg_s", &kGyros, "deg/s", P, d.s.faults.gyro[w].drift_cap_rad_s = deg(v, 0, 1e4)),
+      KEY("faults.*.drift_onset", &kGyros, "s", P, d.s.faults.gyro[w].drift_window.onset_s = onset(v)),
+      KEY("faults.*.drift_end", &kGyros, "s", P, d.s.faults.gyro[w].drift_window.end_s = end(v)),
+      KEY("faults.*.noise_multiplier", &kGyros, "1", P, d.s.faults.gyro[w].noise_multiplier = v.number_in(0, 1e6)),
+      KEY("faults.*.noise_onset", &kGyros, "s", P, d.s.faults.gyro[w].noise_window.onset_s = onset(v)),
+      KEY("faults.*.noise_end", &kGyros, "s", P, d.s.faults.gyro[w].noise_window.end_s = end(v)),
+      // The pitot.
+      KEY("faults.pitot.mode", nullptr, "", P, {
+        const std::string m = v.choice({"none", "drain_blocked", "frozen"});
+        d.s.faults.pitot.mode = m == "drain_blocked" ? faults::PitotMode::DrainBlocked
+                              : m == "frozen"        ? faults::PitotMode::Frozen
+                                                     : faults::PitotMode::None;
+      }),
+      KEY("faults.pitot.onset", nullptr, "s", P, {
+        d.s.faults.pitot.onset_s = onset(v);
+        d.pitot_onset_set = true;
+      }),
+      KEY("faults.pitot.tau", nullptr, "s", P, d.s.faults.pitot.tau_s = v.positive_upto(1e6)),
+      // Icing of the airframe.
+      KEY("icing.eta_final", nullptr, "1", P, d.s.icing.eta_final = v.number_in(0, 1)),
+      KEY("icing.onset", nullptr, "s", P, d.s.icing.onset_s = onset(v)),
+      KEY("icing.transient", nullptr, "s", P, d.s.icing.transient_s = v.number_in(0, kMaxDuration)),
+      KEY("icing.kprime_scale", nullptr, "1", P, d.kprime_scale = v.number_in(0, 100)),
+      // Sensors.
+      KEY("sensors.noise", nullptr, "", P, d.s.sensors.noise = v.boolean()),
+      KEY("sensors.gyro_noise_density_deg_s_rthz", nullptr, "deg/s/sqrt(Hz)", P, d.s.sensors.gyro_noise_density_rad_s_rthz = deg(v, 0, 1e3)),
+      KEY("sensors.gyro_bias_deg_s", nullptr, "deg/s", P, {
+        d.s.sensors.gyro_bias_rad_s = vec3(v, kRadPerDeg);
+        if ((d.s.sensors.gyro_bias_rad_s.array().abs() > 1e4 * kRadPerDeg).any()) v.fail("must be within +/-10000 deg/s");
+      }),
+      KEY("sensors.attitude_noise_deg", nullptr, "deg", P, d.s.sensors.attitude_noise_rad = deg(v, 0, 180)),
+      KEY("sensors.pitot_noise_pa", nullptr, "Pa", P, d.s.sensors.pitot_noise_pa = v.number_in(0, 1e5)),
+      KEY("sensors.airdata_noise_deg", nullptr, "deg", P, d.s.sensors.airdata_angle_noise_rad = deg(v, 0, 180)),
+      // The law that flies (its settings are its own: control::ControllerInfo::configure).
+      KEY("controller.variant", nullptr, "", S, {
+        const std::string& name = v.string();
+        const auto& laws = control::controller_registry();
+        if (!laws.find(name)) v.fail("'" + escaped_excerpt(name) + "' is not a registered controller (" + laws.names() + ")");
+        d.s.controller.variant = name;
+      }),
+      // Failure criteria (a campaign's [failure] section lands here too).
+      KEY("failure.attitude_error_deg", nullptr, "deg", P, d.s.failure.attitude_error_rad = positive_deg(v, 180)),
+      KEY("failure.heading_error_deg", nullptr, "deg", P, d.s.failure.heading_error_rad = positive_deg(v, 180)),
+      KEY("failure.bank_deg", nullptr, "deg", P, d.s.failure.bank_rad = positive_deg(v, 180)),
+      KEY("failure.pitch_deg", nullptr, "deg", P, d.s.failure.pitch_rad = positive_deg(v, 90)),
+      KEY("failure.alpha_deg", nullptr, "deg", P, d.s.failure.alpha_max_rad = positive_deg(v, 90)),
+      KEY("failure.airspeed_min", nullptr, "m/s", P, d.s.failure.airspeed_min = v.positive_upto(1000.0)),
+      KEY("failure.airspeed_max", nullptr, "m/s", P, d.s.failure.airspeed_max = v.positive_upto(1000.0)),
+      KEY("failure.altitude_loss", nullptr, "m", P, d.s.failure.altitude_loss_m = v.positive_upto(1e5)),
+      KEY("failure.recovery_band_deg", nullptr, "deg", P, d.s.failure.recovery_band_rad = positive_deg(v, 180)),
+      KEY("failure.wall_time_limit", nullptr, "s", P, d.s.failure.wall_time_limit_s = v.positive_upto(1e6)),
+      // Wind and seeds.
+      KEY("wind.steady_ned", nullptr, "m/s", P, {
+        d.s.wind_NED = vec3(v, 1.0);
+        if ((d.s.wind_NED.array().abs() > 200).any()) v.fail("must be within +/-200 m/s");
+      }),
+      KEY("wind.gusts", nullptr, "", P, d.s.gusts = v.boolean()),
+      KEY("wind.gust_scale", nullptr, "1", P, d.gust_scale = v.number_in(0, 100)),
+      KEY("seeds.seed", nullptr, "1", P, d.s.seed = static_cast<std::uint64_t>(v.integer(0, std::numeric_limits<long long>::max()))),
+      KEY("seeds.run", nullptr, "1", P, d.s.run_index = static_cast<std::uint64_t>(v.integer(0, std::numeric_limits<long long>::max()))),
+  };
+  return defs;
+}
+#undef KEY
+
+// The table entry and word of a scenario key, or nullopt.
+std::optional<std::pair<int, int>> find_key(std::string_view key) {
+  const auto& defs = key_defs();
+  for (std::size_t i = 0; i < defs.size(); ++i) {
+    const std::string_view p = defs[i].pattern;
+    const auto star = p.find('*');
+    if (star == std::string_view::npos) {
+      if (p == key) return std::make_pair(static_cast<int>(i), -1);
+      continue;
+    }
+    const std::string_view head = p.substr(0, star), tail = p.substr(star + 1);
+    if (key.size() <= head.size() + tail.size() || key.substr(0, head.size()) != head || key.substr(key.size() - tail.size()) != tail)
+      continue;
+    const std::string_view word = key.substr(head.size(), key.size() - head.size() - tail.size());
+    for (std::size_t j = 0; j < defs[i].words->size(); ++j)
+      if ((*defs[i].words)[j] == word) return std::make_pair(static_cast<int>(i), static_cast<int>(j));
+  }
+  return std::nullopt;
+}
+
+// An override of the aircraft file: aircraft.mass is [aircraft] mass, aircraft.aero.C_m_q [aero] C_m_q.
+bool is_aircraft_key(const std::string& key) { return key.rfind("aircraft.", 0) == 0 && key != "aircraft.file"; }
+std::string aircraft_doc_key(const std::string& key) {
+  const std::string k = key.substr(9);
+  return k.find('.') == std::string::npos ? "aircraft." + k : k;
+}
+
+// The defaults of the keys that are not written, as the reader has always given them: an angle given
+// in degrees is converted even when it is a default (so that, say, 15 deg is the same double whether
+// written or not).
+ScenarioDraft default_draft() {
+  ScenarioDraft d;
+  Scenario& s = d.s;
+  s.duration_s = 60;
+  s.trim.Va = 25;
+  s.trim.altitude_m = 100;
+  s.trim.gamma = 0;
+  s.control_rate_hz = 200;
+  s.plant_steps_per_period = 1;
+  s.integrator = IntegratorKind::Rk4;
+  s.log_mode = LogMode::Full;
+  s.sensors.gyro_noise_density_rad_s_rthz = s.sensors.gyro_noise_density_rad_s_rthz / kRadPerDeg * kRadPerDeg;
+  s.sensors.attitude_noise_rad = s.sensors.attitude_noise_rad / kRadPerDeg * kRadPerDeg;
+  s.sensors.airdata_angle_noise_rad = s.sensors.airdata_angle_noise_rad / kRadPerDeg * kRadPerDeg;
+  auto& f = s.failure;
+  for (double* a : {&f.attitude_error_rad, &f.heading_error_rad, &f.bank_rad, &f.pitch_rad, &f.alpha_max_rad, &f.recovery_band_rad})
+    *a = *a / kRadPerDeg * kRadPerDeg;
+  s.controller.variant = "ndi_rbf_ndo";
+  s.seed = 1;
+  s.run_index = 0;
+  return d;
+}
+
+// Where the checks of finalize point: the key's entry in the file (or its override), else the file.
+[[noreturn]] void blame(const ScenarioDraft& d, const std::string& key, const std::string& message) {
+  for (const auto* set : {&d.aircraft_set, &d.law_set})
+    for (const auto& e : *set)
+      if (e.key == key) throw InputError(e.origin, e.line, key, message);
+  const IniDoc& doc = d.sources->doc;
+  if (const IniEntry* e = doc.find(key)) throw InputError(e->origin, e->line, key, message);
+  throw InputError(doc.name(), 0, key, message);
+}
+bool written(const ScenarioDraft& d, const std::string& key) { return d.sources->doc.find(key) != nullptr; }
+
+// The aircraft as read from its entries (with a draft's own values of its keys), k' not scaled.
+model::AircraftParams read_draft_aircraft(const ScenarioSources& src, const std::vector<IniEntry>& set) {
+  IniDoc doc = src.aircraft_doc;
+  for (const auto& e : set) doc.set(aircraft_doc_key(e.key), e.value, e.origin, e.line);
+  const model::KprimeLookup kprime = [&src](const std::string& path, model::IcingSet st) {
+    const auto it = src.kprime.find({path, static_cast<int>(st)});
+    if (it == src.kprime.end()) return model::read_icing_kprime(path, st);  // a k' file set by a draw: not dispersed (refused)
+    return it->second;
+  };
+  try {
+    model::AircraftParams a = model::read_aircraft(doc, src.aircraft_dir, kprime);
+    a.source_path = src.aircraft_path;
+    return a;
+  } catch (const InputError& e) {
+    // Name the scenario line of an override that the aircraft file rejects.
+    for (const auto* entries : {&set, &src.aircraft_overrides})
+      for (const auto& en : *entries)
+        if (e.key() == aircraft_doc_key(en.key)) throw InputError(en.origin, en.line, en.key, e.message());
+    throw;
+  }
+}
+
+// Every registered law configured from the laws' entries (with a draft's own values of their keys).
+// Unknown keys are refused here: no scenario, aircraft or law key reads them.
+std::map<std::string, control::LawSetup> configure_laws(const IniDoc& base, const std::vector<IniEntry>& set, double dt_s, bool finish) {
+  IniDoc doc = base;
+  for (const auto& e : set) doc.set(e.key, e.value, e.origin, e.line);
+  IniReader r(doc);
+  std::map<std::string, control::LawSetup> laws;
+  const control::LawEnvironment env{dt_s};
+  for (const auto& law : control::controller_registry().all()) laws[law.name] = law.configure(r, env);
+  if (finish) r.finish();
+  return laws;
 }
 
 }  // namespace
 
-void check_history_size(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value, IniReader& r,
-                        const std::string& rate_key) {
-  const std::size_t channels = sim::closed_loop_channels().size();
-  const double samples = static_cast<double>(sim::history_samples(s));
-  const double bytes = samples * static_cast<double>(channels * bytes_per_value);
-  if (bytes <= static_cast<double>(max_bytes)) return;
-  char b[480];
-  std::snprintf(b, sizeof b,
-                "a %.6g s run logged at %.6g Hz keeps %.4g samples x %zu channels = %.4g MB of history, above the %zu MiB "
-                "limit; lower %s, set simulation.log = bounded (the whole run in simulation.log_max_samples samples) or "
-                "simulation.log = none",
-                s.duration_s, s.log_rate_hz, samples, channels, bytes / 1e6, max_bytes >> 20, rate_key.c_str());
-  r.fail(r.has(rate_key) && !r.has("simulation.duration") ? rate_key : "simulation.duration", b);
-}
+// ---- reading --------------------------------------------------------------------------------------
 
-std::string resolve_scenario(const std::string& name_or_path) {
-  return resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
-}
+ScenarioDraft read_scenario_draft(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache) {
+  ScenarioDraft d = default_draft();
+  auto src = std::make_shared<ScenarioSources>();
+  src->doc = doc;
+  src->law_doc = IniDoc::parse_string("", doc.name());
 
-namespace {
-// The scenario keys and their units: one entry for each key read_scenario reads ('*' stands for one
-// word: a surface, a gyro axis), checked against the reader by tests/sim/test_scenario_file.cpp.
-// "" for words, flags and free text.
-constexpr std::pair<const char*, const char*> kKeyUnits[] = {
-    {"scenario.name", ""}, {"scenario.description", ""}, {"aircraft.file", ""},
-    {"trim.airspeed", "m/s"}, {"trim.altitude", "m"}, {"trim.gamma", "rad"},
-    {"simulation.duration", "s"}, {"simulation.control_rate", "Hz"}, {"simulation.plant_steps", "1"},
-    {"simulation.integrator", ""}, {"simulation.log_rate", "Hz"}, {"simulation.log", ""}, {"simulation.log_max_samples", "1"},
-    {"reference.roll_deg", "deg"}, {"reference.pitch_deg", "deg"}, {"reference.yaw_deg", "deg"}, {"reference.yaw", ""},
-    {"reference.smoothing", ""}, {"reference.prefilter_wn", "rad/s"}, {"reference.prefilter_zeta", "1"},
-    {"faults.*.loe", "1"}, {"faults.*.loe_onset", "s"}, {"faults.*.loe_end", "s"}, {"faults.*.bias", ""},
-    {"faults.*.bias_deg", "deg"}, {"faults.*.bias_rate_deg_s", "deg/s"}, {"faults.*.bias_freq_hz", "Hz"},
-    {"faults.*.bias_onset", "s"}, {"faults.*.bias_end", "s"}, {"faults.*.stuck_onset", "s"}, {"faults.*.stuck_end", "s"},
-    {"faults.*.hardover_deg", "deg"}, {"faults.*.hardover_onset", "s"}, {"faults.*.hardover_end", "s"},
-    {"faults.throttle.loe", "1"}, {"faults.throttle.onset", "s"}, {"faults.throttle.end", "s"},
-    {"faults.*.bias_deg_s", "deg/s"}, {"faults.*.drift_deg_s2", "deg/s^2"}, {"faults.*.drift_cap_deg_s", "deg/s"},
-    {"faults.*.drift_onset", "s"}, {"faults.*.drift_end", "s"}, {"faults.*.noise_multiplier", "1"},
-    {"faults.*.noise_onset", "s"}, {"faults.*.noise_end", "s"},
-    {"faults.pitot.mode", ""}, {"faults.pitot.onset", "s"}, {"faults.pitot.tau", "s"},
-    {"icing.eta_final", "1"}, {"icing.onset", "s"}, {"icing.transient", "s"}, {"icing.kprime_scale", "1"},
-    {"sensors.noise", ""}, {"sensors.gyro_noise_density_deg_s_rthz", "deg/s/sqrt(Hz)"}, {"sensors.gyro_bias_deg_s", "deg/s"},
-    {"sensors.attitude_noise_deg", "deg"}, {"sensors.pitot_noise_pa", "Pa"}, {"sensors.airdata_noise_deg", "deg"},
-    {"controller.variant", ""},
-    {"failure.attitude_error_deg", "deg"}, {"failure.heading_error_deg", "deg"}, {"failure.bank_deg", "deg"},
-    {"failure.pitch_deg", "deg"}, {"failure.alpha_deg", "deg"}, {"failure.airspeed_min", "m/s"},
-    {"failure.airspeed_max", "m/s"}, {"failure.altitude_loss", "m"}, {"failure.recovery_band_deg", "deg"},
-    {"failure.wall_time_limit", "s"},
-    {"wind.steady_ned", "m/s"}, {"wind.gusts", ""}, {"wind.gust_scale", "1"},
-    {"seeds.seed", "1"}, {"seeds.run", "1"},
-};
-
-// Pattern words: '*' matches any one word.
-bool matches(std::string_view pattern, std::string_view key) {
-  for (;;) {
-    const auto pd = pattern.find('.'), kd = key.find('.');
-    const std::string_view pw = pattern.substr(0, pd), kw = key.substr(0, kd);
-    if (pw != "*" && pw != kw) return false;
-    if (pd == std::string_view::npos || kd == std::string_view::npos) return pd == kd;
-    pattern.remove_prefix(pd + 1);
-    key.remove_prefix(kd + 1);
+  // The aircraft file first: it is where the aircraft keys go.
+  const IniEntry* fe = doc.find("aircraft.file");
+  const std::string name = fe ? KeyValue(*fe).string() : "aerosonde";
+  try {
+    const std::string local = base_dir.empty() ? name : base_dir + "/" + name;
+    std::error_code ec;
+    src->aircraft_path = resolve_data_file(std::filesystem::is_regular_file(local, ec) ? local : name, "aircraft", ".ini", "aircraft");
+  } catch (const InputError& e) {
+    if (fe) KeyValue(*fe).fail(e.what());
+    throw InputError(doc.name(), 0, "aircraft.file", e.what());
   }
-}
-}  // namespace
+  src->aircraft_dir = parent_dir(src->aircraft_path);
+  src->aircraft_doc = cache ? cache->aircraft(src->aircraft_path) : IniDoc::parse_file(src->aircraft_path);
 
-std::vector<std::string> scenario_key_patterns() {
-  std::vector<std::string> out;
-  for (const auto& kv : kKeyUnits) out.emplace_back(kv.first);
-  return out;
+  // Every entry: a scenario key is applied, an aircraft key goes to the aircraft, the rest to the laws.
+  for (const IniEntry& e : doc.entries()) {
+    if (e.key == "aircraft.file") continue;
+    if (is_aircraft_key(e.key)) {
+      src->aircraft_overrides.push_back(e);
+      src->aircraft_doc.set(aircraft_doc_key(e.key), e.value, e.origin, e.line);
+      continue;
+    }
+    if (const auto k = find_key(e.key)) {
+      key_defs()[static_cast<std::size_t>(k->first)].apply(d, KeyValue(e), k->second);
+      continue;
+    }
+    src->law_doc.set(e.key, e.value, e.origin, e.line);
+  }
+  const model::KprimeLookup load = [&](const std::string& path, model::IcingSet set) {
+    return cache ? cache->kprime(path, set) : model::read_icing_kprime(path, set);
+  };
+  {
+    // The aircraft as the file and its overrides give it; every k' set of its table loaded once, so
+    // that a draw of aircraft.icing.kprime_set needs no file.
+    ScenarioSources& s = *src;
+    try {
+      s.aircraft = model::read_aircraft(s.aircraft_doc, s.aircraft_dir, load);
+    } catch (const InputError& e) {
+      for (const auto& en : s.aircraft_overrides)
+        if (e.key() == aircraft_doc_key(en.key)) throw InputError(en.origin, en.line, en.key, e.message());
+      throw;
+    }
+    s.aircraft.source_path = s.aircraft_path;
+    for (model::IcingSet set : {model::IcingSet::AllIce, model::IcingSet::WingIce, model::IcingSet::TailIce})
+      s.kprime[{s.aircraft.icing_kprime_path, static_cast<int>(set)}] = load(s.aircraft.icing_kprime_path, set);
+    s.laws_dt_s = 1.0 / d.s.control_rate_hz;
+    s.laws = configure_laws(s.law_doc, {}, s.laws_dt_s, true);
+  }
+  d.sources = std::move(src);
+  return d;
+}
+
+Scenario finalize_scenario(const ScenarioDraft& d) {
+  const ScenarioSources& src = *d.sources;
+  Scenario s = d.s;
+
+  // The run length bounds every onset written; each window ends after it starts.
+  auto check_onset = [&](const char* key, double t) {
+    if (std::isfinite(t) && t > s.duration_s)
+      blame(d, key, "onset " + format_number(t) + " s is after the end of the run (" + format_number(s.duration_s) + " s)");
+  };
+  auto check_window = [&](const std::string& prefix, const faults::Window& w) {
+    check_onset((prefix + "onset").c_str(), w.onset_s);
+    if (!(w.end_s > w.onset_s)) blame(d, prefix + "end", "end must be after onset");
+  };
+  for (int i = 0; i < 3; ++i) {
+    const faults::SurfaceFault& f = s.faults.surface[static_cast<std::size_t>(i)];
+    const std::string p = "faults." + kSurfaces[static_cast<std::size_t>(i)] + ".";
+    check_window(p + "loe_", f.loe_window);
+    if (f.bias_shape == faults::BiasShape::Sine && !(f.bias_freq_hz > 0)) blame(d, p + "bias_freq_hz", "a sine bias needs a frequency > 0");
+    check_window(p + "bias_", f.bias_window);
+    check_window(p + "stuck_", f.stuck_window);
+    check_window(p + "hardover_", f.hardover_window);
+  }
+  check_window("faults.throttle.", s.faults.throttle_window);
+  for (int i = 0; i < 3; ++i) {
+    const faults::GyroAxisFault& g = s.faults.gyro[static_cast<std::size_t>(i)];
+    const std::string p = "faults." + kGyros[static_cast<std::size_t>(i)] + ".";
+    check_window(p + "bias_", g.bias_window);
+    check_window(p + "drift_", g.drift_window);
+    check_window(p + "noise_", g.noise_window);
+  }
+  if (!d.pitot_onset_set) s.faults.pitot.onset_s = s.faults.pitot.mode == faults::PitotMode::None ? faults::kNever : 0.0;
+  check_onset("faults.pitot.onset", d.pitot_onset_set ? s.faults.pitot.onset_s : 0.0);
+  check_onset("icing.onset", s.icing.onset_s);
+
+  // The log.
+  if (!d.log_rate_set) s.log_rate_hz = s.control_rate_hz;
+  if (s.log_rate_hz > s.control_rate_hz) blame(d, "simulation.log_rate", "cannot exceed the control rate");
+  if (d.log_max_samples_set && s.log_mode != LogMode::Bounded) blame(d, "simulation.log_max_samples", "applies only with simulation.log = bounded");
+  if (const auto why = history_size_problem(s, kMaxHistoryBytes, sizeof(double), "simulation.log_rate"))
+    blame(d, written(d, "simulation.log_rate") && !written(d, "simulation.duration") ? "simulation.log_rate" : "simulation.duration", *why);
+
+  // The aircraft (read again if a value of its keys was set here), then the icing scale on its k'.
+  if (!d.aircraft_set.empty()) s.aircraft = read_draft_aircraft(src, d.aircraft_set);
+  else s.aircraft = src.aircraft;
+  for (const auto& f : model::aero_coeff_fields()) s.aircraft.icing_kprime.*f.member *= d.kprime_scale;
+
+  // The laws: configured again if a value of their settings was set here or the period is not the
+  // one they were configured for (a drawn control rate).
+  const double dt = 1.0 / s.control_rate_hz;
+  if (!d.law_set.empty() || dt != src.laws_dt_s) s.controller.configured = configure_laws(src.law_doc, d.law_set, dt, false);
+  else s.controller.configured = src.laws;
+  {
+    // A law's settings that the file writes are checked whichever law flies (the user wrote them for
+    // this rate); the rest only for the law that flies. The message blames the law's key the file
+    // writes, else the control rate.
+    const auto& laws = control::controller_registry();
+    auto law_written = [&](const std::string& k) {
+      if (src.law_doc.find(k)) return true;
+      for (const auto& e : d.law_set)
+        if (e.key == k) return true;
+      return false;
+    };
+    auto check = [&](const control::ControllerInfo& law) {
+      const control::ControllerSettingsProblem& p = s.controller.configured[law.name].problem;
+      if (p.message.empty()) return;
+      for (const std::string& k : p.keys)
+        if (law_written(k)) blame(d, k, law.name + ": " + p.message);
+      blame(d, "simulation.control_rate", law.name + ": " + p.message);
+    };
+    for (const auto& law : laws.all())
+      for (const std::string& k : s.controller.configured[law.name].problem.keys)
+        if (law_written(k)) check(law);
+    check(*laws.find(s.controller.variant));
+  }
+
+  // Criteria and wind.
+  if (!(s.failure.airspeed_max > s.failure.airspeed_min)) blame(d, "failure.airspeed_max", "must exceed failure.airspeed_min");
+  s.dryden.sigma_u *= d.gust_scale;
+  s.dryden.sigma_v *= d.gust_scale;
+  s.dryden.sigma_w *= d.gust_scale;
+  return s;
+}
+
+sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache) {
+  return finalize_scenario(read_scenario_draft(doc, base_dir, cache));
+}
+
+// ---- setters --------------------------------------------------------------------------------------
+
+KeySetter::KeySetter(const std::string& key) : key_(key) {
+  if (const auto k = find_key(key)) {
+    def_ = k->first, word_ = k->second;
+    kind_ = key_defs()[static_cast<std::size_t>(def_)].kind;
+    owner_ = 0;
+    return;
+  }
+  const auto kind = scenario_key_kind(key);
+  if (!kind || key == "aircraft.file") throw InputError("", 0, key, "is not a key a run can set");
+  kind_ = *kind;
+  owner_ = is_aircraft_key(key) ? 1 : 2;
+}
+
+void KeySetter::set_value(ScenarioDraft& d, const KeyValue& v) const {
+  if (owner_ == 0) {
+    key_defs()[static_cast<std::size_t>(def_)].apply(d, v, word_);
+    return;
+  }
+  auto& set = owner_ == 1 ? d.aircraft_set : d.law_set;
+  for (auto& e : set)
+    if (e.key == key_) {
+      e.value = v.text();
+      return;
+    }
+  set.push_back({key_, v.text(), "", 0});
+}
+
+void KeySetter::set(ScenarioDraft& d, double value) const { set_value(d, KeyValue(key_, value)); }
+void KeySetter::set(ScenarioDraft& d, const std::string& word) const { set_value(d, KeyValue(key_, word)); }
+
+// ---- the keys' definitions --------------------------------------------------------------------------
+
+const std::vector<ScenarioKeyInfo>& scenario_keys() {
+  static const std::vector<ScenarioKeyInfo> keys = [] {
+    std::vector<ScenarioKeyInfo> out;
+    out.push_back({"aircraft.file", {}, "", KeyKind::Structural});
+    for (const auto& d : key_defs()) out.push_back({d.pattern, d.words ? *d.words : std::vector<std::string>{}, d.units, d.kind});
+    return out;
+  }();
+  return keys;
+}
+
+std::optional<KeyKind> scenario_key_kind(const std::string& key) {
+  if (key == "aircraft.file" || key == "aircraft.propulsion.model" || key == "aircraft.icing.kprime_file") return KeyKind::Structural;
+  if (is_aircraft_key(key)) return scenario_key_units(key) ? std::optional<KeyKind>(KeyKind::Parametric) : std::nullopt;
+  if (const auto k = find_key(key)) return key_defs()[static_cast<std::size_t>(k->first)].kind;
+  return scenario_key_units(key) ? std::optional<KeyKind>(KeyKind::Parametric) : std::nullopt;
 }
 
 std::optional<std::string> scenario_key_units(const std::string& key) {
-  if (key.rfind("aircraft.", 0) == 0 && key != "aircraft.file") {
-    // An override of the aircraft file: aircraft.mass is [aircraft] mass, aircraft.aero.C_m_q [aero] C_m_q.
-    const std::string k = key.substr(9);
-    return model::aircraft_key_units(k.find('.') == std::string::npos ? "aircraft." + k : k);
-  }
-  for (const auto& [pattern, units] : kKeyUnits)
-    if (matches(pattern, key)) return std::string(units);
+  if (key == "aircraft.file") return std::string();
+  if (is_aircraft_key(key)) return model::aircraft_key_units(aircraft_doc_key(key));
+  if (const auto k = find_key(key)) return std::string(key_defs()[static_cast<std::size_t>(k->first)].units);
   for (const auto& law : control::controller_registry().all())
     for (const auto& [k, units] : law.key_units)
       if (k == key) return units;
   return std::nullopt;
 }
+
+// ---- checks -----------------------------------------------------------------------------------------
 
 void check_law_settings(const control::ControllerInfo& law, const Scenario& s, IniReader& r) {
   const auto it = s.controller.configured.find(law.name);
@@ -230,160 +585,29 @@ void check_law_settings(const control::ControllerInfo& law, const Scenario& s, I
   r.fail("simulation.control_rate", law.name + ": " + p.message);
 }
 
-sim::Scenario read_scenario(const IniDoc& doc, const std::string& base_dir, model::SourceCache* cache, std::set<std::string>* asked) {
-  sim::Scenario s;
-  // The run length first: every onset is checked against it.
-  double duration = 60;
-  {
-    IniReader pre(doc);
-    duration = pre.number_or("simulation.duration", 60.0);
-    if (!(duration > 0 && duration <= kMaxDuration))
-      pre.fail("simulation.duration", "must be in (0, " + format_number(kMaxDuration) + "] s");
-  }
-  Reader R(doc, duration);
-  IniReader& r = R.raw();
+std::optional<std::string> history_size_problem(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value,
+                                                const std::string& rate_key) {
+  const std::size_t channels = sim::closed_loop_channels().size();
+  const double samples = static_cast<double>(sim::history_samples(s));
+  const double bytes = samples * static_cast<double>(channels * bytes_per_value);
+  if (bytes <= static_cast<double>(max_bytes)) return std::nullopt;
+  char b[480];
+  std::snprintf(b, sizeof b,
+                "a %.6g s run logged at %.6g Hz keeps %.4g samples x %zu channels = %.4g MB of history, above the %zu MiB "
+                "limit; lower %s, set simulation.log = bounded (the whole run in simulation.log_max_samples samples) or "
+                "simulation.log = none",
+                s.duration_s, s.log_rate_hz, samples, channels, bytes / 1e6, max_bytes >> 20, rate_key.c_str());
+  return std::string(b);
+}
 
-  // Aircraft: [aircraft] file = NAME|PATH; any other key overrides the aircraft file
-  // ("mass" -> aircraft.mass, "aero.C_m_q" -> aero.C_m_q).
-  const std::string file = r.string_or("aircraft.file", "aerosonde");
-  std::string path;
-  try {
-    const std::string local = base_dir.empty() ? file : base_dir + "/" + file;
-    std::error_code ec;
-    path = resolve_data_file(std::filesystem::is_regular_file(local, ec) ? local : file, "aircraft", ".ini", "aircraft");
-  } catch (const InputError& e) {
-    r.fail("aircraft.file", e.what());
-  }
-  IniDoc ac_doc = cache ? cache->aircraft(path) : IniDoc::parse_file(path);
-  for (const auto& e : doc.entries()) {
-    if (e.key.rfind("aircraft.", 0) != 0 || e.key == "aircraft.file") continue;
-    const std::string k = e.key.substr(9);
-    ac_doc.set(k.find('.') == std::string::npos ? "aircraft." + k : k, e.value);
-  }
-  try {
-    s.aircraft = model::read_aircraft(ac_doc, parent_dir(path), cache);
-  } catch (const InputError& e) {
-    // Name the scenario line of an override that the aircraft file rejects.
-    for (const auto& en : doc.entries())
-      if (en.key.rfind("aircraft.", 0) == 0) {
-        const std::string k = en.key.substr(9);
-        if (e.key() == k || e.key() == "aircraft." + k) throw InputError(en.origin, en.line, en.key, e.message());
-      }
-    throw;
-  }
-  s.aircraft.source_path = path;
-  for (const auto& e : doc.entries())
-    if (e.key.rfind("aircraft.", 0) == 0 && e.key != "aircraft.file") r.string(e.key);  // mark used
+void check_history_size(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value, IniReader& r,
+                        const std::string& rate_key) {
+  if (const auto why = history_size_problem(s, max_bytes, bytes_per_value, rate_key))
+    r.fail(r.has(rate_key) && !r.has("simulation.duration") ? rate_key : "simulation.duration", *why);
+}
 
-  s.trim.Va = R.positive_upto("trim.airspeed", 1000.0, 25.0);
-  s.trim.altitude_m = R.in("trim.altitude", -1e3, 1e5, 100.0);
-  s.trim.gamma = R.in("trim.gamma", -1.2, 1.2, 0.0);
-
-  s.duration_s = duration;
-  (void)R.num("simulation.duration", duration);
-  s.control_rate_hz = R.positive_upto("simulation.control_rate", 1e5, 200.0);
-  s.plant_steps_per_period = static_cast<int>(r.integer_or("simulation.plant_steps", 1, 1000, 1));
-  s.integrator = sim::parse_integrator(R.choice("simulation.integrator", {"rk4", "arkode", "arkode-adaptive", "cvode"}, "rk4"));
-  s.log_rate_hz = R.positive("simulation.log_rate", s.control_rate_hz);
-  if (s.log_rate_hz > s.control_rate_hz) r.fail("simulation.log_rate", "cannot exceed the control rate");
-  const std::string log_mode = R.choice("simulation.log", {"full", "bounded", "none"}, "full");
-  s.log_mode = log_mode == "bounded" ? sim::LogMode::Bounded : log_mode == "none" ? sim::LogMode::None : sim::LogMode::Full;
-  s.log_max_samples = static_cast<long>(r.integer_or("simulation.log_max_samples", 2, 10000000, s.log_max_samples));
-  if (r.has("simulation.log_max_samples") && s.log_mode != sim::LogMode::Bounded)
-    r.fail("simulation.log_max_samples", "applies only with simulation.log = bounded");
-  check_history_size(s, kMaxHistoryBytes, sizeof(double), r, "simulation.log_rate");
-
-  // Reference.
-  s.reference.roll = R.schedule("reference.roll_deg");
-  s.reference.pitch = R.schedule("reference.pitch_deg");
-  s.reference.yaw = R.schedule("reference.yaw_deg");
-  s.reference.yaw_coordinated = R.choice("reference.yaw", {"coordinated", "schedule"}, "coordinated") == "coordinated";
-  s.reference.smoothing = R.choice("reference.smoothing", {"prefilter", "none"}, "prefilter") == "prefilter"
-                              ? control::Smoothing::Prefilter : control::Smoothing::None;
-  s.reference.prefilter_wn = R.positive_upto("reference.prefilter_wn", 1e3, s.reference.prefilter_wn);
-  s.reference.prefilter_zeta = R.positive_upto("reference.prefilter_zeta", 100, s.reference.prefilter_zeta);
-
-  // Faults.
-  read_surface(R, "elevator", s.faults.surface[0]);
-  read_surface(R, "aileron", s.faults.surface[1]);
-  read_surface(R, "rudder", s.faults.surface[2]);
-  s.faults.throttle_loe = R.in("faults.throttle.loe", 0, 1, 0.0);
-  if (s.faults.throttle_loe < 0 || s.faults.throttle_loe >= 1) r.fail("faults.throttle.loe", "must be in [0, 1)");
-  s.faults.throttle_window = R.window("faults.throttle.");
-  read_gyro(R, "p", s.faults.gyro[0]);
-  read_gyro(R, "q", s.faults.gyro[1]);
-  read_gyro(R, "r", s.faults.gyro[2]);
-  const std::string pitot = R.choice("faults.pitot.mode", {"none", "drain_blocked", "frozen"}, "none");
-  s.faults.pitot.mode = pitot == "drain_blocked" ? faults::PitotMode::DrainBlocked
-                      : pitot == "frozen"        ? faults::PitotMode::Frozen
-                                                 : faults::PitotMode::None;
-  s.faults.pitot.onset_s = R.onset("faults.pitot.onset", s.faults.pitot.mode == faults::PitotMode::None ? faults::kNever : 0.0);
-  s.faults.pitot.tau_s = R.positive_upto("faults.pitot.tau", 1e6, 1.0);
-
-  // Icing of the airframe.
-  s.icing.eta_final = R.in("icing.eta_final", 0, 1, 0.0);
-  s.icing.onset_s = R.onset("icing.onset", 0.0);
-  s.icing.transient_s = R.in("icing.transient", 0, kMaxDuration, 0.0);
-  const double kscale = R.in("icing.kprime_scale", 0, 100, 1.0);
-  for (const auto& f : model::aero_coeff_fields()) s.aircraft.icing_kprime.*f.member *= kscale;
-
-  // Sensors.
-  s.sensors.noise = R.boolean("sensors.noise", true);
-  s.sensors.gyro_noise_density_rad_s_rthz = R.in("sensors.gyro_noise_density_deg_s_rthz", 0, 1e3, s.sensors.gyro_noise_density_rad_s_rthz / kRadPerDeg) * kRadPerDeg;
-  s.sensors.gyro_bias_rad_s = R.vec3("sensors.gyro_bias_deg_s", Eigen::Vector3d::Zero(), kRadPerDeg);
-  if ((s.sensors.gyro_bias_rad_s.array().abs() > 1e4 * kRadPerDeg).any()) r.fail("sensors.gyro_bias_deg_s", "must be within +/-10000 deg/s");
-  s.sensors.attitude_noise_rad = R.in("sensors.attitude_noise_deg", 0, 180, s.sensors.attitude_noise_rad / kRadPerDeg) * kRadPerDeg;
-  s.sensors.pitot_noise_pa = R.in("sensors.pitot_noise_pa", 0, 1e5, s.sensors.pitot_noise_pa);
-  s.sensors.airdata_angle_noise_rad = R.in("sensors.airdata_noise_deg", 0, 180, s.sensors.airdata_angle_noise_rad / kRadPerDeg) * kRadPerDeg;
-
-  // Controller: the law's name here; its settings are its own (control::ControllerInfo::configure).
-  auto& c = s.controller;
-  const auto& laws = control::controller_registry();
-  c.variant = r.string_or("controller.variant", "ndi_rbf_ndo");
-  if (!laws.find(c.variant))
-    r.fail("controller.variant", "'" + escaped_excerpt(c.variant) + "' is not a registered controller (" + laws.names() + ")");
-
-  // Every registered law reads its own settings, whichever flies, so that a file's keys are checked
-  // for every variant a campaign lists; its settings against the control period only where it flies.
-  const control::LawEnvironment env{1.0 / s.control_rate_hz};
-  for (const auto& law : laws.all()) c.configured[law.name] = law.configure(r, env);
-  // A law's settings that the file writes are checked whichever law flies (the user wrote them for
-  // this rate); the rest only for the law that flies.
-  for (const auto& law : laws.all())
-    for (const std::string& k : c.configured[law.name].problem.keys)
-      if (r.has(k)) check_law_settings(law, s, r);
-  check_law_settings(*laws.find(c.variant), s, r);
-
-  // Failure criteria (a campaign's [failure] section lands here too).
-  auto& f = s.failure;
-  f.attitude_error_rad = R.positive_upto("failure.attitude_error_deg", 180, f.attitude_error_rad / kRadPerDeg) * kRadPerDeg;
-  f.heading_error_rad = R.positive_upto("failure.heading_error_deg", 180, f.heading_error_rad / kRadPerDeg) * kRadPerDeg;
-  f.bank_rad = R.positive_upto("failure.bank_deg", 180, f.bank_rad / kRadPerDeg) * kRadPerDeg;
-  f.pitch_rad = R.positive_upto("failure.pitch_deg", 90, f.pitch_rad / kRadPerDeg) * kRadPerDeg;
-  f.alpha_max_rad = R.positive_upto("failure.alpha_deg", 90, f.alpha_max_rad / kRadPerDeg) * kRadPerDeg;
-  f.airspeed_min = R.positive_upto("failure.airspeed_min", 1000.0, f.airspeed_min);
-  f.airspeed_max = R.positive_upto("failure.airspeed_max", 1000.0, f.airspeed_max);
-  if (!(f.airspeed_max > f.airspeed_min)) r.fail("failure.airspeed_max", "must exceed failure.airspeed_min");
-  f.altitude_loss_m = R.positive_upto("failure.altitude_loss", 1e5, f.altitude_loss_m);
-  f.recovery_band_rad = R.positive_upto("failure.recovery_band_deg", 180, f.recovery_band_rad / kRadPerDeg) * kRadPerDeg;
-  f.wall_time_limit_s = R.positive_upto("failure.wall_time_limit", 1e6, f.wall_time_limit_s);
-
-  // Wind and seeds.
-  s.wind_NED = R.vec3("wind.steady_ned", Eigen::Vector3d::Zero());
-  s.gusts = R.boolean("wind.gusts", false);
-  if ((s.wind_NED.array().abs() > 200).any()) r.fail("wind.steady_ned", "must be within +/-200 m/s");
-  const double gscale = R.in("wind.gust_scale", 0, 100, 1.0);
-  s.dryden.sigma_u *= gscale;
-  s.dryden.sigma_v *= gscale;
-  s.dryden.sigma_w *= gscale;
-  constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
-  s.seed = static_cast<std::uint64_t>(r.integer_or("seeds.seed", 0, kMaxSeed, 1));
-  s.run_index = static_cast<std::uint64_t>(r.integer_or("seeds.run", 0, kMaxSeed, 0));
-  (void)r.string_or("scenario.name", "");
-  (void)r.string_or("scenario.description", "");
-  R.finish();
-  if (asked) *asked = r.asked();
-  return s;
+std::string resolve_scenario(const std::string& name_or_path) {
+  return resolve_data_file(name_or_path, "scenarios", ".ini", "scenario");
 }
 
 LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& overrides) {

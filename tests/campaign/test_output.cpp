@@ -95,7 +95,7 @@ TEST(CampaignOutput, ADrawThatBreaksTheScenarioRulesIsInvalidInputNotAFailure) {
   const auto sampler = campaign::campaign_sampler(c);
   int invalid = 0;
   for (std::uint64_t k = 0; k < 4; ++k) {
-    const auto r = campaign::simulate_run(c, sampler, k, 0, cache, false);
+    const auto r = campaign::simulate_run(c, sampler, campaign::RunRequest{k, 0});
     if (r.inputs[0] >= 1) {
       EXPECT_EQ(r.status, static_cast<std::int32_t>(sim::RunStatus::InvalidInput));
       EXPECT_NE(r.reason.find("faults.elevator.loe"), std::string::npos) << r.reason;

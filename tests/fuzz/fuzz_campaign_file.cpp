@@ -44,7 +44,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   o.force = true;
   o.quiet = true;
   o.threads = 1;
-  ftcmc::campaign::run_campaign(g_spec, o, cache);
+  ftcmc::campaign::run_campaign(g_spec, o);
   return 0;
 }
 

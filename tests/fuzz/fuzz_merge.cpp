@@ -50,7 +50,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     o.force = true;
     o.quiet = true;
     o.threads = 1;
-    ftcmc::campaign::run_campaign(spec, o, cache);
+    ftcmc::campaign::run_campaign(spec, o);
     g_shards.push_back(o.out);
   }
   return 0;

@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
+#include <string_view>
 
+#include "sim/metric_schema.h"
 #include "sim/scenario_file.h"
 #include "support/test_util.h"
 #include "util/error.h"
@@ -138,29 +142,155 @@ TEST(ScenarioFile, ABoundedLogFliesLongRunsInFixedMemory) {
   EXPECT_EQ(sim::history_samples(f.scenario), sim::history_samples(g.scenario));
 }
 
-TEST(ScenarioFile, EveryKeyTheReaderAsksForHasItsUnitsDefined) {
-  // The reader asks for every key, present or not; each must have a definition (its units), and each
-  // definition must be a key the reader asks for: the table cannot drift from the parser.
-  io::IniDoc doc = io::IniDoc::parse_file(test::data_dir() + "/scenarios/paper.ini");
-  std::set<std::string> asked;
-  (void)sim::read_scenario(doc, test::data_dir() + "/scenarios", nullptr, &asked);
-  for (const auto& k : asked) EXPECT_TRUE(sim::scenario_key_units(k).has_value()) << k;
-  EXPECT_GT(asked.size(), 100u);
-  auto words = [](const std::string& s) {
-    std::vector<std::string> w;
-    std::stringstream ss(s);
-    for (std::string x; std::getline(ss, x, '.');) w.push_back(x);
-    return w;
+namespace {
+// What a scenario holds, as text: every value a key can set, exactly (%a), for comparing two scenarios.
+std::string fingerprint(const sim::Scenario& s) {
+  std::string o;
+  auto n = [&](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%a,", x);
+    o += b;
   };
-  for (const auto& pattern : sim::scenario_key_patterns()) {
-    bool used = false;
-    for (const auto& k : asked) {
-      const auto p = words(pattern), q = words(k);
-      bool same = p.size() == q.size();
-      for (std::size_t i = 0; same && i < p.size(); ++i) same = p[i] == "*" || p[i] == q[i];
-      used = used || same;
+  auto w = [&](const faults::Window& x) { n(x.onset_s), n(x.end_s); };
+  auto sched = [&](const control::Schedule& x) {
+    for (const auto& [t, v] : x.points) n(t), n(v);
+    o += ";";
+  };
+  n(s.trim.Va), n(s.trim.altitude_m), n(s.trim.gamma), n(s.duration_s), n(s.control_rate_hz), n(s.plant_steps_per_period);
+  n(static_cast<double>(s.integrator)), n(s.log_rate_hz), n(static_cast<double>(s.log_mode)), n(static_cast<double>(s.log_max_samples));
+  sched(s.reference.roll), sched(s.reference.pitch), sched(s.reference.yaw);
+  n(s.reference.yaw_coordinated), n(static_cast<double>(s.reference.smoothing)), n(s.reference.prefilter_wn), n(s.reference.prefilter_zeta);
+  for (const auto& f : s.faults.surface) {
+    n(f.loe), w(f.loe_window), n(static_cast<double>(f.bias_shape)), n(f.bias_rad), n(f.bias_rate_rad_s), n(f.bias_freq_hz);
+    w(f.bias_window), n(f.stuck), w(f.stuck_window), n(f.hardover), n(f.hardover_rad), w(f.hardover_window);
+  }
+  n(s.faults.throttle_loe), w(s.faults.throttle_window);
+  for (const auto& g : s.faults.gyro) {
+    n(g.bias_rad_s), w(g.bias_window), n(g.drift_rate_rad_s2), n(g.drift_cap_rad_s), w(g.drift_window), n(g.noise_multiplier);
+    w(g.noise_window);
+  }
+  n(static_cast<double>(s.faults.pitot.mode)), n(s.faults.pitot.onset_s), n(s.faults.pitot.tau_s);
+  n(s.icing.eta_final), n(s.icing.onset_s), n(s.icing.transient_s);
+  for (const auto& f : model::aero_coeff_fields()) n(s.aircraft.icing_kprime.*f.member), n(s.aircraft.aero.*f.member);
+  n(s.aircraft.mass_kg), n(s.aircraft.Jx), n(static_cast<double>(s.aircraft.icing_set)), n(s.aircraft.actuators.elevator.max_rad);
+  n(s.sensors.noise), n(s.sensors.gyro_noise_density_rad_s_rthz), n(s.sensors.gyro_bias_rad_s[0]), n(s.sensors.gyro_bias_rad_s[2]);
+  n(s.sensors.attitude_noise_rad), n(s.sensors.pitot_noise_pa), n(s.sensors.airdata_angle_noise_rad);
+  o += s.controller.variant + ";";
+  const auto& f = s.failure;
+  n(f.attitude_error_rad), n(f.heading_error_rad), n(f.bank_rad), n(f.pitch_rad), n(f.alpha_max_rad), n(f.airspeed_min);
+  n(f.airspeed_max), n(f.altitude_loss_m), n(f.recovery_band_rad), n(f.wall_time_limit_s);
+  n(s.wind_NED[0]), n(s.wind_NED[2]), n(s.gusts), n(s.dryden.sigma_u), n(s.dryden.sigma_w), n(static_cast<double>(s.seed));
+  n(static_cast<double>(s.run_index));
+  return o;
+}
+// A law's settings are inside its factory: compared by what the law does, a whole run's metrics.
+std::string flown(sim::Scenario s, const std::string& variant) {
+  s.controller.variant = variant;
+  sim::RunOptions o;
+  o.log = false;
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(s, o);
+  std::string out;
+  const auto v = sim::metric_values(r);
+  for (int i = 0; i < sim::kMetricCount; ++i)
+    if (i != sim::kWallTimeMetric) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%a,", v[static_cast<std::size_t>(i)]);
+      out += b;
     }
-    EXPECT_TRUE(used) << "defined but never read: " << pattern;
+  return out;
+}
+}  // namespace
+
+TEST(ScenarioFile, EveryKeyAppliesAlikeFromAFileAndFromACompiledSetter) {
+  // One value for every key of the table (and aircraft and law keys): read from the file, and set on
+  // the paper's draft by its KeySetter (a number where the value is one: no text parsed), the two
+  // scenarios are the same to the bit. A key added to the table without a value here fails.
+  const std::vector<std::pair<std::string, std::string>> values = {
+      {"scenario.name", "x"}, {"scenario.description", "y"}, {"aircraft.file", "aerosonde"},
+      {"trim.airspeed", "23.5"}, {"trim.altitude", "150"}, {"trim.gamma", "0.02"},
+      {"simulation.duration", "55"}, {"simulation.control_rate", "250"}, {"simulation.plant_steps", "2"},
+      {"simulation.integrator", "arkode"}, {"simulation.log_rate", "50"}, {"simulation.log", "none"}, {"simulation.log_max_samples", "100"},
+      {"reference.roll_deg", "10:5, 20:0"}, {"reference.pitch_deg", "doublet(5, 2, 1)"}, {"reference.yaw_deg", "30:4"},
+      {"reference.yaw", "schedule"}, {"reference.smoothing", "none"}, {"reference.prefilter_wn", "3.5"}, {"reference.prefilter_zeta", "0.8"},
+      {"faults.aileron.loe", "0.31"}, {"faults.rudder.loe_onset", "12.25"}, {"faults.elevator.loe_end", "40"},
+      {"faults.rudder.bias", "sine"}, {"faults.aileron.bias_deg", "-2.7"}, {"faults.elevator.bias_rate_deg_s", "0.3"},
+      {"faults.rudder.bias_freq_hz", "0.7"}, {"faults.aileron.bias_onset", "8"}, {"faults.aileron.bias_end", "44"},
+      {"faults.rudder.stuck_onset", "31"}, {"faults.rudder.stuck_end", "41"}, {"faults.elevator.hardover_deg", "6.5"},
+      {"faults.elevator.hardover_onset", "33"}, {"faults.elevator.hardover_end", "35"},
+      {"faults.throttle.loe", "0.2"}, {"faults.throttle.onset", "14"}, {"faults.throttle.end", "50"},
+      {"faults.gyro_q.bias_deg_s", "1.3"}, {"faults.gyro_r.bias_onset", "16"}, {"faults.gyro_p.bias_end", "45"},
+      {"faults.gyro_r.drift_deg_s2", "0.05"}, {"faults.gyro_q.drift_cap_deg_s", "2"}, {"faults.gyro_q.drift_onset", "9"},
+      {"faults.gyro_p.drift_end", "50"}, {"faults.gyro_r.noise_multiplier", "3"}, {"faults.gyro_r.noise_onset", "17"},
+      {"faults.gyro_q.noise_end", "53"},
+      {"faults.pitot.mode", "frozen"}, {"faults.pitot.onset", "37"}, {"faults.pitot.tau", "2.5"},
+      {"icing.eta_final", "0.17"}, {"icing.onset", "22"}, {"icing.transient", "7"}, {"icing.kprime_scale", "0.8"},
+      {"sensors.noise", "false"}, {"sensors.gyro_noise_density_deg_s_rthz", "0.011"}, {"sensors.gyro_bias_deg_s", "0.1, 0.2, -0.3"},
+      {"sensors.attitude_noise_deg", "0.2"}, {"sensors.pitot_noise_pa", "3"}, {"sensors.airdata_noise_deg", "0.3"},
+      {"controller.variant", "indi"},
+      {"failure.attitude_error_deg", "12.5"}, {"failure.heading_error_deg", "25"}, {"failure.bank_deg", "55"},
+      {"failure.pitch_deg", "30"}, {"failure.alpha_deg", "15"}, {"failure.airspeed_min", "14"}, {"failure.airspeed_max", "38"},
+      {"failure.altitude_loss", "45"}, {"failure.recovery_band_deg", "2.5"}, {"failure.wall_time_limit", "30"},
+      {"wind.steady_ned", "1, -2, 0.5"}, {"wind.gusts", "true"}, {"wind.gust_scale", "1.7"},
+      {"seeds.seed", "99"}, {"seeds.run", "7"},
+      // The aircraft's and the laws' keys go to their readers.
+      {"aircraft.mass", "14.25"}, {"aircraft.aero.C_m_q", "-4.1"}, {"aircraft.icing.kprime_set", "tail"},
+      {"aircraft.actuators.elevator_limit_deg", "22"}, {"rbf.gamma", "0.05, 0.01, 0.03"}, {"ndo.poles", "-6, -7"},
+      {"indi.filter_wn", "40"}, {"airspeed.kp", "0.07"}, {"controller.lambda_phi", "5"},
+  };
+  const io::IniDoc paper = io::IniDoc::parse_file(test::data_dir() + "/scenarios/paper.ini");
+  const std::string dir = test::data_dir() + "/scenarios";
+  model::SourceCache cache;
+  const sim::ScenarioDraft base = sim::read_scenario_draft(paper, dir, &cache);
+  std::set<std::string> covered;
+  // Keys that mean something only beside another: that one is set first, on both sides.
+  const std::map<std::string, std::pair<std::string, std::string>> needs = {{"simulation.log_max_samples", {"simulation.log", "bounded"}},
+                                                                              {"faults.rudder.bias", {"faults.rudder.bias_freq_hz", "0.7"}}};
+  const std::set<std::string> inert = {"scenario.name", "scenario.description"};  // descriptions: no value of the run
+  const std::map<std::string, std::string> law_of = {{"rbf", "ndi_rbf_ndo"}, {"ndo", "ndi_rbf_ndo"}, {"airspeed", "ndi_rbf_ndo"},
+                                                     {"controller", "ndi_rbf_ndo"}, {"indi", "indi"}};
+  for (const auto& [key, value] : values) {
+    for (const auto& k : sim::scenario_keys()) {
+      const std::string_view p = k.pattern;
+      const auto star = p.find('*');
+      if (star == std::string_view::npos ? p == key
+                                         : key.rfind(std::string(p.substr(0, star)), 0) == 0 &&
+                                               key.size() >= p.size() - 1 &&
+                                               key.compare(key.size() - (p.size() - star - 1), std::string::npos, p.substr(star + 1)) == 0)
+        covered.insert(k.pattern);
+    }
+    if (key == "aircraft.file") continue;  // structural: a campaign does not set it per run
+    io::IniDoc doc = paper;
+    const auto need = needs.find(key);
+    if (need != needs.end()) doc.set(need->second.first, need->second.second);
+    doc.set(key, value);
+    const sim::Scenario from_file = sim::read_scenario(doc, dir, &cache);
+    sim::ScenarioDraft d = base;
+    if (need != needs.end()) sim::KeySetter(need->second.first).set(d, need->second.second);
+    const sim::KeySetter setter(key);
+    const auto number = io::parse_number(value);
+    if (number && value.find(',') == std::string::npos) setter.set(d, *number);
+    else setter.set(d, value);
+    const sim::Scenario from_setter = sim::finalize_scenario(d);
+    EXPECT_TRUE(fingerprint(from_file) == fingerprint(from_setter)) << key << " = " << value;
+    const auto law = law_of.find(key.substr(0, key.find('.')));
+    if (law != law_of.end() && key != "controller.variant") {
+      const std::string a = flown(from_file, law->second), b = flown(from_setter, law->second);
+      EXPECT_EQ(a, b) << key << " = " << value;
+      EXPECT_NE(a, flown(sim::finalize_scenario(base), law->second)) << key << ": the value changes nothing the law does";
+    } else if (!inert.count(key)) {
+      EXPECT_FALSE(fingerprint(from_file) == fingerprint(sim::finalize_scenario(base))) << key << ": the value changes nothing compared";
+    }
+  }
+  for (const auto& k : sim::scenario_keys()) EXPECT_TRUE(covered.count(k.pattern)) << "no test value for " << k.pattern;
+  EXPECT_THROW(sim::KeySetter("faults.elevator.lo"), InputError);
+  EXPECT_THROW(sim::KeySetter("faults.pitot.loe"), InputError);  // '*' stands for a surface, not the pitot
+}
+
+TEST(ScenarioFile, EveryKeyHasItsUnitsAndKind) {
+  for (const auto& k : sim::scenario_keys()) {
+    const std::string key = k.words.empty() ? k.pattern : std::string(k.pattern).replace(k.pattern.find('*'), 1, k.words.front());
+    EXPECT_TRUE(sim::scenario_key_units(key).has_value()) << key;
+    EXPECT_EQ(sim::scenario_key_kind(key), k.kind) << key;
   }
   EXPECT_EQ(sim::scenario_key_units("trim.airspeed"), "m/s");
   EXPECT_EQ(sim::scenario_key_units("faults.aileron.bias_deg"), "deg");
@@ -168,5 +298,12 @@ TEST(ScenarioFile, EveryKeyTheReaderAsksForHasItsUnitsDefined) {
   EXPECT_EQ(sim::scenario_key_units("aircraft.mass"), "kg");
   EXPECT_EQ(sim::scenario_key_units("aircraft.aero.C_m_q"), "1");
   EXPECT_EQ(sim::scenario_key_units("icing.onset"), "s");
+  EXPECT_EQ(sim::scenario_key_units("rbf.gamma"), "1");  // a law's key, from its registry entry
   EXPECT_FALSE(sim::scenario_key_units("faults.elevator.lo").has_value());
+  EXPECT_EQ(sim::scenario_key_kind("simulation.control_rate"), sim::KeyKind::Structural);
+  EXPECT_EQ(sim::scenario_key_kind("controller.variant"), sim::KeyKind::Structural);
+  EXPECT_EQ(sim::scenario_key_kind("faults.elevator.loe"), sim::KeyKind::Parametric);
+  EXPECT_EQ(sim::scenario_key_kind("aircraft.mass"), sim::KeyKind::Parametric);
+  EXPECT_EQ(sim::scenario_key_kind("aircraft.file"), sim::KeyKind::Structural);
+  EXPECT_FALSE(sim::scenario_key_kind("nonsense.key").has_value());
 }
