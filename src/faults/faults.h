@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "model/plant.h"
+
 namespace ftcmc::faults {
 
 constexpr double kNever = std::numeric_limits<double>::infinity();
@@ -87,9 +89,10 @@ struct FaultSet {
   /// Earliest onset of any fault (kNever if none): metrics are measured from here.
   double first_onset() const;
   /// The commands after the actuator faults (eq. 3, hard-over, throttle loss), before the servos.
-  void effective_commands(double t, const double cmd[4], double out[4]) const {
-    for (int j = 0; j < 3; ++j) out[j] = surface[j].effective_command(t, cmd[j]);
-    out[3] = throttle_command(t, cmd[3]);
+  /// The commands as the faulty actuators take them (loss of effectiveness, bias, hard-over).
+  model::Controls effective_commands(double t, const model::Controls& cmd) const {
+    return {surface[0].effective_command(t, cmd.delta_e), surface[1].effective_command(t, cmd.delta_a),
+            surface[2].effective_command(t, cmd.delta_r), throttle_command(t, cmd.delta_t)};
   }
 };
 
@@ -98,15 +101,21 @@ class ActuatorFaultState {
  public:
   /// After the servos: holds each stuck surface (pos, updated) at its latched position, and returns
   /// the true actuator fault delta_fa = what the surface does - what the law commanded.
-  Eigen::Vector3d hold_stuck(const FaultSet& f, double t, const double commanded[3], const double faulty[3], double* const pos[3]) {
+  /// Holds a stuck surface of `applied` where it was when it stuck; returns the true fault of each
+  /// surface, applied - commanded (faulty - commanded where it is not stuck).
+  Eigen::Vector3d hold_stuck(const FaultSet& f, double t, const model::Controls& commanded, const model::Controls& faulty,
+                             model::Controls& applied) {
+    double* const pos[3] = {&applied.delta_e, &applied.delta_a, &applied.delta_r};
+    const double cmd[3] = {commanded.delta_e, commanded.delta_a, commanded.delta_r};
+    const double fty[3] = {faulty.delta_e, faulty.delta_a, faulty.delta_r};
     Eigen::Vector3d fa;
     for (int j = 0; j < 3; ++j) {
       if (f.surface[j].is_stuck(t)) {
         if (!latched_[j]) latched_[j] = true, stuck_pos_[j] = *pos[j];
         *pos[j] = stuck_pos_[j];
-        fa[j] = stuck_pos_[j] - commanded[j];
+        fa[j] = stuck_pos_[j] - cmd[j];
       } else {
-        fa[j] = faulty[j] - commanded[j];
+        fa[j] = fty[j] - cmd[j];
       }
     }
     return fa;

@@ -11,59 +11,61 @@
 
 namespace ftcmc::sim {
 
-namespace {
-// Channel order; the row written by the loop follows it.
-enum Ch : int {
-  kTime, kPn, kPe, kH, kPhi, kTheta, kPsi, kPhiRef, kThetaRef, kPsiRef, kP, kQ, kR, kPm, kQm, kRm,
-  kDeCmd, kDaCmd, kDrCmd, kDtCmd, kDe, kDa, kDr, kDt, kFaE, kFaA, kFaR, kFaEstE, kFaEstA, kFaEstR,
-  kGfP, kGfQ, kGfR, kGfEstP, kGfEstQ, kGfEstR, kEta, kVa, kVaM, kAlpha, kBeta, kCount
-};
-}  // namespace
+// The history's channels, in column order: each logs one value of the step's view.
+const std::vector<ChannelDef>& channel_defs() {
+  using V = const StepView&;
+  static const std::vector<ChannelDef> defs = {
+      {"time", "s", "time", [](V v) { return v.t; }},
+      {"pn", "m", "north position", [](V v) { return (*v.xe)[0]; }},
+      {"pe", "m", "east position", [](V v) { return (*v.xe)[1]; }},
+      {"h", "m", "height (-pd)", [](V v) { return -(*v.xe)[2]; }},
+      {"phi", "rad", "roll angle", [](V v) { return (*v.xe)[6]; }},
+      {"theta", "rad", "pitch angle", [](V v) { return (*v.xe)[7]; }},
+      {"psi", "rad", "yaw angle", [](V v) { return (*v.xe)[8]; }},
+      {"phi_ref", "rad", "roll reference", [](V v) { return v.ref->Phi_d[0]; }},
+      {"theta_ref", "rad", "pitch reference", [](V v) { return v.ref->Phi_d[1]; }},
+      {"psi_ref", "rad", "yaw reference", [](V v) { return v.ref->Phi_d[2]; }},
+      {"p", "rad/s", "body roll rate", [](V v) { return (*v.xe)[9]; }},
+      {"q", "rad/s", "body pitch rate", [](V v) { return (*v.xe)[10]; }},
+      {"r", "rad/s", "body yaw rate", [](V v) { return (*v.xe)[11]; }},
+      {"p_meas", "rad/s", "measured roll rate (gyro)", [](V v) { return v.meas->omega_m[0]; }},
+      {"q_meas", "rad/s", "measured pitch rate (gyro)", [](V v) { return v.meas->omega_m[1]; }},
+      {"r_meas", "rad/s", "measured yaw rate (gyro)", [](V v) { return v.meas->omega_m[2]; }},
+      {"delta_e_cmd", "rad", "elevator command", [](V v) { return v.delta_cmd[0]; }},
+      {"delta_a_cmd", "rad", "aileron command", [](V v) { return v.delta_cmd[1]; }},
+      {"delta_r_cmd", "rad", "rudder command", [](V v) { return v.delta_cmd[2]; }},
+      {"delta_t_cmd", "1", "throttle command", [](V v) { return v.delta_t_cmd; }},
+      {"delta_e", "rad", "applied elevator", [](V v) { return v.applied->delta_e; }},
+      {"delta_a", "rad", "applied aileron", [](V v) { return v.applied->delta_a; }},
+      {"delta_r", "rad", "applied rudder", [](V v) { return v.applied->delta_r; }},
+      {"delta_t", "1", "applied throttle", [](V v) { return v.applied->delta_t; }},
+      {"actuator_fault_e", "rad", "true elevator fault delta_fa", [](V v) { return v.fa_true[0]; }},
+      {"actuator_fault_a", "rad", "true aileron fault delta_fa", [](V v) { return v.fa_true[1]; }},
+      {"actuator_fault_r", "rad", "true rudder fault delta_fa", [](V v) { return v.fa_true[2]; }},
+      {"actuator_fault_est_e", "rad", "estimated elevator fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[0]; }},
+      {"actuator_fault_est_a", "rad", "estimated aileron fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[1]; }},
+      {"actuator_fault_est_r", "rad", "estimated rudder fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[2]; }},
+      {"gyro_fault_p", "rad/s", "true roll-gyro fault f_s", [](V v) { return v.fs_true[0]; }},
+      {"gyro_fault_q", "rad/s", "true pitch-gyro fault f_s", [](V v) { return v.fs_true[1]; }},
+      {"gyro_fault_r", "rad/s", "true yaw-gyro fault f_s", [](V v) { return v.fs_true[2]; }},
+      {"gyro_fault_est_p", "rad/s", "estimated roll-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[0]; }},
+      {"gyro_fault_est_q", "rad/s", "estimated pitch-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[1]; }},
+      {"gyro_fault_est_r", "rad/s", "estimated yaw-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[2]; }},
+      {"eta_ice", "1", "icing severity", [](V v) { return v.eta_ice; }},
+      {"Va", "m/s", "airspeed", [](V v) { return v.air.Va; }},
+      {"Va_meas", "m/s", "measured airspeed (pitot)", [](V v) { return v.meas->Va_m; }},
+      {"alpha", "rad", "angle of attack", [](V v) { return v.air.alpha; }},
+      {"beta", "rad", "sideslip angle", [](V v) { return v.air.beta; }},
+  };
+  return defs;
+}
 
-std::vector<Channel> closed_loop_channels() {
-  std::vector<Channel> c(kCount);
-  auto set = [&](int i, const char* n, const char* u, const char* l) { c[i] = {n, u, l}; };
-  set(kTime, "time", "s", "time");
-  set(kPn, "pn", "m", "north position");
-  set(kPe, "pe", "m", "east position");
-  set(kH, "h", "m", "height (-pd)");
-  set(kPhi, "phi", "rad", "roll angle");
-  set(kTheta, "theta", "rad", "pitch angle");
-  set(kPsi, "psi", "rad", "yaw angle");
-  set(kPhiRef, "phi_ref", "rad", "roll reference");
-  set(kThetaRef, "theta_ref", "rad", "pitch reference");
-  set(kPsiRef, "psi_ref", "rad", "yaw reference");
-  set(kP, "p", "rad/s", "body roll rate");
-  set(kQ, "q", "rad/s", "body pitch rate");
-  set(kR, "r", "rad/s", "body yaw rate");
-  set(kPm, "p_meas", "rad/s", "measured roll rate (gyro)");
-  set(kQm, "q_meas", "rad/s", "measured pitch rate (gyro)");
-  set(kRm, "r_meas", "rad/s", "measured yaw rate (gyro)");
-  set(kDeCmd, "delta_e_cmd", "rad", "elevator command");
-  set(kDaCmd, "delta_a_cmd", "rad", "aileron command");
-  set(kDrCmd, "delta_r_cmd", "rad", "rudder command");
-  set(kDtCmd, "delta_t_cmd", "1", "throttle command");
-  set(kDe, "delta_e", "rad", "applied elevator");
-  set(kDa, "delta_a", "rad", "applied aileron");
-  set(kDr, "delta_r", "rad", "applied rudder");
-  set(kDt, "delta_t", "1", "applied throttle");
-  set(kFaE, "actuator_fault_e", "rad", "true elevator fault delta_fa");
-  set(kFaA, "actuator_fault_a", "rad", "true aileron fault delta_fa");
-  set(kFaR, "actuator_fault_r", "rad", "true rudder fault delta_fa");
-  set(kFaEstE, "actuator_fault_est_e", "rad", "estimated elevator fault (the law's; NaN if it makes none)");
-  set(kFaEstA, "actuator_fault_est_a", "rad", "estimated aileron fault (the law's; NaN if it makes none)");
-  set(kFaEstR, "actuator_fault_est_r", "rad", "estimated rudder fault (the law's; NaN if it makes none)");
-  set(kGfP, "gyro_fault_p", "rad/s", "true roll-gyro fault f_s");
-  set(kGfQ, "gyro_fault_q", "rad/s", "true pitch-gyro fault f_s");
-  set(kGfR, "gyro_fault_r", "rad/s", "true yaw-gyro fault f_s");
-  set(kGfEstP, "gyro_fault_est_p", "rad/s", "estimated roll-gyro fault (the law's; NaN if it makes none)");
-  set(kGfEstQ, "gyro_fault_est_q", "rad/s", "estimated pitch-gyro fault (the law's; NaN if it makes none)");
-  set(kGfEstR, "gyro_fault_est_r", "rad/s", "estimated yaw-gyro fault (the law's; NaN if it makes none)");
-  set(kEta, "eta_ice", "1", "icing severity");
-  set(kVa, "Va", "m/s", "airspeed");
-  set(kVaM, "Va_meas", "m/s", "measured airspeed (pitot)");
-  set(kAlpha, "alpha", "rad", "angle of attack");
-  set(kBeta, "beta", "rad", "sideslip angle");
+const std::vector<Channel>& closed_loop_channels() {
+  static const std::vector<Channel> c = [] {
+    std::vector<Channel> out;
+    for (const auto& d : channel_defs()) out.push_back({d.name, d.units, d.long_name});
+    return out;
+  }();
   return c;
 }
 
@@ -101,6 +103,202 @@ std::unique_ptr<control::Controller> make_controller(const Scenario& s, const tr
   return law;
 }
 
+// ---- the loop -----------------------------------------------------------------------------------
+
+namespace {
+
+// The plant over one period with the controls held: RK4 inline, or another integrator. A solver
+// that throws leaves a non-finite state, which the loop classifies.
+class PlantStepper {
+ public:
+  PlantStepper(const Scenario& s, double Ts) : rk4_(Ts / s.plant_steps_per_period) {
+    IntegratorOptions o;
+    o.max_step_s = Ts / s.plant_steps_per_period;
+    if (s.integrator != IntegratorKind::Rk4) other_ = make_integrator(s.integrator, o);
+  }
+  template <class F>
+  void advance(double t0, double t1, model::StateVec& x, F&& rhs) {
+    try {
+      if (other_) other_->integrate(t0, t1, x, rhs);
+      else rk4_.step_many(t0, t1, x, rhs);
+    } catch (const std::exception&) {
+      x.setConstant(NAN);
+    }
+  }
+
+ private:
+  Rk4Integrator rk4_;
+  std::unique_ptr<Integrator> other_;
+};
+
+}  // namespace
+
+struct ClosedLoop::Impl {
+  const Scenario& s;
+  RunOptions opt;
+  ClosedLoopResult& res;
+  std::chrono::steady_clock::time_point wall0;
+  bool log;
+  double Ts;
+  long n_steps, log_every, k = 0;
+  model::InertiaGammas gammas;
+  model::ServoFactors servo;
+  Eigen::Vector3d limits;
+  PlantStepper plant;
+  sensors::SensorSuite sens;
+  Rng gust_rng;
+  model::DrydenGust dryden;
+  control::ReferenceGenerator ref;
+  std::unique_ptr<control::Controller> law;
+  Monitor monitor;
+  faults::ActuatorFaultState fault_state;
+  model::StateVec x;
+  model::Controls applied;
+  model::Environment env;
+  bool finished = false;
+  double t_end = 0;
+
+  Impl(const Scenario& sc, const RunOptions& o, ClosedLoopResult& r, std::chrono::steady_clock::time_point w0, trim::TrimResult trimmed)
+      : s(sc), opt(o), res(r), wall0(w0), log(o.log && sc.log_mode != LogMode::None), Ts(1.0 / sc.control_rate_hz),
+        n_steps(control_steps(sc)), log_every(log_every_steps(sc)), gammas(model::inertia_gammas(sc.aircraft)),
+        servo(model::servo_factors(sc.aircraft.actuators, 1.0 / sc.control_rate_hz)),
+        limits(sc.aircraft.actuators.elevator.max_rad, sc.aircraft.actuators.aileron.max_rad, sc.aircraft.actuators.rudder.max_rad),
+        plant(sc, Ts), sens(sc.sensors, sc.aircraft.rho, sc.aircraft.gravity, sc.seed, sc.run_index), gust_rng(sc.seed, sc.run_index, "gust"),
+        dryden(sc.dryden), ref(sc.reference, model::euler_from_state(trimmed.state).segment<3>(6), sc.trim.Va, sc.aircraft.gravity),
+        monitor(sc.failure, std::min(sc.faults.first_onset(), sc.duration_s),
+                TrimPoint{sc.trim.Va, trimmed.alpha, model::euler_from_state(trimmed.state)[6], model::euler_from_state(trimmed.state)[7],
+                          sc.trim.altitude_m}) {
+    res.trim = std::move(trimmed);
+    law = make_controller(s, res.trim);
+    if (const observer::NdoDesign* d = law->ndo_design()) res.ndo = *d;
+    if (log) res.series.reserve(static_cast<std::size_t>(history_samples(s) + 1));
+    if (opt.trace) {
+      const auto n = static_cast<std::size_t>(n_steps + 1);
+      opt.trace->meas.reserve(n);
+      opt.trace->ref.reserve(n);
+      opt.trace->x.reserve(n);
+      opt.trace->applied.reserve(n);
+    }
+    x = res.trim.state;
+    applied = res.trim.controls;
+    env.wind_NED = s.wind_NED;
+  }
+
+  void end(double t) {
+    finished = true;
+    t_end = t;
+  }
+
+  bool step() {
+    if (finished) return false;
+    const double t = static_cast<double>(k) * Ts;
+    const model::AirData air = model::air_data(x, env);
+    const model::EulerStateVec xe = model::euler_from_state(x);  // once per step: sensors, monitor, log
+    const sensors::Measurements m = sens.sample(t, Ts, x, xe.segment<3>(6), air, s.faults);
+    const control::AttitudeReference r = ref.step(t, Ts);
+
+    // The law.
+    const control::ControllerOutput u = law->step({t, Ts, &m, &r});
+    if (opt.trace) {
+      opt.trace->meas.push_back(m);
+      opt.trace->ref.push_back(r);
+      opt.trace->x.push_back(x);
+    }
+    StepView v;
+    v.t = t;
+    v.x = &x;
+    v.xe = &xe;
+    v.air = air;
+    v.meas = &m;
+    v.ref = &r;
+    v.delta_cmd = u.surface_cmd_rad.cwiseMax(-limits).cwiseMin(limits);
+    v.delta_t_cmd = std::clamp(u.throttle_cmd, 0.0, 1.0);
+    v.delta_unsat = u.surface_unsat_rad.array().isNaN().select(u.surface_cmd_rad, u.surface_unsat_rad);
+    v.delta_limit = limits;
+    v.fa_est = u.actuator_fault_est_rad;
+    v.fs_est = u.gyro_fault_est_rad_s;
+
+    // Actuator faults on the commands, then the servos, then stuck surfaces held.
+    const model::Controls commanded{v.delta_cmd[0], v.delta_cmd[1], v.delta_cmd[2], v.delta_t_cmd};
+    const model::Controls faulty = s.faults.effective_commands(t, commanded);
+    applied = k == 0 ? model::clamp_controls(s.aircraft.actuators, applied) : model::servo_step(s.aircraft.actuators, servo, applied, faulty, Ts);
+    v.fa_true = fault_state.hold_stuck(s.faults, t, commanded, faulty, applied);
+    v.applied = &applied;
+    v.fs_true = s.faults.gyro_fault(t);
+    v.eta_ice = s.icing.eta(t);
+    if (opt.trace) opt.trace->applied.push_back(applied);
+
+    // The observers.
+    const bool inside = monitor.observe(StepSample{t, xe.segment<3>(6), r.Phi_d, air.Va, air.alpha, -x[model::idx::pd], v.delta_unsat,
+                                                   v.delta_limit, v.fa_true, v.fa_est, v.fs_true, v.fs_est});
+    if (log && k % log_every == 0) {
+      std::array<double, 64> row{};
+      const auto& defs = channel_defs();
+      for (std::size_t i = 0; i < defs.size(); ++i) row[i] = defs[i].value(v);
+      res.series.append(row);
+    }
+    if (k == n_steps) {
+      end(t);
+      return false;
+    }
+    if (!inside && opt.stop_on_failure) {
+      end(t);
+      return false;
+    }
+    if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > s.failure.wall_time_limit_s) {
+      char why[64];
+      std::snprintf(why, sizeof why, "wall time over %g s", s.failure.wall_time_limit_s);
+      monitor.mark(RunStatus::Timeout, t, why);
+      end(t);
+      return false;
+    }
+
+    // The plant over [t, t + Ts] with the applied controls held.
+    if (s.gusts) env.gust_B = dryden.step(air.Va, Ts, gust_rng);
+    const model::Controls held = applied;
+    plant.advance(t, t + Ts, x, [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
+      model::Environment e = env;
+      e.eta_ice = s.icing.eta(tt);
+      xd = model::dynamics(s.aircraft, gammas, xs, held, e);
+    });
+    ++k;
+    if (!x.allFinite()) {
+      res.finite = false;
+      monitor.mark(RunStatus::NonFinite, t + Ts, "state went non-finite");
+      end(t + Ts);
+      return false;
+    }
+    return true;
+  }
+};
+
+ClosedLoop::ClosedLoop(const Scenario& s, const RunOptions& opt, ClosedLoopResult& res) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  res.finite = true;
+  res.t_end_s = 0;
+  res.ndo.reset();
+  const bool log = opt.log && s.log_mode != LogMode::None;
+  if (!log) res.series = TimeSeries();
+  else if (res.series.channels().size() != channel_defs().size()) res.series = TimeSeries(closed_loop_channels());
+  else res.series.clear();
+  impl_ = std::make_unique<Impl>(s, opt, res, wall0, trim::trim(s.aircraft, s.trim));
+}
+
+ClosedLoop::~ClosedLoop() = default;
+
+bool ClosedLoop::step() { return impl_->step(); }
+
+void ClosedLoop::finish() {
+  Impl& m = *impl_;
+  ClosedLoopResult& res = m.res;
+  res.t_end_s = m.t_end;
+  res.status = m.monitor.status();
+  res.t_fail_s = m.monitor.t_fail();
+  res.reason = m.monitor.reason();
+  res.metrics = m.monitor.finish();
+  res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - m.wall0).count();
+}
+
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {
   ClosedLoopResult res;
   simulate_closed_loop(s, opt, res);
@@ -108,175 +306,10 @@ ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) 
 }
 
 void simulate_closed_loop(const Scenario& s, const RunOptions& opt, ClosedLoopResult& res) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  res.finite = true;
-  res.t_end_s = 0;
-  if (!opt.log) res.series = TimeSeries();
-  else if (res.series.channels().size() != static_cast<std::size_t>(kCount)) res.series = TimeSeries(closed_loop_channels());
-  else res.series.clear();
-  const bool log = opt.log && s.log_mode != LogMode::None;
-  if (!log) res.series = TimeSeries();
-  const model::AircraftParams& ac = s.aircraft;
-  res.trim = trim::trim(ac, s.trim);
-  res.ndo.reset();
-  const model::EulerStateVec trim_euler = model::euler_from_state(res.trim.state);
-  Monitor monitor(s.failure, std::min(s.faults.first_onset(), s.duration_s),
-                  TrimPoint{s.trim.Va, res.trim.alpha, trim_euler[6], trim_euler[7], s.trim.altitude_m});
-  auto finish = [&](double t_end) {
-    res.t_end_s = t_end;
-    res.status = monitor.status();
-    res.t_fail_s = monitor.t_fail();
-    res.reason = monitor.reason();
-    res.metrics = monitor.finish();
-    res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  };
-
-  const double Ts = 1.0 / s.control_rate_hz;
-  const long n_steps = control_steps(s);
-  const long log_every = log_every_steps(s);
-  if (log) res.series.reserve(static_cast<std::size_t>(history_samples(s) + 1));
-
-  const model::InertiaGammas gammas = model::inertia_gammas(ac);
-  const model::ServoFactors servo = model::servo_factors(ac.actuators, 1.0 / s.control_rate_hz);
-  const Eigen::Vector3d limits(ac.actuators.elevator.max_rad, ac.actuators.aileron.max_rad, ac.actuators.rudder.max_rad);
-
-  IntegratorOptions iopt;
-  iopt.max_step_s = Ts / s.plant_steps_per_period;
-  Rk4Integrator rk4(iopt.max_step_s);
-  std::unique_ptr<Integrator> other;
-  if (s.integrator != IntegratorKind::Rk4) other = make_integrator(s.integrator, iopt);
-
-  sensors::SensorSuite sens(s.sensors, ac.rho, ac.gravity, s.seed, s.run_index);
-  Rng gust_rng(s.seed, s.run_index, "gust");
-  model::DrydenGust dryden(s.dryden);
-  const model::EulerStateVec xe0 = model::euler_from_state(res.trim.state);
-  control::ReferenceGenerator ref(s.reference, xe0.segment<3>(6), s.trim.Va, ac.gravity);
-
-  const std::unique_ptr<control::Controller> law = make_controller(s, res.trim);
-  if (const observer::NdoDesign* d = law->ndo_design()) res.ndo = *d;
-  if (opt.trace) {
-    const auto n = static_cast<std::size_t>(n_steps + 1);
-    opt.trace->meas.reserve(n);
-    opt.trace->ref.reserve(n);
-    opt.trace->x.reserve(n);
-    opt.trace->applied.reserve(n);
+  ClosedLoop loop(s, opt, res);
+  while (loop.step()) {
   }
-  faults::ActuatorFaultState fault_state;
-
-  model::StateVec x = res.trim.state;
-  model::Controls applied = res.trim.controls;
-  model::Environment env;
-  env.wind_NED = s.wind_NED;
-  bool first = true;
-
-  for (long k = 0; k <= n_steps; ++k) {
-    const double t = k * Ts;
-    const model::AirData air = model::air_data(x, env);
-    const model::EulerStateVec xe = model::euler_from_state(x);  // once per step: sensors, monitor, log
-    const sensors::Measurements m = sens.sample(t, Ts, x, xe.segment<3>(6), air, s.faults);
-    const control::AttitudeReference r = ref.step(t, Ts);
-
-    const control::ControllerOutput u_law = law->step({t, Ts, &m, &r});
-    if (opt.trace) {
-      opt.trace->meas.push_back(m);
-      opt.trace->ref.push_back(r);
-      opt.trace->x.push_back(x);
-    }
-    const Eigen::Vector3d delta_cmd = u_law.surface_cmd_rad.cwiseMax(-limits).cwiseMin(limits);
-    const double delta_t_cmd = std::clamp(u_law.throttle_cmd, 0.0, 1.0);
-    const Eigen::Vector3d unsat = u_law.surface_unsat_rad.array().isNaN().select(u_law.surface_cmd_rad, u_law.surface_unsat_rad);
-    const Eigen::Vector3d& delta_hat = u_law.actuator_fault_est_rad;
-    const Eigen::Vector3d& f_hat = u_law.gyro_fault_est_rad_s;
-
-    // Actuator faults, then the servos, then stuck surfaces held.
-    const double cmd_v[4] = {delta_cmd[0], delta_cmd[1], delta_cmd[2], delta_t_cmd};
-    double faulty_v[4];
-    s.faults.effective_commands(t, cmd_v, faulty_v);
-    const model::Controls faulty{faulty_v[0], faulty_v[1], faulty_v[2], faulty_v[3]};
-    applied = first ? model::clamp_controls(ac.actuators, applied) : model::servo_step(ac.actuators, servo, applied, faulty, Ts);
-    double* const pos[3] = {&applied.delta_e, &applied.delta_a, &applied.delta_r};
-    const Eigen::Vector3d fa_true = fault_state.hold_stuck(s.faults, t, cmd_v, faulty_v, pos);
-    if (opt.trace) opt.trace->applied.push_back(applied);
-    first = false;
-
-    StepSample ms;
-    ms.t = t;
-    ms.Phi = xe.segment<3>(6);
-    ms.Phi_d = r.Phi_d;
-    ms.Va = air.Va;
-    ms.alpha = air.alpha;
-    ms.h = -x[model::idx::pd];
-    ms.delta_unsat = unsat;
-    ms.delta_limit = limits;
-    ms.fa_true = fa_true;
-    ms.fa_est = delta_hat;
-    ms.fs_true = s.faults.gyro_fault(t);
-    ms.fs_est = f_hat;
-    const bool inside = monitor.observe(ms);
-
-    if (log && k % log_every == 0) {
-      const Eigen::Vector3d fs = s.faults.gyro_fault(t);
-      std::array<double, kCount> row{};
-      row[kTime] = t;
-      row[kPn] = xe[0];
-      row[kPe] = xe[1];
-      row[kH] = -xe[2];
-      for (int i = 0; i < 3; ++i) {
-        row[kPhi + i] = xe[6 + i];
-        row[kPhiRef + i] = r.Phi_d[i];
-        row[kP + i] = xe[9 + i];
-        row[kPm + i] = m.omega_m[i];
-        row[kDeCmd + i] = delta_cmd[i];
-        row[kDe + i] = *pos[i];
-        row[kFaE + i] = fa_true[i];
-        row[kFaEstE + i] = delta_hat[i];
-        row[kGfP + i] = fs[i];
-        row[kGfEstP + i] = f_hat[i];
-      }
-      row[kDtCmd] = delta_t_cmd;
-      row[kDt] = applied.delta_t;
-      row[kEta] = s.icing.eta(t);
-      row[kVa] = air.Va;
-      row[kVaM] = m.Va_m;
-      row[kAlpha] = air.alpha;
-      row[kBeta] = air.beta;
-      res.series.append(row);
-    }
-    if (k == n_steps) break;
-    if (!inside && opt.stop_on_failure) {
-      finish(t);
-      return;
-    }
-    if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > s.failure.wall_time_limit_s) {
-      char why[64];
-      std::snprintf(why, sizeof why, "wall time over %g s", s.failure.wall_time_limit_s);
-      monitor.mark(RunStatus::Timeout, t, why);
-      finish(t);
-      return;
-    }
-
-    // Plant over [t, t + Ts] with the applied controls held.
-    if (s.gusts) env.gust_B = dryden.step(air.Va, Ts, gust_rng);
-    const model::Controls u = applied;
-    auto rhs = [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
-      model::Environment e = env;
-      e.eta_ice = s.icing.eta(tt);
-      xd = model::dynamics(ac, gammas, xs, u, e);
-    };
-    try {
-      if (other) other->integrate(t, t + Ts, x, rhs);
-      else rk4.step_many(t, t + Ts, x, rhs);
-    } catch (const std::exception&) {
-      x.setConstant(NAN);
-    }
-    if (!x.allFinite()) {
-      res.finite = false;
-      monitor.mark(RunStatus::NonFinite, t + Ts, "state went non-finite");
-      finish(t + Ts);
-      return;
-    }
-  }
-  finish(n_steps * Ts);
+  loop.finish();
 }
 
 }  // namespace ftcmc::sim

@@ -82,7 +82,36 @@ struct ClosedLoopResult {
   RunMetricsOnline metrics;
 };
 
-std::vector<Channel> closed_loop_channels();
+/// What the loop saw and did at one control step: what its observers (the monitor, the history, a
+/// trace) are fed, one view for all. Valid during the step only.
+struct StepView {
+  double t = 0;
+  const model::StateVec* x = nullptr;           ///< plant state at t
+  const model::EulerStateVec* xe = nullptr;     ///< the same in Euler form
+  model::AirData air;                           ///< true air data
+  const sensors::Measurements* meas = nullptr;  ///< what the law saw
+  const control::AttitudeReference* ref = nullptr;
+  Eigen::Vector3d delta_cmd = Eigen::Vector3d::Zero();    ///< the law's surface commands, clamped to the limits [rad]
+  double delta_t_cmd = 0;                                 ///< its throttle command, clamped to [0, 1]
+  Eigen::Vector3d delta_unsat = Eigen::Vector3d::Zero();  ///< before the law's own saturation [rad]
+  Eigen::Vector3d delta_limit = Eigen::Vector3d::Zero();  ///< the surfaces' limits [rad]
+  Eigen::Vector3d fa_est = Eigen::Vector3d::Zero(), fs_est = Eigen::Vector3d::Zero();  ///< the law's estimates (NaN: none)
+  const model::Controls* applied = nullptr;     ///< the servo positions held over [t, t + Ts]
+  Eigen::Vector3d fa_true = Eigen::Vector3d::Zero();  ///< true actuator faults: applied - commanded [rad]
+  Eigen::Vector3d fs_true = Eigen::Vector3d::Zero();  ///< true gyro faults [rad/s]
+  double eta_ice = 0;
+};
+
+/// One channel of a run's history, defined once: its name, units, long name and what it logs.
+struct ChannelDef {
+  const char* name;
+  const char* units;
+  const char* long_name;
+  double (*value)(const StepView& v);
+};
+/// Every channel, in the order of the history's columns (and of a file's /timeseries).
+const std::vector<ChannelDef>& channel_defs();
+const std::vector<Channel>& closed_loop_channels();
 
 /// Control steps between two logged samples, and the samples a logged run keeps (0 for LogMode::None):
 /// the loop and the up-front size checks use the same numbers.
@@ -91,6 +120,28 @@ long history_samples(const Scenario& s);
 
 /// The law of a run of s, as the loop builds it; s and trim must outlive it.
 std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim);
+
+/// The closed loop of one run as an object: set up once, then a step per control period reading
+/// sensors -> law -> actuator faults -> servos -> observers (monitor, history, trace) -> plant,
+/// then finish(). simulate_closed_loop is this loop run to its end.
+class ClosedLoop {
+ public:
+  /// Trims, builds the law, the sensors, the reference and the integrator. Throws SolveError if the
+  /// trim or the law's design (its NDO) fails. s and res must outlive the loop.
+  ClosedLoop(const Scenario& s, const RunOptions& opt, ClosedLoopResult& res);
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+  /// One control period. False once the run has ended: its last step, a tripped criterion (with
+  /// stop_on_failure), a non-finite state, or the wall-time limit.
+  bool step();
+  /// The result's status, reason, metrics and end time (once, after the last step).
+  void finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Runs one scenario. Throws SolveError before the run if the trim or the law's design (its NDO) fails. A run that
 /// trips a failure criterion, goes non-finite or exceeds its wall-time limit ends early with its
