@@ -131,6 +131,37 @@ class PlantStepper {
   std::unique_ptr<Integrator> other_;
 };
 
+// The history: every log_every-th step's channels.
+class HistoryLogger {
+ public:
+  HistoryLogger(TimeSeries& series, long every) : series_(series), every_(every) {}
+  void observe(long k, const StepView& v) {
+    if (k % every_ != 0) return;
+    std::array<double, 64> row{};
+    const auto& defs = channel_defs();
+    for (std::size_t i = 0; i < defs.size(); ++i) row[i] = defs[i].value(v);
+    series_.append(row);
+  }
+
+ private:
+  TimeSeries& series_;
+  long every_;
+};
+
+// What the law saw and the plant got at each step, for ftcmc bench (it allocates: not for campaigns).
+void record(StepTrace& trace, const StepView& v) {
+  trace.meas.push_back(*v.meas);
+  trace.ref.push_back(*v.ref);
+  trace.x.push_back(*v.x);
+  trace.applied.push_back(*v.applied);
+}
+
+// What the monitor reads of the view.
+StepSample monitor_sample(const StepView& v, const model::StateVec& x) {
+  return StepSample{v.t,       v.xe->segment<3>(6), v.ref->Phi_d, v.air.Va, v.air.alpha, -x[model::idx::pd], v.delta_unsat,
+                    v.delta_limit, v.fa_true,        v.fa_est,     v.fs_true, v.fs_est};
+}
+
 }  // namespace
 
 struct ClosedLoop::Impl {
@@ -140,7 +171,7 @@ struct ClosedLoop::Impl {
   std::chrono::steady_clock::time_point wall0;
   bool log;
   double Ts;
-  long n_steps, log_every, k = 0;
+  long n_steps, k = 0;
   model::InertiaGammas gammas;
   model::ServoFactors servo;
   Eigen::Vector3d limits;
@@ -151,6 +182,7 @@ struct ClosedLoop::Impl {
   control::ReferenceGenerator ref;
   std::unique_ptr<control::Controller> law;
   Monitor monitor;
+  HistoryLogger history;
   faults::ActuatorFaultState fault_state;
   model::StateVec x;
   model::Controls applied;
@@ -160,14 +192,15 @@ struct ClosedLoop::Impl {
 
   Impl(const Scenario& sc, const RunOptions& o, ClosedLoopResult& r, std::chrono::steady_clock::time_point w0, trim::TrimResult trimmed)
       : s(sc), opt(o), res(r), wall0(w0), log(o.log && sc.log_mode != LogMode::None), Ts(1.0 / sc.control_rate_hz),
-        n_steps(control_steps(sc)), log_every(log_every_steps(sc)), gammas(model::inertia_gammas(sc.aircraft)),
+        n_steps(control_steps(sc)), gammas(model::inertia_gammas(sc.aircraft)),
         servo(model::servo_factors(sc.aircraft.actuators, 1.0 / sc.control_rate_hz)),
         limits(sc.aircraft.actuators.elevator.max_rad, sc.aircraft.actuators.aileron.max_rad, sc.aircraft.actuators.rudder.max_rad),
         plant(sc, Ts), sens(sc.sensors, sc.aircraft.rho, sc.aircraft.gravity, sc.seed, sc.run_index), gust_rng(sc.seed, sc.run_index, "gust"),
         dryden(sc.dryden), ref(sc.reference, model::euler_from_state(trimmed.state).segment<3>(6), sc.trim.Va, sc.aircraft.gravity),
         monitor(sc.failure, std::min(sc.faults.first_onset(), sc.duration_s),
                 TrimPoint{sc.trim.Va, trimmed.alpha, model::euler_from_state(trimmed.state)[6], model::euler_from_state(trimmed.state)[7],
-                          sc.trim.altitude_m}) {
+                          sc.trim.altitude_m}),
+        history(r.series, log_every_steps(sc)) {
     res.trim = std::move(trimmed);
     law = make_controller(s, res.trim);
     if (const observer::NdoDesign* d = law->ndo_design()) res.ndo = *d;
@@ -199,11 +232,6 @@ struct ClosedLoop::Impl {
 
     // The law.
     const control::ControllerOutput u = law->step({t, Ts, &m, &r});
-    if (opt.trace) {
-      opt.trace->meas.push_back(m);
-      opt.trace->ref.push_back(r);
-      opt.trace->x.push_back(x);
-    }
     StepView v;
     v.t = t;
     v.x = &x;
@@ -226,17 +254,11 @@ struct ClosedLoop::Impl {
     v.applied = &applied;
     v.fs_true = s.faults.gyro_fault(t);
     v.eta_ice = s.icing.eta(t);
-    if (opt.trace) opt.trace->applied.push_back(applied);
 
-    // The observers.
-    const bool inside = monitor.observe(StepSample{t, xe.segment<3>(6), r.Phi_d, air.Va, air.alpha, -x[model::idx::pd], v.delta_unsat,
-                                                   v.delta_limit, v.fa_true, v.fa_est, v.fs_true, v.fs_est});
-    if (log && k % log_every == 0) {
-      std::array<double, 64> row{};
-      const auto& defs = channel_defs();
-      for (std::size_t i = 0; i < defs.size(); ++i) row[i] = defs[i].value(v);
-      res.series.append(row);
-    }
+    // The observers, fed one view.
+    const bool inside = monitor.observe(monitor_sample(v, x));
+    if (log) history.observe(k, v);
+    if (opt.trace) record(*opt.trace, v);
     if (k == n_steps) {
       end(t);
       return false;
