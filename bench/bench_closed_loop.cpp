@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "campaign/runner.h"
+#include "run/runner.h"
 #include "control/ndi.h"
 #include "control/rbf.h"
 #include "control/settings.h"

@@ -16,15 +16,22 @@ foreach(t arkode cvode nvecserial sunnonlinsolfixedpoint)
   endif()
 endforeach()
 
-# One static library per layer; each links only the layers below it, so a call against the
-# direction (io using campaign, model using sim) fails to link.
-#   util (headers) <- io (INI, HDF5, paths) <- model <- control (faults, sensors, control laws, NDO)
-#   <- sim (closed loop, scenario files) <- stats <- campaign <- perf <- cli
+# One static library per layer, each linking only the layers below it; cmake/check_layers.cmake
+# (run by every build) refuses an #include of a layer above, with its file and line:
+#   util (headers) <- io (INI, HDF5, paths) <- solvers, model (and trim) <- control (faults, sensors,
+#   control laws, observer) <- sim (closed loop, scenario files) <- stats <- campaign (defining a
+#   campaign, compiling it) <- store (records, journal, the file layout, assembly, merge, summary)
+#   <- run (session, runner, shards, progress) <- post (summary text, replay, sensitivity), perf,
+#   search <- cli
+add_custom_target(ftcmc_layers
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking the layering of src/")
+
 function(ftcmc_layer name)
   cmake_parse_arguments(L "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(ftcmc_${name} STATIC ${L_SOURCES})
   add_library(ftcmc::${name} ALIAS ftcmc_${name})
-  add_dependencies(ftcmc_${name} ftcmc_version)
+  add_dependencies(ftcmc_${name} ftcmc_version ftcmc_layers)
   target_include_directories(ftcmc_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
     $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
@@ -47,17 +54,21 @@ ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed
             sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp
             DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})
 ftcmc_layer(stats SOURCES stats/stats.cpp stats/order_statistics.cpp stats/sensitivity.cpp)
-ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp
-            campaign/model.cpp campaign/record.cpp campaign/journal.cpp campaign/file_facts.cpp campaign/output.cpp campaign/summary.cpp campaign/session.cpp campaign/runner.cpp campaign/replay.cpp campaign/stored.cpp campaign/shard.cpp campaign/merge.cpp campaign/sensitivity.cpp
-            DEPS ftcmc::sim ftcmc::stats OpenMP::OpenMP_CXX)
-ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::campaign)
+ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp campaign/model.cpp
+            DEPS ftcmc::sim)
+ftcmc_layer(store SOURCES store/record.cpp store/journal.cpp store/file_facts.cpp store/summary.cpp store/output.cpp store/stored.cpp
+            store/merge.cpp
+            DEPS ftcmc::campaign ftcmc::stats)
+ftcmc_layer(run SOURCES run/session.cpp run/runner.cpp run/shard.cpp run/progress.cpp DEPS ftcmc::store OpenMP::OpenMP_CXX)
+ftcmc_layer(post SOURCES post/summary_text.cpp post/replay.cpp post/sensitivity.cpp DEPS ftcmc::run)
+ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::run)
 ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/rare.cpp
-            DEPS ftcmc::campaign ftcmc::solvers OpenMP::OpenMP_CXX)
+            DEPS ftcmc::run ftcmc::solvers OpenMP::OpenMP_CXX)
 
 # The command line as a library: a program that registers its own control laws and then calls
 # ftcmc::cli::run_cli is the whole ftcmc CLI with those laws in it (docs/controller.md).
 ftcmc_layer(app SOURCES cli/commands.cpp cli/options.cpp cli/cmd_plant.cpp cli/cmd_campaign.cpp cli/cmd_search.cpp
-            DEPS ftcmc::perf ftcmc::search PRIVATE_DEPS Boost::program_options)
+            DEPS ftcmc::perf ftcmc::post ftcmc::search PRIVATE_DEPS Boost::program_options)
 
 # The whole library, for programs and for find_package(ftcmc) consumers: ftcmc::ftcmc.
 add_library(ftcmc INTERFACE)

@@ -6,16 +6,17 @@
 #include <iostream>
 #include <map>
 
-#include "campaign/merge.h"
-#include "campaign/replay.h"
-#include "campaign/sensitivity.h"
-#include "campaign/shard.h"
-#include "campaign/runner.h"
+#include "store/merge.h"
+#include "post/replay.h"
+#include "post/summary_text.h"
+#include "post/sensitivity.h"
+#include "run/shard.h"
+#include "run/runner.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "control/controller.h"
 #include "campaign/campaign_file.h"
-#include "campaign/output.h"
+#include "store/output.h"
 #include "sim/run_output.h"
 #include "perf/bench.h"
 #include "sim/metrics.h"

@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "campaign/runner.h"
+#include "run/runner.h"
 #include "campaign/campaign_file.h"
 #include "io/paths.h"
 #include "sim/integrator.h"

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "campaign/campaign_file.h"
-#include "campaign/runner.h"
+#include "run/runner.h"
 #include "io/ini.h"
 #include "io/paths.h"
 #include "sim/metric_schema.h"
@@ -169,33 +169,6 @@ campaign::AssemblyReport Evaluator::finish(long n, const std::function<void(io::
   session_.close_journal();
   campaign::RunRange rows{0, n};
   return session_.assemble(rows, add);
-}
-
-namespace {
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-}  // namespace
-
-Progress::Progress(const char* tool, bool quiet, long total)
-    : tool_(tool), quiet_(quiet), tty_(::isatty(2) != 0), total_(total), t0_(now_s()), last_(tty_ ? -1e9 : t0_) {}
-
-void Progress::update(long done, const std::string& what) {
-  if (quiet_) return;
-  const double t = now_s();
-  if (t - last_ < (tty_ ? 0.2 : 10.0)) return;
-  last_ = t;
-  const double rate = done / std::max(t - t0_, 1e-9);
-  if (tty_) {
-    const int width = 30, fill = static_cast<int>(width * std::min(1.0, static_cast<double>(done) / static_cast<double>(std::max(total_, 1L))));
-    std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld sims, %s, %.1f sims/s   ", fill, "##############################", width - fill, "", done,
-                 total_, what.c_str(), rate);
-  } else {
-    std::fprintf(stderr, "ftcmc %s: %ld/%ld sims, %s, %.1f sims/s\n", tool_, done, total_, what.c_str(), rate);
-  }
-  std::fflush(stderr);
-}
-
-void Progress::finish() {
-  if (!quiet_ && tty_ && last_ > -1e9) std::fprintf(stderr, "\n");
 }
 
 }  // namespace ftcmc::search

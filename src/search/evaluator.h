@@ -10,9 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "campaign/record.h"
-#include "campaign/session.h"
+#include "store/record.h"
+#include "run/session.h"
 #include "campaign/spec.h"
+#include "run/progress.h"
 #include "search/search_options.h"
 #include "model/aircraft_file.h"
 
@@ -87,19 +88,7 @@ class Evaluator {
   long flown_ = 0, reused_ = 0;
 };
 
-/// A progress line on stderr (a bar on a terminal, a line every 10 s otherwise), silent if quiet.
-class Progress {
- public:
-  Progress(const char* tool, bool quiet, long total);
-  /// `what`: the search's state, e.g. "best margin 0.12".
-  void update(long done, const std::string& what);
-  void finish();
-
- private:
-  const char* tool_;
-  bool quiet_, tty_;
-  long total_;
-  double t0_ = 0, last_ = -1e9;
-};
+/// The shared progress line (run/progress.h).
+using campaign::Progress;
 
 }  // namespace ftcmc::search

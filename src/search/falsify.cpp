@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "campaign/design.h"
-#include "campaign/runner.h"
+#include "run/runner.h"
 #include "search/evaluator.h"
 #include "solvers/nlopt_minimize.h"
 #include "util/error.h"
@@ -84,7 +84,7 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
     res.already_complete = true;
     return res;
   }
-  Progress progress("falsify", o.quiet, o.budget);
+  Progress progress("falsify", o.quiet, o.budget, 0, /*eta=*/false);
 
   // Every evaluation goes through here, in id order: flown (or taken from the journal), journaled
   // with its phase and restart, and traced.

@@ -93,7 +93,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     res.already_complete = true;
     return res;
   }
-  Progress progress("rare", o.quiet, budget);
+  Progress progress("rare", o.quiet, budget, 0, /*eta=*/false);
 
   // A batch is flown (or taken from the journal) and held until the algorithm has decided which of
   // its proposals the chains accept; then it is journaled with its level, chain, step and acceptance.

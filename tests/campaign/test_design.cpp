@@ -58,7 +58,7 @@ TEST(Design, PointsDependOnlyOnSeedAndRun) {
   }
 }
 
-#include "campaign/shard.h"
+#include "run/shard.h"
 #include "util/error.h"
 
 TEST(Shards, RangesTileTheRunsAndTheEnvironmentGivesTheIndex) {

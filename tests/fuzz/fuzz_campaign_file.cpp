@@ -10,11 +10,11 @@
 #include <optional>
 #include <vector>
 
-#include "campaign/replay.h"
-#include "campaign/runner.h"
+#include "post/replay.h"
+#include "run/runner.h"
 #include "fuzz_common.h"
 #include "campaign/campaign_file.h"
-#include "campaign/output.h"
+#include "store/output.h"
 #include "fuzz_h5_edits.h"
 
 namespace {

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "fuzz_common.h"
-#include "campaign/journal.h"
+#include "store/journal.h"
 
 // With FTCMC_FUZZ_WRITE_SEEDS=DIR, writes seed journals (empty, small, with histories, torn) to DIR
 // and exits: the corpus starts from real journals of this build.

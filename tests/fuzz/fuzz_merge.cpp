@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "campaign/campaign_file.h"
-#include "campaign/merge.h"
-#include "campaign/runner.h"
-#include "campaign/shard.h"
-#include "campaign/summary.h"
+#include "store/merge.h"
+#include "run/runner.h"
+#include "run/shard.h"
+#include "store/summary.h"
 #include "fuzz_common.h"
 #include "fuzz_h5_edits.h"
 

@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-#include "campaign/shard.h"
+#include "run/shard.h"
 #include "fuzz_common.h"
 
 namespace {

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <set>
 
-#include "campaign/journal.h"
+#include "store/journal.h"
 #include "util/error.h"
 #include "util/rng.h"
 
@@ -171,7 +171,7 @@ TEST(Journal, RecordsOutsideTheHeaderLayoutAreDamage) {
   EXPECT_EQ(runs_of(s), (std::set<std::uint32_t>{1, 5}));
 }
 
-#include "campaign/output.h"
+#include "store/output.h"
 
 TEST(Journal, TheStreamGivesRecordsInOrderWhateverTheirOrderInTheFile) {
   // Shuffled records, a duplicate and gaps, read through windows from 1 record (a pass per record)

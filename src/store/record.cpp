@@ -1,4 +1,4 @@
-#include "campaign/record.h"
+#include "store/record.h"
 
 #include "util/hash.h"
 

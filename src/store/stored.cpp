@@ -1,4 +1,4 @@
-#include "campaign/stored.h"
+#include "store/stored.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -11,8 +11,8 @@
 #include <limits>
 
 #include "campaign/campaign_file.h"
-#include "campaign/file_facts.h"
-#include "campaign/output.h"
+#include "store/file_facts.h"
+#include "store/output.h"
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/hash.h"

@@ -1,4 +1,4 @@
-#include "campaign/session.h"
+#include "run/session.h"
 
 #include <unistd.h>
 
@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "campaign/campaign_file.h"
-#include "campaign/file_facts.h"
+#include "store/file_facts.h"
 #include "campaign/model.h"
 #include "io/hdf5_file.h"
 #include "sim/scenario_file.h"
@@ -84,7 +84,6 @@ StopSignals::~StopSignals() {
   sigaction(SIGTERM, &old_term_, nullptr);
 }
 
-std::string journal_path(const std::string& out) { return out + ".journal"; }
 std::string lock_path(const std::string& out) { return io::lock_path(out); }
 
 OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)

@@ -4,10 +4,10 @@
 
 #include <filesystem>
 
-#include "campaign/runner.h"
+#include "run/runner.h"
 #include "campaign/campaign_file.h"
-#include "campaign/file_facts.h"
-#include "campaign/output.h"
+#include "store/file_facts.h"
+#include "store/output.h"
 #include "io/hdf5_file.h"
 #include "support/test_util.h"
 #include "util/error.h"

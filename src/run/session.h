@@ -10,8 +10,8 @@
 #include <optional>
 #include <string>
 
-#include "campaign/journal.h"
-#include "campaign/output.h"
+#include "store/journal.h"
+#include "store/output.h"
 #include "campaign/spec.h"
 #include "io/paths.h"
 #include "model/aircraft_file.h"
@@ -80,8 +80,7 @@ bool stop_requested();
 /// Stops the work as a signal would (a failed journal write).
 void request_stop();
 
-/// The journal and the lock file that belong to an output file.
-std::string journal_path(const std::string& out);
+/// The lock file that belongs to an output file (io::lock_path; its journal: journal_path).
 std::string lock_path(const std::string& out);
 
 }  // namespace ftcmc::campaign

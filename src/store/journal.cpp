@@ -1,4 +1,4 @@
-#include "campaign/journal.h"
+#include "store/journal.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -1,4 +1,4 @@
-#include "campaign/output.h"
+#include "store/output.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <limits>
 #include <sstream>
 
-#include "campaign/file_facts.h"
-#include "campaign/record.h"
+#include "store/file_facts.h"
+#include "store/record.h"
 #include "sim/scenario_file.h"
 #include "stats/stats.h"
 #include "io/hdf5_file.h"
@@ -19,6 +19,7 @@
 #include "util/error.h"
 #include "util/json.h"
 #include "version.h"
+#include "store/layout.h"
 
 namespace ftcmc::campaign {
 
@@ -181,9 +182,9 @@ struct H5CampaignStream::Impl {
       h_block_start = i - i % kBlock;
       const std::size_t m = std::min(kBlock, history_rows - h_block_start);
       h_run.resize(m), h_var.resize(m), h_len.resize(m);
-      f.read_doubles("/timeseries/index_run", h_block_start, m, h_run.data());
-      f.read_doubles("/timeseries/index_variant", h_block_start, m, h_var.data());
-      f.read_doubles("/timeseries/length", h_block_start, m, h_len.data());
+      f.read_doubles(layout::kIndexRun, h_block_start, m, h_run.data());
+      f.read_doubles(layout::kIndexVariant, h_block_start, m, h_var.data());
+      f.read_doubles(layout::kLength, h_block_start, m, h_len.data());
     }
     run = h_run[i - h_block_start], var = h_var[i - h_block_start], len = h_len[i - h_block_start];
   }
@@ -203,25 +204,25 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
       if (!b || !e || *b < 0 || *e <= *b || *e > c.runs) m.bad("its run range is not a range of the campaign's runs");
       m.range.begin = static_cast<long>(*b), m.range.end = static_cast<long>(*e);
     }
-    m.rows = m.f.length("/runs/run");
+    m.rows = m.f.length(layout::kRun);
     if (m.rows > static_cast<std::size_t>(m.range.end - m.range.begin) * c.variants.size()) m.bad("/runs holds more rows than its run range");
     for (const auto& fld : metric_fields())
-      if (m.f.length(std::string("/runs/") + fld.name) != m.rows) m.bad(std::string("/runs/") + fld.name + " is missing or of another length");
+      if (m.f.length(layout::kRunsPrefix + fld.name) != m.rows) m.bad(layout::kRunsPrefix + fld.name + " is missing or of another length");
     for (const auto& d : c.dispersions)
-      if (m.f.length("/runs/" + d.key) != m.rows) m.bad("/runs/" + d.key + " is missing or of another length");
+      if (m.f.length(layout::kRunsPrefix + d.key) != m.rows) m.bad(layout::kRunsPrefix + d.key + " is missing or of another length");
     for (const auto& x : c.extra_columns)
-      if (m.f.length("/runs/" + x.name) != m.rows) m.bad("/runs/" + x.name + " is missing or of another length");
-    for (const char* col : {"/runs/variant", "/runs/status", "/runs/t_fail", "/runs/reason"})
+      if (m.f.length(layout::kRunsPrefix + x.name) != m.rows) m.bad(layout::kRunsPrefix + x.name + " is missing or of another length");
+    for (const std::string& col : {layout::kVariant, layout::kStatus, layout::kTFail, layout::kReason})
       if (m.f.length(col) != m.rows) m.bad(std::string(col) + " is missing or of another length");
-    if (m.f.has("/timeseries/index_run")) {
-      m.history_rows = m.f.length("/timeseries/index_run");
-      if (m.f.length("/timeseries/index_variant") != m.history_rows || m.f.length("/timeseries/length") != m.history_rows)
+    if (m.f.has(layout::kIndexRun)) {
+      m.history_rows = m.f.length(layout::kIndexRun);
+      if (m.f.length(layout::kIndexVariant) != m.history_rows || m.f.length(layout::kLength) != m.history_rows)
         m.bad("/timeseries indices differ in length");
       if (m.history_rows > m.rows) m.bad("/timeseries holds more rows than /runs");
       // Tables of the campaign's width in one-row chunks of its encoding: their chunks are passed on
       // as they are.
       for (const auto& ch : sim::closed_loop_channels()) {
-        const std::string t = "/timeseries/" + ch.name;
+        const std::string t = layout::kTimeseriesPrefix + ch.name;
         const auto [r, cols] = m.f.shape2(t);
         if (r != m.history_rows) m.bad(t + " does not have a row per index");
         if (m.history_rows > 0 && (cols != c.output.history_width || !m.f.has_row_chunks(t, c.output.compression)))
@@ -251,25 +252,25 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
   if (count == 0) return false;
   m.next_row += count;
   std::vector<double> run(count), var(count), st(count), tf(count);
-  m.f.read_doubles("/runs/run", first, count, run.data());
-  m.f.read_doubles("/runs/variant", first, count, var.data());
-  m.f.read_doubles("/runs/status", first, count, st.data());
-  m.f.read_doubles("/runs/t_fail", first, count, tf.data());
-  const auto reason = m.f.read_strings("/runs/reason", first, count);
+  m.f.read_doubles(layout::kRun, first, count, run.data());
+  m.f.read_doubles(layout::kVariant, first, count, var.data());
+  m.f.read_doubles(layout::kStatus, first, count, st.data());
+  m.f.read_doubles(layout::kTFail, first, count, tf.data());
+  const auto reason = m.f.read_strings(layout::kReason, first, count);
   std::vector<std::vector<double>> in(m.c.dispersions.size(), std::vector<double>(count));
-  for (std::size_t j = 0; j < m.c.dispersions.size(); ++j) m.f.read_doubles("/runs/" + m.c.dispersions[j].key, first, count, in[j].data());
+  for (std::size_t j = 0; j < m.c.dispersions.size(); ++j) m.f.read_doubles(layout::kRunsPrefix + m.c.dispersions[j].key, first, count, in[j].data());
   std::vector<std::vector<double>> ex(m.c.extra_columns.size(), std::vector<double>(count));
-  for (std::size_t j = 0; j < ex.size(); ++j) m.f.read_doubles("/runs/" + m.c.extra_columns[j].name, first, count, ex[j].data());
+  for (std::size_t j = 0; j < ex.size(); ++j) m.f.read_doubles(layout::kRunsPrefix + m.c.extra_columns[j].name, first, count, ex[j].data());
   std::vector<std::vector<double>> mv(kMetricCount, std::vector<double>(count));
   for (int j = 0; j < kMetricCount; ++j)
-    m.f.read_doubles(std::string("/runs/") + metric_fields()[static_cast<std::size_t>(j)].name, first, count, mv[static_cast<std::size_t>(j)].data());
+    m.f.read_doubles(layout::kRunsPrefix + metric_fields()[static_cast<std::size_t>(j)].name, first, count, mv[static_cast<std::size_t>(j)].data());
   const auto channels = sim::closed_loop_channels();
   const std::size_t V = m.c.variants.size();
   for (std::size_t i = 0; i < count; ++i) {
     RunRecord& r = out[i];
     const auto whole = [&](double x, double lo, double hi, const char* what) {
       if (!(x >= lo && x < hi && x == std::floor(x)))
-        m.bad(std::string("/runs/") + what + "[" + std::to_string(first + i) + "] = " + JsonObject::number(x) + " is out of range");
+        m.bad(layout::kRunsPrefix + what + "[" + std::to_string(first + i) + "] = " + JsonObject::number(x) + " is out of range");
       return static_cast<std::uint32_t>(x);
     };
     r.run = whole(run[i], static_cast<double>(m.range.begin), static_cast<double>(m.range.end), "run");
@@ -291,7 +292,7 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
         r.chunks.resize(channels.size());
         const std::size_t max_chunk = 4 * static_cast<std::size_t>(m.c.output.history_width) * 1001 / 1000 + 1024;
         for (std::size_t ch = 0; ch < channels.size(); ++ch)
-          m.f.read_encoded_row("/timeseries/" + channels[ch].name, m.next_history, max_chunk, r.chunks[ch]);
+          m.f.read_encoded_row(layout::kTimeseriesPrefix + channels[ch].name, m.next_history, max_chunk, r.chunks[ch]);
         ++m.next_history;
       }
     }
@@ -352,56 +353,56 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   if (require_complete && !complete)
     throw std::logic_error("assembly: " + std::to_string(src.size()) + " records for the " + std::to_string(expected) + " of a complete file");
   H5Writer w(out);
-  w.group("/runs");
+  w.group(layout::kRuns);
   for (const auto& [k, v] : attributes) w.attribute("/", k, v);
   w.attribute("/", "complete", std::string(complete ? "1" : "0"));
 
   using CT = H5Writer::ColumnType;
-  auto c_run = w.column("/runs/run", CT::Int64, "1", "run index k");
-  auto c_var = w.column("/runs/variant", CT::Int64, "1", "variant index into /summary/variants");
+  auto c_run = w.column(layout::kRun, CT::Int64, "1", "run index k");
+  auto c_var = w.column(layout::kVariant, CT::Int64, "1", "variant index into /summary/variants");
   std::size_t vname_width = 12;  // the shipped names fit; a longer registered name widens the column
   for (const auto& v : c.variants) vname_width = std::max(vname_width, v.size());
-  auto c_vname = w.column("/runs/variant_name", CT::String, "", "controller variant", vname_width);
-  auto c_seed = w.column("/runs/seed", CT::Int64, "1", "campaign seed; streams derive from (seed, run, name)");
-  auto c_status = w.column("/runs/status", CT::Int64, "1", "run status (enum attribute)");
-  w.attribute("/runs/status", "enum", status_enum());
-  auto c_sname = w.column("/runs/status_name", CT::String, "", "run status", 16);
-  auto c_tfail = w.column("/runs/t_fail", CT::Float64, "s", "time the run failed (NaN when ok)");
-  auto c_reason = w.column("/runs/reason", CT::String, "", "why the run failed", 96);
+  auto c_vname = w.column(layout::kVariantName, CT::String, "", "controller variant", vname_width);
+  auto c_seed = w.column(layout::kSeed, CT::Int64, "1", "campaign seed; streams derive from (seed, run, name)");
+  auto c_status = w.column(layout::kStatus, CT::Int64, "1", "run status (enum attribute)");
+  w.attribute(layout::kStatus, "enum", status_enum());
+  auto c_sname = w.column(layout::kStatusName, CT::String, "", "run status", 16);
+  auto c_tfail = w.column(layout::kTFail, CT::Float64, "s", "time the run failed (NaN when ok)");
+  auto c_reason = w.column(layout::kReason, CT::String, "", "why the run failed", 96);
   std::vector<H5Writer::Column> c_in, c_m;
   for (const auto& d : c.dispersions) {
-    c_in.push_back(w.column("/runs/" + d.key, CT::Float64, units_of_key(d.key), "dispersed: " + d.dist.text + " (as applied)"));
+    c_in.push_back(w.column(layout::kRunsPrefix + d.key, CT::Float64, units_of_key(d.key), "dispersed: " + d.dist.text + " (as applied)"));
     if (d.dist.kind == Distribution::Kind::Choice && !d.dist.numeric_choices) {
       std::string m;
       for (std::size_t i = 0; i < d.dist.choices.size(); ++i) m += (i ? "," : "") + std::to_string(i) + ":" + d.dist.choices[i];
-      w.attribute("/runs/" + d.key, "enum", m);
+      w.attribute(layout::kRunsPrefix + d.key, "enum", m);
     }
   }
-  for (const auto& m : metric_fields()) c_m.push_back(w.column(std::string("/runs/") + m.name, CT::Float64, m.units, m.long_name));
+  for (const auto& m : metric_fields()) c_m.push_back(w.column(layout::kRunsPrefix + m.name, CT::Float64, m.units, m.long_name));
   const bool saltelli = c.design == Design::Saltelli;
   const std::uint64_t rows_per_base = saltelli_rows(c.dispersions.size());
   std::vector<H5Writer::Column> c_salt;
   if (saltelli) {
-    c_salt.push_back(w.column("/runs/saltelli_sample", CT::Int64, "1", "Saltelli base point k: run / (d + 2)"));
-    c_salt.push_back(w.column("/runs/saltelli_block", CT::Int64, "1",
+    c_salt.push_back(w.column(layout::kSaltelliSample, CT::Int64, "1", "Saltelli base point k: run / (d + 2)"));
+    c_salt.push_back(w.column(layout::kSaltelliBlock, CT::Int64, "1",
                               "Saltelli block: 0 = A, 1 = B, 1 + i = AB^(i) (i = 1..d in the order of dispersed_keys)"));
   }
   std::vector<H5Writer::Column> c_extra;
-  for (const auto& x : c.extra_columns) c_extra.push_back(w.column("/runs/" + x.name, x.integer ? CT::Int64 : CT::Float64, x.units, x.long_name));
+  for (const auto& x : c.extra_columns) c_extra.push_back(w.column(layout::kRunsPrefix + x.name, x.integer ? CT::Int64 : CT::Float64, x.units, x.long_name));
 
   // Time histories of the retained runs: one float32 table per channel, a row per (run, variant), in
   // the /runs order, each row one chunk, written as the workers encoded it.
   const auto channels = sim::closed_loop_channels();
   const std::size_t nch = channels.size();
   const std::size_t width = c.output.history_width;
-  w.group("/timeseries");
+  w.group(layout::kTimeseries);
   std::vector<H5Writer::Table> tabs;
   for (const auto& ch : channels)
-    tabs.push_back(w.table("/timeseries/" + ch.name, width, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
+    tabs.push_back(w.table(layout::kTimeseriesPrefix + ch.name, width, ch.units, ch.long_name + " (rows: /timeseries/index_*)",
                            c.output.compression, 1));
-  auto c_irun = w.column("/timeseries/index_run", CT::Int64, "1", "run index of each history row");
-  auto c_ivar = w.column("/timeseries/index_variant", CT::Int64, "1", "variant index of each history row");
-  auto c_ilen = w.column("/timeseries/length", CT::Int64, "1", "valid samples in each row (the rest is NaN)");
+  auto c_irun = w.column(layout::kIndexRun, CT::Int64, "1", "run index of each history row");
+  auto c_ivar = w.column(layout::kIndexVariant, CT::Int64, "1", "variant index of each history row");
+  auto c_ilen = w.column(layout::kLength, CT::Int64, "1", "valid samples in each row (the rest is NaN)");
   std::vector<std::int64_t> irun, ivar, ilen;
   auto flush_index = [&] {
     c_irun.append_int(irun.data(), irun.size());
@@ -483,8 +484,8 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   {
     std::vector<std::string> names, units;
     for (const auto& ch : channels) names.push_back(ch.name), units.push_back(ch.units);
-    w.dataset_strings("/timeseries/channel_names", names, "channels stored");
-    w.dataset_strings("/timeseries/channel_units", units, "units of the channels");
+    w.dataset_strings(layout::kChannelNames, names, "channels stored");
+    w.dataset_strings(layout::kChannelUnits, units, "units of the channels");
   }
 
   if (require_complete && static_cast<std::uint64_t>(rep.records) != expected) throw std::logic_error("assembly: an incomplete stream");

@@ -1,4 +1,4 @@
-#include "campaign/runner.h"
+#include "run/runner.h"
 
 #include <omp.h>
 #include <unistd.h>
@@ -19,9 +19,10 @@
 #include "campaign/model.h"
 #include "io/chunk_codec.h"
 #include "io/hdf5_file.h"
-#include "campaign/output.h"
-#include "campaign/journal.h"
+#include "store/output.h"
+#include "store/journal.h"
 #include "io/paths.h"
+#include "run/progress.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
 #include "util/bits.h"
@@ -64,14 +65,6 @@ class BoundedQueue {
   std::deque<RunRecord> q_;
   bool closed_ = false;
 };
-
-std::string fmt_time(double s) {
-  char b[32];
-  if (!std::isfinite(s) || s < 0) return "--:--";
-  const long t = static_cast<long>(s + 0.5);
-  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return b;
-}
 
 }  // namespace
 
@@ -237,10 +230,9 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
       }
     }
   });
+  Progress progress("campaign", o.quiet, rep.total, already);
   std::thread writer([&] {
     RunRecord r;
-    auto last_line = std::chrono::steady_clock::now();
-    const bool tty = ::isatty(2);
     while (queue.pop(r)) {
       if (has_error.load()) continue;  // drain, so that no worker blocks
       try {
@@ -251,22 +243,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
       }
       ++written;
       if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
-      const auto now = std::chrono::steady_clock::now();
-      if (!o.quiet && (tty ? now - last_line > std::chrono::milliseconds(200) : now - last_line > std::chrono::seconds(10))) {
-        last_line = now;
-        const double el = std::chrono::duration<double>(now - wall0).count();
-        const long n = written.load(), tot = rep.total - already;
-        const double rate = n / std::max(el, 1e-9);
-        const double eta = (tot - n) / std::max(rate, 1e-9);
-        const int width = 30, fill = static_cast<int>(width * static_cast<double>(n) / std::max(tot, 1L));
-        if (tty)
-          std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld sims, %ld failed, %.1f sims/s, ETA %s   ", fill,
-                       "##############################", width - fill, "", n + already, rep.total, failed.load() , rate, fmt_time(eta).c_str());
-        else
-          std::fprintf(stderr, "ftcmc campaign: %ld/%ld sims, %ld failed, %.1f sims/s, ETA %s\n", n + already, rep.total,
-                       failed.load(), rate, fmt_time(eta).c_str());
-        std::fflush(stderr);
-      }
+      progress.update(written.load(), std::to_string(failed.load()) + " failed");
     }
   });
 
@@ -302,7 +279,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
     }
   }
   session.close_journal();
-  if (!o.quiet && ::isatty(2)) std::fprintf(stderr, "\n");
+  progress.finish();
 
   rep.simulations_done = written.load();
   rep.failures = failed.load();

@@ -6,9 +6,9 @@
 #include <string>
 
 #include "campaign/spec.h"
-#include "campaign/output.h"
-#include "campaign/record.h"
-#include "campaign/session.h"
+#include "store/output.h"
+#include "store/record.h"
+#include "run/session.h"
 #include "model/aircraft_file.h"
 
 namespace ftcmc::campaign {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "campaign/record.h"
+#include "store/record.h"
 #include "sim/closed_loop.h"
 
 namespace ftcmc::campaign {

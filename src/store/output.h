@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "campaign/spec.h"
-#include "campaign/journal.h"
-#include "campaign/summary.h"
+#include "store/journal.h"
+#include "store/summary.h"
 #include "io/hdf5_file.h"
 #include "util/bits.h"
 

@@ -1,20 +1,20 @@
-#include "campaign/merge.h"
+#include "store/merge.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <map>
 #include <memory>
 
-#include "campaign/file_facts.h"
-#include "campaign/journal.h"
-#include "campaign/output.h"
-#include "campaign/record.h"
-#include "campaign/runner.h"
-#include "campaign/stored.h"
+#include "store/file_facts.h"
+#include "store/journal.h"
+#include "store/output.h"
+#include "store/record.h"
+#include "store/stored.h"
 #include "io/hdf5_file.h"
 #include "io/ini.h"
 #include "io/paths.h"
 #include "util/error.h"
+#include "store/layout.h"
 
 namespace ftcmc::campaign {
 
@@ -58,7 +58,7 @@ Shard read_shard(const std::string& path) {
   s.index = x.shard_index;
   s.count = x.shard_count;
   s.rows = x.rows;
-  if (f.has("/timeseries/index_run")) s.history_rows = f.length("/timeseries/index_run");
+  if (f.has(layout::kIndexRun)) s.history_rows = f.length(layout::kIndexRun);
   return s;
 }
 

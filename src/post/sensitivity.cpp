@@ -1,4 +1,4 @@
-#include "campaign/sensitivity.h"
+#include "post/sensitivity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "campaign/design.h"
-#include "campaign/record.h"
-#include "campaign/runner.h"
-#include "campaign/summary.h"
+#include "store/record.h"
+#include "run/runner.h"
+#include "store/summary.h"
 #include "io/hdf5_file.h"
 #include "io/ini.h"
 #include "io/paths.h"
@@ -17,6 +17,7 @@
 #include "stats/sensitivity.h"
 #include "util/error.h"
 #include "util/json.h"
+#include "store/layout.h"
 
 namespace ftcmc::campaign {
 
@@ -68,16 +69,16 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
 
   const std::vector<std::string> keys = split_list(f.attribute("/", "dispersed_keys"));
   if (keys.empty() || keys.front().empty()) throw InputError(file, 0, "", "the campaign disperses no key");
-  const auto variant = f.ints("/runs/variant"), status = f.ints("/runs/status"), run = f.ints("/runs/run");
-  const std::vector<double> y_metric = failure ? std::vector<double>() : f.doubles("/runs/" + o.metric);
+  const auto variant = f.ints(layout::kVariant), status = f.ints(layout::kStatus), run = f.ints(layout::kRun);
+  const std::vector<double> y_metric = failure ? std::vector<double>() : f.doubles(layout::kRunsPrefix + o.metric);
   std::vector<std::vector<double>> x(keys.size());
   std::vector<bool> categorical(keys.size(), false);
   for (std::size_t j = 0; j < keys.size(); ++j) {
-    x[j] = f.doubles("/runs/" + keys[j]);
-    if (x[j].size() != run.size()) throw InputError(file, 0, "", "/runs/" + keys[j] + " is of another length");
+    x[j] = f.doubles(layout::kRunsPrefix + keys[j]);
+    if (x[j].size() != run.size()) throw InputError(file, 0, "", layout::kRunsPrefix + keys[j] + " is of another length");
     // Choice keys (their long_name says the distribution) take the Kronecker kernel.
-    categorical[j] = f.attribute_if("/runs/" + keys[j], "enum").has_value() ||
-                     f.attribute("/runs/" + keys[j], "long_name").find("choice(") != std::string::npos;
+    categorical[j] = f.attribute_if(layout::kRunsPrefix + keys[j], "enum").has_value() ||
+                     f.attribute(layout::kRunsPrefix + keys[j], "long_name").find("choice(") != std::string::npos;
   }
   const std::size_t n = run.size();
   const int invalid = static_cast<int>(sim::RunStatus::InvalidInput);

@@ -1,4 +1,4 @@
-#include "campaign/shard.h"
+#include "run/shard.h"
 
 #include <cstdio>
 

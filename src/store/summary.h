@@ -71,7 +71,5 @@ void write_summary(io::H5Writer& w, const CampaignSummary& s);
 /// Reads and validates a campaign file (read_file_facts: its stored campaign, attributes and rows;
 /// every index of /runs and /timeseries), then computes the summary.
 CampaignSummary read_summary(const std::string& file);
-/// The summary as text (terminal) or JSON.
-std::string format_summary(const CampaignSummary& s, bool json);
 
 }  // namespace ftcmc::campaign

@@ -1,4 +1,4 @@
-#include "campaign/summary.h"
+#include "store/summary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "campaign/design.h"
-#include "campaign/file_facts.h"
-#include "campaign/output.h"
-#include "campaign/record.h"
+#include "store/file_facts.h"
+#include "store/output.h"
+#include "store/record.h"
 #include "campaign/spec.h"
 #include "io/ini.h"
 #include "sim/monitor.h"
@@ -18,6 +18,7 @@
 #include "util/error.h"
 #include "util/json.h"
 #include "util/units.h"
+#include "store/layout.h"
 
 namespace ftcmc::campaign {
 
@@ -46,11 +47,11 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
   const bool ab_only = of.of == SummaryRows::Of::Saltelli && of.rows_per_base > 2;
   auto counts = [&](long run) { return !ab_only || static_cast<std::size_t>(run) % of.rows_per_base <= 1; };
   if (V == 0) bad("no variants in /summary/variants");
-  for (const char* c : {"/runs/variant", "/runs/status"})
+  for (const std::string& c : {layout::kVariant, layout::kStatus})
     if (rows.length(c) != n) bad(std::string("/runs/run and ") + c + " differ in length (" + std::to_string(n) + ", " + std::to_string(rows.length(c)) + ")");
   for (const auto& m : metric_fields())
-    if (rows.length(std::string("/runs/") + m.name) != n)
-      bad(std::string("/runs/") + m.name + " has " + std::to_string(rows.length(std::string("/runs/") + m.name)) + " rows, /runs/run " + std::to_string(n));
+    if (rows.length(layout::kRunsPrefix + m.name) != n)
+      bad(layout::kRunsPrefix + m.name + " has " + std::to_string(rows.length(layout::kRunsPrefix + m.name)) + " rows, /runs/run " + std::to_string(n));
   if (static_cast<double>(n) > static_cast<double>(s.runs) * static_cast<double>(V))
     bad("/runs holds " + std::to_string(n) + " rows, more than its " + std::to_string(s.runs) + " runs x " + std::to_string(V) + " variants");
   s.variants.resize(V);
@@ -73,7 +74,7 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
   std::vector<double> run(kBlock), var(kBlock), st(kBlock), x(kBlock);
   auto index = [&](double v, double lo, double hi, const char* name, std::size_t i) {
     if (!(v >= lo && v < hi && v == std::floor(v)))
-      bad(std::string("/runs/") + name + "[" + std::to_string(i) + "] = " + JsonObject::number(v) + " is outside " +
+      bad(layout::kRunsPrefix + name + "[" + std::to_string(i) + "] = " + JsonObject::number(v) + " is outside " +
           JsonObject::number(lo) + ".." + JsonObject::number(hi - 1));
     return static_cast<long>(v);
   };
@@ -84,9 +85,9 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
     long cur = -1, prev_key = -1;
     for (std::size_t b0 = 0; b0 < n; b0 += kBlock) {
       const std::size_t m = std::min(kBlock, n - b0);
-      rows.read("/runs/run", b0, m, run.data());
-      rows.read("/runs/variant", b0, m, var.data());
-      rows.read("/runs/status", b0, m, st.data());
+      rows.read(layout::kRun, b0, m, run.data());
+      rows.read(layout::kVariant, b0, m, var.data());
+      rows.read(layout::kStatus, b0, m, st.data());
       if (column) rows.read(column, b0, m, x.data());
       for (std::size_t i = 0; i < m; ++i) {
         const long k = index(run[i], static_cast<double>(run_begin), static_cast<double>(run_end), "run", b0 + i);
@@ -140,7 +141,7 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
   // runs where both are finite (groups V + pair), exact, in passes over the column.
   const std::vector<double> levels(std::begin(kLevels), std::end(kLevels));
   for (const auto& m : metric_fields()) {
-    const std::string column = std::string("/runs/") + m.name;
+    const std::string column = layout::kRunsPrefix + m.name;
     std::vector<double> buf_v;
     std::vector<std::uint32_t> buf_g;
     const auto q = stats::grouped_quantiles(
@@ -183,7 +184,7 @@ void write_summary(H5Writer& w, const CampaignSummary& s) {
   }
   std::vector<std::string> st;
   for (int i = 0; i < sim::kRunStatusCount; ++i) st.push_back(sim::status_name(static_cast<sim::RunStatus>(i)));
-  w.dataset_strings("/summary/variants", names, "controller variants, the row order of every /summary dataset");
+  w.dataset_strings(layout::kSummaryVariants, names, "controller variants, the row order of every /summary dataset");
   w.dataset_strings("/summary/status_names", st, "run status names, the column order of status_counts");
   w.dataset_2d("/summary/status_counts", counts, V, st.size(), "1", "runs by variant (rows) and status (columns)");
   w.dataset("/summary/runs", runs, "1", "runs per variant");
@@ -208,7 +209,7 @@ namespace {
 // The /runs columns of a file read back.
 class FileRows : public RowColumns {
  public:
-  explicit FileRows(const H5Reader& f) : f_(f), n_(f.length("/runs/run")) {}
+  explicit FileRows(const H5Reader& f) : f_(f), n_(f.length(layout::kRun)) {}
   std::size_t rows() const override { return n_; }
   std::size_t length(const std::string& c) const override { return f_.length(c); }
   void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override { f_.read_doubles(c, offset, count, out); }
@@ -225,11 +226,11 @@ namespace {
 // /timeseries/index_*: each history row names a (run, variant) of /runs, in the /runs order, once;
 // its length is within the table's width. Checked in blocks against /runs, in flat memory.
 void check_history_index(const H5Reader& f, std::size_t V) {
-  if (!f.has("/timeseries/index_run")) return;
+  if (!f.has(layout::kIndexRun)) return;
   const std::string& file = f.path();
   auto bad = [&](const std::string& what) { throw InputError(file, 0, "", what); };
-  const std::size_t h = f.length("/timeseries/index_run"), n = f.length("/runs/run");
-  if (f.length("/timeseries/index_variant") != h || f.length("/timeseries/length") != h) bad("/timeseries indices differ in length");
+  const std::size_t h = f.length(layout::kIndexRun), n = f.length(layout::kRun);
+  if (f.length(layout::kIndexVariant) != h || f.length(layout::kLength) != h) bad("/timeseries indices differ in length");
   if (h > n) bad("/timeseries holds more rows than /runs");
   std::size_t width = 0;
   if (h > 0) {
@@ -242,9 +243,9 @@ void check_history_index(const H5Reader& f, std::size_t V) {
   double prev = -1;
   for (std::size_t b0 = 0; b0 < h; b0 += kBlock) {
     const std::size_t m = std::min(kBlock, h - b0);
-    f.read_doubles("/timeseries/index_run", b0, m, hr.data());
-    f.read_doubles("/timeseries/index_variant", b0, m, hv.data());
-    f.read_doubles("/timeseries/length", b0, m, hl.data());
+    f.read_doubles(layout::kIndexRun, b0, m, hr.data());
+    f.read_doubles(layout::kIndexVariant, b0, m, hv.data());
+    f.read_doubles(layout::kLength, b0, m, hl.data());
     for (std::size_t i = 0; i < m; ++i) {
       const auto row = [&] { return "/timeseries/index_*[" + std::to_string(b0 + i) + "]"; };
       if (!(hv[i] >= 0 && hv[i] < static_cast<double>(V) && hv[i] == std::floor(hv[i]))) bad(row() + ": variant is out of range");
@@ -258,8 +259,8 @@ void check_history_index(const H5Reader& f, std::size_t V) {
         if (at == base + have) {
           base = at, have = std::min(kBlock, n - at);
           if (have == 0) bad(row() + ": (run " + JsonObject::number(hr[i]) + ", variant " + JsonObject::number(hv[i]) + ") has no /runs row");
-          f.read_doubles("/runs/run", base, have, rr.data());
-          f.read_doubles("/runs/variant", base, have, rv.data());
+          f.read_doubles(layout::kRun, base, have, rr.data());
+          f.read_doubles(layout::kVariant, base, have, rv.data());
         }
         const double k = rr[at - base] * static_cast<double>(V) + rv[at - base];
         ++at;
@@ -313,8 +314,8 @@ std::vector<std::string> search_result(const H5Reader& f, const std::string& sea
 CampaignSummary read_summary(const std::string& file) {
   const H5Reader f(file);
   const FileFacts x = read_file_facts(f);  // the stored campaign, its attributes, range and row count
-  if (!f.has("/summary/variants")) throw InputError(file, 0, "", "not an ftcmc campaign output (no /summary)");
-  const std::vector<std::string> vlist = f.strings("/summary/variants");
+  if (!f.has(layout::kSummaryVariants)) throw InputError(file, 0, "", "not an ftcmc campaign output (no /summary)");
+  const std::vector<std::string> vlist = f.strings(layout::kSummaryVariants);
   if (vlist != x.variants) throw InputError(file, 0, "", "/summary/variants is not the stored campaign's list of variants");
   SummaryRows of;
   if (x.kind == FileFacts::Kind::Search) of.of = SummaryRows::Of::Search;
@@ -329,118 +330,6 @@ CampaignSummary read_summary(const std::string& file) {
     s.runs = x.runs;
   }
   return s;
-}
-
-std::string format_summary(const CampaignSummary& s, bool json) {
-  static const char* main_metrics[] = {"att_rms_phi", "att_rms_theta", "att_rms_psi", "att_max_phi", "att_max_theta",
-                                       "recovery_time", "safety_margin", "altitude_loss", "alpha_max",
-                                       "actuator_est_rms_e", "gyro_est_rms_p", "wall_time"};
-  std::ostringstream o;
-  if (json) {
-    std::string vs;
-    for (const auto& v : s.variants) {
-      JsonObject j, q, counts;
-      for (int i = 0; i < sim::kRunStatusCount; ++i) counts.num(sim::status_name(static_cast<sim::RunStatus>(i)), static_cast<double>(v.status_counts[static_cast<std::size_t>(i)]));
-      for (const auto& [name, vals] : v.quantiles) q.array(name, vals);
-      j.str("variant", v.variant).num("runs", static_cast<double>(v.runs)).num("failures", static_cast<double>(v.failures));
-      j.num("invalid_input", static_cast<double>(v.invalid));
-      j.num("failure_rate", v.failure_rate).array("failure_rate_ci95", {v.ci_low, v.ci_high}).object("status_counts", counts);
-      j.object("quantiles_50_90_99", q);
-      vs += (vs.empty() ? "" : ", ") + j.str();
-    }
-    std::string ps;
-    for (const auto& p : s.pairs) {
-      JsonObject j, md;
-      for (const auto& [name, v] : p.median_difference) md.num(name, v);
-      j.str("a", p.a).str("b", p.b).num("a_fail_b_ok", static_cast<double>(p.a_fail_b_ok));
-      j.num("b_fail_a_ok", static_cast<double>(p.b_fail_a_ok)).num("mcnemar_p", p.mcnemar_p).object("median_difference_a_minus_b", md);
-      ps += (ps.empty() ? "" : ", ") + j.str();
-    }
-    JsonObject top;
-    top.boolean("complete", s.complete).num("runs", static_cast<double>(s.runs)).num("rows", static_cast<double>(s.rows));
-    if (!s.kind.empty()) top.str("kind", s.kind);
-    top.num("run_begin", static_cast<double>(s.run_begin)).num("run_end", static_cast<double>(s.run_end));
-    top.str("rates_over", s.rows_of.of == SummaryRows::Of::Search     ? "none: a search's rows are not a sample"
-                          : s.rows_of.of == SummaryRows::Of::Saltelli ? "the A and B rows of the Saltelli design"
-                                                                      : "every row");
-    if (!s.search_result.empty()) {
-      std::vector<std::string> lines(s.search_result.begin(), s.search_result.end());
-      std::string arr;
-      for (const auto& l : lines) arr += (arr.empty() ? "" : ", ") + JsonObject::quote(l);
-      top.raw("search_result", "[" + arr + "]");
-    }
-    top.raw("variants", "[" + vs + "]").raw("pairs", "[" + ps + "]");
-    return top.str() + "\n";
-  }
-  char b[512];
-  const bool search = s.rows_of.of == SummaryRows::Of::Search;
-  if (!s.kind.empty()) o << s.kind << "\n";
-  if (search) {
-    std::snprintf(b, sizeof b, "%s: %ld evaluations (rows) of a budget of %ld, %zu variant%s\n", s.complete ? "finished" : "INCOMPLETE (resume it)",
-                  s.rows, s.runs, s.variants.size(), s.variants.size() == 1 ? "" : "s");
-    o << b;
-    for (const auto& l : s.search_result) o << "  " << l << "\n";
-    o << "The rows are the points the search chose to fly, steered towards failure: their failure fraction is not a failure\n"
-         "probability (rare's estimate is p_f above), and no interval is given for it.\n\n";
-  } else {
-    const bool part = s.campaign_runs > 0 && s.runs != s.campaign_runs;
-    const std::string runs = part ? runs_text(s.run_begin, s.run_end) + " (" + std::to_string(s.runs) + " of the campaign's " +
-                                        std::to_string(s.campaign_runs) + ")"
-                                  : std::to_string(s.runs) + " runs";
-    std::snprintf(b, sizeof b, "%s: %s x %zu variants, %ld rows\n", s.complete ? "complete" : "INCOMPLETE (resume it)", runs.c_str(),
-                  s.variants.size(), s.rows);
-    o << b;
-    if (!s.complete)
-      o << "The rates below are of the rows flown so far, which may not be a sample of the design (a stop keeps the runs that ended first).\n";
-    if (s.rows_of.of == SummaryRows::Of::Saltelli)
-      o << "Saltelli design (" << s.base_points << " base points): the rates, quantiles and comparisons are over its A and B rows only;\n"
-        << "the AB rows re-combine their coordinates and are not further points of the design.\n";
-    o << "\n";
-  }
-  int w = 12;  // the column of variant names: the longest name
-  for (const auto& v : s.variants) w = std::max(w, static_cast<int>(v.variant.size()));
-  if (search) {
-    std::snprintf(b, sizeof b, "%-*srows  failures   ", w + 3, "variant");
-    o << b << "ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
-    for (const auto& v : s.variants) {
-      std::snprintf(b, sizeof b, "%-*s %5ld  %8ld   ", w + 1, v.variant.c_str(), v.runs, v.failures);
-      o << b;
-      for (std::size_t i = 0; i < v.status_counts.size(); ++i) o << (i ? " / " : "") << v.status_counts[i];
-      o << "\n";
-    }
-    return o.str();
-  }
-  std::snprintf(b, sizeof b, "%-*sruns  failures  rate     95%% CI (Clopper-Pearson)   ", w + 3, "variant");
-  o << b << "ok / loss_of_control / stall / envelope / non_finite / solver / timeout / invalid_input\n";
-  for (const auto& v : s.variants) {
-    std::snprintf(b, sizeof b, "%-*s %5ld  %8ld  %6.2f%%  [%6.2f%%, %6.2f%%]          ", w + 1, v.variant.c_str(), v.runs, v.failures,
-                  100 * v.failure_rate, 100 * v.ci_low, 100 * v.ci_high);
-    o << b;
-    for (std::size_t i = 0; i < v.status_counts.size(); ++i) o << (i ? " / " : "") << v.status_counts[i];
-    o << "\n";
-  }
-  o << "\nquantiles 50 / 90 / 99 %  (angles in deg, rates in deg/s)\n";
-  const double d = units::kDegPerRad;
-  for (const char* m : main_metrics) {
-    const bool ang = std::string(m).find("att_") == 0 || std::string(m) == "alpha_max" || std::string(m).find("_est_") != std::string::npos;
-    o << "  " << m << "\n";
-    for (const auto& v : s.variants) {
-      const auto& q = v.quantiles.at(m);
-      if (std::isnan(q[0]) && std::isnan(q[1]) && std::isnan(q[2]))  // a law without that estimate
-        std::snprintf(b, sizeof b, "    %-*s %10s %10s %10s\n", w + 1, v.variant.c_str(), "none", "none", "none");
-      else
-        std::snprintf(b, sizeof b, "    %-*s %10.4g %10.4g %10.4g\n", w + 1, v.variant.c_str(), q[0] * (ang ? d : 1), q[1] * (ang ? d : 1), q[2] * (ang ? d : 1));
-      o << b;
-    }
-  }
-  o << "\npaired comparisons (same runs): McNemar exact test on failures, median difference a - b\n";
-  for (const auto& p : s.pairs) {
-    std::snprintf(b, sizeof b, "  %-*s vs %-*s  a fails/b ok %4ld, b fails/a ok %4ld, p = %.3g;  median d(att_rms_theta) %+.4f deg, d(safety_margin) %+.4f\n",
-                  w, p.a.c_str(), w, p.b.c_str(), p.a_fail_b_ok, p.b_fail_a_ok, p.mcnemar_p, p.median_difference.at("att_rms_theta") * d,
-                  p.median_difference.at("safety_margin"));
-    o << b;
-  }
-  return o.str();
 }
 
 }  // namespace ftcmc::campaign

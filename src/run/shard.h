@@ -4,7 +4,7 @@
 // a file of its own, and merged exactly afterwards. ftcmc dispatches nothing: the scheduler does.
 #include <string>
 
-#include "campaign/output.h"
+#include "store/output.h"
 #include "util/function_ref.h"
 
 namespace ftcmc::campaign {

@@ -1,14 +1,15 @@
-#include "campaign/file_facts.h"
+#include "store/file_facts.h"
 
 #include <cstdio>
 #include <limits>
 
 #include "campaign/design.h"
-#include "campaign/output.h"
+#include "store/output.h"
 #include "campaign/spec.h"
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/hash.h"
+#include "store/layout.h"
 
 namespace ftcmc::campaign {
 
@@ -37,7 +38,7 @@ FileFacts read_file_facts(const io::H5Reader& f) {
   const std::string& file = f.path();
   auto bad = [&](const std::string& what) -> void { throw InputError(file, 0, "", what); };
   const auto version = f.attribute_if("/", "format_version");
-  if (!version || !f.has("/runs/run") || !f.attribute_if("/", "campaign_effective"))
+  if (!version || !f.has(layout::kRun) || !f.attribute_if("/", "campaign_effective"))
     bad("not an ftcmc campaign output (no format_version, /runs or stored campaign)");
   if (*version != "1") bad("campaign file format version '" + escaped_excerpt(*version) + "'; this ftcmc reads version 1");
   const std::string effective = f.attribute("/", "campaign_effective");
@@ -112,7 +113,7 @@ FileFacts read_file_facts(const io::H5Reader& f) {
                                                 : FileFacts::Kind::Campaign;
   // A search's file holds its evaluations 0..n-1, n at most its budget.
   if (x.kind == FileFacts::Kind::Search && (x.run_begin != 0 || has_index)) bad("a search's file with a run range of a shard");
-  x.rows = f.length("/runs/run");
+  x.rows = f.length(layout::kRun);
   const std::size_t want = static_cast<std::size_t>(x.run_end - x.run_begin) * x.variants.size();
   if (x.rows > want)
     bad("/runs holds " + std::to_string(x.rows) + " rows, more than its " + runs_text(x.run_begin, x.run_end) + " x " +

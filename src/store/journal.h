@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "campaign/record.h"
+#include "store/record.h"
 #include "util/function_ref.h"
 #include "util/hash.h"
 
@@ -119,5 +119,8 @@ class JournalReader {
 };
 
 using ftcmc::fnv1a64;
+
+/// The journal that belongs to an output file: "<out>.journal".
+inline std::string journal_path(const std::string& out) { return out + ".journal"; }
 
 }  // namespace ftcmc::campaign

@@ -1,4 +1,4 @@
-#include "campaign/replay.h"
+#include "post/replay.h"
 
 #include <unistd.h>
 
@@ -7,14 +7,15 @@
 #include <filesystem>
 #include <fstream>
 
-#include "campaign/runner.h"
-#include "campaign/stored.h"
+#include "run/runner.h"
+#include "store/stored.h"
 #include "campaign/campaign_file.h"
 #include "campaign/model.h"
-#include "campaign/output.h"
+#include "store/output.h"
 #include "io/hdf5_file.h"
 #include "util/error.h"
 #include "util/hash.h"
+#include "store/layout.h"
 
 namespace ftcmc::campaign {
 
@@ -45,7 +46,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   res.run = k;
   res.variant = c.variants[vi];
   // The file's row for (k, variant).
-  const auto runs = f.ints("/runs/run"), vars = f.ints("/runs/variant");
+  const auto runs = f.ints(layout::kRun), vars = f.ints(layout::kVariant);
   if (vars.size() != runs.size()) throw InputError(file, 0, "", "/runs/run and /runs/variant differ in length");
   std::size_t row = runs.size();
   for (std::size_t i = 0; i < runs.size(); ++i)
@@ -68,8 +69,8 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   std::vector<double> u;
   if (c.design == Design::Points) {
     for (const auto& d : c.dispersions) {
-      const double x = value("/runs/" + coordinate_column(d.key));
-      if (!(x >= 0 && x < 1)) throw InputError(file, 0, "", "/runs/" + coordinate_column(d.key) + " of run " + std::to_string(k) + " is outside [0, 1)");
+      const double x = value(layout::kRunsPrefix + coordinate_column(d.key));
+      if (!(x >= 0 && x < 1)) throw InputError(file, 0, "", layout::kRunsPrefix + coordinate_column(d.key) + " of run " + std::to_string(k) + " is outside [0, 1)");
       u.push_back(x);
     }
   } else {
@@ -88,16 +89,16 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
 
   res.row_found = true;
   for (std::size_t j = 0; j < c.dispersions.size(); ++j) {
-    const double a = value("/runs/" + c.dispersions[j].key), b = res.record.inputs[j];
+    const double a = value(layout::kRunsPrefix + c.dispersions[j].key), b = res.record.inputs[j];
     if (!same(a, b)) res.differences.push_back("input " + c.dispersions[j].key + ": file " + num(a) + ", replay " + num(b));
   }
   for (int i = 0; i < kMetricCount; ++i) {
     const auto& fld = metric_fields()[static_cast<std::size_t>(i)];
     if (std::string(fld.name) == "wall_time") continue;  // measured, not simulated
-    const double a = value(std::string("/runs/") + fld.name), b = res.record.metrics[static_cast<std::size_t>(i)];
+    const double a = value(layout::kRunsPrefix + fld.name), b = res.record.metrics[static_cast<std::size_t>(i)];
     if (!same(a, b)) res.differences.push_back(std::string(fld.name) + ": file " + num(a) + ", replay " + num(b));
   }
-  const double st = value("/runs/status");
+  const double st = value(layout::kStatus);
   if (st != res.record.status)
     res.differences.push_back("status: file " + num(st) + ", replay " + sim::status_name(static_cast<sim::RunStatus>(res.record.status)));
   return res;
