@@ -54,7 +54,7 @@ ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed
             sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp
             DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})
 ftcmc_layer(stats SOURCES stats/stats.cpp stats/order_statistics.cpp stats/sensitivity.cpp)
-ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp campaign/model.cpp
+ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp campaign/model.cpp campaign/keys.cpp
             DEPS ftcmc::sim)
 ftcmc_layer(store SOURCES store/record.cpp store/journal.cpp store/file_facts.cpp store/summary.cpp store/output.cpp store/stored.cpp
             store/merge.cpp

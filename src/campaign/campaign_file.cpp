@@ -1,4 +1,5 @@
 #include "campaign/campaign_file.h"
+#include "campaign/keys.h"
 
 #include <filesystem>
 #include <map>
@@ -152,12 +153,8 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     d.key = e.key.substr(12);
     d.origin = e.origin;
     d.line = e.line;
-    if (d.key.rfind("seeds.", 0) == 0 || d.key == "controller.variant")
-      r.fail(e.key, "this key cannot be dispersed (the variants and seeds are the campaign's own)");
     // A file records the texts of the files it flew (for replay from the file alone), one of each.
-    if (d.key == "aircraft.file" || d.key == "aircraft.icing.kprime_file")
-      r.fail(e.key, "names a file and cannot be dispersed (the output stores the one file it flies); "
-                    "disperse its parameters instead (aircraft.<key>, icing.kprime_scale, aircraft.icing.kprime_set)");
+    if (const auto why = why_not_dispersible(d.key)) r.fail(e.key, "cannot be dispersed: " + *why);
     for (const auto& so : c.scenario_overrides) {
       if (so.key != d.key) continue;
       std::string where = so.origin;

@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "campaign/keys.h"
 #include "control/controller.h"
 #include "sim/run_output.h"
 #include "sim/scenario_file.h"
@@ -326,6 +327,18 @@ int cmd_controllers(const std::vector<std::string>& args) {
                             (l.gyro_estimates ? "gyro" : "") + (!l.fault_estimates && !l.gyro_estimates ? "none" : "");
     std::printf("%-16s %-13s %-14s %s\n", l.name.c_str(), l.section.empty() ? "-" : ("[" + l.section + "]").c_str(), est.c_str(), l.summary.c_str());
   }
+  return kExitOk;
+}
+
+int cmd_keys(const std::vector<std::string>& args) {
+  po::options_description d("keys options");
+  d.add_options()("json", "print JSON")("markdown", "print the Markdown of docs/scenario-file.md's key classification");
+  const Parsed p = parse("keys", args, d);
+  if (p.help) return kExitOk;
+  const auto keys = campaign::key_listing();
+  if (p.vm.count("json")) std::cout << campaign::keys_json(keys);
+  else if (p.vm.count("markdown")) std::cout << campaign::keys_markdown(keys);
+  else std::cout << campaign::keys_text(keys);
   return kExitOk;
 }
 

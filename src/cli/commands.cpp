@@ -29,7 +29,9 @@ const char* kUsage =
     "  rare      ftcmc rare FILE.ini --variant V --out OUT.h5: a small failure probability (subset simulation)\n"
     "  bench     controller throughput: the law's ns and allocations per update, the plant's, the\n"
     "            closed-loop step, real-time factor, campaign sims/s (--variant NAME)\n"
-    "  controllers  the registered control laws (names for controller.variant and campaign.variants)\n\n"
+    "  controllers  the registered control laws (names for controller.variant and campaign.variants)\n"
+    "  keys      every scenario key (its own, the aircraft's, the laws'): units, structural or\n"
+    "            parametric, and whether a campaign may disperse it\n\n"
     "ftcmc <command> --help shows the options of a command; ftcmc --version the version.\n"
     "exit codes: 0 ok, 1 replay differs, 2 bad input (nothing written), 3 simulation diverged,\n"
     "            4 an output could not be written (completed runs kept), 130 interrupted.\n";
@@ -65,6 +67,7 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "rare") return cmd_rare(rest);
     if (cmd == "bench") return cmd_bench(rest);
     if (cmd == "controllers") return cmd_controllers(rest);
+    if (cmd == "keys") return cmd_keys(rest);
     std::cerr << "ftcmc: unknown command '" << escaped_excerpt(cmd) << "'\n\n" << kUsage;
     return kExitUsage;
   } catch (const InputError& e) {

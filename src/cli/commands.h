@@ -20,5 +20,6 @@ int cmd_falsify(const std::vector<std::string>& args);
 int cmd_rare(const std::vector<std::string>& args);
 int cmd_bench(const std::vector<std::string>& args);
 int cmd_controllers(const std::vector<std::string>& args);
+int cmd_keys(const std::vector<std::string>& args);
 
 }  // namespace ftcmc::cli

@@ -106,6 +106,9 @@ struct ControllerInfo {
   std::function<LawSetup(io::IniReader&, const LawEnvironment&)> configure;
   /// Units of its keys ("pd.kp" -> "1/s"), for /runs columns of dispersed settings; "1" if absent.
   std::vector<std::pair<std::string, std::string>> key_units;
+  /// Its keys that size its state (a network's kernels, its inputs): structural keys of the run
+  /// (sim::scenario_key_kind); every other key of a law is parametric.
+  std::vector<std::string> structural_keys;
 };
 
 class ControllerRegistry {

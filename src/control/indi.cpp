@@ -8,17 +8,28 @@
 
 namespace ftcmc::control {
 
+namespace {
+using Key = const std::string&;
+// [indi]: the low-pass on the rates and the servo model, and the angular-acceleration gain.
+const Setting<IndiParams> kIndi[] = {
+    {"indi.filter_wn", "rad/s", false, [](io::IniReader& r, Key k, IndiParams& in) { in.filter_wn_rad_s = r.positive_upto_or(k, 1e4, in.filter_wn_rad_s); }},
+    {"indi.filter_zeta", "1", false, [](io::IniReader& r, Key k, IndiParams& in) { in.filter_zeta = r.positive_upto_or(k, 10, in.filter_zeta); }},
+    {"indi.lambda_omega", "1/s", false, [](io::IniReader& r, Key k, IndiParams& in) {
+       in.lambda_omega = vec3_or(r, k, in.lambda_omega);
+       if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail(k, "gains must be in (0, 1e4]");
+     }},
+};
+}  // namespace
+
 IndiSettings read_indi_settings(io::IniReader& r) {
   IndiSettings s;
   s.ndi = read_ndi_settings(r);
   s.airspeed = read_airspeed_hold(r);
-  IndiParams& in = s.indi;
-  in.filter_wn_rad_s = r.positive_upto_or("indi.filter_wn", 1e4, in.filter_wn_rad_s);
-  in.filter_zeta = r.positive_upto_or("indi.filter_zeta", 10, in.filter_zeta);
-  in.lambda_omega = vec3_or(r, "indi.lambda_omega", in.lambda_omega);
-  if ((in.lambda_omega.array() <= 0).any() || (in.lambda_omega.array() > 1e4).any()) r.fail("indi.lambda_omega", "gains must be in (0, 1e4]");
+  s.indi = read_settings(r, kIndi);
   return s;
 }
+
+std::vector<SettingKey> indi_setting_keys() { return setting_keys(kIndi); }
 
 ControllerSettingsProblem indi_rate_problem(const IndiParams& p, double dt_s) {
   if (lowpass2_stable(p.filter_wn_rad_s, p.filter_zeta, dt_s)) return {};

@@ -67,6 +67,8 @@ struct IndiSettings {
 };
 /// Reads them; the filter's stability at the control period dt_s is the problem it returns.
 IndiSettings read_indi_settings(io::IniReader& r);
+/// The keys of [indi] (control/settings.h).
+std::vector<SettingKey> indi_setting_keys();
 ControllerSettingsProblem indi_rate_problem(const IndiParams& p, double dt_s);
 
 class IndiLaw final : public Controller {

@@ -27,24 +27,18 @@ ControllerInfo info(const char* name, const char* section, const char* summary, 
   return i;
 }
 
-// The units of the shared sections' keys (control/settings.h), for the laws that read them.
-const std::vector<std::pair<std::string, std::string>> kNdiUnits = {
-    {"controller.lambda_phi", "1/s"}, {"controller.lambda_omega", "1/s"}, {"controller.omega_c_dot_feedforward", ""},
-    {"controller.omega_c_dot_tau", "s"}};
-const std::vector<std::pair<std::string, std::string>> kAirspeedUnits = {{"airspeed.kp", "1/(m/s)"}, {"airspeed.ki", "1/m"}};
-const std::vector<std::pair<std::string, std::string>> kRbfUnits = {
-    {"rbf.law", ""}, {"rbf.input", ""}, {"rbf.centres", "1"}, {"rbf.centre_min", "1"}, {"rbf.centre_max", "1"},
-    {"rbf.width", "1"}, {"rbf.rate_scale", "rad/s"}, {"rbf.constant_unit", ""}, {"rbf.gamma", "1"},
-    {"rbf.modification", ""}, {"rbf.sigma", "1"}, {"rbf.e_mod", "1"}, {"rbf.projection_bound", "rad"}};
-const std::vector<std::pair<std::string, std::string>> kNdoUnits = {{"ndo.poles", "1/s"}, {"ndo.match", ""}, {"ndo.tolerance", "1"}};
-const std::vector<std::pair<std::string, std::string>> kIndiUnits = {
-    {"indi.filter_wn", "rad/s"}, {"indi.filter_zeta", "1"}, {"indi.lambda_omega", "1/s"}};
-
-std::vector<std::pair<std::string, std::string>> units(std::initializer_list<const std::vector<std::pair<std::string, std::string>>*> tables) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const auto* t : tables) out.insert(out.end(), t->begin(), t->end());
-  return out;
-}
+// [rbf_ext]: ndi_rbf_ndo_ext's own adaptation gains, one value for all three (as rbf.gamma takes) or three.
+const Setting<RbfParams> kRbfExt[] = {
+    {"rbf_ext.gamma", "1", false, [](io::IniReader& r, const std::string& k, RbfParams& b) {
+       b.gamma = Eigen::Vector3d(0.04, 0.02, 0.02);
+       if (!r.has(k)) return;
+       const std::vector<double> g = r.numbers(k);
+       bool ok = g.size() == 1 || g.size() == 3;
+       for (double v : g) ok = ok && v >= 0 && v <= 1e6;
+       if (!ok) r.fail(k, "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
+       b.gamma = g.size() == 1 ? Eigen::Vector3d::Constant(g[0]) : Eigen::Vector3d(g[0], g[1], g[2]);
+     }},
+};
 
 // The NDO of a run, designed once per request in the process (observer::shared_ndo_design).
 std::shared_ptr<const observer::NdoDesign> ndo_if(bool ndo, const observer::NdoDesignRequest& rq) {
@@ -56,7 +50,7 @@ void add_shipped(ControllerRegistry& reg) {
   // all four, so that a file's keys are checked whichever flies.
   auto paper = [&](const char* name, bool rbf, bool ndo, const char* summary) {
     ControllerInfo i = info(name, "controller", summary, rbf, ndo);
-    i.key_units = units({&kNdiUnits, &kRbfUnits, &kNdoUnits, &kAirspeedUnits});
+    declare_settings(i, {ndi_setting_keys(), rbf_setting_keys(), ndo_setting_keys(), airspeed_setting_keys()});
     i.configure = [rbf, ndo](io::IniReader& r, const LawEnvironment&) -> LawSetup {
       const PaperLawSettings s{read_ndi_settings(r), read_rbf(r), read_airspeed_hold(r), rbf};
       const observer::NdoDesignRequest rq = read_ndo_request(r);
@@ -74,19 +68,10 @@ void add_shipped(ControllerRegistry& reg) {
   // the paper scenario the rudder network then stops absorbing the aileron fault's yaw coupling
   // (lateral estimate errors 21 % / 45 % -> 14 % / 23 %, measured in docs/controller.md).
   ControllerInfo ext = info("ndi_rbf_ndo_ext", "rbf_ext", "the paper's law with retuned lateral RBF gains (rbf_ext.gamma)", true, true);
-  ext.key_units = units({&kNdiUnits, &kRbfUnits, &kNdoUnits, &kAirspeedUnits});
-  ext.key_units.emplace_back("rbf_ext.gamma", "1");
+  declare_settings(ext, {ndi_setting_keys(), rbf_setting_keys(), ndo_setting_keys(), airspeed_setting_keys(), setting_keys(kRbfExt)});
   ext.configure = [](io::IniReader& r, const LawEnvironment&) -> LawSetup {
     PaperLawSettings s{read_ndi_settings(r), read_rbf(r), read_airspeed_hold(r), true};
-    s.rbf.gamma = Eigen::Vector3d(0.04, 0.02, 0.02);
-    if (r.has("rbf_ext.gamma")) {
-      // One value for all three, as rbf.gamma takes, or three.
-      const std::vector<double> g = r.numbers("rbf_ext.gamma");
-      bool ok = g.size() == 1 || g.size() == 3;
-      for (double v : g) ok = ok && v >= 0 && v <= 1e6;
-      if (!ok) r.fail("rbf_ext.gamma", "give one or three adaptation gains in [0, 1e6], e.g. 0.04, 0.02, 0.02");
-      s.rbf.gamma = g.size() == 1 ? Eigen::Vector3d::Constant(g[0]) : Eigen::Vector3d(g[0], g[1], g[2]);
-    }
+    s.rbf = read_settings(r, kRbfExt, s.rbf);
     const observer::NdoDesignRequest rq = read_ndo_request(r);
     return ControllerFactory([s, rq](const ControllerContext& c) -> std::unique_ptr<Controller> {
       return std::make_unique<PaperLaw>(c, s, observer::shared_ndo_design(rq));
@@ -98,7 +83,7 @@ void add_shipped(ControllerRegistry& reg) {
   // refused for.
   auto indi = [&](const char* name, bool ndo, const char* summary) {
     ControllerInfo i = info(name, "indi", summary, false, ndo);
-    i.key_units = units({&kIndiUnits, &kNdiUnits, &kNdoUnits, &kAirspeedUnits});
+    declare_settings(i, {indi_setting_keys(), ndi_setting_keys(), ndo_setting_keys(), airspeed_setting_keys()});
     i.configure = [ndo](io::IniReader& r, const LawEnvironment& env) -> LawSetup {
       const IndiSettings s = read_indi_settings(r);
       const observer::NdoDesignRequest rq = read_ndo_request(r);

@@ -103,7 +103,7 @@ std::string SourceCache::text(const std::string& path) {
   return it->second;
 }
 
-std::optional<std::string> aircraft_key_units(const std::string& key) {
+const std::map<std::string, std::string>& aircraft_keys() {
   // Every key read_aircraft reads, checked against it by tests/model/test_aircraft_file.cpp.
   static const std::map<std::string, std::string> units = [] {
     std::map<std::string, std::string> u = {
@@ -126,6 +126,11 @@ std::optional<std::string> aircraft_key_units(const std::string& key) {
     }
     return u;
   }();
+  return units;
+}
+
+std::optional<std::string> aircraft_key_units(const std::string& key) {
+  const auto& units = aircraft_keys();
   const auto it = units.find(key);
   if (it == units.end()) return std::nullopt;
   return it->second;

@@ -47,6 +47,8 @@ model::AircraftParams read_aircraft(const IniDoc& doc, const std::string& base_d
 /// The units of an aircraft-file key ("aircraft.mass" -> "kg", "aero.C_m_q" -> "1"), from the
 /// definitions beside the reader; nullopt for a key that is not defined.
 std::optional<std::string> aircraft_key_units(const std::string& key);
+/// Every aircraft-file key (section.key) with its units.
+const std::map<std::string, std::string>& aircraft_keys();
 
 /// Fills the k' column of one icing set from the CSV (UIUC names, see model/icing.h).
 model::AeroCoeffs read_icing_kprime(const std::string& csv_path, model::IcingSet set);

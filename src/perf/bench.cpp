@@ -115,7 +115,7 @@ BenchReport run_bench(const BenchOptions& o) {
   r.flags = FTCMC_CXX_FLAGS;
   r.commit = FTCMC_GIT_COMMIT;
   r.version = FTCMC_VERSION;
-  r.threads = o.threads > 0 ? o.threads : r.cores;
+  r.threads = campaign::worker_threads(o.threads);
 
   r.variant = o.variant;
 

@@ -140,13 +140,35 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, co
 }
 
 namespace {
-// The same parallel loop and queue, with a writer that only counts: for benchmarks of the output cost.
-RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, RunnerReport rep,
-                                std::chrono::steady_clock::time_point wall0) {
+// The workers: a dynamic schedule over the range's runs; each run flies every variant not yet done on
+// the same draw, and its record goes to the queue. A history is logged only where the retention may
+// keep it; failures are known only afterwards, so it is recorded when failures are retained and
+// dropped from passing runs.
+template <class IsDone>
+void fly_range(const CampaignSpec& c, RunRange range, int threads, bool histories, BoundedQueue& queue, IsDone is_done) {
   const long V = static_cast<long>(c.variants.size());
+  const DesignSampler sampler = campaign_sampler(c);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (long k = range.begin; k < range.end; ++k) {
+    if (stop_requested()) continue;
+    for (long v = 0; v < V; ++v) {
+      if (is_done(k, v)) continue;
+      if (stop_requested()) break;
+      RunRequest req{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)};
+      req.keep_history = histories && c.output.retention.may_keep(k);
+      if (req.keep_history) req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
+      queue.push(simulate_run(c, sampler, req));
+    }
+  }
+  queue.close();
+}
+
+// The same workers and queue without the output (no histories, a writer that only counts): for
+// benchmarks of the output's cost.
+RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, RunnerReport rep, RunRange range,
+                                std::chrono::steady_clock::time_point wall0) {
   const int threads = worker_threads(o.threads);
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
-  const DesignSampler sampler = campaign_sampler(c);
   std::atomic<long> n{0}, failed{0};
   std::thread writer([&] {
     RunRecord r;
@@ -155,15 +177,12 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, R
       if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
     }
   });
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long k = 0; k < c.runs; ++k)
-    for (long v = 0; v < V; ++v)
-      queue.push(simulate_run(c, sampler, RunRequest{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)}));
-  queue.close();
+  fly_range(c, range, threads, false, queue, [](long, long) { return false; });
   writer.join();
   rep.simulations_done = n.load();
   rep.failures = failed.load();
-  rep.complete = true;
+  rep.interrupted = stop_requested();
+  rep.complete = !rep.interrupted;
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }
@@ -175,7 +194,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
   const long V = static_cast<long>(c.variants.size());
   const RunRange range = o.range.end > o.range.begin ? o.range : RunRange{0, c.runs};
   rep.total = (range.end - range.begin) * V;
-  if (!o.write_output) return run_without_output(c, o, rep, wall0);
+  if (!o.write_output) return run_without_output(c, o, rep, range, wall0);
 
   SessionOptions so;
   so.out = o.out;
@@ -197,7 +216,6 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
 
   const int threads = worker_threads(o.threads);
   BoundedQueue queue(static_cast<std::size_t>(4 * threads + 4));
-  const DesignSampler sampler = campaign_sampler(c);
   JournalWriter* journal = &session.journal();
   const StopSignals signals;
 
@@ -247,23 +265,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
     }
   });
 
-  // The workers: dynamic schedule over the range's runs; each run flies every missing variant on the
-  // same draw.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long k = range.begin; k < range.end; ++k) {
-    if (stop_requested()) continue;
-    for (long v = 0; v < V; ++v) {
-      if (is_done(k, v)) continue;
-      if (stop_requested()) break;
-      // The history is kept only if retained; failures are known only afterwards, so record it when
-      // failures are retained and drop it from passing runs.
-      RunRequest req{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)};
-      req.keep_history = c.output.retention.may_keep(k);
-      req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
-      queue.push(simulate_run(c, sampler, req));
-    }
-  }
-  queue.close();
+  fly_range(c, range, threads, true, queue, is_done);
   writer.join();
   {
     const std::lock_guard<std::mutex> l(sync_m);

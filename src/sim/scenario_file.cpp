@@ -557,10 +557,16 @@ const std::vector<ScenarioKeyInfo>& scenario_keys() {
 }
 
 std::optional<KeyKind> scenario_key_kind(const std::string& key) {
-  if (key == "aircraft.file" || key == "aircraft.propulsion.model" || key == "aircraft.icing.kprime_file") return KeyKind::Structural;
-  if (is_aircraft_key(key)) return scenario_key_units(key) ? std::optional<KeyKind>(KeyKind::Parametric) : std::nullopt;
-  if (const auto k = find_key(key)) return key_defs()[static_cast<std::size_t>(k->first)].kind;
-  return scenario_key_units(key) ? std::optional<KeyKind>(KeyKind::Parametric) : std::nullopt;
+  if (key == "aircraft.file" || key == "aircraft.propulsion.model" || key == "aircraft.aero.drag_model" ||
+      key == "aircraft.icing.kprime_file")
+    return KeyKind::Structural;
+  if (const auto k = find_key(key); k && !is_aircraft_key(key)) return key_defs()[static_cast<std::size_t>(k->first)].kind;
+  if (!scenario_key_units(key)) return std::nullopt;
+  if (!is_aircraft_key(key))
+    for (const auto& law : control::controller_registry().all())
+      for (const auto& s : law.structural_keys)
+        if (s == key) return KeyKind::Structural;
+  return KeyKind::Parametric;
 }
 
 std::optional<std::string> scenario_key_units(const std::string& key) {

@@ -50,9 +50,10 @@ struct ScenarioKeyInfo {
 /// aircraft.<key of the aircraft file>, model::aircraft_key_units; the laws' are theirs,
 /// control::ControllerInfo::key_units).
 const std::vector<ScenarioKeyInfo>& scenario_keys();
-/// A key's kind: a scenario key's from the table; aircraft.file, aircraft.propulsion.model,
-/// aircraft.icing.kprime_file and controller.variant are structural, every other aircraft and law
-/// key parametric; nullopt for a key that is not defined.
+/// A key's kind: a scenario key's from the table; aircraft.file, aircraft.icing.kprime_file and the
+/// aircraft keys that choose its equations (aircraft.propulsion.model, aircraft.aero.drag_model) are
+/// structural, every other aircraft key parametric; a law's key is structural if a registered law
+/// lists it in ControllerInfo::structural_keys; nullopt for a key that is not defined.
 std::optional<KeyKind> scenario_key_kind(const std::string& key);
 
 /// The units of a scenario key, from the definitions: "m/s" for trim.airspeed, "deg" for

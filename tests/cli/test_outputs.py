@@ -230,7 +230,7 @@ class Outputs(unittest.TestCase):
                     self.assertEqual(f.attrs["aircraft_file"].decode(), aircraft, name)
                 self.assertNotEqual(f.attrs["scenario_text"], g.attrs["scenario_text"])  # the run's own values
         for key in ("aircraft.file=choice(aerosonde, aerosonde_mavsim)", f"aircraft.icing.kprime_file=choice({kp_file}, {kp_src})"):
-            self.refused(("campaign", "smoke", "--set", "dispersions." + key, "--out", self.path("d.h5")), "names a file and cannot be dispersed")
+            self.refused(("campaign", "smoke", "--set", "dispersions." + key, "--out", self.path("d.h5")), "cannot be dispersed: names a file")
             self.assertFalse(os.path.exists(self.path("d.h5")))
         out = self.path("sim.h5")
         code, text = ftcmc("simulate", "paper", "--set", f"aircraft.icing.kprime_file={kp_file}",

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 #include "control/controller.h"
@@ -118,4 +119,21 @@ TEST(Controller, ABrokenLawIsAClassifiedResult) {
   EXPECT_LT(r.t_end_s, 1.5);
   s.controller.variant = "throw_test";
   EXPECT_THROW(sim::simulate_closed_loop(s), std::runtime_error);
+}
+
+// A shipped law's registry entry declares exactly the keys its configure reads (their units and
+// kinds come from those declarations: a setting read but not declared would have no units in /runs
+// and no line in `ftcmc keys`).
+TEST(Registry, EveryShippedLawDeclaresExactlyTheKeysItReads) {
+  const io::IniDoc empty = io::IniDoc::parse_string("", "empty.ini");
+  for (const char* name : {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo", "ndi_rbf_ndo_ext", "indi", "indi_ndo"}) {
+    const control::ControllerInfo* law = control::controller_registry().find(name);
+    ASSERT_NE(law, nullptr) << name;
+    io::IniReader r(empty);
+    (void)law->configure(r, control::LawEnvironment{0.005});
+    std::set<std::string> declared;
+    for (const auto& [key, units] : law->key_units) EXPECT_TRUE(declared.insert(key).second) << name << ": " << key << " declared twice";
+    EXPECT_EQ(r.asked(), declared) << name;
+    for (const auto& s : law->structural_keys) EXPECT_TRUE(declared.count(s)) << name << ": " << s;
+  }
 }

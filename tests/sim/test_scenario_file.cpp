@@ -305,5 +305,8 @@ TEST(ScenarioFile, EveryKeyHasItsUnitsAndKind) {
   EXPECT_EQ(sim::scenario_key_kind("faults.elevator.loe"), sim::KeyKind::Parametric);
   EXPECT_EQ(sim::scenario_key_kind("aircraft.mass"), sim::KeyKind::Parametric);
   EXPECT_EQ(sim::scenario_key_kind("aircraft.file"), sim::KeyKind::Structural);
+  EXPECT_EQ(sim::scenario_key_kind("aircraft.aero.drag_model"), sim::KeyKind::Structural);  // chooses the drag equation
+  EXPECT_EQ(sim::scenario_key_kind("rbf.centres"), sim::KeyKind::Structural);  // sizes the network (a law's structural key)
+  EXPECT_EQ(sim::scenario_key_kind("rbf.gamma"), sim::KeyKind::Parametric);
   EXPECT_FALSE(sim::scenario_key_kind("nonsense.key").has_value());
 }
