@@ -648,55 +648,61 @@ void H5Reader::read_encoded_row(const std::string& path, std::size_t row, std::s
   if (mask != 0) throw InputError(path_, 0, "", path + " row " + std::to_string(row) + " skipped a filter");
 }
 
-std::optional<std::string> H5Reader::attribute_if(const std::string& object, const std::string& name) const {
-  if (!has(object)) return std::nullopt;
-  const Handle obj(H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose);
-  h5read_check(obj.id, path_, object);
+namespace {
+// Opens attribute `name` of `object` and hands its id, type and space to `read`; nullopt if the
+// attribute is missing.
+template <class Read>
+std::optional<std::string> with_attribute(hid_t file, const std::string& path, const std::string& object, const std::string& name,
+                                          Read read) {
+  const Handle obj(H5Oopen(file, object.c_str(), H5P_DEFAULT), H5Oclose);
+  h5read_check(obj.id, path, object);
   const htri_t ex = H5Aexists(obj.id, name.c_str());
   H5Eclear2(H5E_DEFAULT);
   if (ex <= 0) return std::nullopt;
   const Handle attr(H5Aopen(obj.id, name.c_str(), H5P_DEFAULT), H5Aclose);
-  h5read_check(attr.id, path_, "attribute " + name);
+  h5read_check(attr.id, path, "attribute " + name);
   const Handle type(H5Aget_type(attr.id), H5Tclose);
   const Handle space(H5Aget_space(attr.id), H5Sclose);
-  if (H5Tget_class(type.id) != H5T_STRING || H5Tis_variable_str(type.id) > 0 || H5Sget_simple_extent_npoints(space.id) != 1)
-    throw InputError(path_, 0, "", "attribute " + name + " of " + object + " is not a fixed-length string");
-  const std::size_t len = H5Tget_size(type.id);
-  if (len == 0 || len > (std::size_t{64} << 20)) throw InputError(path_, 0, "", "attribute " + name + " has an implausible size");
+  return read(attr.id, type.id, space.id);
+}
+
+// A scalar fixed-length string attribute (what the writer writes), refused otherwise.
+std::string string_attribute(hid_t attr, hid_t type, hid_t space, const std::string& path, const std::string& object, const std::string& name) {
+  if (H5Tget_class(type) != H5T_STRING || H5Tis_variable_str(type) > 0 || H5Sget_simple_extent_npoints(space) != 1)
+    throw InputError(path, 0, "", "attribute " + name + " of " + object + " is not a fixed-length string");
+  const std::size_t len = H5Tget_size(type);
+  if (len == 0 || len > (std::size_t{64} << 20)) throw InputError(path, 0, "", "attribute " + name + " has an implausible size");
   std::string out(len, '\0');
-  h5read_check(H5Aread(attr.id, type.id, out.data()), path_, "attribute " + name);
+  h5read_check(H5Aread(attr, type, out.data()), path, "attribute " + name);
   out.resize(std::min(out.size(), out.find('\0')));
   return out;
+}
+}  // namespace
+
+std::optional<std::string> H5Reader::attribute_if(const std::string& object, const std::string& name) const {
+  if (!has(object)) return std::nullopt;
+  return with_attribute(file_, path_, object, name,
+                        [&](hid_t attr, hid_t type, hid_t space) { return string_attribute(attr, type, space, path_, object, name); });
 }
 
 std::optional<std::string> H5Reader::attribute_text_if(const std::string& object, const std::string& name) const {
   if (!has(object)) return std::nullopt;
-  {
-    const Handle obj(H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose);
-    h5read_check(obj.id, path_, object);
-    const htri_t ex = H5Aexists(obj.id, name.c_str());
-    H5Eclear2(H5E_DEFAULT);
-    if (ex <= 0) return std::nullopt;
-    const Handle attr(H5Aopen(obj.id, name.c_str(), H5P_DEFAULT), H5Aclose);
-    h5read_check(attr.id, path_, "attribute " + name);
-    const Handle type(H5Aget_type(attr.id), H5Tclose);
-    const Handle space(H5Aget_space(attr.id), H5Sclose);
-    const H5T_class_t cls = H5Tget_class(type.id);
-    if ((cls == H5T_INTEGER || cls == H5T_FLOAT) && H5Sget_simple_extent_npoints(space.id) == 1) {
-      char b[40];
-      if (cls == H5T_INTEGER) {
-        long long v = 0;
-        h5read_check(H5Aread(attr.id, H5T_NATIVE_LLONG, &v), path_, "attribute " + name);
-        std::snprintf(b, sizeof b, "%lld", v);
-      } else {
-        double v = 0;
-        h5read_check(H5Aread(attr.id, H5T_NATIVE_DOUBLE, &v), path_, "attribute " + name);
-        std::snprintf(b, sizeof b, "%.17g", v);
-      }
-      return std::string(b);
+  return with_attribute(file_, path_, object, name, [&](hid_t attr, hid_t type, hid_t space) {
+    const H5T_class_t cls = H5Tget_class(type);
+    if (!((cls == H5T_INTEGER || cls == H5T_FLOAT) && H5Sget_simple_extent_npoints(space) == 1))
+      return string_attribute(attr, type, space, path_, object, name);
+    char b[40];
+    if (cls == H5T_INTEGER) {
+      long long v = 0;
+      h5read_check(H5Aread(attr, H5T_NATIVE_LLONG, &v), path_, "attribute " + name);
+      std::snprintf(b, sizeof b, "%lld", v);
+    } else {
+      double v = 0;
+      h5read_check(H5Aread(attr, H5T_NATIVE_DOUBLE, &v), path_, "attribute " + name);
+      std::snprintf(b, sizeof b, "%.17g", v);
     }
-  }
-  return attribute_if(object, name);
+    return std::string(b);
+  });
 }
 
 std::string H5Reader::attribute(const std::string& object, const std::string& name) const {

@@ -25,6 +25,17 @@ from ftcmc_files import CLI, ftcmc  # noqa: E402
 DATA = os.environ["FTCMC_DATA_DIR"]
 
 
+def keep_rows(f, keep):
+    """Rewrites every /runs column of the open file with only the rows `keep` selects, its attributes kept."""
+    for k in list(f["runs"].keys()):
+        d = f["runs"][k][()][keep]
+        attrs = dict(f["runs"][k].attrs)
+        del f["runs"][k]
+        f["runs"][k] = d
+        for a, v in attrs.items():
+            f["runs"][k].attrs[a] = v
+
+
 def digest(path):
     with open(path, "rb") as f:
         return hashlib.sha256(f.read()).hexdigest()
@@ -272,13 +283,7 @@ class Outputs(unittest.TestCase):
                 kept = set(f["timeseries/index_run"][()]) if "timeseries/index_run" in f else set()
                 run = next(r for r in sorted(set(runs)) if r not in kept)
                 keep = runs != run
-                for k in list(f["runs"].keys()):
-                    d = f["runs"][k][()][keep]
-                    attrs = dict(f["runs"][k].attrs)
-                    del f["runs"][k]
-                    f["runs"][k] = d
-                    for a, v in attrs.items():
-                        f["runs"][k].attrs[a] = v
+                keep_rows(f, keep)
 
         cut = self.copy(self.smoke, "cut.h5")
         drop_a_run(cut)
@@ -355,13 +360,7 @@ class Outputs(unittest.TestCase):
             del f.attrs["complete"]
             f.attrs["complete"] = np.bytes_("0")
             keep = f["runs/run"][()] < 14  # the first two base points' rows (7 per base point)
-            for k in list(f["runs"].keys()):
-                d = f["runs"][k][()][keep]
-                attrs = dict(f["runs"][k].attrs)
-                del f["runs"][k]
-                f["runs"][k] = d
-                for a, v in attrs.items():
-                    f["runs"][k].attrs[a] = v
+            keep_rows(f, keep)
             for k in ("index_run", "index_variant", "length"):  # no history row is left either
                 d = f["timeseries"][k][()][:0]
                 del f["timeseries"][k]
