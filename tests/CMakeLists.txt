@@ -109,3 +109,8 @@ set_tests_properties(sim.paper_identity PROPERTIES LABELS "integration"
 add_test(NAME cli.keys COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_keys.py -v)
 set_tests_properties(cli.keys PROPERTIES LABELS "unit"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 120)
+
+# Files of an earlier build (tests/store/data/6164a06) still summarise, replay and merge as they did.
+add_test(NAME store.old_files COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/store/test_old_files.py -v)
+set_tests_properties(store.old_files PROPERTIES LABELS "integration"
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)

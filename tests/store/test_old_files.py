@@ -1,0 +1,92 @@
+"""Files written by an earlier build (commit 6164a06, tests/store/data/6164a06) still read as they
+did: `summary` prints the same statistics, every (run, variant) replays bit-identical to its row, and
+the merge of its three shards holds exactly the rows and histories of the unsharded file. Run with
+Debian's python3 (h5py): FTCMC_CLI is the binary under test."""
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from ftcmc_files import MEASURED, PROVENANCE, ftcmc  # noqa: E402
+
+OLD = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "6164a06")
+
+
+class OldFiles(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="ftcmc-old-")
+        # Copies: a reader must not need write access, and nothing may touch the fixtures.
+        for name in ("smoke.h5", "shard0.h5", "shard1.h5", "shard2.h5"):
+            shutil.copy(os.path.join(OLD, name), os.path.join(self.tmp, name))
+            os.chmod(os.path.join(self.tmp, name), 0o444)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def path(self, name):
+        return os.path.join(self.tmp, name)
+
+    def test_summary_prints_the_same_statistics(self):
+        code, out = ftcmc("summary", self.path("smoke.h5"))
+        self.assertEqual(code, 0, out)
+        with open(os.path.join(OLD, "summary_smoke.txt"), encoding="utf-8") as f:
+            old = f.read().splitlines()
+        new = out.splitlines()
+        # The heading names the file's kind and its rows since (a search file is no sample, so the
+        # heading says which it is); from the rates on, every line is the old build's.
+        self.assertEqual(old[0], "complete: 8 runs x 2 variants")
+        self.assertEqual(new[:2], ["mc campaign", "complete: 8 runs x 2 variants, 16 rows"])
+        self.assertEqual(new[2:], old[1:])
+
+    def test_every_row_replays_bit_identical(self):
+        with h5py.File(self.path("smoke.h5")) as f:
+            runs = f["runs/run"][()]
+            variants = [v.decode() for v in f["runs/variant_name"][()]]
+        self.assertEqual(len(runs), 16)
+        for run, variant in zip(runs, variants):
+            out = self.path(f"r{run}_{variant}.h5")
+            code, text = ftcmc("replay", self.path("smoke.h5"), "--run", str(run), "--variant", variant, "--out", out)
+            self.assertEqual(code, 0, f"run {run} {variant}: {text}")
+            self.assertIn("bit-identical", text)
+            os.remove(out)
+
+    def test_the_shards_merge_into_the_unsharded_file(self):
+        merged = self.path("merged.h5")
+        code, text = ftcmc("merge", "--out", merged, *(self.path(f"shard{i}.h5") for i in range(3)))
+        self.assertEqual(code, 0, text)
+        args = ["h5diff", "-c"]
+        for p in MEASURED:
+            args += ["--exclude-path", p]
+        p = subprocess.run(args + [self.path("smoke.h5"), merged], capture_output=True, text=True)
+        # h5diff compares the attributes too: only the provenance and the columns' descriptions
+        # (long_name, reworded since: every value and unit is the same) may differ.
+        for line in p.stdout.splitlines():
+            if line.startswith("attribute:"):
+                self.assertTrue(any(f"<{a} of" in line for a in PROVENANCE + ("long_name",)), line)
+            elif line.startswith("dataset:") or line.startswith("group:"):
+                continue
+            elif "differences found" in line:
+                continue
+            else:
+                self.fail(f"h5diff: {line}\n{p.stdout[:2000]}")
+        with h5py.File(self.path("smoke.h5")) as a, h5py.File(merged) as b:
+            for k in a["runs"]:
+                if "/runs/" + k in MEASURED:
+                    continue
+                x, y = a["runs"][k][()], b["runs"][k][()]
+                same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else np.array_equal(x, y)
+                self.assertTrue(same, k)
+                self.assertEqual(a["runs"][k].attrs.get("units"), b["runs"][k].attrs.get("units"), k)
+            self.assertEqual(sorted(a["timeseries"].keys()), sorted(b["timeseries"].keys()))
+            for k in a["timeseries"]:
+                self.assertTrue(np.array_equal(a["timeseries"][k][()], b["timeseries"][k][()], equal_nan=a["timeseries"][k].dtype.kind == "f"), k)
+
+
+if __name__ == "__main__":
+    unittest.main()
