@@ -80,7 +80,8 @@ std::vector<KeyListing> key_listing() {
   std::vector<std::string> law_keys;
   std::map<std::string, std::string> readers;
   for (const auto& law : control::controller_registry().all())
-    for (const auto& [key, units] : law.key_units) {
+    for (const auto& key_unit : law.key_units) {
+      const std::string& key = key_unit.first;
       if (std::find_if(out.begin(), out.end(), [&](const KeyListing& l) { return l.key == key; }) != out.end()) continue;
       std::string& r = readers[key];
       if (r.empty()) law_keys.push_back(key);
