@@ -54,13 +54,13 @@ ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed
             sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp
             DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})
 ftcmc_layer(stats SOURCES stats/stats.cpp stats/order_statistics.cpp stats/sensitivity.cpp)
-ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp campaign/model.cpp campaign/keys.cpp
+ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp campaign/spec.cpp campaign/campaign_file.cpp campaign/model.cpp campaign/keys.cpp campaign/validity.cpp
             DEPS ftcmc::sim)
 ftcmc_layer(store SOURCES store/record.cpp store/journal.cpp store/file_facts.cpp store/summary.cpp store/output.cpp store/stored.cpp
             store/merge.cpp
             DEPS ftcmc::campaign ftcmc::stats)
 ftcmc_layer(run SOURCES run/session.cpp run/runner.cpp run/shard.cpp run/progress.cpp DEPS ftcmc::store OpenMP::OpenMP_CXX)
-ftcmc_layer(post SOURCES post/summary_text.cpp post/replay.cpp post/sensitivity.cpp DEPS ftcmc::run)
+ftcmc_layer(post SOURCES post/summary_text.cpp post/query.cpp post/replay.cpp post/sensitivity.cpp DEPS ftcmc::run)
 ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::run)
 ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/rare.cpp
             DEPS ftcmc::run ftcmc::solvers OpenMP::OpenMP_CXX)

@@ -34,15 +34,19 @@ CampaignModel::CampaignModel(const CampaignSpec& c, model::SourceCache* cache)
   }
 }
 
-sim::Scenario CampaignModel::scenario(const std::vector<Dispersion>& dispersions, const std::vector<double>& u, std::uint64_t run,
-                                      std::uint32_t vi) const {
+sim::ScenarioDraft CampaignModel::draft(const std::vector<Dispersion>& dispersions, const std::vector<double>& u) const {
   sim::ScenarioDraft d = base_;
   for (std::size_t j = 0; j < setters_.size(); ++j) {
     const Distribution& dist = dispersions[j].dist;
     if (numeric_[j]) setters_[j].set(d, dist.value(u[j]));
     else setters_[j].set(d, dist.value_text(u[j]));
   }
-  sim::Scenario s = sim::finalize_scenario(d);
+  return d;
+}
+
+sim::Scenario CampaignModel::scenario(const std::vector<Dispersion>& dispersions, const std::vector<double>& u, std::uint64_t run,
+                                      std::uint32_t vi) const {
+  sim::Scenario s = sim::finalize_scenario(draft(dispersions, u));
   s.controller.variant = variants_[vi];
   s.seed = seed_;
   // Saltelli rows of one base point fly its noise: they differ only in the dispersed inputs.

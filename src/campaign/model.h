@@ -25,6 +25,8 @@ class CampaignModel {
   /// draw that breaks the scenario's rules (the run is invalid_input).
   sim::Scenario scenario(const std::vector<Dispersion>& dispersions, const std::vector<double>& u, std::uint64_t run,
                          std::uint32_t vi) const;
+  /// The draft of a design point before finalize: the drawn values set, nothing checked (cheap).
+  sim::ScenarioDraft draft(const std::vector<Dispersion>& dispersions, const std::vector<double>& u) const;
   /// The scenario with the given dispersions at the given values (as a distribution's text gives
   /// them), flying the scenario's own law: what the campaign file's probes check.
   sim::Scenario probe(const std::vector<std::pair<std::size_t, std::string>>& values) const;

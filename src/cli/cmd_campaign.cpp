@@ -8,6 +8,7 @@
 
 #include "store/merge.h"
 #include "post/replay.h"
+#include "post/query.h"
 #include "post/summary_text.h"
 #include "post/sensitivity.h"
 #include "run/shard.h"
@@ -16,6 +17,7 @@
 #include "cli/options.h"
 #include "control/controller.h"
 #include "campaign/campaign_file.h"
+#include "campaign/validity.h"
 #include "store/output.h"
 #include "sim/run_output.h"
 #include "perf/bench.h"
@@ -71,6 +73,15 @@ int cmd_campaign(const std::vector<std::string>& args) {
   o.resume = vm.count("resume") > 0;
   o.force = vm.count("force") > 0;
   o.quiet = vm.count("quiet") > 0;
+  // Draws past a model's data range: flown (the user may mean it), said here and in the file.
+  const bool whole = o.range.end <= o.range.begin;
+  const campaign::ValidityReport validity = campaign::check_validity(c, whole ? 0 : o.range.begin, whole ? c.runs : o.range.end);
+  if (validity.any()) {
+    std::string text = validity.text();
+    for (std::size_t at = 0, nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+      std::fprintf(stderr, "ftcmc campaign: warning: %s\n", text.substr(at, nl - at).c_str());
+    std::fprintf(stderr, "ftcmc campaign: warning: the rows are marked in /runs/beyond_validity: ftcmc summary OUT --by beyond_validity\n");
+  }
   const campaign::RunnerReport r = campaign::run_campaign(c, o);
   if (r.interrupted && !r.complete) {
     std::fprintf(stderr, "ftcmc campaign: interrupted; %s holds the %ld completed simulations; continue with --resume\n", o.out.c_str(), r.records);
@@ -161,13 +172,69 @@ int cmd_bench(const std::vector<std::string>& args) {
 
 int cmd_summary(const std::vector<std::string>& args) {
   po::options_description d("summary options");
-  d.add_options()("file", po::value<std::string>(), "campaign output (HDF5)")("json", "print JSON");
+  d.add_options()("file", po::value<std::vector<std::string>>(), "campaign output (HDF5); several: replicates of one campaign "
+                                                                 "flown with different seeds, pooled")(
+      "where", po::value<std::string>(), "only the rows where EXPR holds, e.g. 'icing.eta_final <= 0.2 and failed'")(
+      "by", po::value<std::string>(), "a summary per group: KEY (its values), EXPR:N (N equal bins) or EXPR:a,b,c (bins between edges)")(
+      "quantiles", po::value<std::string>(), "quantile levels in %, e.g. 1,5,10,50,90 (default 50,90,99)")("json", "print JSON");
   po::positional_options_description pos;
-  pos.add("file", 1);
+  pos.add("file", -1);
   const Parsed p = parse("summary", args, d, &pos);
   if (p.help) return kExitOk;
   if (!p.vm.count("file")) throw InputError("", 0, "file", "give the campaign output file");
-  std::cout << campaign::format_summary(campaign::read_summary(p.vm["file"].as<std::string>()), p.vm.count("json") > 0);
+  const auto files = p.vm["file"].as<std::vector<std::string>>();
+  const bool json = p.vm.count("json") > 0;
+  campaign::SummaryQuery q;
+  q.files = files;
+  if (p.vm.count("where")) q.where = p.vm["where"].as<std::string>();
+  if (p.vm.count("by")) q.by = p.vm["by"].as<std::string>();
+  if (p.vm.count("quantiles")) {
+    const std::string text = p.vm["quantiles"].as<std::string>();
+    for (const auto& item : io::split_list(text)) {
+      const auto v = io::parse_number(item);
+      if (!v || !(*v > 0 && *v < 100)) throw InputError("", 0, "--quantiles", "'" + item + "' in '" + text + "' is not a level in (0, 100) %");
+      q.levels.push_back(*v / 100);
+    }
+    if (q.levels.empty()) throw InputError("", 0, "--quantiles", "give at least one level");
+  }
+  // One file and no question: the file's own summary (its kind, a search's result).
+  if (files.size() == 1 && q.where.empty() && q.by.empty() && q.levels.empty())
+    std::cout << campaign::format_summary(campaign::read_summary(files.front()), json);
+  else
+    std::cout << campaign::format_query(campaign::query_summary(q), json);
+  return kExitOk;
+}
+
+int cmd_runs(const std::vector<std::string>& args) {
+  po::options_description d("runs options");
+  d.add_options()("file", po::value<std::vector<std::string>>(), "campaign output (HDF5); several: replicates, pooled")(
+      "where", po::value<std::string>(), "only the rows where EXPR holds (the expressions of summary --where)")(
+      "discordant", po::value<std::string>(), "A,B: the runs where exactly one of the two variants fails (both rows listed)")(
+      "columns", po::value<std::string>(), "the columns to list, comma-separated (default: run, variant, status, t_fail, "
+                                          "safety_margin, the dispersed keys, reason)")(
+      "limit", number_value(), "list at most N rows (the count of all matches is printed to stderr)")("csv", "print CSV")("json", "print JSON");
+  po::positional_options_description pos;
+  pos.add("file", -1);
+  const Parsed p = parse("runs", args, d, &pos);
+  if (p.help) return kExitOk;
+  if (!p.vm.count("file")) throw InputError("", 0, "file", "give the campaign output file");
+  campaign::RunsQuery q;
+  q.files = p.vm["file"].as<std::vector<std::string>>();
+  if (p.vm.count("where")) q.where = p.vm["where"].as<std::string>();
+  if (p.vm.count("discordant")) q.discordant = io::split_list(p.vm["discordant"].as<std::string>());
+  if (p.vm.count("columns")) {
+    q.columns = io::split_list(p.vm["columns"].as<std::string>());
+    for (const auto& c : q.columns)
+      if (c.empty()) throw InputError("", 0, "--columns", "an empty column name in '" + p.vm["columns"].as<std::string>() + "'");
+  }
+  if (p.vm.count("csv") && p.vm.count("json")) throw InputError("", 0, "--csv", "give --csv or --json, not both");
+  q.format = p.vm.count("csv") ? campaign::RunsQuery::Format::Csv : p.vm.count("json") ? campaign::RunsQuery::Format::Json
+                                                                                        : campaign::RunsQuery::Format::Table;
+  if (const auto n = integer_option(p.vm, "limit", 0, campaign::kMaxRuns)) q.limit = static_cast<long>(*n);
+  long matched = 0;
+  std::cout << campaign::list_runs(q, &matched);
+  if (q.format == campaign::RunsQuery::Format::Table || (q.limit >= 0 && matched > q.limit))
+    std::cerr << matched << " row" << (matched == 1 ? "" : "s") << " matched" << (q.limit >= 0 && matched > q.limit ? ", " + std::to_string(q.limit) + " listed" : "") << "\n";
   return kExitOk;
 }
 

@@ -1,4 +1,5 @@
 // trim, eval and simulate (open loop and closed loop).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <optional>
 
 #include "cli/commands.h"
+#include "campaign/validity.h"
 #include "cli/options.h"
 #include "campaign/keys.h"
 #include "control/controller.h"
@@ -139,16 +141,23 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   const sim::LoadedScenario ls = sim::load_scenario(vm["scenario"].as<std::string>(), sets_of(vm));
   const sim::Scenario& sc = ls.scenario;
   const io::OutputClaim claim = check_output(out, vm.count("force") > 0, {ls.path, sc.aircraft.source_path, sc.aircraft.icing_kprime_path});
+  // Inputs past a model's data range: flown (the user may mean it), said and recorded.
+  std::string validity;
+  for (const auto& line : campaign::scenario_validity(sc)) {
+    std::fprintf(stderr, "ftcmc simulate: warning: %s\n", line.c_str());
+    validity += line + "\n";
+  }
   const sim::ClosedLoopResult r = sim::simulate_closed_loop(sc);
   const sim::RunMetrics m = sim::compute_metrics(r.series, sc);
   {
-    const std::map<std::string, std::string> attrs = {
+    std::map<std::string, std::string> attrs = {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
         {"created", utc_now()}, {"command", command_line("simulate", args)}, {"scenario", ls.path}, {"scenario_text", ls.text},
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
         {"kprime_text", read_text(sc.aircraft.icing_kprime_path)},
         {"variant", sc.controller.variant}, {"status", sim::status_name(r.status)},
         {"reason", r.reason}};
+    if (!validity.empty()) attrs["validity"] = validity;
     sim::write_run_h5(out, r, m, attrs);
   }
   if (!vm.count("quiet")) {
@@ -192,6 +201,12 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
 
 int cmd_simulate(const std::vector<std::string>& args) {
   if (!args.empty() && !args[0].empty() && args[0][0] != '-') return cmd_simulate_scenario(args);
+  // Help without a scenario: both forms, the closed loop (what most users fly) first.
+  if (std::any_of(args.begin(), args.end(), [](const std::string& a) { return a == "--help" || a == "-h"; })) {
+    std::cout << "ftcmc simulate SCENARIO.ini --out RUN.h5 ...: the closed loop of a scenario file (shipped name or path)\n";
+    cmd_simulate_scenario({"--help"});
+    std::cout << "\nftcmc simulate --inputs TABLE.csv --duration T --out RUN.h5 ...: the open loop from a table of controls\n";
+  }
   po::options_description d("simulate options (open loop)");
   add_aircraft_options(d);
   d.add_options()("initial-state", po::value<std::string>(), "\"pn,pe,pd,u,v,w,phi,theta,psi,p,q,r\" (SI, rad)")(

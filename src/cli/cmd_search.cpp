@@ -21,7 +21,7 @@ void add_common(po::options_description& d) {
       "threads", number_value("0"), "worker threads (0 = number of cores)")(
       "set", po::value<std::vector<std::string>>()->composing(), "override a key of the campaign or scenario (repeatable)")(
       "out", po::value<std::string>(), "HDF5 output (required)")("resume", "continue an interrupted search from its journal")(
-      "force", "overwrite an existing output")("quiet", "no progress and no summary line")("json", "print the result as JSON");
+      "force", "overwrite an existing output")("quiet", "no progress bar (the result is still printed)")("json", "print the result as JSON");
 }
 
 // The shared options into o; the campaign (the box) loaded with its overrides.
@@ -86,7 +86,7 @@ int cmd_falsify(const std::vector<std::string>& args) {
   if (r.already_complete) return kExitOk;
   if (r.interrupted) return interrupted("falsify", r.evaluations, o.out);
   if (vm.count("json")) std::cout << search::format_falsify(r, true);
-  else if (!o.quiet) std::cout << search::format_falsify(r, false);
+  else std::cout << search::format_falsify(r, false);
   return kExitOk;
 }
 
@@ -121,7 +121,7 @@ int cmd_rare(const std::vector<std::string>& args) {
   if (r.already_complete) return kExitOk;
   if (r.interrupted) return interrupted("rare", r.flown + r.reused, o.out);
   if (vm.count("json")) std::cout << search::format_rare(r, true);
-  else if (!o.quiet) std::cout << search::format_rare(r, false);
+  else std::cout << search::format_rare(r, false);
   return kExitOk;
 }
 

@@ -22,6 +22,8 @@ const char* kUsage =
     "            ftcmc simulate --inputs TABLE.csv ...: open loop from a table of controls\n"
     "  campaign  ftcmc campaign FILE.ini --out OUT.h5: a Monte Carlo campaign (parallel, resumable)\n"
     "  summary   ftcmc summary OUT.h5: failure rates with intervals, quantiles, paired comparisons\n"
+    "            (--where EXPR, --by KEY|EXPR:BINS, --quantiles; several files: replicates pooled)\n"
+    "  runs      ftcmc runs OUT.h5 --where EXPR [--discordant A,B] [--csv|--json]: list rows\n"
     "  replay    ftcmc replay OUT.h5 --run K --out RUN.h5: one campaign run again, with its history\n"
     "  merge     ftcmc merge --out OUT.h5 SHARD.h5 ...: shards of a campaign (--shard) into one file\n"
     "  sensitivity  ftcmc sensitivity OUT.h5: which dispersed keys drive a margin (Sobol', HSIC)\n"
@@ -60,6 +62,7 @@ int run_cli(const std::vector<std::string>& args) {
     if (cmd == "simulate") return cmd_simulate(rest);
     if (cmd == "campaign") return cmd_campaign(rest);
     if (cmd == "summary") return cmd_summary(rest);
+    if (cmd == "runs") return cmd_runs(rest);
     if (cmd == "replay") return cmd_replay(rest);
     if (cmd == "merge") return cmd_merge(rest);
     if (cmd == "sensitivity") return cmd_sensitivity(rest);

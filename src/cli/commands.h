@@ -13,6 +13,7 @@ int cmd_eval(const std::vector<std::string>& args);
 int cmd_simulate(const std::vector<std::string>& args);
 int cmd_campaign(const std::vector<std::string>& args);
 int cmd_summary(const std::vector<std::string>& args);
+int cmd_runs(const std::vector<std::string>& args);
 int cmd_replay(const std::vector<std::string>& args);
 int cmd_merge(const std::vector<std::string>& args);
 int cmd_sensitivity(const std::vector<std::string>& args);

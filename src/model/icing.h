@@ -7,6 +7,12 @@
 
 namespace ftcmc::model {
 
+/// The icing severity the model's data covers: C_iced = C (1 + eta k') is fitted to the Twin Otter's
+/// iced-wing and iced-tail measurements for eta up to about 0.4 (Bragg et al., "Smart icing systems
+/// for aircraft icing safety", AIAA 2002-0813; the UIUC TwinOtter data files warn not to exceed it).
+/// With the k' table scaled by s, the severity the data must cover is eta x s.
+constexpr double kIcingSeverityDataMax = 0.4;
+
 /// eta(t): 0 before onset, linear ramp to eta_final over transient_s, then held.
 struct IcingSchedule {
   double onset_s = 0;

@@ -12,6 +12,7 @@
 #include "campaign/campaign_file.h"
 #include "run/runner.h"
 #include "io/ini.h"
+#include "control/controller.h"
 #include "io/paths.h"
 #include "sim/metric_schema.h"
 #include "util/error.h"
@@ -21,13 +22,12 @@ namespace ftcmc::search {
 campaign::CampaignSpec search_campaign(const campaign::CampaignSpec& base, const std::string& variant, const std::string& search,
                                        const std::vector<std::pair<std::string, std::string>>& options, long budget,
                                        model::SourceCache* cache) {
-  bool flies = false;
-  std::string names;
-  for (auto v : base.variants) {
-    flies = flies || variant == v;
-    names += (names.empty() ? "" : ", ") + v;
+  // Any registered law: the search flies the campaign's box, whichever laws its file compares.
+  if (!control::controller_registry().find(variant)) {
+    std::string names;
+    for (const auto& law : control::controller_registry().all()) names += (names.empty() ? "" : ", ") + law.name;
+    throw InputError(base.path, 0, "--variant", "'" + escaped_excerpt(variant) + "' is not a registered control law (" + names + ")");
   }
-  if (!flies) throw InputError(base.path, 0, "--variant", "'" + escaped_excerpt(variant) + "' is not a variant of this campaign (" + names + ")");
   if (base.dispersions.empty()) throw InputError(base.path, 0, "dispersions", "the campaign disperses no key: there is nothing to search");
   io::IniDoc doc = io::IniDoc::parse_string(base.effective_text, base.path);
   doc.set("campaign.design", "points", "ftcmc " + search);

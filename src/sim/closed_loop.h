@@ -46,6 +46,9 @@ struct Scenario {
   control::ReferenceParams reference;
   faults::FaultSet faults;
   model::IcingSchedule icing;
+  /// The scale applied to the k' table (aircraft.icing_kprime holds it applied): recorded so that
+  /// the icing severity eta x scale can be held against the model's data range.
+  double kprime_scale = 1;
   sensors::SensorParams sensors;
   LawChoice controller;
   Eigen::Vector3d wind_NED = Eigen::Vector3d::Zero();

@@ -91,27 +91,34 @@ bool Monitor::observe(const StepSample& s) {
     if (e.cwiseAbs().maxCoeff() > c_.recovery_band_rad) last_out_of_band_ = s.t;
   }
   if (m > 0) return true;
+  // The reason names the criterion, the axis and the time, so that a row says what tripped where
+  // without its history (limits with %g: "10 deg", not "10.0 deg").
   char why[160];
+  const double d = kDegPerRad;
   if (m == m_att) {
-    std::snprintf(why, sizeof why, "attitude error %.1f deg > %.1f deg", att * kDegPerRad, c_.attitude_error_rad * kDegPerRad);
+    const bool roll = std::abs(e[0]) >= std::abs(e[1]);
+    std::snprintf(why, sizeof why, "%s error %.1f deg > %g deg at %.2f s", roll ? "roll" : "pitch", att * d, c_.attitude_error_rad * d, s.t);
     mark(RunStatus::LossOfControl, s.t, why);
   } else if (m == m_head) {
-    std::snprintf(why, sizeof why, "heading error %.1f deg > %.1f deg", std::abs(e[2]) * kDegPerRad, c_.heading_error_rad * kDegPerRad);
+    std::snprintf(why, sizeof why, "heading error %.1f deg > %g deg at %.2f s", std::abs(e[2]) * d, c_.heading_error_rad * d, s.t);
     mark(RunStatus::LossOfControl, s.t, why);
   } else if (m == m_alpha) {
-    std::snprintf(why, sizeof why, "alpha %.1f deg > %.1f deg (stall)", s.alpha * kDegPerRad, c_.alpha_max_rad * kDegPerRad);
+    std::snprintf(why, sizeof why, "alpha %.1f deg > %g deg (stall) at %.2f s", s.alpha * d, c_.alpha_max_rad * d, s.t);
     mark(RunStatus::Stall, s.t, why);
   } else if (m == m_bank) {
-    std::snprintf(why, sizeof why, "bank %.1f deg beyond %.1f deg", s.Phi[0] * kDegPerRad, c_.bank_rad * kDegPerRad);
+    std::snprintf(why, sizeof why, "bank %.1f deg beyond +-%g deg at %.2f s", s.Phi[0] * d, c_.bank_rad * d, s.t);
     mark(RunStatus::Envelope, s.t, why);
   } else if (m == m_pitch) {
-    std::snprintf(why, sizeof why, "pitch %.1f deg beyond %.1f deg", s.Phi[1] * kDegPerRad, c_.pitch_rad * kDegPerRad);
+    std::snprintf(why, sizeof why, "pitch %.1f deg beyond +-%g deg at %.2f s", s.Phi[1] * d, c_.pitch_rad * d, s.t);
     mark(RunStatus::Envelope, s.t, why);
-  } else if (m == m_vmin || m == m_vmax) {
-    std::snprintf(why, sizeof why, "airspeed %.1f m/s outside [%.1f, %.1f]", s.Va, c_.airspeed_min, c_.airspeed_max);
+  } else if (m == m_vmin) {
+    std::snprintf(why, sizeof why, "airspeed %.1f m/s < %g m/s at %.2f s", s.Va, c_.airspeed_min, s.t);
+    mark(RunStatus::Envelope, s.t, why);
+  } else if (m == m_vmax) {
+    std::snprintf(why, sizeof why, "airspeed %.1f m/s > %g m/s at %.2f s", s.Va, c_.airspeed_max, s.t);
     mark(RunStatus::Envelope, s.t, why);
   } else {
-    std::snprintf(why, sizeof why, "altitude loss %.1f m > %.1f m", h_trim_ - s.h, c_.altitude_loss_m);
+    std::snprintf(why, sizeof why, "altitude loss %.1f m > %g m at %.2f s", h_trim_ - s.h, c_.altitude_loss_m, s.t);
     mark(RunStatus::Envelope, s.t, why);
   }
   return false;

@@ -470,6 +470,7 @@ Scenario finalize_scenario(const ScenarioDraft& d) {
   if (!d.aircraft_set.empty()) s.aircraft = read_draft_aircraft(src, d.aircraft_set);
   else s.aircraft = src.aircraft;
   for (const auto& f : model::aero_coeff_fields()) s.aircraft.icing_kprime.*f.member *= d.kprime_scale;
+  s.kprime_scale = d.kprime_scale;
 
   // The laws: configured again if a value of their settings was set here or the period is not the
   // one they were configured for (a drawn control rate).

@@ -56,11 +56,16 @@ FileFacts read_file_facts(const io::H5Reader& f) {
     seed = std::to_string(r.integer("campaign.seed", 0, std::numeric_limits<long long>::max()));
     x.variants = r.list("campaign.variants");
     if (x.design == "points") x.search = r.string("campaign.search");
-    for (const auto& e : doc.entries())
+    for (const auto& e : doc.entries()) {
       if (e.key.rfind("dispersions.", 0) == 0) x.keys.push_back(e.key.substr(12));
+      if (e.key != "campaign.seed") x.up_to_seed += e.key + " = " + e.value + "\n";
+    }
   } catch (const InputError& e) {
     bad(std::string("its stored campaign cannot be read: ") + e.what());
   }
+  x.seed = seed;
+  for (const char* text : {"scenario_text", "aircraft_text", "kprime_text", "schema_hash"})
+    x.up_to_seed += std::string("--") + text + "--\n" + f.attribute_if("/", text).value_or("") + "\n";
   if (x.design == "saltelli") {
     x.base_points = x.runs;
     const double total = static_cast<double>(x.runs) * static_cast<double>(saltelli_rows(x.keys.size()));

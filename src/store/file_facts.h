@@ -24,6 +24,11 @@ struct FileFacts {
   bool complete = false;
   std::size_t rows = 0;  ///< of /runs
   std::vector<std::string> variants, keys;
+  std::string seed;  ///< the campaign's seed, as stored
+  /// What the file flew apart from its seed: the stored campaign's entries without campaign.seed, the
+  /// scenario, aircraft and k' texts and the metric schema. Two files with equal `up_to_seed` and
+  /// different seeds are replicates of one campaign, whose runs may be pooled.
+  std::string up_to_seed;
   /// "campaign", "shard 1 of 3", "merged from 3 shards", "falsify search", "subset simulation search".
   std::string describe() const;
 };

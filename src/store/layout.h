@@ -19,6 +19,9 @@ inline const std::string kTFail = "/runs/t_fail";
 inline const std::string kReason = "/runs/reason";
 inline const std::string kSaltelliSample = "/runs/saltelli_sample";
 inline const std::string kSaltelliBlock = "/runs/saltelli_block";
+/// 1 where the run's inputs pass a model's data range (campaign/validity.h); only in a file whose
+/// design reaches past one, with the root attribute `validity` saying which and how often.
+inline const std::string kBeyondValidity = "/runs/beyond_validity";
 
 // The retained histories: a table per channel, a row per history, and the rows' index.
 inline const std::string kTimeseries = "/timeseries";

@@ -20,6 +20,7 @@
 #include "util/json.h"
 #include "version.h"
 #include "store/layout.h"
+#include "campaign/validity.h"
 
 namespace ftcmc::campaign {
 
@@ -389,6 +390,13 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   }
   std::vector<H5Writer::Column> c_extra;
   for (const auto& x : c.extra_columns) c_extra.push_back(w.column(layout::kRunsPrefix + x.name, x.integer ? CT::Int64 : CT::Float64, x.units, x.long_name));
+  // Rows whose inputs pass a model's data range, marked when the range's design reaches past one.
+  const ValidityReport validity = check_validity(c, range.begin, range.end);
+  std::vector<H5Writer::Column> c_valid;
+  if (validity.any()) {
+    w.attribute("/", "validity", validity.text());
+    c_valid.push_back(w.column(layout::kBeyondValidity, CT::Int64, "1", "1 where the run's inputs pass a model's data range (attribute validity)"));
+  }
 
   // Time histories of the retained runs: one float32 table per channel, a row per (run, variant), in
   // the /runs order, each row one chunk, written as the workers encoded it.
@@ -458,6 +466,11 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
       c_salt[0].append_int(sample.data(), n);
       c_salt[1].append_int(block.data(), n);
     }
+    if (!c_valid.empty()) {
+      std::vector<std::int64_t> b(n);
+      for (std::size_t i = 0; i < n; ++i) b[i] = validity.beyond[static_cast<std::size_t>(static_cast<long>(recs[i].run) - range.begin)];
+      c_valid[0].append_int(b.data(), n);
+    }
     for (std::size_t j = 0; j < c_extra.size(); ++j) {
       std::vector<double> x(n);
       for (std::size_t i = 0; i < n; ++i) {
@@ -480,6 +493,7 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
   for (auto& col : c_m) col.close();
   for (auto& col : c_salt) col.close();
   for (auto& col : c_extra) col.close();
+  for (auto& col : c_valid) col.close();
   for (auto& t : tabs) t.close();
   {
     std::vector<std::string> names, units;

@@ -33,7 +33,7 @@ constexpr std::size_t kBlock = 8192;  // rows per read: enough to amortise a rea
 }  // namespace
 
 CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>& variant_names, bool complete, long run_begin,
-                          long run_end, const std::string& file, const SummaryRows& of) {
+                          long run_end, const std::string& file, const SummaryRows& of, const std::vector<double>& levels_in) {
   auto bad = [&](const std::string& what) { throw InputError(file, 0, "", what); };
   CampaignSummary s;
   s.complete = complete;
@@ -41,6 +41,7 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
   s.run_begin = run_begin;
   s.run_end = run_end;
   s.rows_of = of;
+  s.levels = levels_in.empty() ? std::vector<double>(std::begin(kLevels), std::end(kLevels)) : levels_in;
   const std::size_t V = variant_names.size(), n = rows.rows();
   s.rows = static_cast<long>(n);
   // A Saltelli design's points are its A and B rows; the rest re-combine their coordinates.
@@ -135,11 +136,14 @@ CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>
     vs.failure_rate = valid && !search ? static_cast<double>(vs.failures) / valid : kNaN;
     std::tie(vs.ci_low, vs.ci_high) = search ? std::pair<double, double>(kNaN, kNaN) : stats::clopper_pearson(vs.failures, valid);
   }
-  for (auto& pc : s.pairs) pc.mcnemar_p = search ? kNaN : stats::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok);
+  std::vector<double> p_raw;
+  for (auto& pc : s.pairs) p_raw.push_back(pc.mcnemar_p = search ? kNaN : stats::mcnemar_exact(pc.a_fail_b_ok, pc.b_fail_a_ok));
+  const std::vector<double> p_holm = stats::holm_adjust(p_raw);
+  for (std::size_t i = 0; i < s.pairs.size(); ++i) s.pairs[i].mcnemar_p_holm = p_holm[i];
 
   // Quantiles of each metric by variant (groups 0..V-1) and of the paired differences a - b over the
   // runs where both are finite (groups V + pair), exact, in passes over the column.
-  const std::vector<double> levels(std::begin(kLevels), std::end(kLevels));
+  const std::vector<double>& levels = s.levels;
   for (const auto& m : metric_fields()) {
     const std::string column = layout::kRunsPrefix + m.name;
     std::vector<double> buf_v;
@@ -192,12 +196,12 @@ void write_summary(H5Writer& w, const CampaignSummary& s) {
   w.dataset("/summary/failure_rate", rate, "1", "failures / runs");
   w.dataset("/summary/failure_rate_ci_low", lo, "1", "95 % Clopper-Pearson interval, lower end");
   w.dataset("/summary/failure_rate_ci_high", hi, "1", "95 % Clopper-Pearson interval, upper end");
-  w.dataset("/summary/quantile_levels", {kLevels[0], kLevels[1], kLevels[2]}, "1", "quantile levels of /summary/quantiles/*");
+  w.dataset("/summary/quantile_levels", s.levels, "1", "quantile levels of /summary/quantiles/*");
   for (const auto& m : sim::metric_fields()) {
     std::vector<double> q;
     for (const auto& v : s.variants)
       for (double x : v.quantiles.at(m.name)) q.push_back(x);
-    w.dataset_2d(std::string("/summary/quantiles/") + m.name, q, V, 3, m.units,
+    w.dataset_2d(std::string("/summary/quantiles/") + m.name, q, V, s.levels.size(), m.units,
                  std::string("50/90/99 % quantiles by variant: ") + m.long_name);
   }
   w.attribute("/summary", "complete", std::string(s.complete ? "1" : "0"));
@@ -323,6 +327,7 @@ CampaignSummary read_summary(const std::string& file) {
   CampaignSummary s = summarize(FileRows(f), vlist, x.complete, x.run_begin, x.run_end, file, of);
   check_history_index(f, vlist.size());  // against /runs, which summarize found sorted and in range
   s.kind = x.describe();
+  s.validity = f.attribute_if("/", "validity").value_or("");
   s.base_points = x.base_points;
   s.campaign_runs = x.runs;
   if (x.kind == FileFacts::Kind::Search) {

@@ -17,12 +17,13 @@ struct VariantSummary {
   long runs = 0, failures = 0, invalid = 0;
   std::vector<long> status_counts;  ///< by sim::RunStatus
   double failure_rate = 0, ci_low = 0, ci_high = 0;  ///< over runs - invalid
-  std::map<std::string, std::vector<double>> quantiles;  ///< metric -> {q50, q90, q99}
+  std::map<std::string, std::vector<double>> quantiles;  ///< metric -> a value per CampaignSummary::levels
 };
 struct PairComparison {
   std::string a, b;
   long a_fail_b_ok = 0, b_fail_a_ok = 0;
   double mcnemar_p = 1;
+  double mcnemar_p_holm = 1;  ///< Holm-adjusted over the summary's pairs (the family of its comparisons)
   std::map<std::string, double> median_difference;  ///< metric -> median over runs of (a - b)
 };
 /// Which rows a summary's statistics are over, by what the rows are.
@@ -48,6 +49,11 @@ struct CampaignSummary {
   /// A search's result, as "name: value" lines (pf and CoV of a subset simulation, the worst case of a
   /// falsification), when read from a file.
   std::vector<std::string> search_result;
+  /// Set by a query: what the rows are ("where x > 1"); the heading then counts them, not the design.
+  std::string selection;
+  /// The file's `validity` attribute: where its design passes a model's data range (campaign/validity.h).
+  std::string validity;
+  std::vector<double> levels;  ///< the quantile levels
   std::vector<VariantSummary> variants;
   std::vector<PairComparison> pairs;
 };
@@ -64,8 +70,10 @@ class RowColumns {
 /// their number: every index, length and enum is checked (InputError naming `file` and the dataset),
 /// and the rows must be sorted by run, then variant, each once, with runs in [run_begin, run_end).
 /// `of` says which rows count (a Saltelli design: the A and B rows; a search: the rates are NaN).
+/// `levels`: the quantile levels (empty: 0.5, 0.9, 0.99, what /summary stores).
 CampaignSummary summarize(const RowColumns& rows, const std::vector<std::string>& variants, bool complete, long run_begin,
-                          long run_end, const std::string& file, const SummaryRows& of = {});
+                          long run_end, const std::string& file, const SummaryRows& of = {},
+                          const std::vector<double>& levels = {});
 /// /summary of a file being written.
 void write_summary(io::H5Writer& w, const CampaignSummary& s);
 /// Reads and validates a campaign file (read_file_facts: its stored campaign, attributes and rows;

@@ -20,12 +20,16 @@ TEST(Keys, EveryKeyOnceWithItsKindUnitsAndASetterWhereDispersible) {
     EXPECT_EQ(sim::scenario_key_kind(k.key), k.kind) << k.key;
     EXPECT_EQ(sim::scenario_key_units(k.key), k.units) << k.key;
     EXPECT_FALSE(k.read_by.empty()) << k.key;
-    if (k.not_dispersible.empty()) EXPECT_NO_THROW(sim::KeySetter{k.key}) << k.key;
+    if (k.not_dispersible.empty()) {
+      EXPECT_NO_THROW(sim::KeySetter{k.key}) << k.key;
+    }
   }
   // Every scenario pattern over every word, every aircraft-file key and every registered law's key.
   for (const auto& p : sim::scenario_keys()) {
     const auto star = p.pattern.find('*');
-    if (star == std::string::npos) EXPECT_TRUE(seen.count(p.pattern)) << p.pattern;
+    if (star == std::string::npos) {
+      EXPECT_TRUE(seen.count(p.pattern)) << p.pattern;
+    }
     for (const auto& w : p.words) EXPECT_TRUE(seen.count(std::string(p.pattern).replace(star, 1, w))) << p.pattern << " " << w;
   }
   for (const auto& [doc_key, units] : model::aircraft_keys()) {

@@ -288,9 +288,17 @@ class Search(unittest.TestCase):
             (("--margin", "nonsense"), "--margin"),
         ]
         self.assert_refused(cases, RARE, out)
-        code, text = ftcmc("rare", "smoke", "--variant", "ndi_rbf", "--out", out)
+        # Any registered law flies the box, whether or not the campaign file compares it; a name that
+        # is no law is refused with the registered ones.
+        code, text = ftcmc("rare", "smoke", "--variant", "no_such_law", "--out", out)
         self.assertEqual(code, 2, text)
-        self.assertIn("ndi_rbf", text)
+        self.assertIn("'no_such_law' is not a registered control law (ndi,", text)
+        self.assertFalse(os.path.exists(out))
+        code, text = ftcmc("falsify", "smoke", "--variant", "indi", "--budget", "6", "--seed", "2", "--out", out, "--quiet")
+        self.assertEqual(code, 0, text)
+        self.assertIn("indi", text)  # --quiet silences the progress, not the result
+        with h5py.File(out, "r") as f:
+            self.assertEqual([v.decode() for v in f["runs/variant_name"][()]], ["indi"] * len(f["runs/run"]))
 
 
 if __name__ == "__main__":

@@ -4,8 +4,11 @@
 a falsify and a rare search of falsify_hard and a 3-shard paper_robustness merged, and of every dataset
 of `ftcmc simulate paper` for every shipped law.
 
-Left out: provenance (the attributes), the measured wall time, and /ndo of a law without an NDO (a
-run file holds it only for the laws that have one). Recorded with the build before the campaign was
+Left out: provenance (the attributes), the measured wall time, /ndo of a law without an NDO (a
+run file holds it only for the laws that have one), and /runs/reason, the failure's text, reworded
+since to name the axis and the time ("roll error 10.3 deg > 10 deg at 25.47 s"; its status, t_fail
+and margins are digested and unchanged), and /runs/beyond_validity, a column added since that marks
+the rows whose draws pass a model's data range (tests/post/test_query.py checks it). Recorded with the build before the campaign was
 compiled once (the model/run split), by the build of commit 6164a06 (g++ 12.2, Release).
 
   model_identity.py check            (FTCMC_CLI names the binary)
@@ -33,6 +36,8 @@ def digests(path, groups, law=None):
     with h5py.File(path, "r") as f:
         def visit(name, obj):
             if not isinstance(obj, h5py.Dataset) or "wall_time" in name or name.split("/")[0] not in groups:
+                return
+            if name in ("runs/reason", "runs/beyond_validity"):
                 return
             if name.startswith("ndo/") and law not in NDO_LAWS:
                 return
@@ -80,7 +85,7 @@ def main():
         return 0
     with open(DIGESTS) as f:
         want = json.load(f)
-    return compare(want, got)
+    return compare(want, got, skip=lambda fname, name: name == "runs/reason")
 
 
 if __name__ == "__main__":

@@ -7,7 +7,9 @@ The digests were recorded with the build before the control laws moved behind co
 (commit 20fa0f5, g++ 12.2, Release). Left out: provenance (attributes, wall_time), and the estimates
 of a variant that makes none (they became NaN, where that build logged 0): its actuator estimates
 without the RBF, its gyro estimates without the NDO. The estimates of the variants that make them
-are digested, row by row in the campaign.
+are digested, row by row in the campaign. Also left out: /runs/reason (the failure's text, reworded
+since to name the axis and the time; status, t_fail and margins are digested) and the column
+/runs/beyond_validity added since (tests/post/test_query.py checks it).
 
   paper_identity.py check            (FTCMC_CLI names the binary)
   paper_identity.py record DIR       (prints the digests of DIR/paper_<v>.h5 and DIR/c50.h5)
@@ -57,6 +59,8 @@ def digests(path):
         def visit(name, obj):
             if not isinstance(obj, h5py.Dataset) or "wall_time" in name:
                 return
+            if name in ("runs/reason", "runs/beyond_validity"):
+                return
             if name.startswith("ndo/") and single and "ndo" not in variant:
                 return  # a run file holds /ndo only for a law that has an NDO (it was designed for every law)
             kind = estimate_kind(name)
@@ -97,7 +101,8 @@ def main():
         fly(cli, d)
         got = all_digests(d)
     # No /ndo in the run file of a law without one.
-    return compare(want, got, lambda fname, name: name.startswith("ndo/") and fname.startswith("paper_") and "ndo" not in fname[6:-3])
+    return compare(want, got, lambda fname, name: name == "runs/reason" or
+                   (name.startswith("ndo/") and fname.startswith("paper_") and "ndo" not in fname[6:-3]))
 
 
 if __name__ == "__main__":

@@ -116,3 +116,30 @@ TEST(Monitor, NoEstimateIsNaNEvenWithoutASample) {
     }
   }
 }
+
+TEST(Monitor, TheReasonNamesTheCriterionTheAxisAndTheTime) {
+  // Each criterion tripped alone: the reason says which one, on which axis, against what limit, when.
+  struct Case {
+    void (*set)(StepSample&);
+    const char* reason;
+  };
+  const Case cases[] = {
+      {[](StepSample& s) { s.Phi[0] = 10.3 * kRadPerDeg; }, "roll error 10.3 deg > 10 deg at 25.47 s"},
+      {[](StepSample& s) { s.Phi[1] = 0.08 - 10.6 * kRadPerDeg; }, "pitch error 10.6 deg > 10 deg at 25.47 s"},
+      {[](StepSample& s) { s.Phi[2] = -31 * kRadPerDeg; }, "heading error 31.0 deg > 30 deg at 25.47 s"},
+      {[](StepSample& s) { s.alpha = 16.5 * kRadPerDeg; }, "alpha 16.5 deg > 16 deg (stall) at 25.47 s"},
+      {[](StepSample& s) { s.Va = 14.5; }, "airspeed 14.5 m/s < 15 m/s at 25.47 s"},
+      {[](StepSample& s) { s.Va = 41; }, "airspeed 41.0 m/s > 40 m/s at 25.47 s"},
+      {[](StepSample& s) { s.h = 40; }, "altitude loss 60.0 m > 50 m at 25.47 s"},
+  };
+  FailureCriteria c;
+  c.attitude_error_rad = 10 * kRadPerDeg;
+  for (const auto& k : cases) {
+    Monitor m(c, 1.0, kTrim);
+    StepSample s = at_trim(25.47);
+    k.set(s);
+    EXPECT_FALSE(m.observe(s)) << k.reason;
+    EXPECT_EQ(m.reason(), k.reason);
+    EXPECT_DOUBLE_EQ(m.t_fail(), 25.47);
+  }
+}

@@ -67,3 +67,20 @@ TEST(Stats, StreamingQuantilesEqualTheInMemoryOnesBitForBit) {
   }
   EXPECT_LE(passes, 8u);
 }
+
+TEST(Stats, HolmAdjustmentKnownValues) {
+  // Holm (1979) step-down by hand: sorted 0.01, 0.03, 0.04 of m = 3 -> 3*0.01 = 0.03, 2*0.03 = 0.06,
+  // max(0.06, 1*0.04) = 0.06; R's p.adjust(c(0.01, 0.04, 0.03), "holm") gives 0.03 0.06 0.06.
+  const auto a = holm_adjust({0.01, 0.04, 0.03});
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_DOUBLE_EQ(a[0], 0.03);
+  EXPECT_DOUBLE_EQ(a[1], 0.06);
+  EXPECT_DOUBLE_EQ(a[2], 0.06);
+  // Capped at 1; a NaN stays NaN and is not one of the m tests.
+  const auto b = holm_adjust({0.5, std::nan(""), 0.2});
+  EXPECT_DOUBLE_EQ(b[0], 0.5);
+  EXPECT_TRUE(std::isnan(b[1]));
+  EXPECT_DOUBLE_EQ(b[2], 0.4);
+  EXPECT_DOUBLE_EQ(holm_adjust({0.9, 0.8})[0], 1.0);
+  EXPECT_TRUE(holm_adjust({}).empty());
+}
