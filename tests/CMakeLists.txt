@@ -118,3 +118,7 @@ set_tests_properties(store.old_files PROPERTIES LABELS "integration"
 add_test(NAME post.query COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/post/test_query.py -v)
 set_tests_properties(post.query PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)
+
+add_test(NAME campaign.fault_modes COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/campaign/test_fault_modes.py -v)
+set_tests_properties(campaign.fault_modes PROPERTIES LABELS "integration"
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)

@@ -1,12 +1,14 @@
 #include "campaign/campaign_file.h"
 #include "campaign/keys.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "campaign/model.h"
+#include "faults/faults.h"
 #include "io/paths.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
@@ -170,6 +172,18 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.dispersions.push_back(d);
   }
   r.finish();
+  for (const auto& d : c.dispersions) {
+    std::pair<int, int> gate{-1, -1};
+    if (const auto g = sim::fault_mode_gate(d.key)) {
+      for (std::size_t m = 0; m < c.dispersions.size(); ++m) {
+        const Distribution& mode = c.dispersions[m].dist;
+        if (c.dispersions[m].key != g->first || mode.kind != Distribution::Kind::Choice) continue;
+        const auto it = std::find(mode.choices.begin(), mode.choices.end(), g->second);
+        gate = {static_cast<int>(m), it == mode.choices.end() ? -1 : static_cast<int>(it - mode.choices.begin())};
+      }
+    }
+    c.active_under.push_back(gate);
+  }
   if (c.design == Design::Points) c.extra_columns = search_columns(c.search, c.dispersions);
   if (c.design == Design::Saltelli) {
     // runs is N, the number of base points: each gives d + 2 runs.
@@ -188,6 +202,41 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     c.model = std::make_shared<const CampaignModel>(c, cache);
   } catch (const InputError& e) {
     relocate(e, doc, "");
+  }
+
+  // A drawn fault mode must have its family: written in the scenario or dispersed here.
+  {
+    const sim::Scenario base = c.model->base();
+    auto dispersed = [&](const std::string& key) {
+      return std::any_of(c.dispersions.begin(), c.dispersions.end(), [&](const Dispersion& d) { return d.key == key; });
+    };
+    for (const auto& d : c.dispersions) {
+      if (d.key.size() < 12 || d.key.compare(d.key.size() - 5, 5, ".mode") != 0 || d.key.rfind("faults.", 0) != 0 ||
+          d.key == "faults.pitot.mode" || d.dist.kind != Distribution::Kind::Choice)
+        continue;
+      const std::string owner = d.key.substr(7, d.key.size() - 12), p = "faults." + owner + ".";
+      static const std::vector<std::string> surfaces = {"elevator", "aileron", "rudder"}, gyros = {"gyro_p", "gyro_q", "gyro_r"};
+      const auto si = std::find(surfaces.begin(), surfaces.end(), owner), gi = std::find(gyros.begin(), gyros.end(), owner);
+      for (const auto& mode : d.dist.choices) {
+        std::string need;
+        bool written = false;
+        if (si != surfaces.end()) {
+          const faults::SurfaceFault& f = base.faults.surface[static_cast<std::size_t>(si - surfaces.begin())];
+          if (mode == "loe") need = p + "loe", written = f.loe > 0;
+          if (mode == "bias") need = p + "bias", written = f.bias_shape != faults::BiasShape::None;
+          if (mode == "stuck") need = p + "stuck_onset", written = f.stuck;
+          if (mode == "hardover") need = p + "hardover_deg", written = f.hardover;
+        } else if (gi != gyros.end()) {
+          const faults::GyroAxisFault& g = base.faults.gyro[static_cast<std::size_t>(gi - gyros.begin())];
+          if (mode == "bias") need = p + "bias_deg_s", written = g.bias_rad_s != 0;
+          if (mode == "drift") need = p + "drift_deg_s2", written = g.drift_rate_rad_s2 != 0;
+          if (mode == "noise") need = p + "noise_multiplier", written = g.noise_multiplier != 1;
+        }
+        if (!need.empty() && !written && !dispersed(need))
+          r.fail("dispersions." + d.key, "draws mode " + mode + ", but " + need +
+                                             " is neither set in the scenario nor dispersed: that mode would fly no fault");
+      }
+    }
   }
 
   // Probes, before any run: the base scenario with the campaign's own overrides, each dispersion at

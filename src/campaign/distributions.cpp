@@ -131,6 +131,26 @@ Distribution parse_distribution(const std::string& raw) {
     d.kind = K::Choice;
     if (args.empty() || (args.size() == 1 && args[0].empty())) throw std::invalid_argument("choice() needs values");
     d.choices = args;
+    // "value: weight" items: all weighted or none, weights > 0 summing to 1.
+    std::size_t weighted = 0;
+    for (const auto& a : args) weighted += a.find(':') != std::string::npos;
+    if (weighted > 0 && weighted != args.size())
+      throw std::invalid_argument("choice(): give every value a weight (value: p) or none");
+    if (weighted > 0) {
+      double sum = 0;
+      for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::size_t c = args[i].rfind(':');
+        const std::string value = io::trim(args[i].substr(0, c)), weight = io::trim(args[i].substr(c + 1));
+        const auto w = io::parse_number(weight);
+        if (!w || !(*w > 0) || *w > 1)
+          throw std::invalid_argument("choice(): the weight of '" + value + "' must be a probability in (0, 1], not '" + weight + "'");
+        d.choices[i] = value;
+        d.weights.push_back(*w);
+        sum += *w;
+      }
+      if (std::abs(sum - 1) > 1e-9) throw std::invalid_argument("choice(): the weights sum to " + io::format_number(sum) + ", not 1");
+    }
+    args = d.choices;
     for (std::size_t i = 0; i < args.size(); ++i) {
       if (args[i].empty()) throw std::invalid_argument("choice(): empty value at position " + std::to_string(i + 1));
       for (std::size_t j = 0; j < i; ++j)
@@ -155,7 +175,7 @@ double Distribution::value(double u) const {
       return std::clamp(p[0] + p[1] * truncated_normal_quantile((p[2] - p[0]) / p[1], (p[3] - p[0]) / p[1], u), p[2], p[3]);
     case K::LogUniform: return std::exp(std::log(p[0]) + u * (std::log(p[1]) - std::log(p[0])));
     case K::Choice: {
-      const std::size_t i = std::min(choices.size() - 1, static_cast<std::size_t>(u * choices.size()));
+      const std::size_t i = choice_index(u);
       return numeric_choices ? p[i] : static_cast<double>(i);
     }
     case K::Const: return numeric_choices ? p[0] : 0.0;
@@ -163,9 +183,23 @@ double Distribution::value(double u) const {
   return 0;
 }
 
+std::size_t Distribution::choice_index(double u) const {
+  const std::size_t n = choices.size();
+  if (weights.empty()) return std::min(n - 1, static_cast<std::size_t>(u * static_cast<double>(n)));
+  double cum = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    cum += weights[i];
+    if (u < cum) return i;
+  }
+  return n - 1;
+}
+
+double Distribution::choice_probability(std::size_t i) const {
+  return weights.empty() ? 1.0 / static_cast<double>(choices.size()) : weights[i];
+}
+
 std::string Distribution::value_text(double u) const {
-  if (kind == Kind::Choice && !numeric_choices)
-    return choices[std::min(choices.size() - 1, static_cast<std::size_t>(u * choices.size()))];
+  if (kind == Kind::Choice && !numeric_choices) return choices[choice_index(u)];
   if (kind == Kind::Const && !numeric_choices) return choices[0];
   return num(value(u));
 }
@@ -205,8 +239,8 @@ double Distribution::mean() const {
     case K::LogUniform: return (p[1] - p[0]) / (std::log(p[1]) - std::log(p[0]));
     case K::Choice: {
       double s = 0;
-      for (std::size_t i = 0; i < choices.size(); ++i) s += numeric_choices ? p[i] : static_cast<double>(i);
-      return s / choices.size();
+      for (std::size_t i = 0; i < choices.size(); ++i) s += choice_probability(i) * (numeric_choices ? p[i] : static_cast<double>(i));
+      return s;
     }
     case K::Const: return numeric_choices ? p[0] : 0.0;
   }
@@ -227,8 +261,9 @@ double Distribution::variance() const {
     case K::Choice: {
       const double m = mean();
       double s = 0;
-      for (std::size_t i = 0; i < choices.size(); ++i) s += std::pow((numeric_choices ? p[i] : static_cast<double>(i)) - m, 2);
-      return s / choices.size();
+      for (std::size_t i = 0; i < choices.size(); ++i)
+        s += choice_probability(i) * std::pow((numeric_choices ? p[i] : static_cast<double>(i)) - m, 2);
+      return s;
     }
     case K::Const: return 0;
   }

@@ -12,9 +12,17 @@ struct Distribution {
   enum class Kind { Uniform, Normal, TruncNormal, LogUniform, Choice, Const } kind = Kind::Const;
   std::vector<double> p;              ///< parameters in the order written
   std::vector<std::string> choices;   ///< choice(...) values, as written (numbers or words)
+  /// choice(a: 0.7, b: 0.3): each value's probability (summing to 1); empty: equally likely. The
+  /// design coordinate u picks the value whose cumulative interval holds it, so LHS and Sobol
+  /// stratify a weighted choice as any other.
+  std::vector<double> weights;
   bool numeric_choices = true;
   std::string text;                   ///< as written
 
+  /// choice: the index of the value at u.
+  std::size_t choice_index(double u) const;
+  /// choice: the probability of value i.
+  double choice_probability(std::size_t i) const;
   /// The value at u (for choice: the chosen item's text).
   std::string value_text(double u) const;
   /// Numeric value at u; for a word choice, the index of the item.

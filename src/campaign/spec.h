@@ -79,6 +79,10 @@ struct CampaignSpec {
   std::string search;
   std::vector<std::pair<std::string, std::string>> search_options;
   std::vector<ExtraColumn> extra_columns;
+  /// Per dispersion: {m, w} when it is a parameter of a fault whose mode is dispersion m, acting only
+  /// where m draws its choice w (w = -1: a mode the choice never draws); {-1, -1}: always acts. A
+  /// parameter that does not act in a run is NaN in its row.
+  std::vector<std::pair<int, int>> active_under;
   /// The campaign compiled once (campaign/model.h): what every run's scenario is made from.
   std::shared_ptr<const CampaignModel> model;
 };

@@ -300,7 +300,8 @@ void RowExpr::bind_words(WordValue word_value, const void* ctx) {
     throw InputError("", 0, option_, "'" + escaped_excerpt(text_, 120) + "', at character " + std::to_string(n.at + 1) + ": " + what);
   };
   auto walk = [&](auto&& self, Node& n) -> void {
-    if (n.kind == Node::Kind::Word) fail(n, "\"" + n.word + "\" can only be compared with variant or status (variant == \"indi\")");
+    if (n.kind == Node::Kind::Word)
+      fail(n, "\"" + n.word + "\" can only be compared with variant, status or a word choice (variant == \"indi\")");
     if (n.kind == Node::Kind::Binary && (n.op == "==" || n.op == "!=")) {
       for (int side = 0; side < 2; ++side) {
         Node& w = *n.args[static_cast<std::size_t>(side)];
@@ -377,6 +378,20 @@ RunsTable::RunsTable(const std::vector<std::string>& files) : files_(files) {
 }
 
 RunsTable::~RunsTable() = default;
+
+std::vector<std::string> RunsTable::column_words(const std::string& name) const {
+  std::vector<std::string> words;
+  if (!has_column(name) || !open_.front()->r.has(layout::kRunsPrefix + name)) return words;
+  const auto e = open_.front()->r.attribute_if(layout::kRunsPrefix + name, "enum");
+  if (!e) return words;
+  for (const auto& item : io::split_list(*e)) {
+    const std::size_t c = item.find(':');
+    const auto i = io::parse_integer(item.substr(0, c == std::string::npos ? 0 : c));
+    if (c == std::string::npos || !i || *i != static_cast<long long>(words.size())) return {};
+    words.push_back(item.substr(c + 1));
+  }
+  return words;
+}
 
 bool RunsTable::has_column(const std::string& name) const { return std::find(columns_.begin(), columns_.end(), name) != columns_.end(); }
 
@@ -455,6 +470,10 @@ std::optional<double> word_value(const void* ctx, const std::string& column, con
   if (column == "status" || column == "status_name")
     for (int s = 0; s < sim::kRunStatusCount; ++s)
       if (word == sim::status_name(static_cast<sim::RunStatus>(s))) return static_cast<double>(s);
+  // A word choice's column (a fault mode): its words by their index.
+  const auto words = t.column_words(column);
+  const auto it = std::find(words.begin(), words.end(), word);
+  if (it != words.end()) return static_cast<double>(it - words.begin());
   return std::nullopt;
 }
 }  // namespace
@@ -636,6 +655,8 @@ QueryResult query_summary(const SummaryQuery& q) {
         shown = t.variants()[static_cast<std::size_t>(v)];
       if (by.is_name() && (expr == "status" || expr == "status_name") && v >= 0 && v < sim::kRunStatusCount)
         shown = sim::status_name(static_cast<sim::RunStatus>(static_cast<int>(v)));
+      const auto words = by.is_name() ? t.column_words(expr) : std::vector<std::string>{};
+      if (v >= 0 && v < static_cast<double>(words.size()) && v == std::floor(v)) shown = words[static_cast<std::size_t>(v)];
       summarize_rows(sel, expr + " = " + shown, v, v);
     }
   }

@@ -79,6 +79,14 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
     // Choice keys (their long_name says the distribution) take the Kronecker kernel.
     categorical[j] = f.attribute_if(layout::kRunsPrefix + keys[j], "enum").has_value() ||
                      f.attribute(layout::kRunsPrefix + keys[j], "long_name").find("choice(") != std::string::npos;
+    // A fault-mode parameter is NaN where its mode was not drawn: HSIC's kernel needs a value in
+    // every row (Sobol' indices need only the outputs of the design).
+    const auto inactive = static_cast<std::size_t>(std::count_if(x[j].begin(), x[j].end(), [](double v) { return std::isnan(v); }));
+    if (res.method == "hsic" && inactive > 0)
+      throw InputError(file, 0, "--method",
+                       "hsic: " + keys[j] + " does not act in " + std::to_string(inactive) + " rows (NaN: a parameter of a fault mode they did "
+                       "not draw); HSIC needs every key to act in every row: disperse the mode's parameters in a campaign of one mode, or use "
+                       "a saltelli design and --method sobol");
   }
   const std::size_t n = run.size();
   const int invalid = static_cast<int>(sim::RunStatus::InvalidInput);

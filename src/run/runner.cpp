@@ -87,7 +87,12 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, co
   RunRecord rec;
   rec.run = static_cast<std::uint32_t>(k);
   rec.variant = vi;
-  for (std::size_t j = 0; j < c.dispersions.size(); ++j) rec.inputs.push_back(c.dispersions[j].dist.value(u[j]));
+  for (std::size_t j = 0; j < c.dispersions.size(); ++j) {
+    // A parameter of a fault mode this run did not draw does not act: NaN, not a value never flown.
+    const auto [m, w] = j < c.active_under.size() ? c.active_under[j] : std::pair<int, int>{-1, -1};
+    const bool acts = m < 0 || static_cast<int>(c.dispersions[static_cast<std::size_t>(m)].dist.choice_index(u[static_cast<std::size_t>(m)])) == w;
+    rec.inputs.push_back(acts ? c.dispersions[j].dist.value(u[j]) : std::numeric_limits<double>::quiet_NaN());
+  }
   rec.t_fail = std::numeric_limits<double>::quiet_NaN();
   rec.metrics.fill(std::numeric_limits<double>::quiet_NaN());
   const auto t0 = std::chrono::steady_clock::now();

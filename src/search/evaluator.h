@@ -30,7 +30,7 @@ campaign::CampaignSpec search_campaign(const campaign::CampaignSpec& base, const
 /// One dimension of the box a search explores, in design coordinates u.
 struct BoxDimension {
   std::string key;
-  bool categorical = false;   ///< a choice key: u in [0, 1) picks one of `categories` equal cells
+  bool categorical = false;   ///< a choice key: u in [0, 1) picks one of `categories` cells, as wide as their weights
   int categories = 0;
   double lower = 0, upper = 0;  ///< u range: [0, 1) for a bounded support, the 1e-6 .. 1 - 1e-6 quantiles for an unbounded one
   bool fixed = false;         ///< const(v): nothing to search

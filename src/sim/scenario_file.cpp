@@ -41,6 +41,14 @@ constexpr double kMaxDuration = 1e7;  // [s], 116 days: past any flight, and con
 // The words '*' stands for.
 const std::vector<std::string> kSurfaces = {"elevator", "aileron", "rudder"};
 const std::vector<std::string> kGyros = {"gyro_p", "gyro_q", "gyro_r"};
+// A fault's mode: which one of its families acts (the others are cleared at finalize), so that a
+// campaign can draw the kind of fault as it draws its size.
+const std::vector<std::string> kSurfaceModes = {"none", "loe", "bias", "stuck", "hardover"};
+const std::vector<std::string> kGyroModes = {"none", "bias", "drift", "noise"};
+int fault_mode_index(const io::KeyValue& v, const std::vector<std::string>& modes) {
+  const std::string m = v.choice(modes);
+  return static_cast<int>(std::find(modes.begin(), modes.end(), m) - modes.begin());
+}
 
 using Apply = void (*)(ScenarioDraft& d, const KeyValue& v, int word);
 struct KeyDef {
@@ -187,6 +195,7 @@ const std::vector<KeyDef>& key_defs() {
       }),
       KEY("faults.*.hardover_onset", &kSurfaces, "s", P, d.s.faults.surface[w].hardover_window.onset_s = onset(v)),
       KEY("faults.*.hardover_end", &kSurfaces, "s", P, d.s.faults.surface[w].hardover_window.end_s = end(v)),
+      KEY("faults.*.mode", &kSurfaces, "", P, d.surface_mode[w] = fault_mode_index(v, kSurfaceModes)),
       KEY("faults.throttle.loe", nullptr, "1", P, {
         const double x = v.number_in(0, 1);
         if (x < 0 || x >= 1) v.fail("must be in [0, 1)");
@@ -195,6 +204,7 @@ const std::vector<KeyDef>& key_defs() {
       KEY("faults.throttle.onset", nullptr, "s", P, d.s.faults.throttle_window.onset_s = onset(v)),
       KEY("faults.throttle.end", nullptr, "s", P, d.s.faults.throttle_window.end_s = end(v)),
       // Gyro faults.
+      KEY("faults.*.mode", &kGyros, "", P, d.gyro_mode[w] = fault_mode_index(v, kGyroModes)),
       KEY("faults.*.bias_deg_s", &kGyros, "deg/s", P, d.s.faults.gyro[w].bias_rad_s = deg(v, -1e4, 1e4)),
       KEY("faults.*.bias_onset", &kGyros, "s", P, d.s.faults.gyro[w].bias_window.onset_s = onset(v)),
       KEY("faults.*.bias_end", &kGyros, "s", P, d.s.faults.gyro[w].bias_window.end_s = end(v)),
@@ -438,6 +448,27 @@ Scenario finalize_scenario(const ScenarioDraft& d) {
     check_onset((prefix + "onset").c_str(), w.onset_s);
     if (!(w.end_s > w.onset_s)) blame(d, prefix + "end", "end must be after onset");
   };
+  // A mode keeps its family and clears the others (a family that is not written acts as none; a
+  // campaign refuses to draw such a mode, see read_campaign).
+  for (std::size_t i = 0; i < 3; ++i) {
+    const int m = d.surface_mode[i];
+    if (m < 0) continue;
+    faults::SurfaceFault& f = s.faults.surface[i];
+    const std::string& mode = kSurfaceModes[static_cast<std::size_t>(m)];
+    if (mode != "loe") f.loe = 0;
+    if (mode != "bias") f.bias_shape = faults::BiasShape::None;
+    if (mode != "stuck") f.stuck = false;
+    if (mode != "hardover") f.hardover = false;
+  }
+  for (std::size_t i = 0; i < 3; ++i) {
+    const int m = d.gyro_mode[i];
+    if (m < 0) continue;
+    faults::GyroAxisFault& g = s.faults.gyro[i];
+    const std::string& mode = kGyroModes[static_cast<std::size_t>(m)];
+    if (mode != "bias") g.bias_rad_s = 0;
+    if (mode != "drift") g.drift_rate_rad_s2 = 0;
+    if (mode != "noise") g.noise_multiplier = 1;
+  }
   for (int i = 0; i < 3; ++i) {
     const faults::SurfaceFault& f = s.faults.surface[static_cast<std::size_t>(i)];
     const std::string p = "faults." + kSurfaces[static_cast<std::size_t>(i)] + ".";
@@ -626,6 +657,29 @@ LoadedScenario load_scenario(const std::string& name_or_path, const Overrides& o
   out.text = doc.text();
   for (const auto& [k, v] : overrides) out.text += "\n# --set " + k + "=" + v;
   return out;
+}
+
+std::optional<std::pair<std::string, std::string>> fault_mode_gate(const std::string& key) {
+  static const std::pair<const char*, const char*> surface[] = {
+      {"loe", "loe"}, {"loe_onset", "loe"}, {"loe_end", "loe"}, {"bias", "bias"}, {"bias_deg", "bias"},
+      {"bias_rate_deg_s", "bias"}, {"bias_freq_hz", "bias"}, {"bias_onset", "bias"}, {"bias_end", "bias"},
+      {"stuck_onset", "stuck"}, {"stuck_end", "stuck"}, {"hardover_deg", "hardover"}, {"hardover_onset", "hardover"},
+      {"hardover_end", "hardover"}};
+  static const std::pair<const char*, const char*> gyro[] = {
+      {"bias_deg_s", "bias"}, {"bias_onset", "bias"}, {"bias_end", "bias"}, {"drift_deg_s2", "drift"}, {"drift_cap_deg_s", "drift"},
+      {"drift_onset", "drift"}, {"drift_end", "drift"}, {"noise_multiplier", "noise"}, {"noise_onset", "noise"}, {"noise_end", "noise"}};
+  if (key.rfind("faults.", 0) != 0) return std::nullopt;
+  const std::size_t dot = key.find('.', 7);
+  if (dot == std::string::npos) return std::nullopt;
+  const std::string owner = key.substr(7, dot - 7), field = key.substr(dot + 1);
+  auto find = [&](const auto& table) -> std::optional<std::pair<std::string, std::string>> {
+    for (const auto& [f, family] : table)
+      if (field == f) return std::make_pair("faults." + owner + ".mode", std::string(family));
+    return std::nullopt;
+  };
+  if (std::find(kSurfaces.begin(), kSurfaces.end(), owner) != kSurfaces.end()) return find(surface);
+  if (std::find(kGyros.begin(), kGyros.end(), owner) != kGyros.end()) return find(gyro);
+  return std::nullopt;
 }
 
 }  // namespace ftcmc::sim

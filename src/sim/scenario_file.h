@@ -11,6 +11,7 @@
 // aircraft's keys (aircraft.*) and the laws' settings belong to their readers: their setters hand
 // the value to those readers, over the entries parsed once.
 #include <memory>
+#include <array>
 #include <optional>
 #include <set>
 #include <string>
@@ -72,6 +73,8 @@ struct ScenarioDraft {
   Scenario s;
   double kprime_scale = 1, gust_scale = 1;
   bool log_rate_set = false, log_max_samples_set = false, pitot_onset_set = false;
+  /// faults.<surface|gyro>.mode as its index (-1: not written, every written family acts).
+  std::array<int, 3> surface_mode{-1, -1, -1}, gyro_mode{-1, -1, -1};
   std::vector<io::IniEntry> aircraft_set, law_set;  ///< values of aircraft and law keys set on this draft
   std::shared_ptr<const ScenarioSources> sources;
 };
@@ -102,6 +105,10 @@ class KeySetter {
   int owner_ = 0;  // 0 scenario, 1 aircraft, 2 law
   int def_ = -1, word_ = -1;
 };
+
+/// The mode key a fault key belongs to and the mode under which it acts:
+/// "faults.aileron.stuck_onset" -> {"faults.aileron.mode", "stuck"}; nullopt for any other key.
+std::optional<std::pair<std::string, std::string>> fault_mode_gate(const std::string& key);
 
 // ---- checks shared with the campaign reader ------------------------------------------------------
 

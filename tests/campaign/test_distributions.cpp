@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -99,4 +100,54 @@ TEST(Distributions, ChoiceRefusesDuplicatesAndEmptyValues) {
   EXPECT_THROW(parse_distribution("choice(none, none)"), std::invalid_argument);
   EXPECT_THROW(parse_distribution("choice(1, 2, 1)"), std::invalid_argument);
   EXPECT_THROW(parse_distribution("choice(a, , b)"), std::invalid_argument);
+}
+
+TEST(Distributions, WeightedChoiceIsDrawnAtItsProbabilities) {
+  const Distribution d = parse_distribution("choice(none: 0.70, loe: 0.20, stuck: 0.05, hardover: 0.05)");
+  ASSERT_EQ(d.choices, (std::vector<std::string>{"none", "loe", "stuck", "hardover"}));
+  ASSERT_EQ(d.weights.size(), 4u);
+  // 10^4 independent draws: Pearson's chi^2 against the weights, 3 degrees of freedom. The 0.999
+  // quantile is 16.27, so a correct sampler fails this fixed seed with probability 1e-3 at most, and a
+  // sampler that ignored the weights (25 % each) gives chi^2 in the thousands.
+  const double p[] = {0.70, 0.20, 0.05, 0.05};
+  std::array<long, 4> n{};
+  ftcmc::Rng rng(11, 0, "weighted-choice");
+  const long N = 10000;
+  for (long i = 0; i < N; ++i) ++n[d.choice_index(rng.uniform())];
+  double chi2 = 0;
+  for (int i = 0; i < 4; ++i) chi2 += std::pow(static_cast<double>(n[static_cast<std::size_t>(i)]) - N * p[i], 2) / (N * p[i]);
+  EXPECT_LT(chi2, 16.27) << n[0] << " " << n[1] << " " << n[2] << " " << n[3];
+  // Stratified coordinates (an LHS column: one u per cell of 1/100) give the weights exactly.
+  std::array<long, 4> m{};
+  for (int k = 0; k < 100; ++k) ++m[d.choice_index((k + 0.5) / 100)];
+  EXPECT_EQ(m, (std::array<long, 4>{70, 20, 5, 5}));
+  EXPECT_EQ(d.value_text(0.69), "none");
+  EXPECT_EQ(d.value_text(0.71), "loe");
+  EXPECT_EQ(d.value(0.96), 3.0);  // a word choice's value is its index
+  EXPECT_NEAR(d.mean(), 0.2 + 2 * 0.05 + 3 * 0.05, 1e-15);
+  // Without weights, equal cells as before.
+  const Distribution e = parse_distribution("choice(a, b, c, d)");
+  EXPECT_EQ(e.choice_index(0.24), 0u);
+  EXPECT_EQ(e.choice_index(0.26), 1u);
+  EXPECT_EQ(e.choice_index(0.9999), 3u);
+}
+
+TEST(Distributions, WeightsMustBeProbabilitiesSummingToOne) {
+  auto refused = [](const char* text, const char* why) {
+    try {
+      parse_distribution(text);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << text << ": " << e.what();
+      return;
+    }
+    ADD_FAILURE() << text << " was accepted";
+  };
+  refused("choice(a: 0.5, b: 0.4)", "sum to 0.9, not 1");
+  refused("choice(a: 0.5, b)", "every value a weight");
+  refused("choice(a: 0, b: 1)", "probability in (0, 1]");
+  refused("choice(a: -0.5, b: 1.5)", "probability in (0, 1]");
+  refused("choice(a: x, b: 1)", "probability in (0, 1]");
+  refused("choice(a: 0.5, a: 0.5)", "listed twice");
+  EXPECT_NO_THROW(parse_distribution("choice(1.5: 0.25, 2.5: 0.75)"));
+  EXPECT_EQ(parse_distribution("choice(1.5: 0.25, 2.5: 0.75)").value(0.5), 2.5);
 }
