@@ -206,7 +206,7 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
 
   // A drawn fault mode must have its family: written in the scenario or dispersed here.
   {
-    const sim::Scenario base = c.model->base();
+    const sim::Scenario& base = c.model->base_draft().s;
     auto dispersed = [&](const std::string& key) {
       return std::any_of(c.dispersions.begin(), c.dispersions.end(), [&](const Dispersion& d) { return d.key == key; });
     };

@@ -30,6 +30,9 @@ class CampaignModel {
   /// The scenario with the given dispersions at the given values (as a distribution's text gives
   /// them), flying the scenario's own law: what the campaign file's probes check.
   sim::Scenario probe(const std::vector<std::pair<std::size_t, std::string>>& values) const;
+  /// The base draft, as the scenario and the campaign's keys wrote it (before finalize: every fault
+  /// family written is there, whatever a written mode keeps).
+  const sim::ScenarioDraft& base_draft() const { return base_; }
   /// The base scenario: no dispersion set (its aircraft and k' table are every run's).
   sim::Scenario base() const { return sim::finalize_scenario(base_); }
   /// The texts of the aircraft file and the k' table every run flies, for the file's provenance.

@@ -6,6 +6,7 @@
 #include "campaign/design.h"
 #include "campaign/model.h"
 #include "model/icing.h"
+#include "util/error.h"
 
 namespace ftcmc::campaign {
 
@@ -44,8 +45,14 @@ ValidityReport check_validity(const CampaignSpec& c, long begin, long end) {
   const DesignSampler sampler(c.design, c.seed, c.dispersions.size(), static_cast<std::size_t>(c.runs));
   r.beyond.assign(static_cast<std::size_t>(std::max(0L, end - begin)), 0);
   for (long k = begin; k < end; ++k) {
-    // The drawn values as set (no finalize: its checks and derivations do not touch these inputs).
-    const sim::ScenarioDraft d = c.model->draft(c.dispersions, sampler.point(static_cast<std::uint64_t>(k)));
+    // The drawn values as set (no finalize: its checks and derivations do not touch these inputs). A
+    // draw a setter refuses is an invalid_input row, not flown: not held against the ranges.
+    sim::ScenarioDraft d;
+    try {
+      d = c.model->draft(c.dispersions, sampler.point(static_cast<std::uint64_t>(k)));
+    } catch (const InputError&) {
+      continue;
+    }
     sim::Scenario s = d.s;
     s.kprime_scale = d.kprime_scale;
     ++r.runs;

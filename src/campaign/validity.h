@@ -38,7 +38,8 @@ struct ValidityReport {
 
 /// The design's runs [begin, end) held against every range (a search's points are chosen as it goes:
 /// nothing is checked for them), from each run's drawn values as its scenario gets them
-/// (CampaignModel::draft). A draw the scenario's rules refuse (invalid_input) is counted like any.
+/// (CampaignModel::draft). A draw a key's setter refuses (an invalid_input row) is not counted; one that
+/// only finalize's checks refuse is.
 ValidityReport check_validity(const CampaignSpec& c, long begin, long end);
 /// One scenario (ftcmc simulate): the lines of the ranges it passes, or none.
 std::vector<std::string> scenario_validity(const sim::Scenario& s);

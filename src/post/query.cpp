@@ -585,10 +585,11 @@ QueryResult query_summary(const SummaryQuery& q) {
     g.summary.campaign_runs = t.campaign_runs();
     g.summary.validity = t.validity();
     g.summary.kind = q.files.size() == 1 ? t.facts().front().describe()
-                                         : std::to_string(q.files.size()) + " replicates of one " + t.facts().front().design +
-                                               " campaign (seeds differ), pooled";
+                                         : std::to_string(q.files.size()) + " files of one " + t.facts().front().design +
+                                               " campaign (replicates or disjoint runs), pooled";
     r.groups.push_back(std::move(g));
   };
+  if (rows.empty()) return r;  // no group: "no row matches"
   if (q.by.empty()) {
     summarize_rows(rows, "", kNaN, kNaN);
     return r;
@@ -611,10 +612,11 @@ QueryResult query_summary(const SummaryQuery& q) {
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (double v : x)
         if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-      if (lo <= hi) {
-        for (long long k = 0; k <= *n; ++k) edges.push_back(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(*n));
-        edges.back() = hi;
-      }
+      if (!(lo <= hi)) throw InputError("", 0, "--by", "'" + expr + "' has no finite value in the rows selected: no bins can span it");
+      // A constant value: one bin holds it.
+      const long long bins_n = lo == hi ? 1 : *n;
+      for (long long k = 0; k <= bins_n; ++k) edges.push_back(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(bins_n));
+      edges.back() = hi;
     } else {
       for (const auto& s : items) edges.push_back(*io::parse_number(s));
       for (std::size_t k = 1; k < edges.size(); ++k)
@@ -679,6 +681,7 @@ std::string format_query(const QueryResult& r, bool json) {
     return top.str() + "\n";
   }
   std::string o;
+  if (r.groups.empty()) return r.selection + ": no row matches, so there is nothing to summarise\n";
   const bool several = r.groups.size() > 1 || !r.groups.front().label.empty();
   for (std::size_t i = 0; i < r.groups.size(); ++i) {
     if (several) o += std::string(i ? "\n" : "") + "=== " + r.groups[i].label + " ===\n";
@@ -700,7 +703,8 @@ std::string list_runs(const RunsQuery& q, long* matched) {
     const auto v = evaluate_all(t, w);
     for (std::size_t i = 0; i < n; ++i) keep[i] = truthy(v[i]);
   }
-  std::vector<double> run(n), var(n), failed(n), file(n);
+  std::vector<double> run(n), var(n), failed(n), file(n), status(n);
+  t.read(layout::kStatus, 0, n, status.data());
   t.read(layout::kRun, 0, n, run.data());
   t.read(layout::kVariant, 0, n, var.data());
   t.read("/runs/failed", 0, n, failed.data());
@@ -714,8 +718,12 @@ std::string list_runs(const RunsQuery& q, long* matched) {
       if (!v) throw InputError("", 0, "--discordant", "'" + q.discordant[static_cast<std::size_t>(k)] + "' is not a variant of the file");
       ab[k] = *v;
     }
-    // The rows of a run are adjacent: a run is discordant when A's and B's rows both pass --where
-    // and exactly one of them failed; then both rows are listed.
+    // The rows of a run are adjacent: a run is discordant when A's and B's rows both pass --where,
+    // both were flown (not invalid_input) and exactly one of them failed; then both rows are listed.
+    // As in summary's McNemar counts, a Saltelli file's AB rows are no pairs of the design.
+    const SummaryRows of = t.rows_of();
+    const bool ab_only = of.of == SummaryRows::Of::Saltelli && of.rows_per_base > 2;
+    const double invalid = static_cast<double>(sim::RunStatus::InvalidInput);
     std::vector<char> out(n, 0);
     for (std::size_t i = 0; i < n;) {
       std::size_t j = i;
@@ -725,7 +733,9 @@ std::string list_runs(const RunsQuery& q, long* matched) {
         if (var[j] == ab[1]) rb = static_cast<long>(j);
         ++j;
       }
-      if (ra >= 0 && rb >= 0 && keep[static_cast<std::size_t>(ra)] && keep[static_cast<std::size_t>(rb)] &&
+      const bool design_point = !ab_only || static_cast<long>(run[i]) % static_cast<long>(of.rows_per_base) <= 1;
+      if (ra >= 0 && rb >= 0 && design_point && keep[static_cast<std::size_t>(ra)] && keep[static_cast<std::size_t>(rb)] &&
+          status[static_cast<std::size_t>(ra)] != invalid && status[static_cast<std::size_t>(rb)] != invalid &&
           failed[static_cast<std::size_t>(ra)] != failed[static_cast<std::size_t>(rb)])
         out[static_cast<std::size_t>(ra)] = out[static_cast<std::size_t>(rb)] = 1;
       i = j;
@@ -755,6 +765,7 @@ std::string list_runs(const RunsQuery& q, long* matched) {
   // The cells, as text: numbers exact (%.17g) in CSV and JSON, 6 digits in the table.
   const bool exact = q.format != RunsQuery::Format::Table;
   std::vector<std::vector<std::string>> cells(sel.size(), std::vector<std::string>(cols.size()));
+  std::vector<std::vector<double>> numbers(sel.size(), std::vector<double>(cols.size(), kNaN));
   std::vector<bool> is_text(cols.size(), false);
   const RowSubset sub(t, sel);
   std::vector<double> vals(sel.size());
@@ -775,6 +786,7 @@ std::string list_runs(const RunsQuery& q, long* matched) {
       if (std::isnan(v)) std::snprintf(b, sizeof b, exact ? "NaN" : "nan");
       else std::snprintf(b, sizeof b, exact ? "%.17g" : "%.6g", v);
       cells[r][c] = b;
+      numbers[r][c] = v;
     }
   }
   std::ostringstream o;
@@ -784,7 +796,7 @@ std::string list_runs(const RunsQuery& q, long* matched) {
       JsonObject j;
       for (std::size_t c = 0; c < cols.size(); ++c) {
         if (is_text[c]) j.str(cols[c], cells[r][c]);
-        else j.num(cols[c], cells[r][c] == "NaN" ? kNaN : *io::parse_number(cells[r][c]));
+        else j.num(cols[c], numbers[r][c]);
       }
       o << (r ? ",\n " : "") << j.str();
     }

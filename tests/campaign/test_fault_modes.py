@@ -136,11 +136,26 @@ class FaultModes(unittest.TestCase):
         labels = [g["label"] for g in json.loads(text)["groups"]]
         self.assertEqual(labels, [f"faults.aileron.mode = {w}" for w in ("none", "loe", "bias", "stuck", "hardover")])
         # A mode's word compares with its column in --where.
-        code, text = ftcmc("summary", self.out, "--where", "faults.aileron.mode == 'stuck' and faults.rudder.mode != 'none'", "--json")
+        code, text = ftcmc("summary", self.out, "--where", "faults.aileron.mode == 'stuck' or faults.rudder.mode != 'none'", "--json")
         self.assertEqual(code, 0, text)
         with h5py.File(self.out, "r") as f:
             a, r = f["runs/faults.aileron.mode"][()], f["runs/faults.rudder.mode"][()]
-        self.assertEqual(json.loads(text)["groups"][0]["summary"]["rows"], int(((a == 3) & (r != 0)).sum()))
+        want = int(((a == 3) | (r != 0)).sum())
+        self.assertGreater(want, 0)
+        self.assertEqual(json.loads(text)["groups"][0]["summary"]["rows"], want)
+
+    def test_a_family_the_scenario_writes_counts_even_where_it_sets_a_mode(self):
+        scenario = os.path.join(self.base, "loe_only.ini")
+        with open(os.path.join(DATA, "scenarios", "paper.ini")) as f:
+            text = f.read()
+        with open(scenario, "w") as f:
+            f.write(text.replace("[faults.aileron]", "[faults.aileron]\nmode = loe", 1))
+        ini = os.path.join(self.base, "scenario_mode.ini")
+        with open(ini, "w") as f:
+            f.write(f"[campaign]\nscenario = {scenario}\nruns = 4\nseed = 1\ndesign = lhs\nvariants = ndi\n\n"
+                    "[dispersions]\nfaults.aileron.mode = choice(loe: 0.5, bias: 0.5)\n\n[output]\nhistories = none\n")
+        code, text = ftcmc("campaign", ini, "--out", os.path.join(self.base, "scenario_mode.h5"), "--quiet")
+        self.assertEqual(code, 0, text)
 
     def test_a_drawn_mode_without_its_family_is_refused(self):
         ini = os.path.join(self.base, "bad.ini")

@@ -230,6 +230,24 @@ class Query(unittest.TestCase):
         self.assertEqual([r["run"] for r in rows], list(ref["run"]))
         self.assertEqual([r["t_fail"] for r in rows], list(ref["t_fail"]))
 
+    def test_the_discordant_runs_are_summary_s_mcnemar_pairs_and_empty_selections_say_so(self):
+        path = self.files[0][1]
+        got = self.summary_json(path)
+        pair = [p for p in got["pairs"] if (p["a"], p["b"]) == ("ndi_rbf_ndo", "indi")][0]
+        code, text = ftcmc("runs", path, "--discordant", "ndi_rbf_ndo,indi", "--json")
+        self.assertEqual(code, 0, text)
+        self.assertEqual(len(json.loads(text)), 2 * (pair["a_fail_b_ok"] + pair["b_fail_a_ok"]))
+        for args in (["--by", "variant"], ["--by", "icing.eta_final:3"], []):
+            code, text = ftcmc("summary", path, "--where", "run < 0", *args)
+            self.assertEqual(code, 0, text)
+            self.assertIn("rows where run < 0: no row matches", text)
+        code, text = ftcmc("summary", path, "--by", "1/0:4")
+        self.assertEqual(code, 2, text)
+        self.assertIn("no finite value", text)
+        # A constant is one bin, not N - 1 empty ones.
+        got = self.summary_json(path, "--by", "seed:4")
+        self.assertEqual(len(got["groups"]), 1)
+
     def test_bad_questions_are_refused_with_the_option(self):
         path = self.files[0][1]
         for args, words in [
