@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "campaign/model.h"
-#include "faults/faults.h"
 #include "io/paths.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
@@ -205,37 +204,15 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   }
 
   // A drawn fault mode must have its family: written in the scenario or dispersed here.
-  {
-    const sim::Scenario& base = c.model->base_draft().s;
-    auto dispersed = [&](const std::string& key) {
-      return std::any_of(c.dispersions.begin(), c.dispersions.end(), [&](const Dispersion& d) { return d.key == key; });
-    };
-    for (const auto& d : c.dispersions) {
-      if (d.key.size() < 12 || d.key.compare(d.key.size() - 5, 5, ".mode") != 0 || d.key.rfind("faults.", 0) != 0 ||
-          d.key == "faults.pitot.mode" || d.dist.kind != Distribution::Kind::Choice)
+  for (const auto& d : c.dispersions) {
+    if (d.dist.kind != Distribution::Kind::Choice) continue;
+    for (const auto& mode : d.dist.choices) {
+      const auto family = sim::fault_mode_family(c.model->base_draft(), d.key, mode);
+      if (!family || family->written ||
+          std::any_of(c.dispersions.begin(), c.dispersions.end(), [&](const Dispersion& e) { return e.key == family->key; }))
         continue;
-      const std::string owner = d.key.substr(7, d.key.size() - 12), p = "faults." + owner + ".";
-      static const std::vector<std::string> surfaces = {"elevator", "aileron", "rudder"}, gyros = {"gyro_p", "gyro_q", "gyro_r"};
-      const auto si = std::find(surfaces.begin(), surfaces.end(), owner), gi = std::find(gyros.begin(), gyros.end(), owner);
-      for (const auto& mode : d.dist.choices) {
-        std::string need;
-        bool written = false;
-        if (si != surfaces.end()) {
-          const faults::SurfaceFault& f = base.faults.surface[static_cast<std::size_t>(si - surfaces.begin())];
-          if (mode == "loe") need = p + "loe", written = f.loe > 0;
-          if (mode == "bias") need = p + "bias", written = f.bias_shape != faults::BiasShape::None;
-          if (mode == "stuck") need = p + "stuck_onset", written = f.stuck;
-          if (mode == "hardover") need = p + "hardover_deg", written = f.hardover;
-        } else if (gi != gyros.end()) {
-          const faults::GyroAxisFault& g = base.faults.gyro[static_cast<std::size_t>(gi - gyros.begin())];
-          if (mode == "bias") need = p + "bias_deg_s", written = g.bias_rad_s != 0;
-          if (mode == "drift") need = p + "drift_deg_s2", written = g.drift_rate_rad_s2 != 0;
-          if (mode == "noise") need = p + "noise_multiplier", written = g.noise_multiplier != 1;
-        }
-        if (!need.empty() && !written && !dispersed(need))
-          r.fail("dispersions." + d.key, "draws mode " + mode + ", but " + need +
-                                             " is neither set in the scenario nor dispersed: that mode would fly no fault");
-      }
+      r.fail("dispersions." + d.key,
+             "draws mode " + mode + ", but " + family->key + " is neither set in the scenario nor dispersed: that mode would fly no fault");
     }
   }
 

@@ -393,6 +393,12 @@ std::vector<std::string> RunsTable::column_words(const std::string& name) const 
   return words;
 }
 
+std::string RunsTable::columns_text() const {
+  std::string known;
+  for (const auto& c : columns_) known += (known.empty() ? "" : ", ") + c;
+  return known;
+}
+
 bool RunsTable::has_column(const std::string& name) const { return std::find(columns_.begin(), columns_.end(), name) != columns_.end(); }
 
 std::size_t RunsTable::length(const std::string& column) const {
@@ -480,11 +486,8 @@ std::optional<double> word_value(const void* ctx, const std::string& column, con
 
 void RunsTable::check(RowExpr& e, const std::string& option) const {
   for (const auto& n : e.names())
-    if (!has_column(n)) {
-      std::string known;
-      for (const auto& c : columns_) known += (known.empty() ? "" : ", ") + c;
-      throw InputError("", 0, option, "no column '" + n + "' in /runs of " + files_.front() + " (its columns: " + known + ")");
-    }
+    if (!has_column(n))
+      throw InputError("", 0, option, "no column '" + n + "' in /runs of " + files_.front() + " (its columns: " + columns_text() + ")");
   e.bind_words(&word_value, this);
 }
 
@@ -751,11 +754,8 @@ std::string list_runs(const RunsQuery& q, long* matched) {
     cols.push_back("reason");
   }
   for (const auto& c : cols)
-    if (!t.has_column(c) && c != "reason") {
-      std::string known;
-      for (const auto& k : t.columns()) known += (known.empty() ? "" : ", ") + k;
-      throw InputError("", 0, "--columns", "no column '" + c + "' in /runs (its columns: " + known + ", reason)");
-    }
+    if (!t.has_column(c) && c != "reason")
+      throw InputError("", 0, "--columns", "no column '" + c + "' in /runs (its columns: " + t.columns_text() + ", reason)");
   std::vector<std::size_t> sel;
   for (std::size_t i = 0; i < n; ++i)
     if (keep[i]) sel.push_back(i);

@@ -65,6 +65,8 @@ class RunsTable : public RowColumns {
   /// The numeric /runs columns every file has (without the "/runs/" prefix), and the pseudo-columns.
   const std::vector<std::string>& columns() const { return columns_; }
   bool has_column(const std::string& name) const;
+  /// "a, b, c": the columns, for a message naming the ones there are.
+  std::string columns_text() const;
   /// The words of a choice column, by value ("0:none,1:loe" -> {"none", "loe"}), or none.
   std::vector<std::string> column_words(const std::string& name) const;
   /// The summary's range: the shifted runs [0, run_end()).

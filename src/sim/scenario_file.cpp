@@ -682,4 +682,27 @@ std::optional<std::pair<std::string, std::string>> fault_mode_gate(const std::st
   return std::nullopt;
 }
 
+std::optional<FaultFamilyKey> fault_mode_family(const ScenarioDraft& d, const std::string& mode_key, const std::string& mode) {
+  if (mode_key.rfind("faults.", 0) != 0 || mode_key.size() < 13 || mode_key.compare(mode_key.size() - 5, 5, ".mode") != 0)
+    return std::nullopt;
+  const std::string owner = mode_key.substr(7, mode_key.size() - 12), p = "faults." + owner + ".";
+  const auto si = std::find(kSurfaces.begin(), kSurfaces.end(), owner);
+  if (si != kSurfaces.end()) {
+    const faults::SurfaceFault& f = d.s.faults.surface[static_cast<std::size_t>(si - kSurfaces.begin())];
+    if (mode == "loe") return FaultFamilyKey{p + "loe", f.loe > 0};
+    if (mode == "bias") return FaultFamilyKey{p + "bias", f.bias_shape != faults::BiasShape::None};
+    if (mode == "stuck") return FaultFamilyKey{p + "stuck_onset", f.stuck};
+    if (mode == "hardover") return FaultFamilyKey{p + "hardover_deg", f.hardover};
+    return std::nullopt;
+  }
+  const auto gi = std::find(kGyros.begin(), kGyros.end(), owner);
+  if (gi != kGyros.end()) {
+    const faults::GyroAxisFault& g = d.s.faults.gyro[static_cast<std::size_t>(gi - kGyros.begin())];
+    if (mode == "bias") return FaultFamilyKey{p + "bias_deg_s", g.bias_rad_s != 0};
+    if (mode == "drift") return FaultFamilyKey{p + "drift_deg_s2", g.drift_rate_rad_s2 != 0};
+    if (mode == "noise") return FaultFamilyKey{p + "noise_multiplier", g.noise_multiplier != 1};
+  }
+  return std::nullopt;
+}
+
 }  // namespace ftcmc::sim

@@ -109,6 +109,14 @@ class KeySetter {
 /// The mode key a fault key belongs to and the mode under which it acts:
 /// "faults.aileron.stuck_onset" -> {"faults.aileron.mode", "stuck"}; nullopt for any other key.
 std::optional<std::pair<std::string, std::string>> fault_mode_gate(const std::string& key);
+/// The key that makes a fault mode's family ("faults.aileron.mode", "stuck" -> faults.aileron.stuck_onset)
+/// and whether the draft writes that family (before finalize, whatever a written mode keeps); nullopt
+/// for mode none or a key that is no surface or gyro mode.
+struct FaultFamilyKey {
+  std::string key;
+  bool written = false;
+};
+std::optional<FaultFamilyKey> fault_mode_family(const ScenarioDraft& d, const std::string& mode_key, const std::string& mode);
 
 // ---- checks shared with the campaign reader ------------------------------------------------------
 
