@@ -35,7 +35,7 @@ set(statistical_tests
 string(JOIN "" statistical_tests ${statistical_tests})
 set(long_tests Reliability.RandomDamageToAKilledJournalLosesNoIntactRun Reliability.ASecondWriterIsRefusedAtOnceAndTheFileHoldsEveryRow
     Reliability.SignalsDuringTheAssemblyStillWriteThePartialFile Reliability.ResumeChecksTheCampaignAndResumesAPartialFileWithoutItsJournal)
-set(integration_tests "Cli.*:CampaignCli.*:Reliability.*")
+set(integration_tests "Cli.*:CampaignCli.*:Reliability.*:Airframes.*")
 set(test_env "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
 gtest_discover_tests(ftcmc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${statistical_tests}:${integration_tests}"
   PROPERTIES ENVIRONMENT "${test_env}" LABELS unit)

@@ -1,4 +1,5 @@
 // The registry of control laws: the one place where a law's name meets its code.
+#include <cmath>
 #include <stdexcept>
 
 #include "control/controller.h"
@@ -40,6 +41,33 @@ const Setting<RbfParams> kRbfExt[] = {
      }},
 };
 
+// Each surface's moment on its own axis per unit dynamic pressure and deflection, over the axis'
+// inertia: C_m_de c / Jy, C_l_da b / Jx, C_n_dr b / Jz [1/(kg rad)]. The adaptation loop's gain is
+// Gamma (q S)^2 times its square (W_dot = -Gamma phi e^T M_adelta, e_dot = -I^-1 M_adelta delta~).
+Eigen::Vector3d surface_effectiveness(const model::AircraftParams& a) {
+  return {a.aero.C_m_delta_e * a.c / a.Jy, a.aero.C_ell_delta_a * a.b / a.Jx, a.aero.C_n_delta_r * a.b / a.Jz};
+}
+
+// rbf_ext.gamma was tuned on campaigns/aircraft/aerosonde.ini; these are its values there, in the
+// same expression, so that on that airframe the scale below is exactly 1.
+Eigen::Vector3d ext_tuning_effectiveness() {
+  return {-0.5 * 0.18994 / 1.135, 0.08 * 2.8956 / 0.8244, -0.032 * 2.8956 / 1.759};
+}
+
+// ndi_rbf_ndo_ext's gains on another airframe: scaled by (tuned / this)^2 per surface, which keeps
+// the adaptation bandwidth it was tuned for. Unscaled, Gamma_a 0.02 on aerosonde_mavsim (C_l_da 0.17
+// against 0.08) is 4.5 times as fast and loses roll at 5.4 s, before any fault (docs/controller.md).
+// A surface without effectiveness adapts nothing either way and keeps its gain.
+Eigen::Vector3d ext_gamma_on(const model::AircraftParams& a, const Eigen::Vector3d& tuned_gamma) {
+  const Eigen::Vector3d here = surface_effectiveness(a), tuned = ext_tuning_effectiveness();
+  Eigen::Vector3d g = tuned_gamma;
+  for (int j = 0; j < 3; ++j) {
+    const double ratio = tuned[j] / here[j];
+    if (here[j] != 0 && std::isfinite(ratio)) g[j] *= ratio * ratio;
+  }
+  return g;
+}
+
 // The NDO of a run, designed once per request in the process (observer::shared_ndo_design).
 std::shared_ptr<const observer::NdoDesign> ndo_if(bool ndo, const observer::NdoDesignRequest& rq) {
   return ndo ? observer::shared_ndo_design(rq) : nullptr;
@@ -66,7 +94,8 @@ void add_shipped(ControllerRegistry& reg) {
   paper("ndi_rbf_ndo", true, true, "the paper's law: NDI, RBF and NDO");
   // The paper's law with the aileron adaptation gain raised from 0.004 to 0.02 (rbf_ext.gamma): on
   // the paper scenario the rudder network then stops absorbing the aileron fault's yaw coupling
-  // (lateral estimate errors 21 % / 45 % -> 14 % / 23 %, measured in docs/controller.md).
+  // (lateral estimate errors 21 % / 45 % -> 14 % / 23 %, measured in docs/controller.md). The gains
+  // hold on the airframe they were tuned on and are scaled to another's control effectiveness.
   ControllerInfo ext = info("ndi_rbf_ndo_ext", "rbf_ext", "the paper's law with retuned lateral RBF gains (rbf_ext.gamma)", true, true);
   declare_settings(ext, {ndi_setting_keys(), rbf_setting_keys(), ndo_setting_keys(), airspeed_setting_keys(), setting_keys(kRbfExt)});
   ext.configure = [](io::IniReader& r, const LawEnvironment&) -> LawSetup {
@@ -74,7 +103,9 @@ void add_shipped(ControllerRegistry& reg) {
     s.rbf = read_settings(r, kRbfExt, s.rbf);
     const observer::NdoDesignRequest rq = read_ndo_request(r);
     return ControllerFactory([s, rq](const ControllerContext& c) -> std::unique_ptr<Controller> {
-      return std::make_unique<PaperLaw>(c, s, observer::shared_ndo_design(rq));
+      PaperLawSettings here = s;
+      here.rbf.gamma = ext_gamma_on(*c.aircraft, s.rbf.gamma);
+      return std::make_unique<PaperLaw>(c, here, observer::shared_ndo_design(rq));
     });
   };
   reg.add(std::move(ext));

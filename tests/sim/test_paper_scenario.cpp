@@ -8,6 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
+
+#include "control/controller.h"
 
 #include "sim/scenario_file.h"
 #include "sim/metrics.h"
@@ -72,4 +75,37 @@ TEST(PaperScenario, ExtendedLawMeetsTheLateralEstimateGoal) {
   }
   const sim::RunMetrics paper = run("ndi_rbf_ndo");
   EXPECT_GT(paper.actuator_estimate[2].rms, 0.30 * paper.actuator_fault_rms[2]) << "the paper's law now meets the goal itself";
+}
+
+// Every shipped law flies both Aerosonde parameter sets through the paper scenario, fault-free (no
+// fault, no icing) and with the paper's faults and icing: no criterion trips in 60 s, and each
+// law keeps the tracking targets. ndi_rbf_ndo_ext with its gains unscaled lost roll on
+// aerosonde_mavsim at 5.4 s, before the first fault. The tracking targets hold for every law
+// fault-free, and with the faults for the laws that answer both kinds (actuator and gyro): an
+// ablation flies the faults but misses them (ndi's worst max error 7.2 deg, measured).
+TEST(Airframes, EveryShippedLawFliesBothParameterSets) {
+  const char* laws[] = {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo", "ndi_rbf_ndo_ext", "indi", "indi_ndo"};
+  for (const char* law : laws) ASSERT_NE(control::controller_registry().find(law), nullptr) << law;
+  for (const char* airframe : {"aerosonde", "aerosonde_mavsim"})
+    for (const char* law : laws)
+      for (const bool faults : {false, true}) {
+        io::Overrides set{{"controller.variant", law}, {"aircraft.file", airframe}};
+        if (!faults) {
+          for (const char* k : {"elevator", "aileron", "rudder", "gyro_p", "gyro_q", "gyro_r"})
+            set.emplace_back(std::string("faults.") + k + ".mode", "none");
+          set.emplace_back("icing.eta_final", "0");
+        }
+        const sim::LoadedScenario ls = sim::load_scenario(test::data_dir() + "/scenarios/paper.ini", set);
+        const sim::ClosedLoopResult r = sim::simulate_closed_loop(ls.scenario);
+        const std::string what = std::string(law) + " on " + airframe + (faults ? ", paper faults" : ", fault-free");
+        EXPECT_EQ(r.status, sim::RunStatus::Ok) << what << ": " << r.reason;
+        EXPECT_NEAR(r.t_end_s, 60.0, 1e-9) << what;
+        const std::string l = law;
+        if (faults && l != "ndi_rbf_ndo" && l != "ndi_rbf_ndo_ext" && l != "indi_ndo") continue;
+        const sim::RunMetrics m = sim::compute_metrics(r.series, ls.scenario);
+        for (int i = 0; i < 3; ++i) {
+          EXPECT_LE(m.tracking[i].rms, 0.5 * kRadPerDeg) << what << ", axis " << i;
+          EXPECT_LE(m.tracking[i].max, 3.0 * kRadPerDeg) << what << ", axis " << i;
+        }
+      }
 }
