@@ -95,6 +95,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   for (int i = 0; i < kMetricCount; ++i) {
     const auto& fld = metric_fields()[static_cast<std::size_t>(i)];
     if (std::string(fld.name) == "wall_time") continue;  // measured, not simulated
+    if (metric_added_since(fld.name) && !f.has(layout::kRunsPrefix + fld.name)) continue;  // a file from before it
     const double a = value(layout::kRunsPrefix + fld.name), b = res.record.metrics[static_cast<std::size_t>(i)];
     if (!same(a, b)) res.differences.push_back(std::string(fld.name) + ": file " + num(a) + ", replay " + num(b));
   }

@@ -188,6 +188,7 @@ struct ClosedLoop::Impl {
   model::Controls applied;
   model::Environment env;
   bool finished = false;
+  bool reached_end = false;  // flown to the duration, not stopped at a failure or ended early
   double t_end = 0;
 
   Impl(const Scenario& sc, const RunOptions& o, ClosedLoopResult& r, std::chrono::steady_clock::time_point w0, trim::TrimResult trimmed)
@@ -260,10 +261,11 @@ struct ClosedLoop::Impl {
     if (log) history.observe(k, v);
     if (opt.trace) record(*opt.trace, v);
     if (k == n_steps) {
+      reached_end = true;
       end(t);
       return false;
     }
-    if (!inside && opt.stop_on_failure) {
+    if (!inside && opt.stop_on_failure && s.failure.stop) {
       end(t);
       return false;
     }
@@ -317,7 +319,7 @@ void ClosedLoop::finish() {
   res.status = m.monitor.status();
   res.t_fail_s = m.monitor.t_fail();
   res.reason = m.monitor.reason();
-  res.metrics = m.monitor.finish();
+  res.metrics = m.monitor.finish(m.reached_end);
   res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - m.wall0).count();
 }
 

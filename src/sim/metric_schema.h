@@ -55,6 +55,12 @@ inline constexpr MetricField kMetrics[] = {
     {"alpha_max", "rad", "maximum angle of attack from the first onset", [](const ClosedLoopResult& r) { return r.metrics.alpha_max; }},
     {"safety_margin", "1", "min of the margin_* (each 1 at the trim, 0 at its limit); <= 0 for every failure",
      [](const ClosedLoopResult& r) { return r.metrics.safety_margin; }},
+    {"recovered", "1",
+     "flown on past its first failure (failure.stop = false): 1 if inside every criterion for the last failure.recovery_hold s, "
+     "else 0; NaN if it did not fail by a criterion, stopped at it or ended early",
+     [](const ClosedLoopResult& r) { return r.metrics.recovered; }},
+    {"time_outside", "s", "simulated time with a criterion tripped: 0 if none did, NaN if the run stopped at its failure or ended early",
+     [](const ClosedLoopResult& r) { return r.metrics.time_outside_s; }},
     {"wall_time", "s", "wall time of the run (measured: differs between repeats)", [](const ClosedLoopResult& r) { return r.metrics.wall_time_s; }},
     {"t_end", "s", "simulated time reached", [](const ClosedLoopResult& r) { return r.t_end_s; }},
     {"trim_alpha", "rad", "trim angle of attack", [](const ClosedLoopResult& r) { return r.trim.alpha; }},

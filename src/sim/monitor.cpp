@@ -70,6 +70,8 @@ bool Monitor::observe(const StepSample& s) {
   const double now[kCriterionCount] = {m_att, m_head, m_bank, m_pitch, m_alpha, m_vmin, m_vmax, m_alt};
   for (int i = 0; i < kCriterionCount; ++i) margins_[static_cast<std::size_t>(i)] = std::min(margins_[static_cast<std::size_t>(i)], now[i]);
   const double m = std::min({m_att, m_head, m_bank, m_pitch, m_alpha, m_vmin, m_vmax, m_alt});
+  if (std::isfinite(last_t_)) dt_ = s.t - last_t_;
+  last_t_ = s.t;
 
   for (int i = 0; i < 3; ++i) {
     fa_seen_[i] = fa_seen_[i] || std::isfinite(s.fa_est[i]);
@@ -91,6 +93,9 @@ bool Monitor::observe(const StepSample& s) {
     if (e.cwiseAbs().maxCoeff() > c_.recovery_band_rad) last_out_of_band_ = s.t;
   }
   if (m > 0) return true;
+  ++outside_n_;
+  last_outside_t_ = s.t;
+  if (status_ != RunStatus::Ok) return false;  // flying on: the first failure is the one recorded
   // The reason names the criterion, the axis and the time, so that a row says what tripped where
   // without its history (limits with %g: "10 deg", not "10.0 deg").
   char why[160];
@@ -124,8 +129,14 @@ bool Monitor::observe(const StepSample& s) {
   return false;
 }
 
-RunMetricsOnline Monitor::finish() const {
+RunMetricsOnline Monitor::finish(bool reached_end) const {
   RunMetricsOnline r;
+  if (reached_end) {
+    r.time_outside_s = static_cast<double>(outside_n_) * dt_;
+    const bool by_criterion = status_ == RunStatus::LossOfControl || status_ == RunStatus::Stall || status_ == RunStatus::Envelope;
+    if (by_criterion && last_t_ > t_fail_) r.recovered = last_t_ - last_outside_t_ >= c_.recovery_hold_s ? 1.0 : 0.0;
+    if (by_criterion && !(last_t_ > t_fail_)) r.time_outside_s = std::numeric_limits<double>::quiet_NaN();  // stopped at it
+  }
   const double n = static_cast<double>(std::max(n_, 1L));
   for (int i = 0; i < 3; ++i) {
     r.att_rms[i] = std::sqrt(att_s2_[i] / n);

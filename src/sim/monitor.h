@@ -32,6 +32,8 @@ struct FailureCriteria {
   double altitude_loss_m = 50;                                    ///< below the trim height
   double recovery_band_rad = 2 * units::kPi / 180;    ///< for the recovery-time metric
   double wall_time_limit_s = 60;                                  ///< per run (timeout)
+  bool stop = true;              ///< end the run at its first failure; false flies on to its end
+  double recovery_hold_s = 5;    ///< inside every criterion this long at the end: recovered
 };
 
 /// The trim a run starts from: each margin is 1 there.
@@ -69,6 +71,11 @@ struct RunMetricsOnline {
   /// exactly when it tripped (formulas in Monitor::observe).
   std::array<double, kCriterionCount> margins{};
   double safety_margin = 0;                     ///< min of margins (and <= 0 for any failure status)
+  /// Flown on past the first failure (FailureCriteria::stop false) to the end: 1 if the last
+  /// recovery_hold_s were inside every criterion, else 0. NaN if the run did not fail by a
+  /// criterion, stopped at it or ended early.
+  double recovered = std::numeric_limits<double>::quiet_NaN();
+  double time_outside_s = std::numeric_limits<double>::quiet_NaN();  ///< with a criterion tripped; 0 if none did, NaN if not flown to the end
   double wall_time_s = 0;
 };
 
@@ -83,7 +90,8 @@ class Monitor {
     t_fail_ = t;
     std::snprintf(reason_, sizeof reason_, "%s", reason);
   }
-  RunMetricsOnline finish() const;
+  /// `reached_end`: the run was flown to its duration (not stopped at a failure or ended early).
+  RunMetricsOnline finish(bool reached_end = true) const;
   RunStatus status() const { return status_; }
   double t_fail() const { return t_fail_; }
   std::string reason() const { return reason_; }
@@ -110,6 +118,10 @@ class Monitor {
   double va_min_ = std::numeric_limits<double>::infinity(), va_max_ = -std::numeric_limits<double>::infinity();
   double h_min_ = std::numeric_limits<double>::infinity(), alpha_max_ = -std::numeric_limits<double>::infinity();
   double last_out_of_band_ = -1;
+  // Time outside the criteria: the steps with one tripped, the last of them, and the step length.
+  long outside_n_ = 0;
+  double last_outside_t_ = -std::numeric_limits<double>::infinity(), last_t_ = std::numeric_limits<double>::quiet_NaN();
+  double dt_ = 0;
 };
 
 }  // namespace ftcmc::sim

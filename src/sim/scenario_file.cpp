@@ -260,6 +260,8 @@ const std::vector<KeyDef>& key_defs() {
       KEY("failure.altitude_loss", nullptr, "m", P, d.s.failure.altitude_loss_m = v.positive_upto(1e5)),
       KEY("failure.recovery_band_deg", nullptr, "deg", P, d.s.failure.recovery_band_rad = positive_deg(v, 180)),
       KEY("failure.wall_time_limit", nullptr, "s", P, d.s.failure.wall_time_limit_s = v.positive_upto(1e6)),
+      KEY("failure.stop", nullptr, "", P, d.s.failure.stop = v.boolean()),
+      KEY("failure.recovery_hold", nullptr, "s", P, d.s.failure.recovery_hold_s = v.positive_upto(1e6)),
       // Wind and seeds.
       KEY("wind.steady_ned", nullptr, "m/s", P, {
         d.s.wind_NED = vec3(v, 1.0);

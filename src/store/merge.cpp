@@ -1,6 +1,7 @@
 #include "store/merge.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -139,9 +140,7 @@ MergeReport merge_shards(const MergeOptions& o) {
       if (s.attrs.at(a) != first.attrs.at(a))
         throw InputError(s.path, 0, "", std::string("its attribute '") + a + "' differs from " + first.path + "'s");
   }
-  char schema[20];
-  std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
-  if (first.attrs.at("schema_hash") != schema)
+  if (!schema_hash_readable(first.attrs.at("schema_hash")))
     throw InputError(first.path, 0, "", "was written by an ftcmc build with other metrics than this one (schema hash differs): merge with that build");
 
   // The campaign, from the first shard's stored texts (every shard's are the same: same hash), whose
@@ -191,6 +190,10 @@ MergeReport merge_shards(const MergeOptions& o) {
   for (const auto& s : shards)
     if (s.attrs.count("created") && s.attrs.at("created") < created) created = s.attrs.at("created");
   attrs["created"] = created;  // the earliest shard's start
+  // The rows are written in this build's layout (a previous build's shards: its later metrics NaN).
+  char schema[20];
+  std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
+  attrs["schema_hash"] = schema;
   attrs["command"] = o.command;
   attrs["run_begin"] = "0";
   attrs["run_end"] = std::to_string(runs);

@@ -208,7 +208,7 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
     m.rows = m.f.length(layout::kRun);
     if (m.rows > static_cast<std::size_t>(m.range.end - m.range.begin) * c.variants.size()) m.bad("/runs holds more rows than its run range");
     for (const auto& fld : metric_fields())
-      if (m.f.length(layout::kRunsPrefix + fld.name) != m.rows) m.bad(layout::kRunsPrefix + fld.name + " is missing or of another length");
+      if (!(metric_added_since(fld.name) && !m.f.has(layout::kRunsPrefix + fld.name)) && m.f.length(layout::kRunsPrefix + fld.name) != m.rows) m.bad(layout::kRunsPrefix + fld.name + " is missing or of another length");
     for (const auto& d : c.dispersions)
       if (m.f.length(layout::kRunsPrefix + d.key) != m.rows) m.bad(layout::kRunsPrefix + d.key + " is missing or of another length");
     for (const auto& x : c.extra_columns)
@@ -263,8 +263,13 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
   std::vector<std::vector<double>> ex(m.c.extra_columns.size(), std::vector<double>(count));
   for (std::size_t j = 0; j < ex.size(); ++j) m.f.read_doubles(layout::kRunsPrefix + m.c.extra_columns[j].name, first, count, ex[j].data());
   std::vector<std::vector<double>> mv(kMetricCount, std::vector<double>(count));
-  for (int j = 0; j < kMetricCount; ++j)
-    m.f.read_doubles(layout::kRunsPrefix + metric_fields()[static_cast<std::size_t>(j)].name, first, count, mv[static_cast<std::size_t>(j)].data());
+  for (int j = 0; j < kMetricCount; ++j) {
+    const std::string name = metric_fields()[static_cast<std::size_t>(j)].name;
+    auto& col = mv[static_cast<std::size_t>(j)];
+    // A file of the build before this metric: not measured there.
+    if (metric_added_since(name) && !m.f.has(layout::kRunsPrefix + name)) std::fill(col.begin(), col.end(), std::numeric_limits<double>::quiet_NaN());
+    else m.f.read_doubles(layout::kRunsPrefix + name, first, count, col.data());
+  }
   const auto channels = sim::closed_loop_channels();
   const std::size_t V = m.c.variants.size();
   for (std::size_t i = 0; i < count; ++i) {

@@ -15,6 +15,14 @@ using sim::metric_fields;
 /// A hash of the record layout: the metric names and units, the status names and the history
 /// channels. A journal or file written by a build with another layout carries another hash.
 std::uint64_t record_schema_hash();
+/// The layout of the build before the metrics added since (metric_added_since): its files merge
+/// with this build's, those metrics reading NaN (not measured) in their rows. Its journals do not
+/// resume (a record's width differs).
+std::uint64_t previous_record_schema_hash();
+/// "recovered" and "time_outside": flying on past a failure came after the files above.
+bool metric_added_since(const std::string& name);
+/// A file's schema_hash attribute that this build reads: its own or the previous one.
+bool schema_hash_readable(const std::string& hex);
 
 struct RunRecord {
   std::uint32_t run = 0;

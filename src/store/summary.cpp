@@ -215,10 +215,18 @@ class FileRows : public RowColumns {
  public:
   explicit FileRows(const H5Reader& f) : f_(f), n_(f.length(layout::kRun)) {}
   std::size_t rows() const override { return n_; }
-  std::size_t length(const std::string& c) const override { return f_.length(c); }
-  void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override { f_.read_doubles(c, offset, count, out); }
+  std::size_t length(const std::string& c) const override { return not_measured(c) ? n_ : f_.length(c); }
+  void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override {
+    if (not_measured(c)) std::fill(out, out + count, std::numeric_limits<double>::quiet_NaN());
+    else f_.read_doubles(c, offset, count, out);
+  }
 
  private:
+  // A metric added since the build that wrote the file: NaN in each row, as a merge of its shards writes it.
+  bool not_measured(const std::string& c) const {
+    const std::string prefix = layout::kRunsPrefix;
+    return c.compare(0, prefix.size(), prefix) == 0 && metric_added_since(c.substr(prefix.size())) && !f_.has(c);
+  }
   const H5Reader& f_;
   std::size_t n_;
 };

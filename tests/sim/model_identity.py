@@ -8,7 +8,8 @@ Left out: provenance (the attributes), the measured wall time, /ndo of a law wit
 run file holds it only for the laws that have one), and /runs/reason, the failure's text, reworded
 since to name the axis and the time ("roll error 10.3 deg > 10 deg at 25.47 s"; its status, t_fail
 and margins are digested and unchanged), and /runs/beyond_validity, a column added since that marks
-the rows whose draws pass a model's data range (tests/post/test_query.py checks it). Recorded with the build before the campaign was
+the rows whose draws pass a model's data range (tests/post/test_query.py checks it). The metrics
+recovered and time_outside (digests.ADDED_SINCE), added since, are left out the same way. Recorded with the build before the campaign was
 compiled once (the model/run split), by the build of commit 6164a06 (g++ 12.2, Release).
 
   model_identity.py check            (FTCMC_CLI names the binary)
@@ -23,7 +24,7 @@ import tempfile
 import h5py
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from digests import compare, digest  # noqa: E402
+from digests import ADDED_SINCE, compare, digest  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DIGESTS = os.path.join(HERE, "model_identity.json")
@@ -37,7 +38,7 @@ def digests(path, groups, law=None):
         def visit(name, obj):
             if not isinstance(obj, h5py.Dataset) or "wall_time" in name or name.split("/")[0] not in groups:
                 return
-            if name in ("runs/reason", "runs/beyond_validity"):
+            if name in ("runs/reason", "runs/beyond_validity") or name.split("/")[-1] in ADDED_SINCE:
                 return
             if name.startswith("ndo/") and law not in NDO_LAWS:
                 return

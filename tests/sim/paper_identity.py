@@ -9,7 +9,8 @@ of a variant that makes none (they became NaN, where that build logged 0): its a
 without the RBF, its gyro estimates without the NDO. The estimates of the variants that make them
 are digested, row by row in the campaign. Also left out: /runs/reason (the failure's text, reworded
 since to name the axis and the time; status, t_fail and margins are digested) and the column
-/runs/beyond_validity added since (tests/post/test_query.py checks it).
+/runs/beyond_validity added since (tests/post/test_query.py checks it). The same for the metrics
+recovered and time_outside (digests.ADDED_SINCE).
 
   paper_identity.py check            (FTCMC_CLI names the binary)
   paper_identity.py record DIR       (prints the digests of DIR/paper_<v>.h5 and DIR/c50.h5)
@@ -20,7 +21,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from digests import compare, digest  # noqa: E402
+from digests import ADDED_SINCE, compare, digest  # noqa: E402
 
 VARIANTS = ["ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo"]
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -59,7 +60,7 @@ def digests(path):
         def visit(name, obj):
             if not isinstance(obj, h5py.Dataset) or "wall_time" in name:
                 return
-            if name in ("runs/reason", "runs/beyond_validity"):
+            if name in ("runs/reason", "runs/beyond_validity") or name.split("/")[-1] in ADDED_SINCE:
                 return
             if name.startswith("ndo/") and single and "ndo" not in variant:
                 return  # a run file holds /ndo only for a law that has an NDO (it was designed for every law)

@@ -139,3 +139,30 @@ TEST(ClosedLoop, CriteriaTripWithTheirStatusAndTheMarginCrossesZero) {
   EXPECT_GT(ok.metrics.safety_margin, 0.0);
   EXPECT_TRUE(std::isnan(ok.t_fail_s));
 }
+
+// failure.stop = false flies on to the end: the same first failure (time, criterion, reason) as the
+// run that stops at it, the same history up to it, then the rest of the flight and its recovery.
+TEST(ClosedLoop, FlyingOnKeepsTheFirstFailureAndShowsTheRecovery) {
+  const std::string file = test::data_dir() + "/scenarios/paper.ini";
+  const io::Overrides tight{{"failure.attitude_error_deg", "0.5"}};  // tripped at a fault onset, then held again
+  io::Overrides on = tight;
+  on.emplace_back("failure.stop", "false");
+  const sim::LoadedScenario stop_s = sim::load_scenario(file, tight), on_s = sim::load_scenario(file, on);
+  const sim::ClosedLoopResult stop = sim::simulate_closed_loop(stop_s.scenario), go = sim::simulate_closed_loop(on_s.scenario);
+  ASSERT_EQ(stop.status, sim::RunStatus::LossOfControl);
+  EXPECT_EQ(go.status, stop.status);
+  EXPECT_EQ(go.t_fail_s, stop.t_fail_s);
+  EXPECT_EQ(go.reason, stop.reason);
+  EXPECT_EQ(stop.t_end_s, stop.t_fail_s);
+  EXPECT_NEAR(go.t_end_s, 60.0, 1e-9);
+  EXPECT_EQ(go.series.size(), 60u * 200 + 1);
+  const auto& a = stop.series.column("phi");
+  const auto& b = go.series.column("phi");
+  ASSERT_LT(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << "sample " << i;
+  EXPECT_TRUE(std::isnan(stop.metrics.recovered));
+  EXPECT_TRUE(std::isnan(stop.metrics.time_outside_s));
+  EXPECT_EQ(go.metrics.recovered, 1.0);  // measured: 0.595 s outside, the last outside at ~31 s
+  EXPECT_GT(go.metrics.time_outside_s, 0.0);
+  EXPECT_LT(go.metrics.time_outside_s, 60.0 - stop.t_fail_s);
+}

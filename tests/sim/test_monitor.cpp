@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "sim/monitor.h"
 #include "util/units.h"
@@ -142,4 +143,54 @@ TEST(Monitor, TheReasonNamesTheCriterionTheAxisAndTheTime) {
     EXPECT_EQ(m.reason(), k.reason);
     EXPECT_DOUBLE_EQ(m.t_fail(), 25.47);
   }
+}
+
+// Flying on past a failure: the first failure stays the one recorded; time outside counts the steps
+// with a criterion tripped; recovered needs the last recovery_hold_s inside, and is NaN where the run
+// did not fail, stopped at it, or ended early.
+TEST(Monitor, FlyingOnRecordsTheFirstFailureTheTimeOutsideAndTheRecovery) {
+  FailureCriteria c;
+  c.recovery_hold_s = 5;
+  auto fly = [&](double out_from, double out_to, double bank_deg, double end, bool reached_end) {
+    Monitor m(c, 0.0, kTrim);
+    for (int k = 0; k * 0.01 <= end + 1e-9; ++k) {
+      StepSample s = at_trim(k * 0.01);
+      if (s.t >= out_from - 1e-9 && s.t < out_to - 1e-9) s.Phi[0] = bank_deg * kRadPerDeg;  // past the 15 deg attitude error
+      m.observe(s);
+    }
+    return std::make_pair(m.finish(reached_end), m);
+  };
+  // Out of the attitude criterion over [2, 3) s (100 steps), then inside to 10 s: recovered.
+  auto [r, m] = fly(2, 3, 20, 10, true);
+  EXPECT_EQ(m.status(), RunStatus::LossOfControl);
+  EXPECT_DOUBLE_EQ(m.t_fail(), 2.0);
+  EXPECT_EQ(m.reason(), "roll error 20.0 deg > 15 deg at 2.00 s");
+  EXPECT_EQ(r.recovered, 1.0);
+  EXPECT_NEAR(r.time_outside_s, 1.0, 1e-9);
+  EXPECT_LE(r.safety_margin, 0.0);
+  // A second, later excursion does not replace the first failure, and back inside only 4 s before
+  // the end is not recovered (hold 5 s).
+  Monitor m2(c, 0.0, kTrim);
+  for (int k = 0; k * 0.01 <= 10 + 1e-9; ++k) {
+    StepSample s = at_trim(k * 0.01);
+    if ((s.t >= 2 && s.t < 3) || (s.t >= 5.5 && s.t < 6)) s.Phi[0] = (s.t < 4 ? 20 : 30) * kRadPerDeg;
+    m2.observe(s);
+  }
+  const auto r2 = m2.finish(true);
+  EXPECT_EQ(m2.reason(), "roll error 20.0 deg > 15 deg at 2.00 s");
+  EXPECT_EQ(r2.recovered, 0.0);
+  EXPECT_NEAR(r2.time_outside_s, 1.5, 1e-9);
+  // Outside until the end: not recovered.
+  EXPECT_EQ(fly(2, 11, 20, 10, true).first.recovered, 0.0);
+  // Never out: recovered NaN (nothing to recover from), time outside 0.
+  const auto ok = fly(20, 21, 20, 10, true).first;
+  EXPECT_TRUE(std::isnan(ok.recovered));
+  EXPECT_EQ(ok.time_outside_s, 0.0);
+  // Stopped at the failure (its last step the failing one), or ended early: both NaN.
+  const auto stopped = fly(2, 3, 20, 2, true).first;
+  EXPECT_TRUE(std::isnan(stopped.recovered));
+  EXPECT_TRUE(std::isnan(stopped.time_outside_s));
+  const auto early = fly(2, 3, 20, 10, false).first;
+  EXPECT_TRUE(std::isnan(early.recovered));
+  EXPECT_TRUE(std::isnan(early.time_outside_s));
 }

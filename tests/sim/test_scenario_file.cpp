@@ -178,7 +178,7 @@ std::string fingerprint(const sim::Scenario& s) {
   o += s.controller.variant + ";";
   const auto& f = s.failure;
   n(f.attitude_error_rad), n(f.heading_error_rad), n(f.bank_rad), n(f.pitch_rad), n(f.alpha_max_rad), n(f.airspeed_min);
-  n(f.airspeed_max), n(f.altitude_loss_m), n(f.recovery_band_rad), n(f.wall_time_limit_s);
+  n(f.airspeed_max), n(f.altitude_loss_m), n(f.recovery_band_rad), n(f.wall_time_limit_s), n(f.stop ? 1.0 : 0.0), n(f.recovery_hold_s);
   n(s.wind_NED[0]), n(s.wind_NED[2]), n(s.gusts), n(s.dryden.sigma_u), n(s.dryden.sigma_w), n(static_cast<double>(s.seed));
   n(static_cast<double>(s.run_index));
   return o;
@@ -230,6 +230,7 @@ TEST(ScenarioFile, EveryKeyAppliesAlikeFromAFileAndFromACompiledSetter) {
       {"failure.attitude_error_deg", "12.5"}, {"failure.heading_error_deg", "25"}, {"failure.bank_deg", "55"},
       {"failure.pitch_deg", "30"}, {"failure.alpha_deg", "15"}, {"failure.airspeed_min", "14"}, {"failure.airspeed_max", "38"},
       {"failure.altitude_loss", "45"}, {"failure.recovery_band_deg", "2.5"}, {"failure.wall_time_limit", "30"},
+      {"failure.stop", "false"}, {"failure.recovery_hold", "3"},
       {"wind.steady_ned", "1, -2, 0.5"}, {"wind.gusts", "true"}, {"wind.gust_scale", "1.7"},
       {"seeds.seed", "99"}, {"seeds.run", "7"},
       // The aircraft's and the laws' keys go to their readers.

@@ -1,6 +1,7 @@
 """Files written by an earlier build (commit 6164a06, tests/store/data/6164a06) still read as they
 did: `summary` prints the same statistics, every (run, variant) replays bit-identical to its row, and
-the merge of its three shards holds exactly the rows and histories of the unsharded file. Run with
+the merge of its three shards holds exactly the rows and histories of the unsharded file, written in
+this build's layout: the metrics added since (recovered, time_outside) NaN, not measured. Run with
 Debian's python3 (h5py): FTCMC_CLI is the binary under test."""
 import os
 import shutil
@@ -64,11 +65,12 @@ class OldFiles(unittest.TestCase):
         for p in MEASURED:
             args += ["--exclude-path", p]
         p = subprocess.run(args + [self.path("smoke.h5"), merged], capture_output=True, text=True)
-        # h5diff compares the attributes too: only the provenance and the columns' descriptions
-        # (long_name, reworded since: every value and unit is the same) may differ.
+        # h5diff compares the attributes too: only the provenance, the columns' descriptions
+        # (long_name, reworded since: every value and unit is the same) and the layout's hash (the
+        # merge writes this build's) may differ.
         for line in p.stdout.splitlines():
             if line.startswith("attribute:"):
-                self.assertTrue(any(f"<{a} of" in line for a in PROVENANCE + ("long_name",)), line)
+                self.assertTrue(any(f"<{a} of" in line for a in PROVENANCE + ("long_name", "schema_hash")), line)
             elif line.startswith("dataset:") or line.startswith("group:"):
                 continue
             elif "differences found" in line:
@@ -83,6 +85,10 @@ class OldFiles(unittest.TestCase):
                 same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else np.array_equal(x, y)
                 self.assertTrue(same, k)
                 self.assertEqual(a["runs"][k].attrs.get("units"), b["runs"][k].attrs.get("units"), k)
+            added = sorted(set(b["runs"]) - set(a["runs"]))
+            self.assertEqual(added, ["recovered", "time_outside"])
+            for k in added:
+                self.assertTrue(np.isnan(b["runs"][k][()]).all(), k)
             self.assertEqual(sorted(a["timeseries"].keys()), sorted(b["timeseries"].keys()))
             for k in a["timeseries"]:
                 self.assertTrue(np.array_equal(a["timeseries"][k][()], b["timeseries"][k][()], equal_nan=a["timeseries"][k].dtype.kind == "f"), k)

@@ -4,6 +4,10 @@ import hashlib
 
 import numpy as np
 
+# Metrics added since the digests were recorded (flying on past a failure: failure.stop = false).
+# They are new datasets of every file, not changed ones; tests/sim/test_fly_on.py checks them.
+ADDED_SINCE = {"recovered", "time_outside"}
+
 
 def digest(a):
     """SHA-256 (20 hex digits) of a dataset's values: numbers as little-endian bytes, the rest by repr."""
