@@ -12,7 +12,7 @@ add_executable(ftcmc_tests
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
   sim/test_scenario_file.cpp sim/test_monitor.cpp store/test_journal.cpp store/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp campaign/test_keys.cpp
   stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp
-  search/test_subset_simulation.cpp post/test_query.cpp)
+  search/test_subset_simulation.cpp search/test_rare.cpp post/test_query.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
 target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ftcmc_tests PRIVATE

@@ -31,13 +31,14 @@ void Progress::update(long done, const std::string& what) {
   last_ = t;
   const double rate = done / std::max(t - t0_, 1e-9);
   const long n = already_ + done;
-  const std::string eta = eta_ ? ", ETA " + clock_text((total_ - n) / std::max(rate, 1e-9)) : "";
+  const char* about = estimate_ ? "~" : "";
+  const std::string eta = eta_ ? ", ETA " + std::string(about) + clock_text(std::max(0L, total_ - n) / std::max(rate, 1e-9)) : "";
   if (tty_) {
     const int width = 30, fill = static_cast<int>(width * std::min(1.0, static_cast<double>(n) / static_cast<double>(std::max(total_, 1L))));
-    std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld sims, %s, %.1f sims/s%s   ", fill, "##############################", width - fill, "", n,
-                 total_, what.c_str(), rate, eta.c_str());
+    std::fprintf(stderr, "\r[%.*s%*s] %ld/%s%ld sims, %s, %.1f sims/s%s   ", fill, "##############################", width - fill, "", n,
+                 about, total_, what.c_str(), rate, eta.c_str());
   } else {
-    std::fprintf(stderr, "ftcmc %s: %ld/%ld sims, %s, %.1f sims/s%s\n", tool_, n, total_, what.c_str(), rate, eta.c_str());
+    std::fprintf(stderr, "ftcmc %s: %ld/%s%ld sims, %s, %.1f sims/s%s\n", tool_, n, about, total_, what.c_str(), rate, eta.c_str());
   }
   std::fflush(stderr);
 }

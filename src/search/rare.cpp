@@ -93,7 +93,10 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     res.already_complete = true;
     return res;
   }
-  Progress progress("rare", o.quiet, budget, 0, /*eta=*/false);
+  // The bar's total is the expected count, not the bound.
+  const long start_total = rare_expected_evaluations(State{}, o, budget);
+  Progress progress("rare", o.quiet, start_total, 0, /*eta=*/true);
+  progress.set_total(start_total, true);
 
   // A batch is flown (or taken from the journal) and held until the algorithm has decided which of
   // its proposals the chains accept; then it is journaled with its level, chain, step and acceptance.
@@ -119,6 +122,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     }
   };
   Hooks hooks;
+  hooks.on_level = [&](const State& st) { progress.set_total(rare_expected_evaluations(st, o, budget), true); };
   hooks.on_samples = [&](const std::vector<Sample>& rows) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       campaign::RunRecord& r = held.at(rows[i].eval_id - held_first);
@@ -192,6 +196,22 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   });
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
+}
+
+long rare_expected_evaluations(const State& st, const RareOptions& o, long bound) {
+  const long n = static_cast<long>(o.samples_per_level);
+  const long per_level = n - static_cast<long>(std::llround(static_cast<double>(o.samples_per_level) * o.p0));
+  const long flown = static_cast<long>(st.evaluations), levels = static_cast<long>(st.levels.size());
+  if (st.converged) return flown;
+  if (levels == 0) return std::min(bound, n + per_level);
+  long left = 1;
+  if (levels >= 2) {
+    const double b = st.levels.back().threshold, step = st.levels[st.levels.size() - 2].threshold - b;
+    const double ratio = b / step;
+    left = step > 0 && std::isfinite(ratio) && ratio < 1e6 ? static_cast<long>(std::ceil(ratio)) : o.max_levels;
+  }
+  left = std::clamp(left, 1L, std::max(1L, static_cast<long>(o.max_levels) - levels));
+  return std::min(bound, flown + left * per_level);
 }
 
 std::string format_rare(const RareResult& r, bool json) {

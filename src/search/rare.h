@@ -42,6 +42,12 @@ struct RareResult {
 /// written) and IoError when the output cannot be written.
 RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache);
 
+/// The evaluations the estimate is expected to take, from the levels done so far (its progress
+/// bar's total): those flown, plus the levels the last step of the thresholds says are left
+/// (extrapolated linearly to a threshold of 0; one while fewer than two levels are done), each
+/// N (1 - p0) evaluations, at most max_levels levels and `bound` evaluations in all.
+long rare_expected_evaluations(const State& st, const RareOptions& o, long bound);
+
 /// The estimate, its levels and the replay command of the worst sample, or JSON.
 std::string format_rare(const RareResult& r, bool json);
 

@@ -167,7 +167,9 @@ void validate(const std::string& name, std::uint32_t d, const BatchEval& g, doub
     EXPECT_LE(std::abs(r.bias_se), kMeanTolSE) << name << " " << name_of(m);
     // ACS's reported CoV is printed, not checked: it underestimates by up to 31 % in these cases
     // (ratio 0.69-0.97 at N = 2000), which is why MMA, whose reported CoV meets the band, is the default.
-    if (m == Method::mma) EXPECT_LE(std::abs(r.ratio - 1), kCovRelTol) << name << " " << name_of(m);
+    if (m == Method::mma) {
+      EXPECT_LE(std::abs(r.ratio - 1), kCovRelTol) << name << " " << name_of(m);
+    }
   }
 }
 
