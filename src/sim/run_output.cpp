@@ -1,5 +1,8 @@
 #include "sim/run_output.h"
 
+#include <cmath>
+#include <cstdio>
+
 #include "sim/metric_schema.h"
 #include "io/hdf5_file.h"
 
@@ -16,6 +19,12 @@ void write_run_h5(const std::string& out, const sim::ClosedLoopResult& r, const 
     w.dataset("/timeseries/" + c.name, r.series.column(i), c.units, c.long_name);
   }
   for (const auto& [k, v] : attrs) w.attribute("/", k, v);
+  // The first failure's time (a plot marks it; with failure.stop = false the history goes on past it).
+  if (!attrs.count("t_fail") && std::isfinite(r.t_fail_s)) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.17g", r.t_fail_s);
+    w.attribute("/", "t_fail", std::string(t));
+  }
   if (r.ndo) {  // only a law with an NDO has one to describe
     const auto& g = r.ndo->gains;
     std::vector<double> er, ei;
