@@ -39,6 +39,7 @@ import ftcmc_h5  # noqa: E402
 from ftcmc_h5 import text  # noqa: E402
 
 UNITS = {}  # /runs/<column> -> its units attribute, set by load()
+ENUMS = {}  # /runs/<column> of a word choice -> {index: word}, from its enum attribute ("0:none,1:loe")
 
 
 def shown(column, values):
@@ -53,6 +54,9 @@ def load(path):
             raise ValueError(f"{path}: not an ftcmc campaign output (no /runs or /summary)")
         runs = {k: f["runs"][k][()] for k in f["runs"].keys()}
         UNITS.update({k: text(f["runs"][k].attrs.get("units", "")) for k in f["runs"].keys()})
+        for k in f["runs"].keys():
+            if "enum" in f["runs"][k].attrs:
+                ENUMS[k] = {int(i): w for i, w in (item.split(":", 1) for item in text(f["runs"][k].attrs["enum"]).split(","))}
         variants = [text(v) for v in f["summary/variants"][()]]
         keys = [k for k in text(f.attrs.get("dispersed_keys", "")).split(",") if k]
         status_names = [text(v) for v in f["summary/status_names"][()]]
@@ -228,7 +232,13 @@ def flown_and_failed(runs, status_names):
 def failure_vs_parameter(runs, variants, key, out, status_names, bins=8):
     x = runs[key]
     flown, failed = flown_and_failed(runs, status_names)
-    edges = np.linspace(np.nanmin(x), np.nanmax(x), bins + 1)
+    words = ENUMS.get(key)
+    if words:
+        # A word choice: one bin per category, labelled with its word on the axis.
+        idx = sorted(words)
+        edges = np.array([i - 0.5 for i in idx] + [idx[-1] + 0.5])
+    else:
+        edges = np.linspace(np.nanmin(x), np.nanmax(x), bins + 1)
     if edges[0] == edges[-1]:
         edges = np.array([edges[0] - 0.5, edges[0] + 0.5])
     centres = 0.5 * (edges[:-1] + edges[1:])
@@ -247,8 +257,12 @@ def failure_vs_parameter(runs, variants, key, out, status_names, bins=8):
             rate.append(k / n), lo.append(l), hi.append(h)
         rate, lo, hi = map(np.array, (rate, lo, hi))
         ax.errorbar(centres + (vi - len(variants) / 2) * 0.01 * (edges[-1] - edges[0]), rate,
-                    yerr=[rate - lo, hi - rate], marker="o", capsize=3, label=v)
-    ax.set_xlabel(f"{key} {shown(key, x)[1]}")
+                    yerr=[rate - lo, hi - rate], marker="o", capsize=3, label=v, ls="none" if words else "-")
+    if words:
+        ax.set_xticks(sorted(words), [words[i] for i in sorted(words)])
+        ax.set_xlabel(key)
+    else:
+        ax.set_xlabel(f"{key} {shown(key, x)[1]}")
     ax.set_ylabel(f"failure rate {ftcmc_h5.unit_text('1')}")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
@@ -310,6 +324,10 @@ def scatter(runs, variants, keys, status_names, out):
                 ax.scatter(runs[kx][m], runs[ky][m], s=10, label=sname, alpha=0.8)
         ax.set_xlabel(f"{kx} {shown(kx, runs[kx])[1]}")
         ax.set_ylabel(f"{ky} {shown(ky, runs[ky])[1]}")
+        if kx in ENUMS:
+            ax.set_xticks(sorted(ENUMS[kx]), [ENUMS[kx][i] for i in sorted(ENUMS[kx])])
+        if ky in ENUMS:
+            ax.set_yticks(sorted(ENUMS[ky]), [ENUMS[ky][i] for i in sorted(ENUMS[ky])])
         ax.set_title(v)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)

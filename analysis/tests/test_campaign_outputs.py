@@ -79,6 +79,31 @@ class CampaignOutputs(unittest.TestCase):
         with open(os.path.join(out, "index.md")) as f:
             self.assertIn("| ndi_rbf_ndo |", f.read())
 
+    def test_a_word_choice_is_one_bin_per_category_labelled_with_its_words(self):
+        sys.path.insert(0, os.path.join(HERE, ".."))
+        import campaign_report  # noqa: E402
+
+        fm = os.path.join(self.tmp.name, "fm.h5")
+        subprocess.run([CLI, "campaign", "fault_modes", "--runs", "40", "--set", "campaign.variants=ndi_rbf_ndo",
+                        "--set", "output.histories=none", "--out", fm, "--quiet"], check=True, capture_output=True)
+        figs = {}
+        save = campaign_report.ftcmc_h5.save
+        campaign_report.ftcmc_h5.save = lambda fig, out, **kw: figs.__setitem__(os.path.basename(out), fig)
+        try:
+            self.assertEqual(campaign_report.main([fm, "--out", os.path.join(self.tmp.name, "fmr")]), 0)
+        finally:
+            campaign_report.ftcmc_h5.save = save
+        ax = figs["failure_vs_faults.aileron.mode.png"].axes[0]
+        self.assertEqual([t.get_text() for t in ax.get_xticklabels()], ["none", "loe", "bias", "stuck", "hardover"])
+        with h5py.File(fm) as f:
+            mode, status = f["runs/faults.aileron.mode"][()], f["runs/status"][()]
+        rates = ax.containers[0].lines[0].get_ydata()  # the errorbar's points, one per category
+        flown = status != 7  # invalid_input rows were not flown: no failure, no run
+        for i, got in enumerate(rates):
+            n = int((flown & (mode == i)).sum())
+            want = (status[flown & (mode == i)] != 0).sum() / n if n else np.nan
+            np.testing.assert_equal(got, want)
+
     def test_replay_then_plot_run(self):
         rp = os.path.join(self.tmp.name, "run3.h5")
         r = subprocess.run([CLI, "replay", self.out, "--run", "3", "--variant", "ndi_rbf_ndo", "--out", rp],
