@@ -79,7 +79,12 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   res.variant = o.variant;
   res.margin = o.margin;
   res.out = o.out;
-  for (const auto& b : box) res.keys.push_back(b.key);
+  for (const auto& b : box) {
+    res.keys.push_back(b.key);
+    res.words.emplace_back();
+    for (const auto& d : c.dispersions)
+      if (d.key == b.key && d.dist.kind == campaign::Distribution::Kind::Choice && !d.dist.numeric_choices) res.words.back() = d.dist.choices;
+  }
   if (ev.already_complete()) {
     res.already_complete = true;
     return res;
@@ -254,6 +259,16 @@ FalsifyResult falsify(const campaign::CampaignSpec& base, const FalsifyOptions& 
   return res;
 }
 
+namespace {
+// A word choice's value as its word ("stuck"), else empty.
+std::string word_of(const FalsifyResult& r, std::size_t i) {
+  if (i >= r.words.size() || r.words[i].empty()) return "";
+  const double v = r.best_values[i];
+  if (!(v >= 0 && v < static_cast<double>(r.words[i].size()) && v == std::floor(v))) return "";
+  return r.words[i][static_cast<std::size_t>(v)];
+}
+}  // namespace
+
 std::string format_falsify(const FalsifyResult& r, bool json) {
   if (json) {
     JsonObject j;
@@ -262,7 +277,11 @@ std::string format_falsify(const FalsifyResult& r, bool json) {
     j.num("best_run", static_cast<double>(r.best_run)).str("best_status", r.best_status).str("variant", r.variant);
     j.str("method", r.method).str("margin", r.margin).str("file", r.out);
     JsonObject inputs;
-    for (std::size_t i = 0; i < r.best_values.size() && i < r.keys.size(); ++i) inputs.num(r.keys[i], r.best_values[i]);
+    for (std::size_t i = 0; i < r.best_values.size() && i < r.keys.size(); ++i) {
+      const std::string w = word_of(r, i);
+      if (w.empty()) inputs.num(r.keys[i], r.best_values[i]);
+      else inputs.str(r.keys[i], w);
+    }
     j.object("best_inputs", inputs);
     if (r.best_run >= 0)
       j.str("replay", "ftcmc replay " + r.out + " --run " + std::to_string(r.best_run) + " --variant " + r.variant + " --out worst.h5");
@@ -280,7 +299,9 @@ std::string format_falsify(const FalsifyResult& r, bool json) {
                 r.best_margin, r.best_run, r.best_status.c_str(), r.best_reason.empty() ? "" : ": ", r.best_reason.c_str());
   s += line;
   for (std::size_t i = 0; i < r.best_values.size() && i < r.keys.size(); ++i) {
-    std::snprintf(line, sizeof line, "  %-30s %.6g\n", r.keys[i].c_str(), r.best_values[i]);
+    const std::string w = word_of(r, i);
+    if (w.empty()) std::snprintf(line, sizeof line, "  %-30s %.6g\n", r.keys[i].c_str(), r.best_values[i]);
+    else std::snprintf(line, sizeof line, "  %-30s %s\n", r.keys[i].c_str(), w.c_str());
     s += line;
   }
   s += "replay the worst case: ftcmc replay " + r.out + " --run " + std::to_string(r.best_run) + " --variant " + r.variant + " --out worst.h5\n";

@@ -42,6 +42,7 @@ struct FalsifyResult {
   double best_margin = 0;
   std::string best_status, best_reason;
   std::vector<std::string> keys;
+  std::vector<std::vector<std::string>> words;  ///< per key: a word choice's items (a value is its index), else empty
   std::vector<double> best_u, best_values;
   std::vector<double> trace;  ///< margin of each evaluation, in order (NaN: not flown)
   std::string method, variant, margin, out;

@@ -94,6 +94,23 @@ class Search(unittest.TestCase):
         self.assertIn(f"ftcmc replay {out} --run {r['best_run']} --variant ndi", r["replay"])
         self.replays(out, r["best_run"], "ndi")
 
+    def test_falsify_over_fault_modes_names_the_worst_case_modes_by_word(self):
+        # The mode is a categorical coordinate of the box: the worst case's mode is its word, the
+        # row's index into the column's enum, and its inactive parameters are null (NaN in /runs).
+        out = self.path("fm.h5")
+        code, text = ftcmc("falsify", "fault_modes", "--variant", "indi_ndo", "--budget", "12", "--out", out, "--json", "--quiet")
+        self.assertEqual(code, 0, text)
+        r = json.loads(text)
+        with h5py.File(out) as f:
+            for surface in ("elevator", "aileron", "rudder"):
+                col = f[f"runs/faults.{surface}.mode"]
+                enum = dict(item.split(":", 1) for item in col.attrs["enum"].decode().split(","))
+                word = r["best_inputs"][f"faults.{surface}.mode"]
+                self.assertEqual(word, enum[str(int(col[r["best_run"]]))])
+                if word != "loe":
+                    self.assertIsNone(r["best_inputs"].get(f"faults.{surface}.loe", None), surface)
+        self.replays(out, r["best_run"], "indi_ndo")
+
     def test_falsify_method_comparison_runs_for_every_method(self):
         for method in ("lhs-cobyla", "lhs-bobyqa", "lhs-sbplx", "crs2", "direct-l", "isres", "random"):
             out = self.path(f"{method}.h5")
