@@ -175,7 +175,8 @@ int cmd_summary(const std::vector<std::string>& args) {
   d.add_options()("file", po::value<std::vector<std::string>>(), "campaign output (HDF5); several: replicates of one campaign "
                                                                  "flown with different seeds, pooled")(
       "where", po::value<std::string>(), "only the rows where EXPR holds, e.g. 'icing.eta_final <= 0.2 and failed'")(
-      "by", po::value<std::string>(), "a summary per group: KEY (its values), EXPR:N (N equal bins) or EXPR:a,b,c (bins between edges)")(
+      "by", po::value<std::vector<std::string>>(),
+      "a summary per group: KEY (its values), EXPR:N (N equal bins) or EXPR:a,b,c (bins between edges); repeated: per combination")(
       "quantiles", po::value<std::string>(), "quantile levels in %, e.g. 1,5,10,50,90 (default 50,90,99)")("json", "print JSON");
   po::positional_options_description pos;
   pos.add("file", -1);
@@ -187,7 +188,7 @@ int cmd_summary(const std::vector<std::string>& args) {
   campaign::SummaryQuery q;
   q.files = files;
   if (p.vm.count("where")) q.where = p.vm["where"].as<std::string>();
-  if (p.vm.count("by")) q.by = p.vm["by"].as<std::string>();
+  if (p.vm.count("by")) q.by = p.vm["by"].as<std::vector<std::string>>();
   if (p.vm.count("quantiles")) {
     const std::string text = p.vm["quantiles"].as<std::string>();
     for (const auto& item : io::split_list(text)) {
@@ -198,10 +199,12 @@ int cmd_summary(const std::vector<std::string>& args) {
     if (q.levels.empty()) throw InputError("", 0, "--quantiles", "give at least one level");
   }
   // One file and no question: the file's own summary (its kind, a search's result).
-  if (files.size() == 1 && q.where.empty() && q.by.empty() && q.levels.empty())
+  if (files.size() == 1 && q.where.empty() && q.by.empty() && q.levels.empty()) {
     std::cout << campaign::format_summary(campaign::read_summary(files.front()), json);
-  else
+    if (!json) std::cout << campaign::format_mode_tables(files.front());
+  } else {
     std::cout << campaign::format_query(campaign::query_summary(q), json);
+  }
   return kExitOk;
 }
 

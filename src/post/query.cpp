@@ -24,6 +24,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kBlock = 8192;   // rows per read
 constexpr std::size_t kSpan = 65536;   // a subset's read covers at most this many rows of the file
 constexpr std::size_t kMaxDistinct = 24;  // --by without bins: at most this many values
+constexpr std::size_t kMaxCombinations = 200;  // several --by: at most this many groups
 
 bool truthy(double x) { return x != 0 && !std::isnan(x); }
 
@@ -557,6 +558,103 @@ long distinct_runs(const RowColumns& rows) {
 
 }  // namespace
 
+namespace {
+
+// One --by: each selected row's group (an index into labels; -1 for none), the groups' labels and
+// edges, in the order they are reported.
+struct Grouping {
+  std::vector<long> group;  ///< per selected row
+  std::vector<std::string> labels;
+  std::vector<double> low, high;
+  std::size_t add(std::string label, double lo, double hi) {
+    labels.push_back(std::move(label));
+    low.push_back(lo), high.push_back(hi);
+    return labels.size() - 1;
+  }
+};
+
+Grouping group_rows(const RunsTable& t, const std::vector<std::size_t>& rows, const std::string& spec) {
+  Grouping gr;
+  gr.group.assign(rows.size(), -1);
+  const auto [expr, bins] = split_bins(spec);
+  RowExpr by = RowExpr::parse(expr, "--by");
+  t.check(by, "--by");
+  const auto all = evaluate_all(t, by);
+  std::vector<double> x;
+  for (std::size_t i : rows) x.push_back(all[i]);
+  bool any_nan = false;
+  for (double v : x) any_nan = any_nan || std::isnan(v);
+  if (!bins.empty()) {
+    std::vector<double> edges;
+    const auto items = io::split_list(bins);
+    if (items.size() == 1) {
+      const auto n = io::parse_integer(items[0]);
+      if (!n || *n < 1 || *n > 1000) throw InputError("", 0, "--by", "'" + bins + "': give a number of bins from 1 to 1000, or their edges a,b,c");
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (double v : x)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+      if (!(lo <= hi)) throw InputError("", 0, "--by", "'" + expr + "' has no finite value in the rows selected: no bins can span it");
+      // A constant value: one bin holds it.
+      const long long bins_n = lo == hi ? 1 : *n;
+      for (long long k = 0; k <= bins_n; ++k) edges.push_back(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(bins_n));
+      edges.back() = hi;
+    } else {
+      for (const auto& s : items) edges.push_back(*io::parse_number(s));
+      for (std::size_t k = 1; k < edges.size(); ++k)
+        if (!(edges[k] > edges[k - 1])) throw InputError("", 0, "--by", "'" + bins + "': the edges must increase");
+    }
+    // Bins [e_k, e_k+1), the last closed; values outside the edges in groups of their own.
+    const std::size_t nb = edges.empty() ? 0 : edges.size() - 1;
+    bool below = false, above = false;
+    for (double v : x) below = below || v < edges.front(), above = above || v > edges.back();
+    const double inf = std::numeric_limits<double>::infinity();
+    const long g_below = below ? static_cast<long>(gr.add(expr + " < " + num_text(edges.front()), -inf, edges.front())) : -1;
+    const long g0 = static_cast<long>(gr.labels.size());
+    for (std::size_t k = 0; k < nb; ++k)
+      gr.add(expr + " in [" + num_text(edges[k]) + ", " + num_text(edges[k + 1]) + (k + 1 == nb ? "]" : ")"), edges[k], edges[k + 1]);
+    const long g_above = above ? static_cast<long>(gr.add(expr + " > " + num_text(edges.back()), edges.back(), inf)) : -1;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const double v = x[i];
+      if (std::isnan(v)) continue;
+      if (v < edges.front()) gr.group[i] = g_below;
+      else if (v > edges.back()) gr.group[i] = g_above;
+      else {
+        std::size_t k = static_cast<std::size_t>(std::upper_bound(edges.begin(), edges.end(), v) - edges.begin());
+        k = std::min(k == 0 ? 0 : k - 1, nb - 1);
+        gr.group[i] = g0 + static_cast<long>(k);
+      }
+    }
+  } else {
+    std::set<double> values;
+    for (double v : x)
+      if (!std::isnan(v)) values.insert(v);
+    if (values.size() > kMaxDistinct)
+      throw InputError("", 0, "--by", "'" + expr + "' takes " + std::to_string(values.size()) + " values: give bins, " + expr + ":N or " +
+                                          expr + ":a,b,c");
+    const auto words = by.is_name() ? t.column_words(expr) : std::vector<std::string>{};
+    std::map<double, long> index;
+    for (double v : values) {
+      std::string shown = num_text(v);
+      if (by.is_name() && (expr == "variant" || expr == "variant_name") && v >= 0 && v < static_cast<double>(t.variants().size()))
+        shown = t.variants()[static_cast<std::size_t>(v)];
+      if (by.is_name() && (expr == "status" || expr == "status_name") && v >= 0 && v < sim::kRunStatusCount)
+        shown = sim::status_name(static_cast<sim::RunStatus>(static_cast<int>(v)));
+      if (v >= 0 && v < static_cast<double>(words.size()) && v == std::floor(v)) shown = words[static_cast<std::size_t>(v)];
+      index[v] = static_cast<long>(gr.add(expr + " = " + shown, v, v));
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      if (!std::isnan(x[i])) gr.group[i] = index.at(x[i]);
+  }
+  if (any_nan) {
+    const long g = static_cast<long>(gr.add(expr + " is NaN", kNaN, kNaN));
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      if (std::isnan(x[i])) gr.group[i] = g;
+  }
+  return gr;
+}
+
+}  // namespace
+
 QueryResult query_summary(const SummaryQuery& q) {
   RunsTable t(q.files);
   for (double l : q.levels)
@@ -597,75 +695,32 @@ QueryResult query_summary(const SummaryQuery& q) {
     summarize_rows(rows, "", kNaN, kNaN);
     return r;
   }
-  const auto [expr, bins] = split_bins(q.by);
-  RowExpr by = RowExpr::parse(expr, "--by");
-  t.check(by, "--by");
-  const auto all = evaluate_all(t, by);
-  std::vector<double> x;
-  for (std::size_t i : rows) x.push_back(all[i]);
-  std::vector<std::size_t> nan_rows;
-  for (std::size_t i = 0; i < rows.size(); ++i)
-    if (std::isnan(x[i])) nan_rows.push_back(rows[i]);
-  std::vector<double> edges;
-  if (!bins.empty()) {
-    const auto items = io::split_list(bins);
-    if (items.size() == 1) {
-      const auto n = io::parse_integer(items[0]);
-      if (!n || *n < 1 || *n > 1000) throw InputError("", 0, "--by", "'" + bins + "': give a number of bins from 1 to 1000, or their edges a,b,c");
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (double v : x)
-        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-      if (!(lo <= hi)) throw InputError("", 0, "--by", "'" + expr + "' has no finite value in the rows selected: no bins can span it");
-      // A constant value: one bin holds it.
-      const long long bins_n = lo == hi ? 1 : *n;
-      for (long long k = 0; k <= bins_n; ++k) edges.push_back(lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(bins_n));
-      edges.back() = hi;
-    } else {
-      for (const auto& s : items) edges.push_back(*io::parse_number(s));
-      for (std::size_t k = 1; k < edges.size(); ++k)
-        if (!(edges[k] > edges[k - 1])) throw InputError("", 0, "--by", "'" + bins + "': the edges must increase");
-    }
-    // Bins [e_k, e_k+1), the last closed; values outside the edges in groups of their own.
-    const std::size_t nb = edges.empty() ? 0 : edges.size() - 1;
-    std::vector<std::vector<std::size_t>> in(nb);
-    std::vector<std::size_t> below, above;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const double v = x[i];
-      if (std::isnan(v)) continue;
-      if (v < edges.front()) below.push_back(rows[i]);
-      else if (v > edges.back()) above.push_back(rows[i]);
-      else {
-        std::size_t k = static_cast<std::size_t>(std::upper_bound(edges.begin(), edges.end(), v) - edges.begin());
-        k = std::min(k == 0 ? 0 : k - 1, nb - 1);
-        in[k].push_back(rows[i]);
-      }
-    }
-    if (!below.empty()) summarize_rows(below, expr + " < " + num_text(edges.front()), -std::numeric_limits<double>::infinity(), edges.front());
-    for (std::size_t k = 0; k < nb; ++k)
-      summarize_rows(in[k], expr + " in [" + num_text(edges[k]) + ", " + num_text(edges[k + 1]) + (k + 1 == nb ? "]" : ")"), edges[k], edges[k + 1]);
-    if (!above.empty()) summarize_rows(above, expr + " > " + num_text(edges.back()), edges.back(), std::numeric_limits<double>::infinity());
-  } else {
-    std::set<double> values;
-    for (double v : x)
-      if (!std::isnan(v)) values.insert(v);
-    if (values.size() > kMaxDistinct)
-      throw InputError("", 0, "--by", "'" + expr + "' takes " + std::to_string(values.size()) + " values: give bins, " + expr + ":N or " +
-                                          expr + ":a,b,c");
-    for (double v : values) {
-      std::vector<std::size_t> sel;
-      for (std::size_t i = 0; i < rows.size(); ++i)
-        if (x[i] == v) sel.push_back(rows[i]);
-      std::string shown = num_text(v);
-      if (by.is_name() && (expr == "variant" || expr == "variant_name") && v >= 0 && v < static_cast<double>(t.variants().size()))
-        shown = t.variants()[static_cast<std::size_t>(v)];
-      if (by.is_name() && (expr == "status" || expr == "status_name") && v >= 0 && v < sim::kRunStatusCount)
-        shown = sim::status_name(static_cast<sim::RunStatus>(static_cast<int>(v)));
-      const auto words = by.is_name() ? t.column_words(expr) : std::vector<std::string>{};
-      if (v >= 0 && v < static_cast<double>(words.size()) && v == std::floor(v)) shown = words[static_cast<std::size_t>(v)];
-      summarize_rows(sel, expr + " = " + shown, v, v);
-    }
+  std::vector<Grouping> gs;
+  for (const auto& spec : q.by) gs.push_back(group_rows(t, rows, spec));
+  if (gs.size() == 1) {
+    const Grouping& g = gs.front();
+    std::vector<std::vector<std::size_t>> sel(g.labels.size());
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      if (g.group[i] >= 0) sel[static_cast<std::size_t>(g.group[i])].push_back(rows[i]);
+    for (std::size_t k = 0; k < sel.size(); ++k) summarize_rows(std::move(sel[k]), g.labels[k], g.low[k], g.high[k]);  // an empty bin too
+    return r;
   }
-  if (!nan_rows.empty()) summarize_rows(nan_rows, expr + " is NaN", kNaN, kNaN);
+  // Several --by: one group per combination of their groups that holds rows, in the order of the
+  // first, then the second, ...; a combination with no row is not reported.
+  std::map<std::vector<long>, std::vector<std::size_t>> combos;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    std::vector<long> key;
+    for (const auto& g : gs) key.push_back(g.group[i]);
+    if (std::find(key.begin(), key.end(), -1L) == key.end()) combos[key].push_back(rows[i]);
+  }
+  if (combos.size() > kMaxCombinations)
+    throw InputError("", 0, "--by", "the " + std::to_string(gs.size()) + " --by hold " + std::to_string(combos.size()) +
+                                        " combinations with rows: give fewer keys or coarser bins (at most " + std::to_string(kMaxCombinations) + ")");
+  for (auto& [key, sel] : combos) {
+    std::string label;
+    for (std::size_t k = 0; k < key.size(); ++k) label += (k ? ", " : "") + gs[k].labels[static_cast<std::size_t>(key[k])];
+    summarize_rows(std::move(sel), label, kNaN, kNaN);
+  }
   return r;
 }
 
@@ -689,6 +744,85 @@ std::string format_query(const QueryResult& r, bool json) {
   for (std::size_t i = 0; i < r.groups.size(); ++i) {
     if (several) o += std::string(i ? "\n" : "") + "=== " + r.groups[i].label + " ===\n";
     o += format_summary(r.groups[i].summary, false);
+  }
+  return o;
+}
+
+std::string format_rate_table(const QueryResult& r, const std::string& title) {
+  if (r.groups.empty()) return "";
+  const auto& variants = r.groups.front().summary.variants;
+  std::size_t w = 5;
+  for (const auto& g : r.groups) w = std::max(w, g.label.size());
+  char b[256];
+  std::string o = title + "\n";
+  int cw = 22;  // "100.0 % [ 54.1, 100.0]"
+  for (const auto& v : variants) cw = std::max(cw, static_cast<int>(v.variant.size()));
+  std::snprintf(b, sizeof b, "  %-*s %6s", static_cast<int>(w), "group", "runs");
+  std::string line = b;
+  for (const auto& v : variants) {
+    std::snprintf(b, sizeof b, "  %-*s", cw, v.variant.c_str());
+    line += b;
+  }
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  o += line + "\n";
+  for (const auto& g : r.groups) {
+    std::snprintf(b, sizeof b, "  %-*s %6ld", static_cast<int>(w), g.label.c_str(), g.summary.runs);
+    line = b;
+    for (const auto& v : g.summary.variants) {
+      char rate[64];
+      if (v.runs - v.invalid <= 0) std::snprintf(rate, sizeof rate, "no run flown");
+      else std::snprintf(rate, sizeof rate, "%5.1f %% [%4.1f, %5.1f]", 100 * v.failure_rate, 100 * v.ci_low, 100 * v.ci_high);
+      std::snprintf(b, sizeof b, "  %-*s", cw, rate);
+      line += b;
+    }
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    o += line + "\n";
+  }
+  std::string pairs;
+  for (const auto& g : r.groups)
+    for (const auto& pc : g.summary.pairs)
+      if (pc.mcnemar_p_holm < 0.05) {
+        const bool a_worse = pc.a_fail_b_ok > pc.b_fail_a_ok;
+        std::snprintf(b, sizeof b, "    %s: %s fails %ld runs %s flies, %ld the other way (Holm p %.2g)\n", g.label.c_str(),
+                      (a_worse ? pc.a : pc.b).c_str(), a_worse ? pc.a_fail_b_ok : pc.b_fail_a_ok, (a_worse ? pc.b : pc.a).c_str(),
+                      a_worse ? pc.b_fail_a_ok : pc.a_fail_b_ok, pc.mcnemar_p_holm);
+        pairs += b;
+      }
+  if (variants.size() > 1)
+    o += pairs.empty() ? "  no pair of laws differs in any group (McNemar, Holm p < 0.05 within the group)\n"
+                       : "  pairs that differ (McNemar on the paired runs, Holm p < 0.05 within the group):\n" + pairs;
+  return o;
+}
+
+std::string format_mode_tables(const std::string& file) {
+  const RunsTable t({file});
+  if (t.rows_of().of == SummaryRows::Of::Search || t.rows() == 0) return "";
+  std::vector<std::string> keys;
+  for (const auto& d : t.facts().front().keys) {
+    const bool mode = d.size() > 5 && d.compare(0, 7, "faults.") == 0 && d.compare(d.size() - 5, 5, ".mode") == 0;
+    if (mode && !t.column_words(d).empty()) keys.push_back(d);
+  }
+  if (keys.empty()) return "";
+  std::string o = "\nBy fault mode (ftcmc summary FILE --by KEY gives each group's full summary and every pair's test)\n";
+  for (const auto& k : keys) {
+    SummaryQuery q;
+    q.files = {file};
+    q.by = {k};
+    o += "\n" + format_rate_table(query_summary(q), "by " + k + ": failure rate [95 % CI]");
+  }
+  if (keys.size() >= 2) {
+    SummaryQuery q;
+    q.files = {file};
+    q.by = keys;
+    std::string why;
+    try {
+      const QueryResult r = query_summary(q);
+      if (r.groups.size() <= 12) o += "\n" + format_rate_table(r, "by combination of the modes: failure rate [95 % CI]");
+      else why = std::to_string(r.groups.size()) + " combinations hold rows";
+    } catch (const InputError&) {
+      why = "over " + std::to_string(kMaxCombinations) + " combinations hold rows";
+    }
+    if (!why.empty()) o += "\nby combination of the modes: not shown, " + why + " (more than 12): ask for two with --by A --by B\n";
   }
   return o;
 }

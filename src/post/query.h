@@ -111,7 +111,9 @@ class RowSubset : public RowColumns {
 struct SummaryQuery {
   std::vector<std::string> files;
   std::string where;               ///< empty: every row
-  std::string by;                  ///< "EXPR", "EXPR:N" (N equal bins) or "EXPR:e0,e1,..." (edges)
+  /// Each "EXPR", "EXPR:N" (N equal bins) or "EXPR:e0,e1,..." (edges); several: one group per
+  /// combination of their groups that holds rows.
+  std::vector<std::string> by;
   std::vector<double> levels;      ///< quantile levels in (0, 1); empty: 0.5, 0.9, 0.99
 };
 /// One group of a --by (or the whole selection): its label and summary.
@@ -127,6 +129,17 @@ struct QueryResult {
 QueryResult query_summary(const SummaryQuery& q);
 /// The whole answer as text or JSON (format_summary per group, headed by its label).
 std::string format_query(const QueryResult& r, bool json);
+
+/// The groups of a query as one compact table: per group its runs and each variant's failure rate
+/// with its 95 % Clopper-Pearson interval, then the pairs whose McNemar test differs (Holm-adjusted
+/// p < 0.05 within the group) with their discordant counts. `title` heads it.
+std::string format_rate_table(const QueryResult& r, const std::string& title);
+
+/// For `ftcmc summary FILE` without a question: a rate table by each fault-mode key the file
+/// disperses (a word choice named faults.<surface|gyro>.mode), and by their combinations when there
+/// are two or more such keys and at most 12 combinations hold rows; "" if the file has no mode key
+/// or is a search's (whose rates are no probabilities).
+std::string format_mode_tables(const std::string& file);
 
 /// What `ftcmc runs` was asked.
 struct RunsQuery {

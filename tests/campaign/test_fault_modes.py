@@ -1,7 +1,8 @@
 """Fault modes as a dispersion (campaigns/fault_modes.ini): the mode keeps its family and clears the
 others (bit for bit what writing only that family flies), a parameter of a mode not drawn is NaN in
 its row and only there, every mode's rows replay bit-identical, shards merge into the unsharded
-file, a drawn mode without its family is refused, and summary --by labels the modes by name.
+file, a drawn mode without its family is refused, summary --by labels the modes by name (and two
+--by their combinations), and the file's own summary tables the rates by mode.
 Run with Debian's python3 (h5py, numpy): FTCMC_CLI is the binary under test."""
 import json
 import os
@@ -143,6 +144,45 @@ class FaultModes(unittest.TestCase):
         want = int(((a == 3) | (r != 0)).sum())
         self.assertGreater(want, 0)
         self.assertEqual(json.loads(text)["groups"][0]["summary"]["rows"], want)
+
+    def test_two_by_give_each_combination_of_modes_that_holds_rows(self):
+        code, text = ftcmc("summary", self.out, "--by", "faults.aileron.mode", "--by", "faults.rudder.mode", "--json")
+        self.assertEqual(code, 0, text)
+        groups = json.loads(text)["groups"]
+        with h5py.File(self.out, "r") as f:
+            a, r, v, st = (f[f"runs/{k}"][()] for k in ("faults.aileron.mode", "faults.rudder.mode", "variant", "status"))
+        aw, rw = ("none", "loe", "bias", "stuck", "hardover"), ("none", "loe", "stuck", "hardover")
+        present = sorted({(int(x), int(y)) for x, y in zip(a, r)})
+        self.assertEqual([g["label"] for g in groups],
+                         [f"faults.aileron.mode = {aw[x]}, faults.rudder.mode = {rw[y]}" for x, y in present])
+        for g, (x, y) in zip(groups, present):
+            sel = (a == x) & (r == y)
+            self.assertEqual(g["summary"]["rows"], int(sel.sum()))
+            for k, vs in enumerate(g["summary"]["variants"]):
+                self.assertEqual(vs["failures"], int(((st != 0) & (st != 7) & sel & (v == k)).sum()), g["label"])
+
+    def test_the_file_s_own_summary_tables_the_rates_by_each_mode(self):
+        code, text = ftcmc("summary", self.out)
+        self.assertEqual(code, 0, text)
+        self.assertIn("By fault mode", text)
+        with h5py.File(self.out, "r") as f:
+            a, v, st = (f[f"runs/{k}"][()] for k in ("faults.aileron.mode", "variant", "status"))
+        block = text[text.index("by faults.aileron.mode:"):]
+        block = block[:block.index("\n\n")] if "\n\n" in block else block
+        for i, word in enumerate(("none", "loe", "bias", "stuck", "hardover")):
+            sel = a == i
+            if not sel.any():
+                continue
+            line = next(l for l in block.splitlines() if l.strip().startswith(f"faults.aileron.mode = {word} "))
+            cells = line.split("]")[:-1]
+            self.assertEqual(len(cells), 2, line)  # ndi_rbf_ndo and indi
+            for k, cell in enumerate(cells):
+                n = int((sel & (v == k) & (st != 7)).sum())
+                want = 100 * int((sel & (v == k) & (st != 0) & (st != 7)).sum()) / n
+                got = float(cell.split("%")[0].split()[-1])
+                self.assertLessEqual(abs(got - want), 0.05 + 1e-9, line)  # printed to 0.1 %
+        # Two mode keys with at most 12 combinations: the combination table too (or the reason why not).
+        self.assertTrue("by combination of the modes" in text, text[-500:])
 
     def test_a_family_the_scenario_writes_counts_even_where_it_sets_a_mode(self):
         scenario = os.path.join(self.base, "loe_only.ini")
