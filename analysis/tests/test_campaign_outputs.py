@@ -93,6 +93,7 @@ class CampaignOutputs(unittest.TestCase):
             self.assertEqual(campaign_report.main([fm, "--out", os.path.join(self.tmp.name, "fmr")]), 0)
         finally:
             campaign_report.ftcmc_h5.save = save
+        self.addCleanup(lambda: [campaign_report.plt.close(f) for f in figs.values()])
         ax = figs["failure_vs_faults.aileron.mode.png"].axes[0]
         self.assertEqual([t.get_text() for t in ax.get_xticklabels()], ["none", "loe", "bias", "stuck", "hardover"])
         with h5py.File(fm) as f:

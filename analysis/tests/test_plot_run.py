@@ -46,6 +46,7 @@ class PlotRun(unittest.TestCase):
                 self.assertEqual(plot_run.main([a, b, "--out", os.path.join(tmp, "p")]), 0)
             finally:
                 plot_run.ftcmc_h5.save = save
+            self.addCleanup(lambda: [plot_run.plt.close(f) for f in figs.values()])
             self.assertEqual(sorted(figs), ["actuator_faults.png", "attitude.png", "controls.png", "sensor_faults.png"])
             roll = figs["attitude.png"].axes[0]
             labels = [l.get_label() for l in roll.lines]

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -14,6 +15,7 @@
 #include "post/summary_text.h"
 #include "sim/monitor.h"
 #include "store/layout.h"
+#include "store/record.h"
 #include "util/error.h"
 #include "util/json.h"
 
@@ -373,6 +375,9 @@ RunsTable::RunsTable(const std::vector<std::string>& files) : files_(files) {
     for (const auto& f : open_) all = all && f->r.has(layout::kRunsPrefix + c);
     if (all) columns_.push_back(c);
   }
+  // A metric added since a file's build: a column of every table, NaN (not measured) in that file's rows.
+  for (const auto& m : metric_fields())
+    if (metric_added_since(m.name) && std::find(columns_.begin(), columns_.end(), m.name) == columns_.end()) columns_.push_back(m.name);
   for (const char* p : kPseudo) columns_.push_back(p);
   columns_.push_back("variant_name");
   columns_.push_back("status_name");
@@ -444,6 +449,8 @@ void RunsTable::read(const std::string& column, std::size_t offset, std::size_t 
         const double s = out[i];
         out[i] = s >= 0 && s < sim::kRunStatusCount && s == std::floor(s) ? (sim::is_failure(static_cast<sim::RunStatus>(static_cast<int>(s))) ? 1.0 : 0.0) : kNaN;
       }
+    } else if (metric_added_since(c) && !open_[f]->r.has(layout::kRunsPrefix + c)) {
+      std::fill(out, out + m, kNaN);
     } else {
       open_[f]->r.read_doubles(layout::kRunsPrefix + c, local, m, out);
       if (c == "run")

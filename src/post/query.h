@@ -136,7 +136,7 @@ std::string format_query(const QueryResult& r, bool json);
 std::string format_rate_table(const QueryResult& r, const std::string& title);
 
 /// For `ftcmc summary FILE` without a question: a rate table by each fault-mode key the file
-/// disperses (a word choice named faults.<surface|gyro>.mode), and by their combinations when there
+/// disperses (a word choice named faults.<surface, gyro or pitot>.mode), and by their combinations when there
 /// are two or more such keys and at most 12 combinations hold rows; "" if the file has no mode key
 /// or is a search's (whose rates are no probabilities).
 std::string format_mode_tables(const std::string& file);

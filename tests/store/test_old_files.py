@@ -3,6 +3,7 @@ did: `summary` prints the same statistics, every (run, variant) replays bit-iden
 the merge of its three shards holds exactly the rows and histories of the unsharded file, written in
 this build's layout: the metrics added since (recovered, time_outside) NaN, not measured. Run with
 Debian's python3 (h5py): FTCMC_CLI is the binary under test."""
+import json
 import os
 import shutil
 import subprocess
@@ -43,7 +44,15 @@ class OldFiles(unittest.TestCase):
         # heading says which it is); from the rates on, every line is the old build's.
         self.assertEqual(old[0], "complete: 8 runs x 2 variants")
         self.assertEqual(new[:2], ["mc campaign", "complete: 8 runs x 2 variants, 16 rows"])
-        self.assertEqual(new[2:], old[1:])
+        # Then this build adds the rates by fault mode (the file disperses faults.pitot.mode).
+        cut = next(i for i, line in enumerate(new) if line.startswith("By fault mode"))
+        self.assertEqual(new[cut - 1], "")
+        self.assertEqual(new[2:cut - 1], old[1:])
+        self.assertIn("by faults.pitot.mode: failure rate [95 % CI]", new[cut:])
+        # The metrics added since are columns of the old file too, NaN (not measured) in every row.
+        code, out = ftcmc("summary", self.path("smoke.h5"), "--where", "isnan(recovered) and isnan(time_outside)", "--json")
+        self.assertEqual(code, 0, out)
+        self.assertEqual(json.loads(out)["groups"][0]["summary"]["rows"], 16)
 
     def test_every_row_replays_bit_identical(self):
         with h5py.File(self.path("smoke.h5")) as f:
