@@ -1,4 +1,5 @@
 // The registry of control laws: the one place where a law's name meets its code.
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -57,13 +58,14 @@ Eigen::Vector3d ext_tuning_effectiveness() {
 // ndi_rbf_ndo_ext's gains on another airframe: scaled by (tuned / this)^2 per surface, which keeps
 // the adaptation bandwidth it was tuned for. Unscaled, Gamma_a 0.02 on aerosonde_mavsim (C_l_da 0.17
 // against 0.08) is 4.5 times as fast and loses roll at 5.4 s, before any fault (docs/controller.md).
-// A surface without effectiveness adapts nothing either way and keeps its gain.
+// A surface without effectiveness adapts nothing either way and keeps its gain; a nearly
+// ineffective one is held to the gains rbf_ext.gamma accepts (at most 1e6).
 Eigen::Vector3d ext_gamma_on(const model::AircraftParams& a, const Eigen::Vector3d& tuned_gamma) {
   const Eigen::Vector3d here = surface_effectiveness(a), tuned = ext_tuning_effectiveness();
   Eigen::Vector3d g = tuned_gamma;
   for (int j = 0; j < 3; ++j) {
     const double ratio = tuned[j] / here[j];
-    if (here[j] != 0 && std::isfinite(ratio)) g[j] *= ratio * ratio;
+    if (here[j] != 0 && std::isfinite(ratio)) g[j] = std::min(1e6, g[j] * (ratio * ratio));
   }
   return g;
 }

@@ -327,8 +327,9 @@ void RowExpr::bind_words(WordValue word_value, const void* ctx) {
 // The table of one file or of pooled replicates.
 
 struct RunsTable::File {
-  explicit File(const std::string& path) : r(path) {}
+  explicit File(const std::string& path) : r(path), predates(schema_predates_added_metrics(r.attribute_if("/", "schema_hash").value_or(""))) {}
   io::H5Reader r;
+  bool predates;  ///< the previous build's file: the metrics added since read as NaN
 };
 
 namespace {
@@ -375,9 +376,13 @@ RunsTable::RunsTable(const std::vector<std::string>& files) : files_(files) {
     for (const auto& f : open_) all = all && f->r.has(layout::kRunsPrefix + c);
     if (all) columns_.push_back(c);
   }
-  // A metric added since a file's build: a column of every table, NaN (not measured) in that file's rows.
-  for (const auto& m : metric_fields())
-    if (metric_added_since(m.name) && std::find(columns_.begin(), columns_.end(), m.name) == columns_.end()) columns_.push_back(m.name);
+  // A metric added since the previous build: a column of a previous build's file too, NaN (not
+  // measured) in its rows (the files pooled are all of one build: their schema hashes are equal).
+  for (const auto& m : metric_fields()) {
+    bool all = true;
+    for (const auto& f : open_) all = all && (f->predates || f->r.has(layout::kRunsPrefix + m.name));
+    if (all && metric_added_since(m.name) && std::find(columns_.begin(), columns_.end(), m.name) == columns_.end()) columns_.push_back(m.name);
+  }
   for (const char* p : kPseudo) columns_.push_back(p);
   columns_.push_back("variant_name");
   columns_.push_back("status_name");
@@ -434,6 +439,23 @@ SummaryRows RunsTable::rows_of() const {
 }
 
 void RunsTable::read(const std::string& column, std::size_t offset, std::size_t count, double* out) const {
+  constexpr std::size_t kCacheColumns = 6, kCacheRows = std::size_t{1} << 20;  // at most 48 MiB
+  if (rows_ > kCacheRows || offset + count > rows_) return read_uncached(column, offset, count, out);
+  auto hit = std::find_if(cache_.begin(), cache_.end(), [&](const auto& e) { return e.first == column; });
+  if (hit == cache_.end()) {
+    std::vector<double> all(rows_);
+    read_uncached(column, 0, rows_, all.data());
+    if (cache_.size() == kCacheColumns) cache_.erase(cache_.begin());  // the least recently read
+    cache_.emplace_back(column, std::move(all));
+    hit = cache_.end() - 1;
+  } else if (hit + 1 != cache_.end()) {
+    std::rotate(hit, hit + 1, cache_.end());  // most recently read last
+    hit = cache_.end() - 1;
+  }
+  std::copy(hit->second.begin() + static_cast<std::ptrdiff_t>(offset), hit->second.begin() + static_cast<std::ptrdiff_t>(offset + count), out);
+}
+
+void RunsTable::read_uncached(const std::string& column, std::size_t offset, std::size_t count, double* out) const {
   std::string c = column.substr(column.rfind(layout::kRunsPrefix, 0) == 0 ? layout::kRunsPrefix.size() : 0);
   if (c == "variant_name") c = "variant";
   if (c == "status_name") c = "status";
@@ -449,7 +471,7 @@ void RunsTable::read(const std::string& column, std::size_t offset, std::size_t 
         const double s = out[i];
         out[i] = s >= 0 && s < sim::kRunStatusCount && s == std::floor(s) ? (sim::is_failure(static_cast<sim::RunStatus>(static_cast<int>(s))) ? 1.0 : 0.0) : kNaN;
       }
-    } else if (metric_added_since(c) && !open_[f]->r.has(layout::kRunsPrefix + c)) {
+    } else if (open_[f]->predates && metric_added_since(c)) {
       std::fill(out, out + m, kNaN);
     } else {
       open_[f]->r.read_doubles(layout::kRunsPrefix + c, local, m, out);
@@ -764,8 +786,8 @@ std::string format_rate_table(const QueryResult& r, const std::string& title) {
   std::string o = title + "\n";
   int cw = 22;  // "100.0 % [ 54.1, 100.0]"
   for (const auto& v : variants) cw = std::max(cw, static_cast<int>(v.variant.size()));
-  std::snprintf(b, sizeof b, "  %-*s %6s", static_cast<int>(w), "group", "runs");
-  std::string line = b;
+  const auto padded = [&](const std::string& s) { return s + std::string(w - s.size(), ' '); };  // labels may be long
+  std::string line = "  " + padded("group") + "   runs";
   for (const auto& v : variants) {
     std::snprintf(b, sizeof b, "  %-*s", cw, v.variant.c_str());
     line += b;
@@ -773,8 +795,8 @@ std::string format_rate_table(const QueryResult& r, const std::string& title) {
   while (!line.empty() && line.back() == ' ') line.pop_back();
   o += line + "\n";
   for (const auto& g : r.groups) {
-    std::snprintf(b, sizeof b, "  %-*s %6ld", static_cast<int>(w), g.label.c_str(), g.summary.runs);
-    line = b;
+    std::snprintf(b, sizeof b, " %6ld", g.summary.runs);
+    line = "  " + padded(g.label) + b;
     for (const auto& v : g.summary.variants) {
       char rate[64];
       if (v.runs - v.invalid <= 0) std::snprintf(rate, sizeof rate, "no run flown");
@@ -790,10 +812,9 @@ std::string format_rate_table(const QueryResult& r, const std::string& title) {
     for (const auto& pc : g.summary.pairs)
       if (pc.mcnemar_p_holm < 0.05) {
         const bool a_worse = pc.a_fail_b_ok > pc.b_fail_a_ok;
-        std::snprintf(b, sizeof b, "    %s: %s fails %ld runs %s flies, %ld the other way (Holm p %.2g)\n", g.label.c_str(),
-                      (a_worse ? pc.a : pc.b).c_str(), a_worse ? pc.a_fail_b_ok : pc.b_fail_a_ok, (a_worse ? pc.b : pc.a).c_str(),
-                      a_worse ? pc.b_fail_a_ok : pc.a_fail_b_ok, pc.mcnemar_p_holm);
-        pairs += b;
+        std::snprintf(b, sizeof b, " fails %ld runs %s flies, %ld the other way (Holm p %.2g)\n", a_worse ? pc.a_fail_b_ok : pc.b_fail_a_ok,
+                      (a_worse ? pc.b : pc.a).c_str(), a_worse ? pc.b_fail_a_ok : pc.a_fail_b_ok, pc.mcnemar_p_holm);
+        pairs += "    " + g.label + ": " + (a_worse ? pc.a : pc.b) + b;
       }
   if (variants.size() > 1)
     o += pairs.empty() ? "  no pair of laws differs in any group (McNemar, Holm p < 0.05 within the group)\n"
@@ -818,18 +839,26 @@ std::string format_mode_tables(const std::string& file) {
     o += "\n" + format_rate_table(query_summary(q), "by " + k + ": failure rate [95 % CI]");
   }
   if (keys.size() >= 2) {
-    SummaryQuery q;
-    q.files = {file};
-    q.by = keys;
-    std::string why;
-    try {
-      const QueryResult r = query_summary(q);
-      if (r.groups.size() <= 12) o += "\n" + format_rate_table(r, "by combination of the modes: failure rate [95 % CI]");
-      else why = std::to_string(r.groups.size()) + " combinations hold rows";
-    } catch (const InputError&) {
-      why = "over " + std::to_string(kMaxCombinations) + " combinations hold rows";
+    // Counted first: only a table of a few combinations is summarised.
+    std::vector<std::size_t> all(t.rows());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    std::vector<Grouping> gs;
+    for (const auto& k : keys) gs.push_back(group_rows(t, all, k));
+    std::set<std::vector<long>> combos;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      std::vector<long> key;
+      for (const auto& g : gs) key.push_back(g.group[i]);
+      combos.insert(std::move(key));
     }
-    if (!why.empty()) o += "\nby combination of the modes: not shown, " + why + " (more than 12): ask for two with --by A --by B\n";
+    if (combos.size() <= 12) {
+      SummaryQuery q;
+      q.files = {file};
+      q.by = keys;
+      o += "\n" + format_rate_table(query_summary(q), "by combination of the modes: failure rate [95 % CI]");
+    } else {
+      o += "\nby combination of the modes: not shown, " + std::to_string(combos.size()) +
+           " combinations hold rows (more than 12): ask for two with --by A --by B\n";
+    }
   }
   return o;
 }

@@ -91,6 +91,10 @@ class RunsTable : public RowColumns {
   std::vector<long> run_shift_;
   std::size_t rows_ = 0;
   long run_end_ = 0;
+  // The last columns read, whole: a summary per group reads run, variant, status and a metric
+  // block by block, and each read of a deflated /runs chunk decompresses it again.
+  void read_uncached(const std::string& column, std::size_t offset, std::size_t count, double* out) const;
+  mutable std::vector<std::pair<std::string, std::vector<double>>> cache_;
 };
 
 /// The rows of a table that a list of row numbers (ascending) selects.

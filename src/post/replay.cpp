@@ -30,6 +30,7 @@ bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)
 
 ReplayResult replay_run(const std::string& file, long k, const std::optional<std::string>& variant) {
   const io::H5Reader f(file);
+  const bool predates = schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or(""));
   StoredCampaign stored(f);
   const CampaignSummary summary = read_summary(file);  // every index, length and enum checked before a row is looked up
   const CampaignSpec& c = stored.spec();
@@ -95,7 +96,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   for (int i = 0; i < kMetricCount; ++i) {
     const auto& fld = metric_fields()[static_cast<std::size_t>(i)];
     if (std::string(fld.name) == "wall_time") continue;  // measured, not simulated
-    if (metric_added_since(fld.name) && !f.has(layout::kRunsPrefix + fld.name)) continue;  // a file from before it
+    if (predates && metric_added_since(fld.name)) continue;  // the previous build's file did not measure it
     const double a = value(layout::kRunsPrefix + fld.name), b = res.record.metrics[static_cast<std::size_t>(i)];
     if (!same(a, b)) res.differences.push_back(std::string(fld.name) + ": file " + num(a) + ", replay " + num(b));
   }

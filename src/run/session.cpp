@@ -33,6 +33,10 @@ void on_stop_signal(int) {
 // partial file whose journal is gone can be resumed. A kill during the rewrite leaves no journal.
 void journal_from_output(const std::string& out, const std::string& jpath, const CampaignSpec& c, const JournalHeader& h) {
   H5CampaignStream src(out, c);
+  // Its rows would go on with runs that measure what they did not: one file, two builds' metrics.
+  if (src.predates_added_metrics())
+    throw InputError(out, 0, "", "was started by the previous ftcmc build, which did not measure recovered and time_outside: resume it with "
+                                 "that build, or start the campaign again");
   const std::string tmp = io::temporary_path(jpath);
   const io::CleanupOnSignal cleanup(tmp);
   {

@@ -319,7 +319,7 @@ void ClosedLoop::finish() {
   res.status = m.monitor.status();
   res.t_fail_s = m.monitor.t_fail();
   res.reason = m.monitor.reason();
-  res.metrics = m.monitor.finish(m.reached_end);
+  res.metrics = m.monitor.finish(m.reached_end, !(m.opt.stop_on_failure && m.s.failure.stop));
   res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - m.wall0).count();
 }
 

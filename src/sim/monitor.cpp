@@ -129,13 +129,13 @@ bool Monitor::observe(const StepSample& s) {
   return false;
 }
 
-RunMetricsOnline Monitor::finish(bool reached_end) const {
+RunMetricsOnline Monitor::finish(bool reached_end, bool flew_on) const {
   RunMetricsOnline r;
-  if (reached_end) {
+  const bool by_criterion = status_ == RunStatus::LossOfControl || status_ == RunStatus::Stall || status_ == RunStatus::Envelope;
+  // A run that stopped at its failure (even at its last step) says nothing of what came after.
+  if (reached_end && (flew_on || !by_criterion)) {
     r.time_outside_s = static_cast<double>(outside_n_) * dt_;
-    const bool by_criterion = status_ == RunStatus::LossOfControl || status_ == RunStatus::Stall || status_ == RunStatus::Envelope;
-    if (by_criterion && last_t_ > t_fail_) r.recovered = last_t_ - last_outside_t_ >= c_.recovery_hold_s ? 1.0 : 0.0;
-    if (by_criterion && !(last_t_ > t_fail_)) r.time_outside_s = std::numeric_limits<double>::quiet_NaN();  // stopped at it
+    if (by_criterion) r.recovered = last_t_ - last_outside_t_ >= c_.recovery_hold_s ? 1.0 : 0.0;
   }
   const double n = static_cast<double>(std::max(n_, 1L));
   for (int i = 0; i < 3; ++i) {

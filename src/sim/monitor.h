@@ -75,7 +75,9 @@ struct RunMetricsOnline {
   /// recovery_hold_s were inside every criterion, else 0. NaN if the run did not fail by a
   /// criterion, stopped at it or ended early.
   double recovered = std::numeric_limits<double>::quiet_NaN();
-  double time_outside_s = std::numeric_limits<double>::quiet_NaN();  ///< with a criterion tripped; 0 if none did, NaN if not flown to the end
+  /// The control steps with a criterion tripped times the period; 0 if none did; NaN if the run
+  /// stopped at its failure or ended early.
+  double time_outside_s = std::numeric_limits<double>::quiet_NaN();
   double wall_time_s = 0;
 };
 
@@ -90,8 +92,9 @@ class Monitor {
     t_fail_ = t;
     std::snprintf(reason_, sizeof reason_, "%s", reason);
   }
-  /// `reached_end`: the run was flown to its duration (not stopped at a failure or ended early).
-  RunMetricsOnline finish(bool reached_end = true) const;
+  /// `reached_end`: the run was flown to its duration (not stopped at a failure or ended early);
+  /// `flew_on`: a criterion tripping did not end it (FailureCriteria::stop false).
+  RunMetricsOnline finish(bool reached_end = true, bool flew_on = true) const;
   RunStatus status() const { return status_; }
   double t_fail() const { return t_fail_; }
   std::string reason() const { return reason_; }

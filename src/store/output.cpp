@@ -174,7 +174,9 @@ struct H5CampaignStream::Impl {
   std::size_t history_rows = 0, next_history = 0;
   std::vector<double> h_run, h_var, h_len;
   std::size_t h_block_start = 0;
-  Impl(const std::string& file, const CampaignSpec& spec) : f(file), c(spec) {}
+  bool predates = false;  ///< the previous build's file: the metrics added since are NaN, not read
+  Impl(const std::string& file, const CampaignSpec& spec)
+      : f(file), c(spec), predates(schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or(""))) {}
   [[noreturn]] void bad(const std::string& what) const { throw InputError(f.path(), 0, "", what); }
   // index_run/_variant/length of history row i, read a block at a time.
   void history_index(std::size_t i, double& run, double& var, double& len) {
@@ -208,7 +210,7 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
     m.rows = m.f.length(layout::kRun);
     if (m.rows > static_cast<std::size_t>(m.range.end - m.range.begin) * c.variants.size()) m.bad("/runs holds more rows than its run range");
     for (const auto& fld : metric_fields())
-      if (!(metric_added_since(fld.name) && !m.f.has(layout::kRunsPrefix + fld.name)) && m.f.length(layout::kRunsPrefix + fld.name) != m.rows) m.bad(layout::kRunsPrefix + fld.name + " is missing or of another length");
+      if (!(m.predates && metric_added_since(fld.name)) && m.f.length(layout::kRunsPrefix + fld.name) != m.rows) m.bad(layout::kRunsPrefix + fld.name + " is missing or of another length");
     for (const auto& d : c.dispersions)
       if (m.f.length(layout::kRunsPrefix + d.key) != m.rows) m.bad(layout::kRunsPrefix + d.key + " is missing or of another length");
     for (const auto& x : c.extra_columns)
@@ -242,6 +244,8 @@ H5CampaignStream::H5CampaignStream(const std::string& file, const CampaignSpec& 
   }
 }
 
+bool H5CampaignStream::predates_added_metrics() const { return impl_->predates; }
+
 H5CampaignStream::~H5CampaignStream() { delete impl_; }
 std::size_t H5CampaignStream::size() const { return impl_->rows; }
 std::size_t H5CampaignStream::with_history() const { return impl_->history_rows; }
@@ -267,7 +271,7 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
     const std::string name = metric_fields()[static_cast<std::size_t>(j)].name;
     auto& col = mv[static_cast<std::size_t>(j)];
     // A file of the build before this metric: not measured there.
-    if (metric_added_since(name) && !m.f.has(layout::kRunsPrefix + name)) std::fill(col.begin(), col.end(), std::numeric_limits<double>::quiet_NaN());
+    if (m.predates && metric_added_since(name)) std::fill(col.begin(), col.end(), std::numeric_limits<double>::quiet_NaN());
     else m.f.read_doubles(layout::kRunsPrefix + name, first, count, col.data());
   }
   const auto channels = sim::closed_loop_channels();

@@ -82,6 +82,8 @@ class H5CampaignStream : public RecordStream {
   std::size_t size() const override;
   std::size_t with_history() const override;
   bool next(std::size_t n, std::vector<RunRecord>& out) override;
+  /// The previous build's file (record.h): its rows lack the metrics added since.
+  bool predates_added_metrics() const;
 
  private:
   struct Impl;

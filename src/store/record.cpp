@@ -34,5 +34,6 @@ std::uint64_t previous_record_schema_hash() { return schema_hash(false); }
 bool metric_added_since(const std::string& name) { return name == "recovered" || name == "time_outside"; }
 
 bool schema_hash_readable(const std::string& h) { return h == hex(record_schema_hash()) || h == hex(previous_record_schema_hash()); }
+bool schema_predates_added_metrics(const std::string& h) { return h == hex(previous_record_schema_hash()); }
 
 }  // namespace ftcmc::campaign

@@ -15,14 +15,16 @@ using sim::metric_fields;
 /// A hash of the record layout: the metric names and units, the status names and the history
 /// channels. A journal or file written by a build with another layout carries another hash.
 std::uint64_t record_schema_hash();
-/// The layout of the build before the metrics added since (metric_added_since): its files merge
-/// with this build's, those metrics reading NaN (not measured) in their rows. Its journals do not
-/// resume (a record's width differs).
+/// The layout of the previous build: without the metrics metric_added_since names. Its files are
+/// read (summary, runs, replay) and its shards merged by this build, those metrics NaN (not
+/// measured) in their rows; its journals and partial files do not resume here.
 std::uint64_t previous_record_schema_hash();
-/// "recovered" and "time_outside": flying on past a failure came after the files above.
+/// "recovered" and "time_outside", which the previous build did not measure.
 bool metric_added_since(const std::string& name);
 /// A file's schema_hash attribute that this build reads: its own or the previous one.
 bool schema_hash_readable(const std::string& hex);
+/// The attribute is the previous build's: the metrics added since read as NaN, and only there.
+bool schema_predates_added_metrics(const std::string& hex);
 
 struct RunRecord {
   std::uint32_t run = 0;

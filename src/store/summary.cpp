@@ -213,7 +213,8 @@ namespace {
 // The /runs columns of a file read back.
 class FileRows : public RowColumns {
  public:
-  explicit FileRows(const H5Reader& f) : f_(f), n_(f.length(layout::kRun)) {}
+  explicit FileRows(const H5Reader& f)
+      : f_(f), n_(f.length(layout::kRun)), predates_(schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or(""))) {}
   std::size_t rows() const override { return n_; }
   std::size_t length(const std::string& c) const override { return not_measured(c) ? n_ : f_.length(c); }
   void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override {
@@ -225,10 +226,11 @@ class FileRows : public RowColumns {
   // A metric added since the build that wrote the file: NaN in each row, as a merge of its shards writes it.
   bool not_measured(const std::string& c) const {
     const std::string prefix = layout::kRunsPrefix;
-    return c.compare(0, prefix.size(), prefix) == 0 && metric_added_since(c.substr(prefix.size())) && !f_.has(c);
+    return predates_ && c.compare(0, prefix.size(), prefix) == 0 && metric_added_since(c.substr(prefix.size()));
   }
   const H5Reader& f_;
   std::size_t n_;
+  bool predates_;
 };
 
 }  // namespace

@@ -181,8 +181,14 @@ class FaultModes(unittest.TestCase):
                 want = 100 * int((sel & (v == k) & (st != 0) & (st != 7)).sum()) / n
                 got = float(cell.split("%")[0].split()[-1])
                 self.assertLessEqual(abs(got - want), 0.05 + 1e-9, line)  # printed to 0.1 %
-        # Two mode keys with at most 12 combinations: the combination table too (or the reason why not).
-        self.assertTrue("by combination of the modes" in text, text[-500:])
+        # With two or more mode keys, the combinations: a table where at most 12 hold rows, else their count.
+        with h5py.File(self.out, "r") as f:
+            cols = [f[f"runs/faults.{k}.mode"][()] for k in ("elevator", "aileron", "rudder", "gyro_p")]
+        combos = len(set(zip(*(c.tolist() for c in cols))))
+        if combos <= 12:
+            self.assertIn("by combination of the modes: failure rate [95 % CI]", text)
+        else:
+            self.assertIn(f"by combination of the modes: not shown, {combos} combinations hold rows", text)
 
     def test_a_family_the_scenario_writes_counts_even_where_it_sets_a_mode(self):
         scenario = os.path.join(self.base, "loe_only.ini")

@@ -108,7 +108,8 @@ class Search(unittest.TestCase):
                 word = r["best_inputs"][f"faults.{surface}.mode"]
                 self.assertEqual(word, enum[str(int(col[r["best_run"]]))])
                 if word != "loe":
-                    self.assertIsNone(r["best_inputs"].get(f"faults.{surface}.loe", None), surface)
+                    self.assertIn(f"faults.{surface}.loe", r["best_inputs"])
+                    self.assertIsNone(r["best_inputs"][f"faults.{surface}.loe"], surface)
         self.replays(out, r["best_run"], "indi_ndo")
 
     def test_falsify_method_comparison_runs_for_every_method(self):

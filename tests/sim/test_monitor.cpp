@@ -151,14 +151,14 @@ TEST(Monitor, TheReasonNamesTheCriterionTheAxisAndTheTime) {
 TEST(Monitor, FlyingOnRecordsTheFirstFailureTheTimeOutsideAndTheRecovery) {
   FailureCriteria c;
   c.recovery_hold_s = 5;
-  auto fly = [&](double out_from, double out_to, double bank_deg, double end, bool reached_end) {
+  auto fly = [&](double out_from, double out_to, double bank_deg, double end, bool reached_end, bool flew_on = true) {
     Monitor m(c, 0.0, kTrim);
     for (int k = 0; k * 0.01 <= end + 1e-9; ++k) {
       StepSample s = at_trim(k * 0.01);
       if (s.t >= out_from - 1e-9 && s.t < out_to - 1e-9) s.Phi[0] = bank_deg * kRadPerDeg;  // past the 15 deg attitude error
       m.observe(s);
     }
-    return std::make_pair(m.finish(reached_end), m);
+    return std::make_pair(m.finish(reached_end, flew_on), m);
   };
   // Out of the attitude criterion over [2, 3) s (100 steps), then inside to 10 s: recovered.
   auto [r, m] = fly(2, 3, 20, 10, true);
@@ -186,10 +186,14 @@ TEST(Monitor, FlyingOnRecordsTheFirstFailureTheTimeOutsideAndTheRecovery) {
   const auto ok = fly(20, 21, 20, 10, true).first;
   EXPECT_TRUE(std::isnan(ok.recovered));
   EXPECT_EQ(ok.time_outside_s, 0.0);
-  // Stopped at the failure (its last step the failing one), or ended early: both NaN.
-  const auto stopped = fly(2, 3, 20, 2, true).first;
+  // Stopped at the failure (even one at its last step), or ended early: both NaN.
+  const auto stopped = fly(2, 3, 20, 2, true, /*flew_on=*/false).first;
   EXPECT_TRUE(std::isnan(stopped.recovered));
   EXPECT_TRUE(std::isnan(stopped.time_outside_s));
+  // Flown on, the first failure at the last step: not recovered, one step outside.
+  const auto last = fly(10, 11, 20, 10, true).first;
+  EXPECT_EQ(last.recovered, 0.0);
+  EXPECT_NEAR(last.time_outside_s, 0.01, 1e-12);
   const auto early = fly(2, 3, 20, 10, false).first;
   EXPECT_TRUE(std::isnan(early.recovered));
   EXPECT_TRUE(std::isnan(early.time_outside_s));

@@ -78,11 +78,10 @@ TEST(PaperScenario, ExtendedLawMeetsTheLateralEstimateGoal) {
 }
 
 // Every shipped law flies both Aerosonde parameter sets through the paper scenario, fault-free (no
-// fault, no icing) and with the paper's faults and icing: no criterion trips in 60 s, and each
-// law keeps the tracking targets. ndi_rbf_ndo_ext with its gains unscaled lost roll on
-// aerosonde_mavsim at 5.4 s, before the first fault. The tracking targets hold for every law
-// fault-free, and with the faults for the laws that answer both kinds (actuator and gyro): an
-// ablation flies the faults but misses them (ndi's worst max error 7.2 deg, measured).
+// fault, no icing) and with the paper's faults: no criterion trips in 60 s. The tracking targets
+// hold fault-free for all, with the faults for the laws that answer both kinds (an ablation misses
+// them: ndi's worst max error 7.2 deg, measured). Unscaled, ndi_rbf_ndo_ext lost roll on
+// aerosonde_mavsim at 5.4 s.
 TEST(Airframes, EveryShippedLawFliesBothParameterSets) {
   const char* laws[] = {"ndi", "ndi_rbf", "ndi_ndo", "ndi_rbf_ndo", "ndi_rbf_ndo_ext", "indi", "indi_ndo"};
   for (const char* law : laws) ASSERT_NE(control::controller_registry().find(law), nullptr) << law;

@@ -53,6 +53,10 @@ class OldFiles(unittest.TestCase):
         code, out = ftcmc("summary", self.path("smoke.h5"), "--where", "isnan(recovered) and isnan(time_outside)", "--json")
         self.assertEqual(code, 0, out)
         self.assertEqual(json.loads(out)["groups"][0]["summary"]["rows"], 16)
+        # ... and not measured: a sensitivity of one is refused, naming it.
+        code, out = ftcmc("sensitivity", self.path("smoke.h5"), "--metric", "recovered")
+        self.assertEqual(code, 2, out)
+        self.assertIn("'recovered' was not measured by the ftcmc build that wrote the file", out)
 
     def test_every_row_replays_bit_identical(self):
         with h5py.File(self.path("smoke.h5")) as f:

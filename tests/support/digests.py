@@ -5,7 +5,8 @@ import hashlib
 import numpy as np
 
 # Metrics added since the digests were recorded (flying on past a failure: failure.stop = false).
-# They are new datasets of every file, not changed ones; tests/sim/test_fly_on.py checks them.
+# They are new datasets of every file, not changed ones; tests/sim/test_monitor.cpp and
+# test_closed_loop.cpp check them.
 ADDED_SINCE = {"recovered", "time_outside"}
 
 
