@@ -5,6 +5,7 @@
 #include <sys/mount.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 
 #include "io/hdf5_file.h"
@@ -315,6 +316,15 @@ TEST(Reliability, AFullDiskIsAnErrorWithEveryCompletedRunKept) {
   Folder dir("diskfull");
   SmallDisk disk(dir / "small", "300k");
   if (!disk.ok()) GTEST_SKIP() << "mounting a tmpfs needs root (CI runs as root): the disk-full family is not tested here";
+  // Under LeakSanitizer, for the commands this test runs only: HDF5 1.10.8 (Debian 12) leaks its
+  // metadata accumulator when the flush of a closing file fails, as here by design
+  // (https://github.com/HDFGroup/hdf5/issues/4585, fixed in 1.14.5). Its frames have no frame
+  // pointers, so the library is named, not the function.
+  {
+    std::ofstream supp(dir / "lsan.supp");
+    supp << "leak:libhdf5\n";
+  }
+  ::setenv("LSAN_OPTIONS", ("suppressions=" + (dir / "lsan.supp")).c_str(), 1);
   const std::string small = dir / "small";
   // simulate: no crash, no temporary file left.
   auto r = run({"simulate", "paper", "--out", "P.h5"}, small);
