@@ -15,7 +15,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from ftcmc_files import ftcmc  # noqa: E402
+from ftcmc_files import fly_shards, ftcmc  # noqa: E402
 
 DATA = os.environ["FTCMC_DATA_DIR"]
 SURFACE_FAMILIES = {
@@ -116,12 +116,7 @@ class FaultModes(unittest.TestCase):
             self.assertIn("bit-identical", text)
 
     def test_shards_merge_into_the_unsharded_file(self):
-        shards = []
-        for i in range(2):
-            p = os.path.join(self.base, f"s{i}.h5")
-            code, text = ftcmc("campaign", "fault_modes", "--shard", f"{i}/2", "--out", p, *ARGS)
-            self.assertEqual(code, 0, text)
-            shards.append(p)
+        shards = fly_shards("fault_modes", self.base, 2, *ARGS)
         merged = os.path.join(self.base, "merged.h5")
         code, text = ftcmc("merge", "--out", merged, *shards)
         self.assertEqual(code, 0, text)

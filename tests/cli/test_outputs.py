@@ -20,7 +20,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from ftcmc_files import CLI, ftcmc  # noqa: E402
+from ftcmc_files import CLI, fly_shards, ftcmc  # noqa: E402
 
 DATA = os.environ["FTCMC_DATA_DIR"]
 
@@ -58,12 +58,7 @@ class Outputs(unittest.TestCase):
         cls.smoke = os.path.join(cls.base, "smoke.h5")
         code, text = ftcmc("campaign", "smoke", "--out", cls.smoke, "--quiet")
         assert code == 0, text
-        cls.shards = []
-        for i in range(2):
-            p = os.path.join(cls.base, f"s{i}.h5")
-            code, text = ftcmc("campaign", "smoke", "--shard", f"{i}/2", "--out", p, "--quiet")
-            assert code == 0, text
-            cls.shards.append(p)
+        cls.shards = fly_shards("smoke", cls.base, 2, "--quiet")
 
     @classmethod
     def tearDownClass(cls):

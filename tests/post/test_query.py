@@ -16,7 +16,7 @@ import pandas as pd
 from scipy import stats
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from ftcmc_files import ftcmc  # noqa: E402
+from ftcmc_files import fly_shards, ftcmc  # noqa: E402
 
 DATA = os.environ["FTCMC_DATA_DIR"]
 VARIANTS = ["ndi", "ndi_rbf_ndo", "indi"]
@@ -301,12 +301,7 @@ class Validity(unittest.TestCase):
         self.assertEqual([g["summary"]["runs"] for g in got["groups"]], [30 - beyond_runs, beyond_runs])
 
     def test_shards_mark_their_rows_as_the_whole_file_and_merge_into_it(self):
-        shards = []
-        for i in range(2):
-            p = os.path.join(self.base, f"s{i}.h5")
-            code, text = ftcmc("campaign", self.ini, "--shard", f"{i}/2", "--out", p, "--quiet")
-            self.assertEqual(code, 0, text)
-            shards.append(p)
+        shards = fly_shards(self.ini, self.base, 2, "--quiet")
         merged = os.path.join(self.base, "m.h5")
         code, text = ftcmc("merge", "--out", merged, *shards)
         self.assertEqual(code, 0, text)

@@ -22,6 +22,19 @@ def ftcmc(*args, env=None, cwd=None):
     return p.returncode, p.stdout + p.stderr
 
 
+def fly_shards(campaign, folder, n, *args):
+    """Flies a campaign as n shards, folder/s0.h5 ... s{n-1}.h5; returns their paths. A shard that
+    fails raises AssertionError with ftcmc's exit code and text."""
+    paths = []
+    for i in range(n):
+        p = os.path.join(folder, f"s{i}.h5")
+        code, text = ftcmc("campaign", campaign, "--shard", f"{i}/{n}", "--out", p, *args)
+        if code != 0:
+            raise AssertionError(f"shard {i}/{n} of {campaign}: exit {code}: {text}")
+        paths.append(p)
+    return paths
+
+
 def same_file(test, a, b, tmp):
     """h5diff of a and b with the provenance attributes removed from copies and the wall time left out."""
     copies = []
