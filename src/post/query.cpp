@@ -327,7 +327,7 @@ void RowExpr::bind_words(WordValue word_value, const void* ctx) {
 // The table of one file or of pooled replicates.
 
 struct RunsTable::File {
-  explicit File(const std::string& path) : r(path), predates(schema_predates_added_metrics(r.attribute_if("/", "schema_hash").value_or(""))) {}
+  explicit File(const std::string& path) : r(path), predates(file_predates_added_metrics(r)) {}
   io::H5Reader r;
   bool predates;  ///< the previous build's file: the metrics added since read as NaN
 };
@@ -682,10 +682,8 @@ Grouping group_rows(const RunsTable& t, const std::vector<std::size_t>& rows, co
   return gr;
 }
 
-}  // namespace
-
-QueryResult query_summary(const SummaryQuery& q) {
-  RunsTable t(q.files);
+// The query on a table already open (q.files name it in the labels).
+QueryResult query_on(const RunsTable& t, const SummaryQuery& q) {
   for (double l : q.levels)
     if (!(l > 0 && l < 1)) throw InputError("", 0, "--quantiles", "a level " + num_text(l * 100) + " % is not inside (0, 100) %");
   QueryResult r;
@@ -751,6 +749,13 @@ QueryResult query_summary(const SummaryQuery& q) {
     summarize_rows(std::move(sel), label, kNaN, kNaN);
   }
   return r;
+}
+
+}  // namespace
+
+QueryResult query_summary(const SummaryQuery& q) {
+  const RunsTable t(q.files);
+  return query_on(t, q);
 }
 
 std::string format_query(const QueryResult& r, bool json) {
@@ -836,7 +841,7 @@ std::string format_mode_tables(const std::string& file) {
     SummaryQuery q;
     q.files = {file};
     q.by = {k};
-    o += "\n" + format_rate_table(query_summary(q), "by " + k + ": failure rate [95 % CI]");
+    o += "\n" + format_rate_table(query_on(t, q), "by " + k + ": failure rate [95 % CI]");
   }
   if (keys.size() >= 2) {
     // Counted first: only a table of a few combinations is summarised.
@@ -854,7 +859,7 @@ std::string format_mode_tables(const std::string& file) {
       SummaryQuery q;
       q.files = {file};
       q.by = keys;
-      o += "\n" + format_rate_table(query_summary(q), "by combination of the modes: failure rate [95 % CI]");
+      o += "\n" + format_rate_table(query_on(t, q), "by combination of the modes: failure rate [95 % CI]");
     } else {
       o += "\nby combination of the modes: not shown, " + std::to_string(combos.size()) +
            " combinations hold rows (more than 12): ask for two with --by A --by B\n";

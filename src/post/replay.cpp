@@ -30,7 +30,7 @@ bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)
 
 ReplayResult replay_run(const std::string& file, long k, const std::optional<std::string>& variant) {
   const io::H5Reader f(file);
-  const bool predates = schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or(""));
+  const bool predates = file_predates_added_metrics(f);
   StoredCampaign stored(f);
   const CampaignSummary summary = read_summary(file);  // every index, length and enum checked before a row is looked up
   const CampaignSpec& c = stored.spec();

@@ -70,7 +70,7 @@ SensitivityResult compute_sensitivity(const std::string& file, const Sensitivity
   const std::vector<std::string> keys = split_list(f.attribute("/", "dispersed_keys"));
   if (keys.empty() || keys.front().empty()) throw InputError(file, 0, "", "the campaign disperses no key");
   const auto variant = f.ints(layout::kVariant), status = f.ints(layout::kStatus), run = f.ints(layout::kRun);
-  if (!failure && metric_added_since(o.metric) && schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or("")))
+  if (!failure && metric_added_since(o.metric) && file_predates_added_metrics(f))
     throw InputError(file, 0, o.metric_option, "'" + o.metric + "' was not measured by the ftcmc build that wrote the file");
   const std::vector<double> y_metric = failure ? std::vector<double>() : f.doubles(layout::kRunsPrefix + o.metric);
   std::vector<std::vector<double>> x(keys.size());

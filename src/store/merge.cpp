@@ -191,9 +191,7 @@ MergeReport merge_shards(const MergeOptions& o) {
     if (s.attrs.count("created") && s.attrs.at("created") < created) created = s.attrs.at("created");
   attrs["created"] = created;  // the earliest shard's start
   // The rows are written in this build's layout (a previous build's shards: its later metrics NaN).
-  char schema[20];
-  std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
-  attrs["schema_hash"] = schema;
+  attrs["schema_hash"] = record_schema_hex();
   attrs["command"] = o.command;
   attrs["run_begin"] = "0";
   attrs["run_end"] = std::to_string(runs);

@@ -176,7 +176,7 @@ struct H5CampaignStream::Impl {
   std::size_t h_block_start = 0;
   bool predates = false;  ///< the previous build's file: the metrics added since are NaN, not read
   Impl(const std::string& file, const CampaignSpec& spec)
-      : f(file), c(spec), predates(schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or(""))) {}
+      : f(file), c(spec), predates(file_predates_added_metrics(f)) {}
   [[noreturn]] void bad(const std::string& what) const { throw InputError(f.path(), 0, "", what); }
   // index_run/_variant/length of history row i, read a block at a time.
   void history_index(std::size_t i, double& run, double& var, double& len) {
@@ -316,8 +316,7 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
 
 std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, const CampaignProvenance& p) {
   const std::string hash = hash_text(p.hash);
-  char schema[20];
-  std::snprintf(schema, sizeof schema, "%016llx", static_cast<unsigned long long>(record_schema_hash()));
+  const std::string schema = record_schema_hex();
   std::string vnames, dkeys;
   for (const auto& v : c.variants) vnames += (vnames.empty() ? "" : ",") + v;
   for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;

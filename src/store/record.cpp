@@ -1,8 +1,7 @@
 #include "store/record.h"
 
-#include <cstdio>
-#include <cstring>
-
+#include "io/hdf5_file.h"
+#include "store/file_facts.h"
 #include "util/hash.h"
 
 namespace ftcmc::campaign {
@@ -21,11 +20,6 @@ std::uint64_t schema_hash(bool with_added) {
   return fnv1a64(s.data(), s.size());
 }
 
-std::string hex(std::uint64_t h) {
-  char b[20];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
 }  // namespace
 
 std::uint64_t record_schema_hash() { return schema_hash(true); }
@@ -33,7 +27,12 @@ std::uint64_t previous_record_schema_hash() { return schema_hash(false); }
 
 bool metric_added_since(const std::string& name) { return name == "recovered" || name == "time_outside"; }
 
-bool schema_hash_readable(const std::string& h) { return h == hex(record_schema_hash()) || h == hex(previous_record_schema_hash()); }
-bool schema_predates_added_metrics(const std::string& h) { return h == hex(previous_record_schema_hash()); }
+std::string record_schema_hex() { return hash_text(record_schema_hash()); }
+
+bool schema_hash_readable(const std::string& h) { return h == hash_text(record_schema_hash()) || h == hash_text(previous_record_schema_hash()); }
+
+bool file_predates_added_metrics(const io::H5Reader& f) {
+  return f.attribute_if("/", "schema_hash").value_or("") == hash_text(previous_record_schema_hash());
+}
 
 }  // namespace ftcmc::campaign

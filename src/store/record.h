@@ -8,6 +8,10 @@
 #include "sim/closed_loop.h"
 #include "sim/metric_schema.h"
 
+namespace ftcmc::io {
+class H5Reader;
+}
+
 namespace ftcmc::campaign {
 
 using sim::kMetricCount;
@@ -21,10 +25,12 @@ std::uint64_t record_schema_hash();
 std::uint64_t previous_record_schema_hash();
 /// "recovered" and "time_outside", which the previous build did not measure.
 bool metric_added_since(const std::string& name);
+/// This build's record_schema_hash as a file's schema_hash attribute holds it (16 hex digits).
+std::string record_schema_hex();
 /// A file's schema_hash attribute that this build reads: its own or the previous one.
 bool schema_hash_readable(const std::string& hex);
-/// The attribute is the previous build's: the metrics added since read as NaN, and only there.
-bool schema_predates_added_metrics(const std::string& hex);
+/// The file's schema_hash is the previous build's: the metrics added since read as NaN, and only there.
+bool file_predates_added_metrics(const io::H5Reader& f);
 
 struct RunRecord {
   std::uint32_t run = 0;

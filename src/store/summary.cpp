@@ -214,7 +214,7 @@ namespace {
 class FileRows : public RowColumns {
  public:
   explicit FileRows(const H5Reader& f)
-      : f_(f), n_(f.length(layout::kRun)), predates_(schema_predates_added_metrics(f.attribute_if("/", "schema_hash").value_or(""))) {}
+      : f_(f), n_(f.length(layout::kRun)), predates_(file_predates_added_metrics(f)) {}
   std::size_t rows() const override { return n_; }
   std::size_t length(const std::string& c) const override { return not_measured(c) ? n_ : f_.length(c); }
   void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override {
