@@ -42,14 +42,19 @@ function(ftcmc_layer name)
 endfunction()
 
 find_package(ZLIB REQUIRED)
-ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp io/chunk_codec.cpp PRIVATE_DEPS hdf5::hdf5 Boost::program_options ZLIB::ZLIB)
+# Debian's libzip-config.cmake names the zipcmp tools, which its -dev package does not install: pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(pugixml REQUIRED)
+ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp io/chunk_codec.cpp io/sha256.cpp io/zip_archive.cpp
+            PRIVATE_DEPS hdf5::hdf5 Boost::program_options ZLIB::ZLIB PkgConfig::LIBZIP)
 ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt)
 ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
             model/actuators.cpp model/aircraft_file.cpp trim/trim.cpp
             DEPS ftcmc::io ftcmc::solvers)
 ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/settings.cpp control/paper_law.cpp control/indi.cpp control/registry.cpp
-            observer/ndo_design.cpp
-            DEPS ftcmc::model)
+            control/fmu.cpp control/fmu_law.cpp observer/ndo_design.cpp
+            DEPS ftcmc::model PRIVATE_DEPS pugixml::pugixml ${CMAKE_DL_LIBS})
 ftcmc_layer(sim SOURCES sim/sundials_integrator.cpp sim/open_loop.cpp sim/closed_loop.cpp sim/metrics.cpp sim/monitor.cpp
             sim/metric_schema.cpp sim/scenario_file.cpp sim/run_output.cpp sim/timeseries_io.cpp
             DEPS ftcmc::control PRIVATE_DEPS ${sundials_targets})

@@ -51,8 +51,9 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY
 # Allocation counting replaces the global operator new: its own executable.
 add_executable(ftcmc_alloc_tests sim/test_allocations.cpp)
 target_link_libraries(ftcmc_alloc_tests PRIVATE ftcmc GTest::gtest_main)
-target_compile_definitions(ftcmc_alloc_tests PRIVATE FTCMC_TEST_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}")
-add_dependencies(ftcmc_alloc_tests ftcmc_data)
+target_compile_definitions(ftcmc_alloc_tests PRIVATE FTCMC_TEST_DATA_DIR="${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}"
+                          FTCMC_TEST_FMU="${CMAKE_CURRENT_BINARY_DIR}/fmu/pd.fmu")
+add_dependencies(ftcmc_alloc_tests ftcmc_data ftcmc_test_fmus)
 gtest_discover_tests(ftcmc_alloc_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${test_env}" LABELS unit)
 
 # Analysis scripts' tests, with Debian's interpreter (the python3 first on PATH may lack h5py).
@@ -122,3 +123,27 @@ set_tests_properties(post.query PROPERTIES LABELS "integration"
 add_test(NAME campaign.fault_modes COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/campaign/test_fault_modes.py -v)
 set_tests_properties(campaign.fault_modes PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 300)
+
+# FMI: a law in C built as an FMU's binary and zipped with its description (the FMU the tests fly,
+# and the variants test_fmu.py makes of it), and the CLI with the C++ PD law of
+# examples/custom_controller beside it, for the bit-for-bit comparison of the two.
+add_library(ftcmc_test_law MODULE control/fmu/test_law.c)
+set_target_properties(ftcmc_test_law PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
+target_include_directories(ftcmc_test_law PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(ftcmc_test_law PRIVATE m)
+set(fmu_dir ${CMAKE_CURRENT_BINARY_DIR}/fmu)
+add_custom_command(OUTPUT ${fmu_dir}/pd.fmu
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${fmu_dir}/pd ${fmu_dir}/pd.fmu
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${fmu_dir}/pd/binaries/linux64
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:ftcmc_test_law> ${fmu_dir}/pd/binaries/linux64/
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/control/fmu/pd.xml ${fmu_dir}/pd/modelDescription.xml
+  COMMAND ${CMAKE_COMMAND} -E chdir ${fmu_dir}/pd ${CMAKE_COMMAND} -E tar cf ../pd.fmu --format=zip modelDescription.xml binaries
+  DEPENDS ftcmc_test_law ${CMAKE_CURRENT_SOURCE_DIR}/control/fmu/pd.xml
+  COMMENT "Packing the test FMU pd.fmu")
+add_custom_target(ftcmc_test_fmus ALL DEPENDS ${fmu_dir}/pd.fmu)
+add_executable(ftcmc_pd_cli ${PROJECT_SOURCE_DIR}/examples/custom_controller/main.cpp ${PROJECT_SOURCE_DIR}/examples/custom_controller/pd_law.cpp)
+target_link_libraries(ftcmc_pd_cli PRIVATE ftcmc)
+add_test(NAME control.fmu COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/control/test_fmu.py -v)
+set_tests_properties(control.fmu PROPERTIES LABELS "integration"
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_PD_CLI=$<TARGET_FILE:ftcmc_pd_cli>;FTCMC_TEST_FMU=${fmu_dir}/pd.fmu;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}"
+  TIMEOUT 900)

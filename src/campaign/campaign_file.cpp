@@ -202,6 +202,24 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   } catch (const InputError& e) {
     relocate(e, doc, "");
   }
+  {
+    // A law that loads a file pins it (an FMU: its absolute path and SHA-256): the values go into the
+    // effective text, and so into the campaign's hash, which resume, merge and replay compare.
+    const sim::Scenario base = c.model->base();
+    IniDoc pinned = doc;
+    bool changed = false;
+    for (const std::string& v : c.variants) {
+      const auto it = base.controller.configured.find(v);
+      if (it == base.controller.configured.end()) continue;
+      for (const auto& [k, val] : it->second.pinned) {
+        const IniEntry* e = pinned.find(k);
+        if (e && e->value == val) continue;
+        pinned.set(k, val, e ? e->origin : doc.name(), e ? e->line : 0);
+        changed = true;
+      }
+    }
+    if (changed) return read_campaign(pinned, base_dir, cache, search_file);
+  }
 
   // A drawn fault mode must have its family: written in the scenario or dispersed here.
   for (const auto& d : c.dispersions) {

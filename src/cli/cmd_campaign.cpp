@@ -157,13 +157,16 @@ int cmd_bench(const std::vector<std::string>& args) {
   po::options_description d("bench options");
   d.add_options()("variant", po::value<std::string>()->default_value("ndi_rbf_ndo"), "the control law (ftcmc controllers lists them)")(
       "threads", number_value("0"), "campaign threads (0 = number of cores)")(
-      "runs", number_value("200"), "runs of paper_robustness, flying only --variant, for the campaign figure")("json", "print JSON");
+      "runs", number_value("200"), "runs of paper_robustness, flying only --variant, for the campaign figure")(
+      "set", po::value<std::vector<std::string>>()->composing(),
+      "override a scenario key of both, e.g. --set fmu.path=law.fmu for --variant fmu (repeatable)")("json", "print JSON");
   const Parsed p = parse("bench", args, d);
   if (p.help) return kExitOk;
   perf::BenchOptions o;
   o.threads = static_cast<int>(*integer_option(p.vm, "threads", 0, 1024));
   o.campaign_runs = static_cast<long>(*integer_option(p.vm, "runs", 1, 1000000));
   o.variant = p.vm["variant"].as<std::string>();
+  o.sets = sets_of(p.vm);
   if (!control::controller_registry().find(o.variant))
     throw InputError("", 0, "--variant", "'" + escaped_excerpt(o.variant) + "' is not a registered controller (" + control::controller_registry().names() + ")");
   std::cout << perf::format_bench(perf::run_bench(o), p.vm.count("json") > 0);
@@ -260,12 +263,13 @@ int cmd_replay(const std::vector<std::string>& args) {
   const campaign::ReplayResult rr = campaign::replay_run(f, k, variant);
   if (rr.full.series.size() > 0) {
     const sim::RunMetrics m = sim::compute_metrics(rr.full.series, rr.scenario);
-    const std::map<std::string, std::string> attrs = {
+    std::map<std::string, std::string> attrs = {
         {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"created", utc_now()},
         {"command", command_line("replay", args)}, {"scenario", f + " run " + std::to_string(k)},
         {"scenario_text", rr.scenario_text}, {"aircraft", rr.scenario.aircraft.name}, {"aircraft_file", rr.aircraft_text},
         {"kprime_text", rr.kprime_text}, {"variant", rr.variant},
         {"status", sim::status_name(rr.full.status)}, {"reason", rr.full.reason}, {"run", std::to_string(k)}};
+    for (const auto& [key, v] : sim::law_provenance(rr.scenario)) attrs[key] = v;
     sim::write_run_h5(out, rr.full, m, attrs);
   }
   for (const auto& diff : rr.differences) std::fprintf(stderr, "ftcmc replay: %s differs: %s\n", rr.variant.c_str(), diff.c_str());

@@ -158,6 +158,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
         {"variant", sc.controller.variant}, {"status", sim::status_name(r.status)},
         {"reason", r.reason}};
     if (!validity.empty()) attrs["validity"] = validity;
+    for (const auto& [k, v] : sim::law_provenance(sc)) attrs[k] = v;
     sim::write_run_h5(out, r, m, attrs);
   }
   if (!vm.count("quiet")) {

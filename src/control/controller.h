@@ -8,6 +8,9 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <stdexcept>
+#include <utility>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -72,6 +75,15 @@ using ControllerFactory = std::function<std::unique_ptr<Controller>(const Contro
 struct ControllerSettingsProblem {
   std::string message;
   std::vector<std::string> keys;
+  std::string fallback_key;  ///< blamed when the file writes none of `keys` ("": simulation.control_rate)
+};
+
+/// Thrown by a law's step (or its factory) when it cannot go on, such as an FMU returning an error
+/// status: the run ends there as solver_failure with the message as its reason, and the campaign
+/// goes on.
+class LawFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// A law configured from a scenario: the factory of its runs, with its settings inside, and what
@@ -84,6 +96,12 @@ struct LawSetup {
   LawSetup(ControllerFactory f, ControllerSettingsProblem p) : factory(std::move(f)), problem(std::move(p)) {}
   ControllerFactory factory;
   ControllerSettingsProblem problem;
+  /// Keys whose values make a stored text name exactly what flew (an absolute path, a content hash
+  /// of a file the law loads): a campaign writes them into its effective text, so that its hash,
+  /// resume, merge and replay see a changed file.
+  std::vector<std::pair<std::string, std::string>> pinned;
+  /// Root attributes of a result file (name, value) describing what the law loaded.
+  std::vector<std::pair<std::string, std::string>> provenance;
 };
 
 /// What a law's configure sees besides its keys.
@@ -106,6 +124,9 @@ struct ControllerInfo {
   std::function<LawSetup(io::IniReader&, const LawEnvironment&)> configure;
   /// Units of its keys ("pd.kp" -> "1/s"), for /runs columns of dispersed settings; "1" if absent.
   std::vector<std::pair<std::string, std::string>> key_units;
+  /// Units of the keys it reads beyond key_units, named by a pattern (an FMU's fmu.param.<name>);
+  /// nullopt for a key that is not its own. Such keys are parametric.
+  std::function<std::optional<std::string>(const std::string& key)> key_units_of;
   /// Its keys that size its state (a network's kernels, its inputs): structural keys of the run
   /// (sim::scenario_key_kind); every other key of a law is parametric.
   std::vector<std::string> structural_keys;

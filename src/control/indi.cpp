@@ -34,7 +34,7 @@ std::vector<SettingKey> indi_setting_keys() { return setting_keys(kIndi); }
 ControllerSettingsProblem indi_rate_problem(const IndiParams& p, double dt_s) {
   if (lowpass2_stable(p.filter_wn_rad_s, p.filter_zeta, dt_s)) return {};
   return {"the INDI filter is unstable at " + io::format_number(1.0 / dt_s) + " Hz: (wn dt)^2 + 4 zeta wn dt must stay below 4",
-          {"indi.filter_wn", "indi.filter_zeta"}};
+          {"indi.filter_wn", "indi.filter_zeta"}, ""};
 }
 
 IndiLaw::IndiLaw(const ControllerContext& ctx, const IndiSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo)

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "control/controller.h"
+#include "control/fmu_law.h"
 #include "control/indi.h"
 #include "control/paper_law.h"
 #include "control/settings.h"
@@ -129,6 +130,8 @@ void add_shipped(ControllerRegistry& reg) {
   };
   indi("indi", false, "incremental NDI (Sieberling 2010, Smeur 2016): no learning, acceleration feedback");
   indi("indi_ndo", true, "INDI on the rates corrected by the paper's NDO");
+  // The user's own law as an FMI 2.0 co-simulation FMU: [fmu] path, map.*, param.* (control/fmu_law.h).
+  reg.add(fmu_law_info());
 }
 
 }  // namespace

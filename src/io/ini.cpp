@@ -218,6 +218,13 @@ const IniEntry& IniReader::require(const std::string& key) {
 
 KeyValue IniReader::value(const std::string& key) { return KeyValue(require(key)); }
 
+std::vector<std::string> IniReader::keys_under(const std::string& prefix) const {
+  std::vector<std::string> out;
+  for (const auto& e : doc_.entries())
+    if (e.key.rfind(prefix, 0) == 0) out.push_back(e.key);
+  return out;
+}
+
 void IniReader::fail(const std::string& key, const std::string& message) const {
   const IniEntry* e = doc_.find(key);
   if (e) throw InputError(e->origin, e->line, key, message);

@@ -69,6 +69,8 @@ class KeyValue {
   KeyValue(std::string key, std::string word);  ///< a drawn word (a choice of words)
   const std::string& key() const { return key_; }
   const std::string& text() const { return text_; }
+  /// The file that wrote it ("--set" for a command-line override, "" for a drawn value).
+  const std::string& origin() const { return origin_; }
 
   double number() const;
   /// A finite number in [lo, hi].
@@ -130,6 +132,8 @@ class IniReader {
     asked_.insert(key);
     return doc_.find(key) != nullptr;
   }
+  /// The keys present that start with `prefix`, in the document's order (not marked used).
+  std::vector<std::string> keys_under(const std::string& prefix) const;
   /// Every key asked for, present or not: what the reader of a file knows (for the tests that keep
   /// the key definitions complete).
   const std::set<std::string>& asked() const { return asked_; }

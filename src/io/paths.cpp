@@ -237,6 +237,18 @@ CleanupOnSignal::~CleanupOnSignal() {
   if (slot_ >= 0) g_cleanup[slot_].state.store(0);
 }
 
+void remove_dead_process_folders(const std::string& prefix) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const auto pid = parse_integer(name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size()));
+    if (pid && *pid > 0 && *pid <= std::numeric_limits<pid_t>::max() && ::kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH)
+      fs::remove_all(e.path(), ec);
+  }
+}
+
 void remove_stale_temporaries(const std::string& path) {
   const fs::path p(path);
   const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();

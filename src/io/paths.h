@@ -52,6 +52,9 @@ void remove_stale_temporaries(const std::string& path);
 /// message of a failed write.
 std::string free_space_note(const std::string& path);
 
+/// Folders "<prefix><pid>-..." in the temporary directory whose process is gone (a kill -9 left them).
+void remove_dead_process_folders(const std::string& prefix);
+
 /// "<path>.tmp-<pid>" of this process.
 std::string temporary_path(const std::string& path);
 

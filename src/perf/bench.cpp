@@ -119,7 +119,9 @@ BenchReport run_bench(const BenchOptions& o) {
 
   r.variant = o.variant;
 
-  const sim::LoadedScenario ls = sim::load_scenario("paper", {{"controller.variant", o.variant}});
+  io::Overrides scenario_sets = o.sets;
+  scenario_sets.emplace_back("controller.variant", o.variant);
+  const sim::LoadedScenario ls = sim::load_scenario("paper", scenario_sets);
   const sim::Scenario& sc = ls.scenario;
   long steps_flown = 0;
   auto time_run = [&](bool log) {
@@ -202,6 +204,7 @@ BenchReport run_bench(const BenchOptions& o) {
   model::SourceCache cache;
   campaign::CampaignOverrides ov;
   ov.runs = o.campaign_runs;
+  ov.sets = o.sets;
   ov.sets.emplace_back("campaign.variants", o.variant);
   const campaign::CampaignSpec c = campaign::load_campaign("paper_robustness", ov, &cache);
   campaign::RunnerOptions ro;

@@ -3,6 +3,8 @@
 // (median ns, heap allocations), the plant's cost per control period, the closed-loop step, the
 // real-time factor and campaign simulations per second on N threads, with the machine and build.
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ftcmc::perf {
 
@@ -11,6 +13,7 @@ struct BenchOptions {
   int threads = 0;       ///< campaign threads (0 = cores)
   long campaign_runs = 200;  ///< runs of paper_robustness, flying only `variant`
   int repeats = 7;       ///< single-run timings; the median is reported
+  std::vector<std::pair<std::string, std::string>> sets;  ///< scenario keys set in both (fmu.path for an FMU law)
 };
 
 struct BenchReport {

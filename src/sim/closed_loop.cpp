@@ -103,6 +103,11 @@ std::unique_ptr<control::Controller> make_controller(const Scenario& s, const tr
   return law;
 }
 
+std::vector<std::pair<std::string, std::string>> law_provenance(const Scenario& s) {
+  const auto it = s.controller.configured.find(s.controller.variant);
+  return it == s.controller.configured.end() ? std::vector<std::pair<std::string, std::string>>{} : it->second.provenance;
+}
+
 // ---- the loop -----------------------------------------------------------------------------------
 
 namespace {
@@ -231,8 +236,15 @@ struct ClosedLoop::Impl {
     const sensors::Measurements m = sens.sample(t, Ts, x, xe.segment<3>(6), air, s.faults);
     const control::AttitudeReference r = ref.step(t, Ts);
 
-    // The law.
-    const control::ControllerOutput u = law->step({t, Ts, &m, &r});
+    // The law. One that cannot go on (an FMU's error status) ends the run here as a solver failure.
+    control::ControllerOutput u;
+    try {
+      u = law->step({t, Ts, &m, &r});
+    } catch (const control::LawFailure& e) {
+      monitor.mark(RunStatus::SolverFailure, t, e.what());
+      end(t);
+      return false;
+    }
     StepView v;
     v.t = t;
     v.x = &x;

@@ -123,6 +123,9 @@ long history_samples(const Scenario& s);
 
 /// The law of a run of s, as the loop builds it; s and trim must outlive it.
 std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim);
+/// What the scenario's law records of what it loaded (an FMU's name, GUID, tool, SHA-256), as a
+/// result file's root attributes.
+std::vector<std::pair<std::string, std::string>> law_provenance(const Scenario& s);
 
 /// The closed loop of one run as an object: set up once, then a step per control period reading
 /// sensors -> law -> actuator faults -> servos -> observers (monitor, history, trace) -> plant,

@@ -526,7 +526,7 @@ Scenario finalize_scenario(const ScenarioDraft& d) {
       if (p.message.empty()) return;
       for (const std::string& k : p.keys)
         if (law_written(k)) blame(d, k, law.name + ": " + p.message);
-      blame(d, "simulation.control_rate", law.name + ": " + p.message);
+      blame(d, p.fallback_key.empty() ? "simulation.control_rate" : p.fallback_key, law.name + ": " + p.message);
     };
     for (const auto& law : laws.all())
       for (const std::string& k : s.controller.configured[law.name].problem.keys)
@@ -610,6 +610,9 @@ std::optional<std::string> scenario_key_units(const std::string& key) {
   for (const auto& law : control::controller_registry().all())
     for (const auto& [k, units] : law.key_units)
       if (k == key) return units;
+  for (const auto& law : control::controller_registry().all())
+    if (law.key_units_of)
+      if (auto units = law.key_units_of(key)) return units;
   return std::nullopt;
 }
 
@@ -622,7 +625,7 @@ void check_law_settings(const control::ControllerInfo& law, const Scenario& s, I
   if (p.message.empty()) return;
   for (const std::string& k : p.keys)
     if (r.has(k)) r.fail(k, law.name + ": " + p.message);
-  r.fail("simulation.control_rate", law.name + ": " + p.message);
+  r.fail(p.fallback_key.empty() ? "simulation.control_rate" : p.fallback_key, law.name + ": " + p.message);
 }
 
 std::optional<std::string> history_size_problem(const sim::Scenario& s, std::size_t max_bytes, std::size_t bytes_per_value,

@@ -20,6 +20,7 @@
 #include "util/json.h"
 #include "version.h"
 #include "store/layout.h"
+#include "campaign/model.h"
 #include "campaign/validity.h"
 
 namespace ftcmc::campaign {
@@ -334,6 +335,12 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
     a["shard_count"] = std::to_string(p.range.shards);
   }
   if (!p.merged_from.empty()) a["merged_from"] = p.merged_from;
+  if (c.model) {  // what the laws flown loaded (an FMU's name, GUID, tool, SHA-256)
+    const sim::Scenario base = c.model->base();
+    for (const auto& v : c.variants)
+      if (const auto it = base.controller.configured.find(v); it != base.controller.configured.end())
+        for (const auto& [k, val] : it->second.provenance) a[k] = val;
+  }
   return a;
 }
 

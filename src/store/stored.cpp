@@ -1,14 +1,11 @@
 #include "store/stored.h"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 
 #include "campaign/campaign_file.h"
 #include "store/file_facts.h"
@@ -26,16 +23,7 @@ StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<
   const std::string effective = f.attribute("/", "campaign_effective");
   static std::atomic<int> serial{0};
   std::error_code ec;
-  {  // The folders of processes that died (kill -9) without removing theirs.
-    static const std::string prefix = "ftcmc-stored-";
-    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
-      const std::string name = e.path().filename().string();
-      if (name.rfind(prefix, 0) != 0) continue;
-      const auto pid = io::parse_integer(name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size()));
-      if (pid && *pid > 0 && *pid <= std::numeric_limits<pid_t>::max() && ::kill(static_cast<pid_t>(*pid), 0) != 0 && errno == ESRCH)
-        fs::remove_all(e.path(), ec);
-    }
-  }
+  io::remove_dead_process_folders("ftcmc-stored-");  // of processes that died (kill -9) without removing theirs
   const fs::path dir = fs::temp_directory_path() / ("ftcmc-stored-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
   fs::create_directories(dir, ec);
   if (ec) throw IoError("cannot create " + dir.string() + ": " + ec.message());

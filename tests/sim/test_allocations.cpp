@@ -47,7 +47,10 @@ long allocations(const sim::Scenario& base, double duration, bool log) {
 }  // namespace
 
 TEST(Allocations, NoneInsideTheRunLoop) {
-  const sim::Scenario paper = sim::load_scenario(std::string(FTCMC_TEST_DATA_DIR) + "/scenarios/paper.ini").scenario;
+  // With the test FMU (tests/control/fmu) for the law "fmu": an FMU's instance is set up per run,
+  // and its steps allocate nothing on ftcmc's side.
+  const sim::Scenario paper =
+      sim::load_scenario(std::string(FTCMC_TEST_DATA_DIR) + "/scenarios/paper.ini", {{"fmu.path", FTCMC_TEST_FMU}}).scenario;
   for (const auto& law : control::controller_registry().all())
     for (bool log : {false, true}) {
       sim::Scenario s = paper;

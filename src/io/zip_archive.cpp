@@ -1,0 +1,77 @@
+#include "io/zip_archive.h"
+
+#include <zip.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <vector>
+
+#include "util/error.h"
+
+namespace ftcmc::io {
+
+namespace {
+constexpr zip_int64_t kMaxEntries = 100000;
+constexpr std::uint64_t kMaxBytes = std::uint64_t{4} << 30;
+
+bool safe_name(const std::string& n) {
+  if (n.empty() || n[0] == '/' || n.find('\\') != std::string::npos || n.find('\0') != std::string::npos) return false;
+  std::size_t start = 0;
+  while (start <= n.size()) {
+    const std::size_t end = std::min(n.find('/', start), n.size());
+    if (n.compare(start, end - start, "..") == 0 && end - start == 2) return false;
+    start = end + 1;
+  }
+  return true;
+}
+}  // namespace
+
+void extract_zip(const std::string& archive, const std::string& dir) {
+  auto bad = [&](const std::string& why) { return InputError(archive, 0, "", "is not a readable zip archive (an FMU is one): " + why); };
+  int err = 0;
+  const std::unique_ptr<zip_t, int (*)(zip_t*)> z(zip_open(archive.c_str(), ZIP_RDONLY, &err), &zip_close);
+  if (!z) {
+    zip_error_t e;
+    zip_error_init_with_code(&e, err);
+    const std::string why = zip_error_strerror(&e);
+    zip_error_fini(&e);
+    throw bad(why);
+  }
+  const zip_int64_t n = zip_get_num_entries(z.get(), 0);
+  if (n < 0 || n > kMaxEntries) throw bad(std::to_string(n) + " entries");
+  std::uint64_t total = 0;
+  std::vector<char> buf(1 << 16);
+  for (zip_int64_t i = 0; i < n; ++i) {
+    zip_stat_t st;
+    if (zip_stat_index(z.get(), static_cast<zip_uint64_t>(i), 0, &st) != 0 || !(st.valid & ZIP_STAT_NAME)) throw bad(zip_strerror(z.get()));
+    const std::string name = st.name;
+    if (!safe_name(name)) throw bad("entry '" + name + "' would be unpacked outside its folder");
+    const std::filesystem::path target = std::filesystem::path(dir) / name;
+    std::error_code ec;
+    if (name.back() == '/') {
+      std::filesystem::create_directories(target, ec);
+      if (ec) throw IoError("cannot create " + target.string() + ": " + ec.message());
+      continue;
+    }
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) throw IoError("cannot create " + target.parent_path().string() + ": " + ec.message());
+    const std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> in(zip_fopen_index(z.get(), static_cast<zip_uint64_t>(i), 0), &zip_fclose);
+    if (!in) throw bad("entry '" + name + "': " + zip_strerror(z.get()));
+    std::ofstream out(target, std::ios::binary);
+    if (!out) throw IoError("cannot write " + target.string());
+    for (;;) {
+      const zip_int64_t got = zip_fread(in.get(), buf.data(), buf.size());
+      if (got < 0) throw bad("entry '" + name + "': " + zip_file_strerror(in.get()));
+      if (got == 0) break;
+      total += static_cast<std::uint64_t>(got);
+      if (total > kMaxBytes) throw bad("it unpacks to more than 4 GiB");
+      out.write(buf.data(), got);
+    }
+    out.close();
+    if (!out) throw IoError("cannot write " + target.string());
+  }
+}
+
+}  // namespace ftcmc::io
