@@ -198,6 +198,7 @@ MergeReport merge_shards(const MergeOptions& o) {
   std::string from;
   for (const auto& s : shards) from += (from.empty() ? "" : "\n") + s.path;
   attrs["merged_from"] = from;
+  for (const auto& [k, v] : law_provenance_attributes(spec)) attrs[k] = v;  // the FMU the shards flew (pinned: same hash)
   ShardStream stream(shards, spec);
   try {
     const AssemblyReport ar = assemble_campaign(o.out, stream, spec, attrs, RunRange{0, runs}, {}, /*require_complete=*/true);

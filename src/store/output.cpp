@@ -315,6 +315,16 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
 
 // ---- the file -------------------------------------------------------------------------------------
 
+std::map<std::string, std::string> law_provenance_attributes(const CampaignSpec& c) {
+  std::map<std::string, std::string> a;
+  if (!c.model) return a;
+  const sim::Scenario base = c.model->base();
+  for (const auto& v : c.variants)
+    if (const auto it = base.controller.configured.find(v); it != base.controller.configured.end())
+      for (const auto& [k, val] : it->second.provenance) a[k] = val;
+  return a;
+}
+
 std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, const CampaignProvenance& p) {
   const std::string hash = hash_text(p.hash);
   const std::string schema = record_schema_hex();
@@ -335,12 +345,7 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
     a["shard_count"] = std::to_string(p.range.shards);
   }
   if (!p.merged_from.empty()) a["merged_from"] = p.merged_from;
-  if (c.model) {  // what the laws flown loaded (an FMU's name, GUID, tool, SHA-256)
-    const sim::Scenario base = c.model->base();
-    for (const auto& v : c.variants)
-      if (const auto it = base.controller.configured.find(v); it != base.controller.configured.end())
-        for (const auto& [k, val] : it->second.provenance) a[k] = val;
-  }
+  for (const auto& [k, v] : law_provenance_attributes(c)) a[k] = v;
   return a;
 }
 

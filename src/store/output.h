@@ -37,6 +37,9 @@ struct CampaignProvenance {
   std::string merged_from;     ///< merge: the shard files, one per line
 };
 
+/// What the campaign's laws loaded (an FMU's fmu_name, fmu_guid, fmu_sha256, ...), as root attributes.
+std::map<std::string, std::string> law_provenance_attributes(const CampaignSpec& c);
+
 /// The root attributes of a campaign file (format version 1).
 std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, const CampaignProvenance& p);
 
