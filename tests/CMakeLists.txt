@@ -12,7 +12,7 @@ add_executable(ftcmc_tests
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
   sim/test_scenario_file.cpp sim/test_monitor.cpp store/test_journal.cpp store/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp campaign/test_keys.cpp
   stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp
-  search/test_subset_simulation.cpp search/test_rare.cpp post/test_query.cpp)
+  search/test_subset_simulation.cpp search/test_rare.cpp post/test_query.cpp io/test_sha256.cpp control/test_fmu_description.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
 target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ftcmc_tests PRIVATE
@@ -131,6 +131,10 @@ add_library(ftcmc_test_law MODULE control/fmu/test_law.c)
 set_target_properties(ftcmc_test_law PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
 target_include_directories(ftcmc_test_law PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(ftcmc_test_law PRIVATE m)
+# Built as a user's FMU would be, without the sanitizers of a sanitizer build: UBSan would stop at
+# the null write that is its crash test before the fault ftcmc must survive.
+target_compile_options(ftcmc_test_law PRIVATE -fno-sanitize=all)
+target_link_options(ftcmc_test_law PRIVATE -fno-sanitize=all)
 set(fmu_dir ${CMAKE_CURRENT_BINARY_DIR}/fmu)
 add_custom_command(OUTPUT ${fmu_dir}/pd.fmu
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${fmu_dir}/pd ${fmu_dir}/pd.fmu

@@ -290,7 +290,18 @@ class FmuLaw final : public Controller {
   }
 
   void release() noexcept {
-    if (!c_ || crashed_) return;  // a crashed instance is left as it is: calling into it could crash again
+    if (!c_) return;
+    if (crashed_) {
+      // A crashed instance is left as it is (calling into it could crash again), and kept: its
+      // memory is the process's until exit, not lost (a list never destroyed, so that a leak check
+      // at exit still finds it).
+      static std::mutex m;
+      static auto* abandoned = new std::vector<fmi2Component>;
+      const std::lock_guard<std::mutex> l(m);
+      abandoned->push_back(c_);
+      c_ = nullptr;
+      return;
+    }
     try {
       if (initialized_ && !failed_) (void)guarded("fmi2Terminate", 0, [&] { return api_.terminate(c_); });
       guarded("fmi2FreeInstance", 0, [&] {
@@ -464,9 +475,9 @@ ControllerInfo fmu_law_info() {
   ControllerInfo i;
   i.name = "fmu";
   i.section = "fmu";
-  i.summary = "an FMI 2.0 co-simulation FMU as the law (fmu.path; Simulink and other FMI tools export one)";
-  i.fault_estimates = true;  // if the FMU has the outputs: NaN where it has not
-  i.gyro_estimates = true;
+  i.summary = "an FMI 2.0 co-simulation FMU as the law (fmu.path; Simulink and other FMI tools export one); estimates if it outputs them";
+  i.fault_estimates = false;  // known only from an FMU's description: NaN where it has no such output
+  i.gyro_estimates = false;
   declare_settings(i, {airspeed_setting_keys()});
   i.key_units_of = [](const std::string& key) -> std::optional<std::string> {
     if (key.rfind("fmu.param.", 0) != 0 || key.size() == 10) return std::nullopt;

@@ -50,13 +50,20 @@ void extract_zip(const std::string& archive, const std::string& dir) {
     if (!safe_name(name)) throw bad("entry '" + name + "' would be unpacked outside its folder");
     const std::filesystem::path target = std::filesystem::path(dir) / name;
     std::error_code ec;
+    // A folder where an earlier entry put a file, or the reverse, is the archive's fault.
+    auto make_folder = [&](const std::filesystem::path& p) {
+      std::filesystem::create_directories(p, ec);
+      if (!ec) return;
+      for (std::filesystem::path q = p; q != std::filesystem::path(dir) && q.has_parent_path(); q = q.parent_path())
+        if (std::filesystem::exists(q) && !std::filesystem::is_directory(q)) throw bad("entry '" + name + "' clashes with an earlier entry");
+      throw IoError("cannot create " + p.string() + ": " + ec.message());
+    };
     if (name.back() == '/') {
-      std::filesystem::create_directories(target, ec);
-      if (ec) throw IoError("cannot create " + target.string() + ": " + ec.message());
+      make_folder(target);
       continue;
     }
-    std::filesystem::create_directories(target.parent_path(), ec);
-    if (ec) throw IoError("cannot create " + target.parent_path().string() + ": " + ec.message());
+    make_folder(target.parent_path());
+    if (std::filesystem::is_directory(target, ec)) throw bad("entry '" + name + "' clashes with an earlier entry");
     const std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> in(zip_fopen_index(z.get(), static_cast<zip_uint64_t>(i), 0), &zip_fclose);
     if (!in) throw bad("entry '" + name + "': " + zip_strerror(z.get()));
     std::ofstream out(target, std::ios::binary);

@@ -261,6 +261,12 @@ class FmuLaw(unittest.TestCase):
         with open(self.path("crc.fmu"), "wb") as f:
             f.write(bytes(flipped))
         self.refused(*base, "--set", f"fmu.path={self.path('crc.fmu')}", must=("crc.fmu", "ftcmc_test_law.so"))
+        # An entry that would land outside the unpacked folder.
+        slip = variant_fmu(self.path("slip.fmu"))
+        with zipfile.ZipFile(slip, "a") as z:
+            z.writestr(zipfile.ZipInfo("../escape.txt"), "outside")
+        self.refused(*base, "--set", f"fmu.path={slip}", must=("slip.fmu", "'../escape.txt' would be unpacked outside its folder"))
+        self.assertFalse(glob.glob(os.path.join(tempfile.gettempdir(), "escape.txt")))
         # A renamed input flies once mapped, with the bits of the original.
         a, b = self.path("mapped.h5"), self.path("unmapped.h5")
         self.fly(*base, "--set", f"fmu.path={renamed}", "--set", "fmu.map.phi_m_rad=RollMeas", "--runs", "2", "--out", a, "--quiet")

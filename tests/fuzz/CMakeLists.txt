@@ -1,8 +1,8 @@
 # libFuzzer targets (clang only): the INI, aircraft, scenario and campaign parsers, the journal
-# reader, the HDF5 readers behind summary, replay and resume, merge's reader, and --shard's parser of
-# the launchers' environment. Built by -DFTCMC_FUZZ=ON, run by
+# reader, the HDF5 readers behind summary, replay and resume, merge's reader, --shard's parser of
+# the launchers' environment, and an FMU's archive and modelDescription.xml. Built by -DFTCMC_FUZZ=ON, run by
 # tests/fuzz/run_fuzzers.sh for a bounded time each with ASan and UBSan.
-set(fuzz_targets fuzz_ini fuzz_aircraft fuzz_scenario fuzz_campaign fuzz_journal fuzz_campaign_file fuzz_merge fuzz_shard_env)
+set(fuzz_targets fuzz_ini fuzz_aircraft fuzz_scenario fuzz_campaign fuzz_journal fuzz_campaign_file fuzz_merge fuzz_shard_env fuzz_fmu)
 foreach(t ${fuzz_targets})
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE ftcmc)

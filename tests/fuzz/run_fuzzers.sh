@@ -13,7 +13,7 @@ art=$build/fuzz-artifacts
 rm -rf "$work"
 mkdir -p "$work" "$art"
 export FTCMC_DATA_DIR=$build/share/ftcmc
-mkdir -p "$work"/{ini,aircraft,scenario,campaign,journal,campaign_file,merge,shard_env}
+mkdir -p "$work"/{ini,aircraft,scenario,campaign,journal,campaign_file,merge,shard_env,fmu,fmu-seed}
 cp "$src"/campaigns/*.ini "$src"/campaigns/aircraft/*.ini "$src"/campaigns/scenarios/*.ini "$work/ini/"
 cp "$src"/campaigns/aircraft/*.ini "$work/aircraft/"
 cp "$src"/campaigns/scenarios/*.ini "$work/scenario/"
@@ -24,8 +24,13 @@ for i in 1 2 3 4; do
   head -c $((i * 16)) /dev/urandom > "$work/merge/random-$i"
   head -c $((i * 16)) /dev/urandom > "$work/shard_env/random-$i"
 done
+# The test FMU's description, as text (first byte odd) and zipped (first byte even).
+{ printf '\001'; cat "$src/tests/control/fmu/pd.xml"; } > "$work/fmu/description"
+cp "$src/tests/control/fmu/pd.xml" "$work/fmu-seed/modelDescription.xml"
+(cd "$work/fmu-seed" && cmake -E tar cf ../fmu-seed.zip --format=zip modelDescription.xml)
+{ printf '\002'; cat "$work/fmu-seed.zip"; } > "$work/fmu/archive"
 status=0
-for t in ini aircraft scenario campaign journal campaign_file merge shard_env; do
+for t in ini aircraft scenario campaign journal campaign_file merge shard_env fmu; do
   echo "+ fuzz_$t for ${secs} s"
   if ! "$bin/fuzz_$t" "$work/$t" -max_total_time="$secs" -timeout=20 -rss_limit_mb=3072 -max_len=65536 \
        -artifact_prefix="$art/$t-" -print_final_stats=1 > "$work/$t.log" 2>&1; then
