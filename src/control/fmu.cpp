@@ -126,10 +126,12 @@ Description parse_description(const std::string& xml, const std::string& where) 
       ok = true;
     }
     if (!type) throw fail(sv, v.name, "has no type element (Real, Integer, Boolean, String or Enumeration)");
-    if (const pugi::xml_attribute s = type.attribute("start"); s && v.type != VarType::String) {
+    if (const pugi::xml_attribute s = type.attribute("start")) {
       v.has_start = true;
       const std::string t = s.as_string();
-      if (v.type == VarType::Boolean) {
+      if (v.type == VarType::String) {
+        // held as the text the FMU starts with; no number
+      } else if (v.type == VarType::Boolean) {
         if (t != "true" && t != "false" && t != "1" && t != "0") throw fail(sv, v.name, "has a Boolean start '" + escaped_excerpt(t) + "'");
         v.start = (t == "true" || t == "1") ? 1 : 0;
       } else {

@@ -27,7 +27,7 @@ struct Variable {
   Variability variability = Variability::Continuous;
   VarType type = VarType::Real;
   bool has_start = false;
-  double start = 0;   ///< Real, Integer, Boolean and Enumeration starts as a number
+  double start = 0;   ///< Real, Integer, Boolean and Enumeration starts as a number (a String's: 0)
   std::string unit;   ///< of a Real, as declared ("" if none)
   int line = 0;       ///< in modelDescription.xml
 };

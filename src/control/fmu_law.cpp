@@ -353,6 +353,7 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
     for (const std::string& k : param_keys) r.fail(k, "there is no FMU to set it in: set fmu.path");
     for (const std::string& k : map_keys) r.fail(k, "there is no FMU to map it to: set fmu.path");
     if (r.has("fmu.sha256")) r.fail("fmu.sha256", "there is no FMU to check: set fmu.path");
+    if (r.has("fmu.unfed")) r.fail("fmu.unfed", "there is no FMU: set fmu.path");
     ControllerSettingsProblem p{"no FMU to fly: set fmu.path = <your law>.fmu (an FMI 2.0 co-simulation FMU; docs/controller.md)", {}, "controller.variant"};
     return LawSetup(ControllerFactory([](const ControllerContext&) -> std::unique_ptr<Controller> { throw LawFailure("fmu: no fmu.path set"); }), p);
   }
@@ -425,11 +426,26 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
   bind(fmu_outputs(), Causality::Output, "reads", binding->out_vr, binding->out_signal, 3);
   bind(fmu_context_parameters(), Causality::Parameter, "sets", binding->ctx_vr, binding->ctx_signal, 0);
   binding->has_throttle = std::find(binding->out_signal.begin(), binding->out_signal.end(), 3) != binding->out_signal.end();
-  // Every input the FMU declares must be fed.
+  // One signal per input (two would be set in one call, the last winning).
+  for (std::size_t i = 0; i < binding->in_vr.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (binding->in_vr[i] == binding->in_vr[j])
+        r.fail(std::string("fmu.map.") + fmu_inputs()[static_cast<std::size_t>(binding->in_signal[i])].name,
+               "feeds the FMU's input that " + std::string(fmu_inputs()[static_cast<std::size_t>(binding->in_signal[j])].name) + " feeds already");
+  // Every input the FMU declares must be fed, or listed in fmu.unfed: held at its start value.
+  const std::vector<std::string> unfed = r.list_or("fmu.unfed", {});
+  for (const std::string& n : unfed) {
+    const fmu::Variable* v = d.find(n);
+    if (!v || v->causality != Causality::Input) r.fail("fmu.unfed", "'" + escaped_excerpt(n) + "' is not an input of " + u.path());
+    if (!v->has_start) r.fail("fmu.unfed", "input '" + n + "' has no start value to hold");
+    if (std::find(bound.begin(), bound.end(), v) != bound.end()) r.fail("fmu.unfed", "input '" + n + "' is fed by a signal of ftcmc's");
+  }
   for (const auto& v : d.variables)
-    if (v.causality == Causality::Input && std::find(bound.begin(), bound.end(), &v) == bound.end())
+    if (v.causality == Causality::Input && std::find(bound.begin(), bound.end(), &v) == bound.end() &&
+        std::find(unfed.begin(), unfed.end(), v.name) == unfed.end())
       refuse(v, "is an input that ftcmc does not feed: name the ftcmc signal it is in [fmu.map] (<signal> = " + v.name + "; signals: " +
-                    names_of(std::vector<std::string>(known_signals.begin(), known_signals.begin() + kInputs)) + ")");
+                    names_of(std::vector<std::string>(known_signals.begin(), known_signals.begin() + kInputs)) +
+                    "), or hold it at its start value with fmu.unfed = " + v.name);
 
   // The parameters the scenario sets: fmu.param.<name>.
   std::vector<std::string> settable;

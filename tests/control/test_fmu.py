@@ -228,6 +228,11 @@ class FmuLaw(unittest.TestCase):
                      must=("q_m_rad_s", "variability fixed", "discrete or continuous"))
         renamed = variant_fmu(self.path("renamed.fmu"), edit=lambda x: x.replace('name="phi_m_rad"', 'name="RollMeas"'))
         self.refused(*base, "--set", f"fmu.path={renamed}", must=("RollMeas", "is an input that ftcmc does not feed", "[fmu.map]"))
+        self.refused(*base, "--set", f"fmu.path={self.fmu}", "--set", "fmu.map.theta_m_rad=phi_m_rad",
+                     must=("fmu.map.theta_m_rad", "phi_m_rad feeds already"))
+        self.refused(*base, "--set", f"fmu.path={renamed}", "--set", "fmu.unfed=RollMeas, Nothing", must=("fmu.unfed", "'Nothing' is not an input"))
+        self.refused(*base, "--set", f"fmu.path={self.fmu}", "--set", "fmu.unfed=phi_m_rad", must=("fmu.unfed", "is fed by a signal"))
+        self.fly(*base, "--set", f"fmu.path={renamed}", "--set", "fmu.unfed=RollMeas", "--runs", "1", "--out", self.path("unfed.h5"), "--quiet")
         self.refused(*base, "--set", f"fmu.path={self.fmu}", "--set", "fmu.map.phi_m_rad=RollMeas",
                      must=("fmu.map.phi_m_rad", "RollMeas", "does not declare"))
         self.refused(*base, "--set", f"fmu.path={self.fmu}", "--set", "fmu.map.phi_measured=x", must=("fmu.map.phi_measured", "not a signal"))
