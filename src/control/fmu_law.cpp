@@ -195,19 +195,17 @@ class FmuLaw final : public Controller {
     input_values(in, v);
     for (std::size_t i = 0; i < in_buf_.size(); ++i) in_buf_[i] = v[b_->in_signal[i]];
     // One guarded call per period: set the inputs, step, read the outputs.
-    const char* failed = nullptr;
-    const fmi2Status st = guarded("fmi2DoStep", in.t_s, [&] {
+    const char* calling = "fmi2SetReal";  // the call in progress, for a failure's or a crash's message
+    const fmi2Status st = guarded(calling, in.t_s, [&] {
       fmi2Status s = api_.set_real(c_, b_->in_vr.data(), in_buf_.size(), in_buf_.data());
-      failed = "fmi2SetReal";
       if (s != fmi2OK) return s;
+      calling = "fmi2DoStep";
       s = api_.do_step(c_, in.t_s, in.dt_s, fmi2True);
-      failed = "fmi2DoStep";
       if (s != fmi2OK) return s;
-      s = api_.get_real(c_, b_->out_vr.data(), out_buf_.size(), out_buf_.data());
-      failed = "fmi2GetReal";
-      return s;
+      calling = "fmi2GetReal";
+      return api_.get_real(c_, b_->out_vr.data(), out_buf_.size(), out_buf_.data());
     });
-    if (st != fmi2OK) check(failed, in.t_s, st);
+    if (st != fmi2OK) check(calling, in.t_s, st);
     ControllerOutput out;
     for (std::size_t j = 0; j < out_buf_.size(); ++j) {
       const double x = out_buf_[j];
@@ -261,8 +259,9 @@ class FmuLaw final : public Controller {
     }
   }
 
+  // `what` is read only after a fault: the call that was in progress.
   template <class F, class R = std::invoke_result_t<F&>>
-  R guarded(const char* what, double t, F&& f) {
+  R guarded(const char* const& what, double t, F&& f) {
     struct Call {
       std::remove_reference_t<F>* f;
       R result;

@@ -412,8 +412,11 @@ class FmuLaw(unittest.TestCase):
         self.fly("campaign", "smoke", "--set", "campaign.variants=fmu", "--set", f"fmu.path={self.fmu}", "--runs", "2",
                  "--out", self.path("exit.h5"), "--quiet")
         self.assertEqual(folders() - before, set())
-        p = subprocess.Popen([CLI, "campaign", "paper_robustness", "--set", "campaign.variants=fmu", "--set", f"fmu.path={self.fmu}",
-                              "--runs", "5000", "--out", self.path("term.h5"), "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        term_fmu = self.path("term.fmu")
+        shutil.copy(self.fmu, term_fmu)
+        args = ["campaign", "paper_robustness", "--set", "campaign.variants=fmu", "--set", f"fmu.path={term_fmu}", "--runs", "5000",
+                "--out", self.path("term.h5"), "--quiet"]
+        p = subprocess.Popen([CLI, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             deadline = time.time() + 60
             while time.time() < deadline and not glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")):
@@ -427,6 +430,12 @@ class FmuLaw(unittest.TestCase):
                 p.kill()
                 p.wait()
         self.assertEqual(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), [])
+        # The interrupted campaign resumes with its FMU, not with another one at the same path.
+        variant_fmu(term_fmu + ".new", lambda x: x.replace("hand-written C", "hand-written C, rebuilt"))
+        os.replace(term_fmu + ".new", term_fmu)
+        code, text = ftcmc(*args, "--resume")
+        self.assertEqual(code, 2, text)
+        self.assertIn("another FMU at fmu.path", text)
 
     def test_the_docs_list_every_signal(self):
         with open(DOCS, encoding="utf-8") as f:
