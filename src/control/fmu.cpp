@@ -1,6 +1,10 @@
 #include "control/fmu.h"
 
 #include <dlfcn.h>
+#include <fenv.h>
+#if defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
 #include <setjmp.h>
 #include <signal.h>
 #include <unistd.h>
@@ -15,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <unordered_map>
 #include <sstream>
 
 #include "io/ini.h"
@@ -50,11 +55,22 @@ const Variable* Description::find(const std::string& name) const {
 
 namespace {
 
-int line_at(const std::string& text, std::ptrdiff_t offset) {
-  if (offset < 0) return 0;
-  const auto end = text.begin() + std::min<std::ptrdiff_t>(offset, static_cast<std::ptrdiff_t>(text.size()));
-  return 1 + static_cast<int>(std::count(text.begin(), end, '\n'));
-}
+// Lines of a text by offset: the newlines' offsets found once, each lookup a binary search (a
+// description of 10^5 variables is read in one pass, not one per variable).
+class Lines {
+ public:
+  explicit Lines(const std::string& text) {
+    for (std::size_t i = 0; i < text.size(); ++i)
+      if (text[i] == '\n') newlines_.push_back(static_cast<std::ptrdiff_t>(i));
+  }
+  int at(std::ptrdiff_t offset) const {
+    if (offset < 0) return 0;
+    return 1 + static_cast<int>(std::lower_bound(newlines_.begin(), newlines_.end(), offset) - newlines_.begin());
+  }
+
+ private:
+  std::vector<std::ptrdiff_t> newlines_;
+};
 
 template <class E, std::size_t N>
 E word(const char* text, const char* const (&names)[N], E fallback, bool* ok) {
@@ -69,10 +85,11 @@ E word(const char* text, const char* const (&names)[N], E fallback, bool* ok) {
 
 Description parse_description(const std::string& xml, const std::string& where) {
   pugi::xml_document doc;
+  const Lines lines(xml);
   const pugi::xml_parse_result pr = doc.load_buffer(xml.data(), xml.size());
-  if (!pr) throw InputError(where, line_at(xml, pr.offset), "", std::string("is not well-formed XML: ") + pr.description());
+  if (!pr) throw InputError(where, lines.at(pr.offset), "", std::string("is not well-formed XML: ") + pr.description());
   auto fail = [&](const pugi::xml_node& n, const std::string& key, const std::string& msg) -> InputError {
-    return InputError(where, line_at(xml, n.offset_debug()), key, msg);
+    return InputError(where, lines.at(n.offset_debug()), key, msg);
   };
   const pugi::xml_node root = doc.child("fmiModelDescription");
   if (!root) throw InputError(where, 1, "", "has no fmiModelDescription element: not an FMU's description");
@@ -101,10 +118,11 @@ Description parse_description(const std::string& xml, const std::string& where) 
   static const char* const causalities[] = {"parameter", "calculatedParameter", "input", "output", "local", "independent", "structuralParameter"};
   static const char* const variabilities[] = {"constant", "fixed", "tunable", "discrete", "continuous"};
   static const char* const types[] = {"Real", "Integer", "Boolean", "String", "Enumeration"};
+  std::unordered_map<std::string, int> line_of;  // of each name declared so far
   for (const pugi::xml_node sv : root.child("ModelVariables").children("ScalarVariable")) {
     Variable v;
     v.name = sv.attribute("name").as_string();
-    v.line = line_at(xml, sv.offset_debug());
+    v.line = lines.at(sv.offset_debug());
     if (v.name.empty()) throw fail(sv, "name", "a ScalarVariable without a name");
     const pugi::xml_attribute vr = sv.attribute("valueReference");
     const std::optional<long long> vrn = io::parse_integer(vr.as_string());
@@ -141,8 +159,8 @@ Description parse_description(const std::string& xml, const std::string& where) 
       }
     }
     v.unit = type.attribute("unit").as_string();
-    for (const auto& other : d.variables)
-      if (other.name == v.name) throw fail(sv, v.name, "is declared twice (line " + std::to_string(other.line) + ")");
+    if (const auto [it, fresh] = line_of.emplace(v.name, v.line); !fresh)
+      throw fail(sv, v.name, "is declared twice (line " + std::to_string(it->second) + ")");
     d.variables.push_back(std::move(v));
   }
   return d;
@@ -179,6 +197,16 @@ std::string file_uri(const std::string& abs_path) {
 }
 }  // namespace
 
+void Unit::poison(const std::string& why) const {
+  const std::lock_guard<std::mutex> l(poison_m_);
+  if (poison_.empty()) poison_ = why;
+}
+
+std::string Unit::poisoned() const {
+  const std::lock_guard<std::mutex> l(poison_m_);
+  return poison_;
+}
+
 std::vector<std::shared_ptr<const Unit>> Unit::loaded() {
   const std::lock_guard<std::mutex> l(g_units_m);
   std::vector<std::shared_ptr<const Unit>> out;
@@ -195,16 +223,21 @@ std::shared_ptr<const Unit> Unit::load(const std::string& path) {
 
   std::shared_ptr<Unit> u(new Unit);
   u->path_ = abs;
-  u->sha256_ = io::sha256_file_hex(abs);
-  static std::atomic<int> serial{0};
-  io::remove_dead_process_folders("ftcmc-fmu-");
+  // Read once: what is hashed is what is unpacked, whatever happens to the file meanwhile.
+  std::string bytes;
+  {
+    std::ifstream in(abs, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    if (!in && !in.eof()) throw IoError("cannot read " + abs);
+    bytes = all.str();
+  }
+  u->sha256_ = io::sha256_hex(bytes);
   u->cleanup_ = std::make_unique<Cleanup>();
-  u->dir_ = (fs::temp_directory_path() / ("ftcmc-fmu-" + std::to_string(::getpid()) + "-" + std::to_string(serial++))).string();
+  u->dir_ = io::make_private_temp_folder("ftcmc-fmu-");
   u->cleanup_->dir = u->dir_;
-  fs::create_directories(u->dir_, ec);
-  if (ec) throw IoError("cannot create " + u->dir_ + ": " + ec.message());
-  u->cleanup_->on_signal = std::make_unique<io::CleanupOnSignal>(u->dir_, io::CleanupOnSignal::Kind::Folder);
-  io::extract_zip(abs, u->dir_);
+  u->cleanup_->on_signal = std::make_unique<io::CleanupOnSignal>(u->dir_, io::CleanupOnSignal::Kind::Tree);
+  io::extract_zip_bytes(path, bytes, u->dir_);
 
   const std::string md = u->dir_ + "/modelDescription.xml";
   std::ifstream in(md, std::ios::binary);
@@ -224,12 +257,21 @@ std::shared_ptr<const Unit> Unit::load(const std::string& path) {
   if (u->desc_.needs_execution_tool)
     throw InputError(path + ":modelDescription.xml", 0, "needsExecutionTool",
                      "is true: this FMU calls back into the tool that exported it (a tool-coupling FMU), which this machine does not run");
+  // A library built with -ffast-math sets flush-to-zero when it loads (crtfastmath.o): the thread's
+  // floating-point environment is put back, so the plant computes as it would without the FMU.
+  fenv_t fp;
+  ::fegetenv(&fp);
   ::dlerror();
   u->handle_ = ::dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
+  ::fesetenv(&fp);
   if (!u->handle_) throw InputError(path, 0, "", std::string("its binary does not load: ") + ::dlerror());
   auto sym = [&](auto& fn, const char* name) {
     fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(::dlsym(u->handle_, name));
-    if (!fn) throw InputError(path, 0, "", std::string("its binary lacks the FMI 2.0 function ") + name);
+    if (!fn) {
+      ::dlclose(u->handle_);
+      u->handle_ = nullptr;
+      throw InputError(path, 0, "", std::string("its binary lacks the FMI 2.0 function ") + name);
+    }
   };
   Api& a = u->api_;
   sym(a.instantiate, "fmi2Instantiate");
@@ -251,6 +293,26 @@ std::shared_ptr<const Unit> Unit::load(const std::string& path) {
 // ---- faults inside the FMU's code -----------------------------------------------------------------
 
 namespace {
+// Rounding, flush-to-zero and the exception masks of the thread's double arithmetic: MXCSR on
+// x86-64 (two instructions, cheap enough per control period), else the whole fenv.
+struct FpControl {
+#if defined(__x86_64__)
+  unsigned csr;
+  static FpControl get() { return {_mm_getcsr()}; }
+  void set() const {
+    if (_mm_getcsr() != csr) _mm_setcsr(csr);
+  }
+#else
+  fenv_t env;
+  static FpControl get() {
+    FpControl f;
+    ::fegetenv(&f.env);
+    return f;
+  }
+  void set() const { ::fesetenv(&env); }
+#endif
+};
+
 struct Guard {
   sigjmp_buf jb;
   volatile sig_atomic_t sig = 0;
@@ -260,15 +322,17 @@ constexpr int kFaultSignals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL};
 struct sigaction g_previous[sizeof kFaultSignals / sizeof kFaultSignals[0]];
 std::once_flag g_installed;
 
-extern "C" void on_fault(int sig, siginfo_t*, void*) {
-  if (Guard* g = t_guard) {
+extern "C" void on_fault(int sig, siginfo_t* info, void*) {
+  // A fault of the FMU's own code on this thread (not a signal another process sent: si_code > 0).
+  if (Guard* g = t_guard; g && info && info->si_code > 0) {
     g->sig = sig;
     t_guard = nullptr;
     siglongjmp(g->jb, 1);
   }
-  // Not inside an FMU: the handling the process had, on the faulting instruction run again.
+  // Otherwise the handling the process had: on the faulting instruction run again, or raised again.
   for (std::size_t i = 0; i < sizeof kFaultSignals / sizeof kFaultSignals[0]; ++i)
     if (kFaultSignals[i] == sig) ::sigaction(sig, &g_previous[i], nullptr);
+  if (!info || info->si_code <= 0) ::raise(sig);
 }
 
 void install_fault_handlers() {
@@ -288,14 +352,24 @@ bool call_guarded(void (*f)(void*), void* arg, int* signal) {
   std::call_once(g_installed, install_fault_handlers);
   Guard g;
   Guard* const outer = t_guard;
+  // The floating-point control state as the plant needs it, whatever the FMU's code leaves.
+  const FpControl fp = FpControl::get();
   if (sigsetjmp(g.jb, 0) != 0) {
     t_guard = outer;
+    fp.set();
     *signal = g.sig;
     return false;
   }
   t_guard = &g;
+  struct Restore {
+    Guard* outer;
+    const FpControl& fp;
+    ~Restore() {
+      t_guard = outer;
+      fp.set();
+    }
+  } restore{outer, fp};  // also when f throws
   f(arg);
-  t_guard = outer;
   return true;
 }
 

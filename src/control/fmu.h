@@ -80,6 +80,11 @@ class Unit {
   const std::string& resource_uri() const { return resource_uri_; }
   /// Held by the instance of an FMU that can be instantiated only once per process.
   std::mutex& instance_mutex() const { return instance_m_; }
+  /// Marks the unit unusable for the rest of the process (fmi2Fatal, or a crash of an FMU that
+  /// allows one instance per process): later runs fail at once with this reason.
+  void poison(const std::string& why) const;
+  /// The reason it was poisoned, "" if it was not.
+  std::string poisoned() const;
 
   Unit(const Unit&) = delete;
   Unit& operator=(const Unit&) = delete;
@@ -93,12 +98,15 @@ class Unit {
   struct Cleanup;
   std::unique_ptr<Cleanup> cleanup_;
   mutable std::mutex instance_m_;
+  mutable std::mutex poison_m_;
+  mutable std::string poison_;
 };
 
-/// Calls f() with SIGSEGV, SIGBUS, SIGFPE and SIGILL on this thread turned into a return: true if
-/// f returned, false (and *signal set) if it faulted. A fault outside such a call keeps the
-/// process's previous handling. What the faulting code left behind (its memory, a lock it held) is
-/// not undone: see docs/controller.md.
+/// Calls f() with SIGSEGV, SIGBUS, SIGFPE and SIGILL raised by its code on this thread turned into
+/// a return: true if f returned, false (and *signal set) if it faulted. The thread's floating-point
+/// environment is restored after it either way. A fault outside such a call, and such a signal sent
+/// by another process, keep the process's previous handling. What the faulting code left behind
+/// (its memory, a lock it held) is not undone: see docs/controller.md.
 bool call_guarded(void (*f)(void*), void* arg, int* signal);
 
 }  // namespace ftcmc::control::fmu

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <type_traits>
@@ -163,10 +164,14 @@ class FmuLaw final : public Controller {
         callbacks_{&FmuLaw::logger, &std::calloc, &std::free, nullptr, this},
         hold_(b_->airspeed, ctx.Va_trim, ctx.trim->controls.delta_t) {
     const fmu::Unit& u = *b_->unit;
+    if (const std::string why = u.poisoned(); !why.empty()) throw LawFailure(why);
     in_buf_.resize(b_->in_vr.size());
     out_buf_.resize(b_->out_vr.size());
     // An FMU that allows one instance per process holds this until its run ends: the other workers wait.
-    if (u.description().once_per_process) once_ = std::unique_lock<std::mutex>(u.instance_mutex());
+    if (u.description().once_per_process) {
+      once_ = std::unique_lock<std::mutex>(u.instance_mutex());
+      if (const std::string why = u.poisoned(); !why.empty()) throw LawFailure(why);  // while it waited
+    }
     const std::string& guid = u.description().guid;
     const std::string& res = u.resource_uri();
     c_ = guarded("fmi2Instantiate", 0, [&] { return api_.instantiate("ftcmc", fmi2CoSimulation, guid.c_str(), res.c_str(), &callbacks_, fmi2False, fmi2False); });
@@ -175,10 +180,16 @@ class FmuLaw final : public Controller {
       std::vector<double> ctxv(b_->ctx_vr.size());
       const Eigen::Matrix3d G = effectiveness_inverse(ctx);
       for (std::size_t i = 0; i < ctxv.size(); ++i) ctxv[i] = context_value(ctx, G, b_->ctx_signal[i]);
-      check("fmi2SetReal", 0, guarded("fmi2SetReal", 0, [&] { return api_.set_real(c_, b_->ctx_vr.data(), ctxv.size(), ctxv.data()); }));
-      check("fmi2SetReal", 0, guarded("fmi2SetReal", 0, [&] { return api_.set_real(c_, b_->real_vr.data(), b_->real_vr.size(), b_->real_val.data()); }));
-      check("fmi2SetInteger", 0, guarded("fmi2SetInteger", 0, [&] { return api_.set_integer(c_, b_->int_vr.data(), b_->int_vr.size(), b_->int_val.data()); }));
-      check("fmi2SetBoolean", 0, guarded("fmi2SetBoolean", 0, [&] { return api_.set_boolean(c_, b_->bool_vr.data(), b_->bool_vr.size(), b_->bool_val.data()); }));
+      // ftcmc's trim point, then the scenario's parameters; an empty set is not called (some FMUs
+      // refuse a null array even with a count of 0).
+      if (!ctxv.empty())
+        check("fmi2SetReal", 0, guarded("fmi2SetReal", 0, [&] { return api_.set_real(c_, b_->ctx_vr.data(), ctxv.size(), ctxv.data()); }));
+      if (!b_->real_vr.empty())
+        check("fmi2SetReal", 0, guarded("fmi2SetReal", 0, [&] { return api_.set_real(c_, b_->real_vr.data(), b_->real_vr.size(), b_->real_val.data()); }));
+      if (!b_->int_vr.empty())
+        check("fmi2SetInteger", 0, guarded("fmi2SetInteger", 0, [&] { return api_.set_integer(c_, b_->int_vr.data(), b_->int_vr.size(), b_->int_val.data()); }));
+      if (!b_->bool_vr.empty())
+        check("fmi2SetBoolean", 0, guarded("fmi2SetBoolean", 0, [&] { return api_.set_boolean(c_, b_->bool_vr.data(), b_->bool_vr.size(), b_->bool_val.data()); }));
       check("fmi2SetupExperiment", 0, guarded("fmi2SetupExperiment", 0, [&] { return api_.setup_experiment(c_, fmi2False, 0.0, 0.0, fmi2False, 0.0); }));
       check("fmi2EnterInitializationMode", 0, guarded("fmi2EnterInitializationMode", 0, [&] { return api_.enter_initialization_mode(c_); }));
       check("fmi2ExitInitializationMode", 0, guarded("fmi2ExitInitializationMode", 0, [&] { return api_.exit_initialization_mode(c_); }));
@@ -197,7 +208,7 @@ class FmuLaw final : public Controller {
     // One guarded call per period: set the inputs, step, read the outputs.
     const char* calling = "fmi2SetReal";  // the call in progress, for a failure's or a crash's message
     const fmi2Status st = guarded(calling, in.t_s, [&] {
-      fmi2Status s = api_.set_real(c_, b_->in_vr.data(), in_buf_.size(), in_buf_.data());
+      fmi2Status s = in_buf_.empty() ? fmi2OK : api_.set_real(c_, b_->in_vr.data(), in_buf_.size(), in_buf_.data());
       if (s != fmi2OK) return s;
       calling = "fmi2DoStep";
       s = api_.do_step(c_, in.t_s, in.dt_s, fmi2True);
@@ -267,11 +278,34 @@ class FmuLaw final : public Controller {
       R result;
     } call{&f, R{}};
     int sig = 0;
-    if (!fmu::call_guarded([](void* p) { auto* c = static_cast<Call*>(p); c->result = (*c->f)(); }, &call, &sig)) {
+    // A C++ exception thrown through the FMI's C interface is the FMU's bug; caught here, not across frames of C.
+    bool threw = false;
+    struct Trampoline {
+      Call* call;
+      bool* threw;
+    } tr{&call, &threw};
+    if (!fmu::call_guarded(
+            [](void* p) {
+              auto* x = static_cast<Trampoline*>(p);
+              try {
+                x->call->result = (*x->call->f)();
+              } catch (...) {
+                *x->threw = true;
+              }
+            },
+            &tr, &sig)) {
       crashed_ = true;
       char b[200];
       std::snprintf(b, sizeof b, "the FMU crashed (%s) in %s at t = %g s; its instance is abandoned", signal_name(sig), what, t);
+      // One instance per process: with this one abandoned, not freed, no other may be made.
+      if (b_->unit->description().once_per_process)
+        b_->unit->poison(std::string("an earlier run crashed this once-per-process FMU (") + signal_name(sig) + " in " + what +
+                         "): no new instance can be made");
       throw LawFailure(b);
+    }
+    if (threw) {
+      crashed_ = true;
+      throw LawFailure(std::string("the FMU threw a C++ exception out of ") + what + "; its instance is abandoned");
     }
     return call.result;
   }
@@ -284,30 +318,42 @@ class FmuLaw final : public Controller {
 
   void check(const char* what, double t, fmi2Status st) {
     if (st == fmi2OK) return;
-    if (st == fmi2Error || st == fmi2Fatal) failed_ = true;
-    throw LawFailure(message(std::string(what) + " returned " + status_name(st), t));
+    const std::string m = message(std::string(what) + " returned " + status_name(st), t);
+    if (st == fmi2Error) failed_ = true;
+    if (st == fmi2Fatal) {
+      // FMI 2.0, 2.1.3: after fmi2Fatal no function of any instance of the FMU may be called.
+      crashed_ = true;
+      b_->unit->poison(std::string("an earlier run got fmi2Fatal from ") + what + " (FMI 2.0: no further call into the FMU in this process)");
+    }
+    throw LawFailure(m);
   }
 
   void release() noexcept {
     if (!c_) return;
-    if (crashed_) {
-      // A crashed instance is left as it is (calling into it could crash again), and kept: its
-      // memory is the process's until exit, not lost (a list never destroyed, so that a leak check
-      // at exit still finds it).
-      static std::mutex m;
-      static auto* abandoned = new std::vector<fmi2Component>;
+    if (!crashed_) {
+      try {
+        if (initialized_ && !failed_) (void)guarded("fmi2Terminate", 0, [&] { return api_.terminate(c_); });
+        if (!crashed_)
+          guarded("fmi2FreeInstance", 0, [&] {
+            api_.free_instance(c_);
+            return 0;
+          });
+        if (!crashed_) {
+          c_ = nullptr;
+          return;
+        }
+      } catch (const LawFailure&) {
+      }
+    }
+    // A crashed instance is left as it is (calling into it could crash again), and kept: its memory
+    // is the process's until exit, not lost (in a list never destroyed, which a leak check at exit
+    // still finds).
+    static std::mutex m;
+    static auto* abandoned = new std::vector<fmi2Component>;
+    try {
       const std::lock_guard<std::mutex> l(m);
       abandoned->push_back(c_);
-      c_ = nullptr;
-      return;
-    }
-    try {
-      if (initialized_ && !failed_) (void)guarded("fmi2Terminate", 0, [&] { return api_.terminate(c_); });
-      guarded("fmi2FreeInstance", 0, [&] {
-        api_.free_instance(c_);
-        return 0;
-      });
-    } catch (const LawFailure&) {
+    } catch (...) {  // out of memory: the instance is lost, as it would be anyway
     }
     c_ = nullptr;
   }
@@ -337,10 +383,10 @@ std::string fmu_file_of(io::IniReader& r) {
   return p;
 }
 
-std::string names_of(const std::vector<std::string>& v) {
+std::string names_of(const std::vector<std::string>& v, std::size_t at_most = 20) {
   std::string s;
-  for (std::size_t i = 0; i < v.size() && i < 12; ++i) s += (s.empty() ? "" : ", ") + v[i];
-  if (v.size() > 12) s += ", ...";
+  for (std::size_t i = 0; i < v.size() && i < at_most; ++i) s += (s.empty() ? "" : ", ") + v[i];
+  if (v.size() > at_most) s += ", ...";
   return s.empty() ? "none" : s;
 }
 
@@ -361,6 +407,8 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
     binding->unit = fmu::Unit::load(file);
   } catch (const InputError& e) {
     r.fail("fmu.path", e.what());
+  } catch (const IoError& e) {
+    throw IoError(std::string(e.what()) + " (loading the FMU of fmu.path = " + file + ")");
   }
   const fmu::Unit& u = *binding->unit;
   const fmu::Description& d = u.description();
@@ -396,10 +444,11 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
                     " and needs causality " + fmu::causality_name(c));
     if (v.type != VarType::Real) refuse(v, std::string("is ") + fmu::type_name(v.type) + ", but " + s.name + " is a Real");
     const bool fixed = v.variability == Variability::Fixed || v.variability == Variability::Tunable;
-    const bool varies = v.variability == Variability::Continuous || v.variability == Variability::Discrete;
+    const bool varies = v.variability == Variability::Continuous || v.variability == Variability::Discrete ||
+                        (c == Causality::Output && v.variability == Variability::Constant);  // a constant output reads fine
     if (c == Causality::Parameter ? !fixed : !varies)
       refuse(v, std::string("has variability ") + fmu::variability_name(v.variability) + ", but as " + s.name + " it must be " +
-                    (c == Causality::Parameter ? "fixed or tunable" : "discrete or continuous"));
+                    (c == Causality::Parameter ? "fixed or tunable" : c == Causality::Output ? "constant, discrete or continuous" : "discrete or continuous"));
     bound.push_back(&v);
   };
   auto bind = [&](const std::vector<FmuSignal>& table, Causality c, const char* role, std::vector<fmi2ValueReference>& vrs, std::vector<int>& idx,
@@ -448,10 +497,17 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
 
   // The parameters the scenario sets: fmu.param.<name>.
   std::vector<std::string> settable;
+  std::map<std::string, const fmu::Variable*> by_key;
   for (const auto& v : d.variables) {
     if (v.causality != Causality::Parameter || std::find(bound.begin(), bound.end(), &v) != bound.end()) continue;
     const std::string k = fmu_param_key(v.name);
     if (v.type == VarType::String) continue;
+    if (const auto [it, fresh] = by_key.emplace(k, &v); !fresh) {
+      if (r.has(k))
+        r.fail(k, "names two parameters of " + u.path() + ", '" + it->second->name + "' and '" + v.name +
+                      "' (their names differ only in characters a key cannot hold)");
+      continue;
+    }
     settable.push_back(k.substr(10));
     if (!r.has(k)) continue;
     if (v.variability != Variability::Fixed && v.variability != Variability::Tunable)

@@ -5,6 +5,7 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -184,16 +185,55 @@ constexpr int kCleanupSlots = 64;
 struct CleanupSlot {
   std::atomic<int> state{0};  // 0 free, 1 being filled, 2 armed
   bool folder = false;
+  bool tree = false;
   std::uint64_t order = 0;
   char path[4096] = {};
 };
 CleanupSlot g_cleanup[kCleanupSlots];
 std::atomic<std::uint64_t> g_cleanup_order{0};
 
-// Async-signal-safe: unlink, rmdir and raise only.
+// The directory entries getdents64 returns (getdents64(2)).
+struct LinuxDirent64 {
+  std::uint64_t d_ino;
+  std::int64_t d_off;
+  unsigned short d_reclen;
+  unsigned char d_type;
+  char d_name[1];
+};
+
+// Removes name (in dirfd) and all it holds, async-signal-safely: openat, getdents64, unlinkat,
+// lseek and close only, no allocation; links are removed, never followed.
+void remove_tree_at(int dirfd, const char* name, int depth) {
+  if (::unlinkat(dirfd, name, 0) == 0 || errno != EISDIR || depth > 64) return;
+  const int fd = ::openat(dirfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return;
+  alignas(8) char buf[4096];
+  for (int pass = 0; pass < 64; ++pass) {  // entries removed while reading may be skipped: read again
+    bool any = false;
+    ::lseek(fd, 0, SEEK_SET);
+    for (;;) {
+      const long n = ::syscall(SYS_getdents64, fd, buf, sizeof buf);
+      if (n <= 0) break;
+      for (long off = 0; off < n;) {
+        const auto* d = reinterpret_cast<const LinuxDirent64*>(buf + off);
+        off += d->d_reclen;
+        if (std::strcmp(d->d_name, ".") == 0 || std::strcmp(d->d_name, "..") == 0) continue;
+        any = true;
+        remove_tree_at(fd, d->d_name, depth + 1);
+      }
+    }
+    if (!any) break;
+  }
+  ::close(fd);
+  ::unlinkat(dirfd, name, AT_REMOVEDIR);
+}
+
+// Async-signal-safe: unlink, rmdir, the tree removal above and raise only.
 void cleanup_and_die(int sig) {
   for (auto& s : g_cleanup)
-    if (s.state.load() == 2 && !s.folder) ::unlink(s.path);
+    if (s.state.load() == 2 && s.tree) remove_tree_at(AT_FDCWD, s.path, 0);
+  for (auto& s : g_cleanup)
+    if (s.state.load() == 2 && !s.folder && !s.tree) ::unlink(s.path);
   for (;;) {  // folders latest first: a folder made inside another is removed before it
     CleanupSlot* last = nullptr;
     for (auto& s : g_cleanup)
@@ -226,6 +266,7 @@ CleanupOnSignal::CleanupOnSignal(const std::string& path, Kind kind) {
     CleanupSlot& s = g_cleanup[i];
     std::memcpy(s.path, path.c_str(), path.size() + 1);
     s.folder = kind == Kind::Folder;
+    s.tree = kind == Kind::Tree;
     s.order = ++g_cleanup_order;
     s.state.store(2);
     slot_ = i;
@@ -235,6 +276,13 @@ CleanupOnSignal::CleanupOnSignal(const std::string& path, Kind kind) {
 
 CleanupOnSignal::~CleanupOnSignal() {
   if (slot_ >= 0) g_cleanup[slot_].state.store(0);
+}
+
+std::string make_private_temp_folder(const std::string& prefix) {
+  remove_dead_process_folders(prefix);
+  std::string templ = (fs::temp_directory_path() / (prefix + std::to_string(::getpid()) + "-XXXXXX")).string();
+  if (!::mkdtemp(templ.data())) throw IoError("cannot create a folder " + templ + ": " + std::strerror(errno));
+  return templ;
 }
 
 void remove_dead_process_folders(const std::string& prefix) {

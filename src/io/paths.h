@@ -55,6 +55,11 @@ std::string free_space_note(const std::string& path);
 /// Folders "<prefix><pid>-..." in the temporary directory whose process is gone (a kill -9 left them).
 void remove_dead_process_folders(const std::string& prefix);
 
+/// A new folder "<prefix><pid>-XXXXXX" in the temporary directory, made by mkdtemp: mode 0700 and a
+/// name no one else had (another user cannot have made it first, or made it a link). Folders of
+/// dead processes with the same prefix are removed first. Throws IoError.
+std::string make_private_temp_folder(const std::string& prefix);
+
 /// "<path>.tmp-<pid>" of this process.
 std::string temporary_path(const std::string& path);
 
@@ -89,7 +94,8 @@ std::string edit_target(const std::string& path, const std::string& option);
 void install_cleanup_on_signals();
 class CleanupOnSignal {
  public:
-  enum class Kind { File, Folder };
+  /// Folder: removed if empty by then (its files registered too); Tree: removed with all it holds.
+  enum class Kind { File, Folder, Tree };
   explicit CleanupOnSignal(const std::string& path, Kind kind = Kind::File);
   ~CleanupOnSignal();
   CleanupOnSignal(const CleanupOnSignal&) = delete;

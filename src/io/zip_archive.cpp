@@ -28,8 +28,14 @@ bool safe_name(const std::string& n) {
 }
 }  // namespace
 
+namespace {
+void extract(zip_t* zp, const std::string& archive, const std::string& dir);
+InputError unreadable(const std::string& archive, const std::string& why) {
+  return InputError(archive, 0, "", "is not a readable zip archive (an FMU is one): " + why);
+}
+}  // namespace
+
 void extract_zip(const std::string& archive, const std::string& dir) {
-  auto bad = [&](const std::string& why) { return InputError(archive, 0, "", "is not a readable zip archive (an FMU is one): " + why); };
   int err = 0;
   const std::unique_ptr<zip_t, int (*)(zip_t*)> z(zip_open(archive.c_str(), ZIP_RDONLY, &err), &zip_close);
   if (!z) {
@@ -37,15 +43,37 @@ void extract_zip(const std::string& archive, const std::string& dir) {
     zip_error_init_with_code(&e, err);
     const std::string why = zip_error_strerror(&e);
     zip_error_fini(&e);
-    throw bad(why);
+    throw unreadable(archive, why);
   }
-  const zip_int64_t n = zip_get_num_entries(z.get(), 0);
+  extract(z.get(), archive, dir);
+}
+
+void extract_zip_bytes(const std::string& archive, const std::string& bytes, const std::string& dir) {
+  zip_error_t e;
+  zip_error_init(&e);
+  zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &e);
+  zip_t* z = src ? zip_open_from_source(src, ZIP_RDONLY, &e) : nullptr;
+  if (!z) {
+    const std::string why = zip_error_strerror(&e);
+    zip_error_fini(&e);
+    if (src) zip_source_free(src);
+    throw unreadable(archive, why);
+  }
+  zip_error_fini(&e);
+  const std::unique_ptr<zip_t, int (*)(zip_t*)> owner(z, &zip_close);  // the archive owns its source now
+  extract(z, archive, dir);
+}
+
+namespace {
+void extract(zip_t* zp, const std::string& archive, const std::string& dir) {
+  auto bad = [&](const std::string& why) { return unreadable(archive, why); };
+  const zip_int64_t n = zip_get_num_entries(zp, 0);
   if (n < 0 || n > kMaxEntries) throw bad(std::to_string(n) + " entries");
   std::uint64_t total = 0;
   std::vector<char> buf(1 << 16);
   for (zip_int64_t i = 0; i < n; ++i) {
     zip_stat_t st;
-    if (zip_stat_index(z.get(), static_cast<zip_uint64_t>(i), 0, &st) != 0 || !(st.valid & ZIP_STAT_NAME)) throw bad(zip_strerror(z.get()));
+    if (zip_stat_index(zp, static_cast<zip_uint64_t>(i), 0, &st) != 0 || !(st.valid & ZIP_STAT_NAME)) throw bad(zip_strerror(zp));
     const std::string name = st.name;
     if (!safe_name(name)) throw bad("entry '" + name + "' would be unpacked outside its folder");
     const std::filesystem::path target = std::filesystem::path(dir) / name;
@@ -64,8 +92,8 @@ void extract_zip(const std::string& archive, const std::string& dir) {
     }
     make_folder(target.parent_path());
     if (std::filesystem::is_directory(target, ec)) throw bad("entry '" + name + "' clashes with an earlier entry");
-    const std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> in(zip_fopen_index(z.get(), static_cast<zip_uint64_t>(i), 0), &zip_fclose);
-    if (!in) throw bad("entry '" + name + "': " + zip_strerror(z.get()));
+    const std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> in(zip_fopen_index(zp, static_cast<zip_uint64_t>(i), 0), &zip_fclose);
+    if (!in) throw bad("entry '" + name + "': " + zip_strerror(zp));
     std::ofstream out(target, std::ios::binary);
     if (!out) throw IoError("cannot write " + target.string());
     for (;;) {
@@ -80,5 +108,6 @@ void extract_zip(const std::string& archive, const std::string& dir) {
     if (!out) throw IoError("cannot write " + target.string());
   }
 }
+}  // namespace
 
 }  // namespace ftcmc::io

@@ -11,5 +11,8 @@ namespace ftcmc::io {
 /// entry, or an entry whose name would land outside `dir` (absolute, "..", a backslash); IoError
 /// when `dir` cannot be written. Archives beyond 100,000 entries or 4 GiB unpacked are refused.
 void extract_zip(const std::string& archive, const std::string& dir);
+/// The same for an archive's bytes already read (`archive` names it in messages): what is unpacked
+/// is then exactly what was hashed.
+void extract_zip_bytes(const std::string& archive, const std::string& bytes, const std::string& dir);
 
 }  // namespace ftcmc::io

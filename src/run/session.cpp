@@ -151,7 +151,7 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
     if (!fh) throw InputError(o.out, 0, "--resume", "is not an ftcmc campaign file (no hash attribute)");
     if (*fh != hash)
       throw InputError(o.out, 0, "--resume", "belongs to another campaign (its hash " + escaped_excerpt(*fh) + ", this one " + hash +
-                                                 "): another campaign file, --runs, --seed or --set, or another FMU at fmu.path (its SHA-256 is pinned)");
+                                                 "): another campaign file, --runs, --seed or --set, or another FMU at fmu.path or the FMU at another path (both are pinned)");
     // The file's run range, as a message names it.
     const auto file_runs = [&] {
       const auto b = io::parse_integer(f.attribute_if("/", "run_begin").value_or("0"));
@@ -187,7 +187,7 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
     const JournalHeader jh = scan_journal_header(jpath_).header;
     if (jh.campaign_hash != prov_.hash)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath_ +
-                                               " belongs to a different campaign (hash differs: another campaign file, --runs, --seed or --set, or another FMU at fmu.path, whose SHA-256 is pinned)");
+                                               " belongs to a different campaign (hash differs: another campaign file, --runs, --seed or --set, or another FMU at fmu.path or the FMU at another path: both are pinned)");
     if (jh.schema_hash != hdr.schema_hash)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath_ + " was written by an ftcmc build with other metrics; resume it with that build");
     if (jh.dims != hdr.dims || jh.variants != hdr.variants || jh.channels != hdr.channels || jh.run_begin != hdr.run_begin ||

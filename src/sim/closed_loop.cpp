@@ -173,7 +173,7 @@ struct ClosedLoop::Impl {
   const Scenario& s;
   RunOptions opt;
   ClosedLoopResult& res;
-  std::chrono::steady_clock::time_point wall0;
+  std::chrono::steady_clock::time_point wall0, flight0;
   bool log;
   double Ts;
   long n_steps, k = 0;
@@ -209,6 +209,9 @@ struct ClosedLoop::Impl {
         history(r.series, log_every_steps(sc)) {
     res.trim = std::move(trimmed);
     law = make_controller(s, res.trim);
+    // The wall-time limit counts the flight, not a law's set-up (an FMU that allows one instance per
+    // process waits there for the other workers' runs).
+    flight0 = std::chrono::steady_clock::now();
     if (const observer::NdoDesign* d = law->ndo_design()) res.ndo = *d;
     if (log) res.series.reserve(static_cast<std::size_t>(history_samples(s) + 1));
     if (opt.trace) {
@@ -281,7 +284,7 @@ struct ClosedLoop::Impl {
       end(t);
       return false;
     }
-    if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > s.failure.wall_time_limit_s) {
+    if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - flight0).count() > s.failure.wall_time_limit_s) {
       char why[64];
       std::snprintf(why, sizeof why, "wall time over %g s", s.failure.wall_time_limit_s);
       monitor.mark(RunStatus::Timeout, t, why);

@@ -308,6 +308,30 @@ class FmuLaw(unittest.TestCase):
                         else:
                             self.assertLess(t_fail[i], at[i], reason[i])  # another criterion tripped first
 
+    def test_after_fmi2Fatal_or_a_crash_of_a_once_per_process_fmu_no_call_is_made(self):
+        # fmi2Fatal: FMI 2.0 allows no further call into the FMU; every later run of the process fails at once.
+        out = self.path("fatal.h5")
+        self.fly("campaign", "smoke", "--set", "campaign.variants=fmu,ndi", "--set", f"fmu.path={self.fmu}", "--set", "fmu.param.fatal_at_s=5",
+                 "--threads", "1", "--out", out, "--quiet")
+        rows = rows_by_variant(out)
+        reasons = [x.decode() for x in rows["fmu"]["reason"]]
+        self.assertIn("fmi2DoStep returned fmi2Fatal at t = 5 s: fatal: the solver's workspace is corrupt", reasons[0])
+        self.assertTrue(all(x.startswith("an earlier run got fmi2Fatal from fmi2DoStep") for x in reasons[1:]), reasons[1])
+        self.assertTrue(all(s == b"solver_failure" for s in rows["fmu"]["status_name"]))
+        self.assertFalse(any(s == b"solver_failure" for s in rows["ndi"]["status_name"]))
+        # A crash of an FMU that allows one instance per process: the crashed one is never freed, so no
+        # other is made (the test FMU would refuse it: "a second instance in one process").
+        once = variant_fmu(self.path("once_crash.fmu"), lambda x: x.replace("<CoSimulation ", '<CoSimulation canBeInstantiatedOnlyOncePerProcess="true" '),
+                           resources=("only_once",))
+        out = self.path("once_crash.h5")
+        self.fly("campaign", "smoke", "--set", "campaign.variants=fmu", "--set", f"fmu.path={once}", "--set", "fmu.param.crash_at_s=5",
+                 "--threads", "2", "--out", out, "--quiet")
+        reasons = [x.decode() for x in rows_by_variant(out)["fmu"]["reason"]]
+        self.assertEqual(sum("the FMU crashed (SIGSEGV) in fmi2DoStep at t = 5 s" in x for x in reasons), 1)
+        self.assertEqual(sum(x.startswith("an earlier run crashed this once-per-process FMU (SIGSEGV in fmi2DoStep)") for x in reasons),
+                         len(reasons) - 1)
+        self.assertFalse(any("second instance" in x for x in reasons))
+
     def test_failures_on_instantiation_are_every_runs_solver_failure(self):
         for flag, message in (("crash_on_instantiate", "the FMU crashed (SIGSEGV) in fmi2Instantiate"),
                               ("instantiate_fails", "fmi2Instantiate returned no instance at t = 0 s: error: licence check failed")):
@@ -376,10 +400,12 @@ class FmuLaw(unittest.TestCase):
             # A shard flown with the other FMU does not merge with one flown with the first.
             os.makedirs(self.path("second"))
             other = fly_shards("smoke", self.path("second"), 2, *args)[1]
-            code, text = ftcmc("merge", "--out", self.path("mixed.h5"), shards[0], other)
-            self.assertNotEqual(code, 0, text)
         finally:
             shutil.copy(saved, self.fmu)
+        code, text = ftcmc("merge", "--out", self.path("mixed.h5"), shards[0], other)
+        self.assertEqual(code, 2, text)
+        self.assertIn("belongs to another campaign", text)
+        self.assertFalse(os.path.exists(self.path("mixed.h5")))
 
     def test_falsify_rare_simulate_and_bench_fly_it(self):
         sets = ("--set", f"fmu.path={self.fmu}")
@@ -414,7 +440,7 @@ class FmuLaw(unittest.TestCase):
         self.assertEqual(folders() - before, set())
         term_fmu = self.path("term.fmu")
         shutil.copy(self.fmu, term_fmu)
-        args = ["campaign", "paper_robustness", "--set", "campaign.variants=fmu", "--set", f"fmu.path={term_fmu}", "--runs", "5000",
+        args = ["campaign", "paper_robustness", "--set", "campaign.variants=fmu", "--set", f"fmu.path={term_fmu}", "--runs", "1500",
                 "--out", self.path("term.h5"), "--quiet"]
         p = subprocess.Popen([CLI, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
@@ -422,7 +448,9 @@ class FmuLaw(unittest.TestCase):
             while time.time() < deadline and not glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")):
                 time.sleep(0.05)
             self.assertTrue(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), "no unpacked folder seen")
-            time.sleep(0.5)
+            journal = self.path("term.h5.journal")
+            while time.time() < deadline and not (os.path.exists(journal) and os.path.getsize(journal) > 65536):
+                time.sleep(0.02)  # some runs recorded, many to go
             p.send_signal(signal.SIGTERM)
             p.wait(60)
         finally:
@@ -431,11 +459,33 @@ class FmuLaw(unittest.TestCase):
                 p.wait()
         self.assertEqual(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), [])
         # The interrupted campaign resumes with its FMU, not with another one at the same path.
+        shutil.copy(term_fmu, term_fmu + ".saved")
         variant_fmu(term_fmu + ".new", lambda x: x.replace("hand-written C", "hand-written C, rebuilt"))
         os.replace(term_fmu + ".new", term_fmu)
         code, text = ftcmc(*args, "--resume")
         self.assertEqual(code, 2, text)
         self.assertIn("another FMU at fmu.path", text)
+        os.replace(term_fmu + ".saved", term_fmu)
+        self.fly(*args, "--resume")
+        with h5py.File(self.path("term.h5")) as f:
+            self.assertEqual(f.attrs["complete"].decode(), "1")
+            self.assertEqual(len(f["runs/status"]), 1500)
+        # A signal in another command (simulate) removes the unpacked folder too.
+        p = subprocess.Popen([CLI, "simulate", os.path.join(os.environ["FTCMC_DATA_DIR"], "scenarios", "paper.ini"), "--set",
+                              "controller.variant=fmu", "--set", f"fmu.path={self.fmu}", "--set", "simulation.duration=3000",
+                              "--set", "simulation.log=none", "--out", self.path("long_run.h5")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            deadline = time.time() + 60
+            while time.time() < deadline and not glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*", "binaries")):
+                time.sleep(0.02)
+            self.assertTrue(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), "no unpacked folder seen")
+            p.send_signal(signal.SIGHUP)
+            p.wait(60)
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        self.assertEqual(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), [])
 
     def test_the_docs_list_every_signal(self):
         with open(DOCS, encoding="utf-8") as f:
@@ -444,7 +494,7 @@ class FmuLaw(unittest.TestCase):
         self.assertEqual(code, 0, text)
         self.assertIn("fmu", text)
         names = re.findall(r'name="([A-Za-z_0-9]+)"', zipfile.ZipFile(FMU).read("modelDescription.xml").decode())
-        for n in [n for n in names if not n.startswith(("kp", "kd", "error_at", "crash_at"))] + \
+        for n in [n for n in names if not n.startswith(("kp", "kd", "error_at", "crash_at", "fatal_at"))] + \
                  ["throttle_cmd", "fault_est_e_rad", "gyro_fault_est_r_rad_s"]:
             self.assertTrue(f"`{n}`" in doc, f"docs/controller.md does not list `{n}`")
 

@@ -23,11 +23,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   ftcmc::fuzz::write_file(archive, data + 1, size - 1);
   fs::remove_all(dir, ec);
   fs::create_directories(dir, ec);
+  const std::string inner = dir + "/inner";
+  fs::create_directories(inner, ec);
   ftcmc::fuzz::expect_clean([&] {
-    ftcmc::io::extract_zip(archive, dir);
-    for (const auto& e : fs::recursive_directory_iterator(dir, ec))
-      if (fs::relative(e.path(), dir, ec).string().rfind("..", 0) == 0) std::abort();
-    std::ifstream in(dir + "/modelDescription.xml", std::ios::binary);
+    ftcmc::io::extract_zip(archive, inner);
+    // Nothing lands beside the folder it was unpacked into.
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.path().filename() != "inner") std::abort();
+    std::ifstream in(inner + "/modelDescription.xml", std::ios::binary);
     if (!in) return;
     std::ostringstream text;
     text << in.rdbuf();

@@ -31,6 +31,7 @@
     <ScalarVariable name="kd" valueReference="41" causality="parameter" variability="tunable" initial="exact"><Real start="20" unit="1/s"/></ScalarVariable>
     <ScalarVariable name="error_at_s" valueReference="42" causality="parameter" variability="tunable" initial="exact"><Real start="-1" unit="s"/></ScalarVariable>
     <ScalarVariable name="crash_at_s" valueReference="43" causality="parameter" variability="tunable" initial="exact"><Real start="-1" unit="s"/></ScalarVariable>
+    <ScalarVariable name="fatal_at_s" valueReference="47" causality="parameter" variability="tunable" initial="exact"><Real start="-1" unit="s"/></ScalarVariable>
     <ScalarVariable name="ftcmc_dt_s" valueReference="50" causality="parameter" variability="fixed" initial="exact"><Real start="0"/></ScalarVariable>
     <ScalarVariable name="ftcmc_Va_trim_m_s" valueReference="51" causality="parameter" variability="fixed" initial="exact"><Real start="0"/></ScalarVariable>
     <ScalarVariable name="ftcmc_alpha_trim_rad" valueReference="52" causality="parameter" variability="fixed" initial="exact"><Real start="0"/></ScalarVariable>

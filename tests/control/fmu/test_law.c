@@ -1,8 +1,8 @@
 /* A control law in C exported as an FMI 2.0 co-simulation FMU, for ftcmc's tests: the PD law of
  * examples/custom_controller with the same arithmetic in the same order (so its runs give the same
  * bits as the C++ law), plus what the tests need of an FMU: an airspeed hold (the arithmetic of
- * ftcmc's control/airspeed_hold.h), fault-estimate outputs, an error status and a crash at a time
- * given as parameters, and failures on instantiation chosen by files in its resources folder. The
+ * ftcmc's control/airspeed_hold.h), fault-estimate outputs, an error status, a fatal status and a
+ * crash at a time given as parameters, and failures on instantiation chosen by files in its resources folder. The
  * modelDescription.xml decides which of its variables an FMU built from it exposes. */
 #include <math.h>
 #include <stdio.h>
@@ -16,7 +16,7 @@
 enum {
   IN_P = 0, IN_PHI = 3, IN_VA = 6, IN_PHI_D = 9,
   OUT_CMD = 20, OUT_THROTTLE = 23, OUT_UNSAT = 24, OUT_EST = 27, OUT_GYRO_EST = 30,
-  P_KP = 40, P_KD = 41, P_ERROR_AT = 42, P_CRASH_AT = 43, P_EST = 44, P_AS_KP = 45, P_AS_KI = 46,
+  P_KP = 40, P_KD = 41, P_ERROR_AT = 42, P_CRASH_AT = 43, P_EST = 44, P_AS_KP = 45, P_AS_KI = 46, P_FATAL_AT = 47,
   C_DT = 50, C_VA_TRIM = 51, C_ALPHA_TRIM = 52, C_TRIM_DELTA = 53, C_TRIM_THROTTLE = 56, C_MAX = 57, C_G = 60,
   N_VR = 80
 };
@@ -77,7 +77,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
   memcpy((void*)&l->cb, cb, sizeof *cb);
   l->only_once = only_once;
   l->v[P_KP] = 100, l->v[P_KD] = 20;
-  l->v[P_ERROR_AT] = -1, l->v[P_CRASH_AT] = -1, l->v[P_EST] = 0.01;
+  l->v[P_ERROR_AT] = -1, l->v[P_CRASH_AT] = -1, l->v[P_FATAL_AT] = -1, l->v[P_EST] = 0.01;
   l->v[P_AS_KP] = 0.05, l->v[P_AS_KI] = 0.02;
   __atomic_add_fetch(&live_instances, 1, __ATOMIC_SEQ_CST);
   return l;
@@ -132,6 +132,10 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
   if (v[P_ERROR_AT] >= 0 && t >= v[P_ERROR_AT]) {
     l->cb.logger(l->cb.componentEnvironment, "ftcmc", fmi2Error, "error", "division by zero in the gain schedule at t = %g (test FMU)", t);
     return fmi2Error;
+  }
+  if (v[P_FATAL_AT] >= 0 && t >= v[P_FATAL_AT]) {
+    l->cb.logger(l->cb.componentEnvironment, "ftcmc", fmi2Fatal, "fatal", "the solver's workspace is corrupt (test FMU)");
+    return fmi2Fatal;
   }
   if (v[P_CRASH_AT] >= 0 && t >= v[P_CRASH_AT]) {
     volatile int* nowhere = NULL;
