@@ -24,7 +24,7 @@ namespace ftcmc::control {
 
 namespace {
 
-constexpr int kInputs = 15, kOutputs = 13, kContext = 19;
+constexpr int kInputs = 15;  // fmu_inputs().size(), the length of input_values' array
 
 }  // namespace
 

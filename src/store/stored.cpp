@@ -1,8 +1,6 @@
 #include "store/stored.h"
 
-#include <unistd.h>
 
-#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,12 +19,9 @@ StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<
   const std::string& file = f.path();
   (void)read_file_facts(f);  // the version, the hash of the stored texts, the attributes and the rows, checked
   const std::string effective = f.attribute("/", "campaign_effective");
-  static std::atomic<int> serial{0};
   std::error_code ec;
-  io::remove_dead_process_folders("ftcmc-stored-");  // of processes that died (kill -9) without removing theirs
-  const fs::path dir = fs::temp_directory_path() / ("ftcmc-stored-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
-  fs::create_directories(dir, ec);
-  if (ec) throw IoError("cannot create " + dir.string() + ": " + ec.message());
+  // mkdtemp's (0700, a fresh name), after removing those of processes that died (kill -9) without removing theirs.
+  const fs::path dir = io::make_private_temp_folder("ftcmc-stored-");
   dir_ = dir.string();
   cleanup_.push_back(std::make_unique<io::CleanupOnSignal>(dir_, io::CleanupOnSignal::Kind::Folder));
   try {
