@@ -342,7 +342,7 @@ class FmuLaw final : public Controller {
           c_ = nullptr;
           return;
         }
-      } catch (const LawFailure&) {
+      } catch (...) {  // a crash or an exception in Terminate or FreeInstance (LawFailure), or no memory for its message
       }
     }
     // A crashed instance is left as it is (calling into it could crash again), and kept: its memory
