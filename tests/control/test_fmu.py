@@ -431,6 +431,26 @@ class FmuLaw(unittest.TestCase):
         self.assertRegex(text, r"law fmu; its paper run: ok")
         self.assertRegex(text, r"law update \(step\(\)\)\s+\d+ ns")
 
+    def signal_once_unpacked(self, cmd, sig, ready=lambda: True):
+        """Starts cmd, waits until its FMU is unpacked (and ready() holds), sends sig, and checks that
+        the unpacked folder is gone when the process has ended."""
+        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        unpacked = os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")
+        try:
+            deadline = time.time() + 60
+            while time.time() < deadline and not glob.glob(os.path.join(unpacked, "binaries")):
+                time.sleep(0.02)
+            self.assertTrue(glob.glob(unpacked), "no unpacked folder seen")
+            while time.time() < deadline and not ready():
+                time.sleep(0.02)
+            p.send_signal(sig)
+            p.wait(60)
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        self.assertEqual(glob.glob(unpacked), [])
+
     def test_the_unpacked_folder_goes_at_exit_and_after_sigterm(self):
         def folders():
             return set(glob.glob(os.path.join(tempfile.gettempdir(), "ftcmc-fmu-*")))
@@ -442,22 +462,9 @@ class FmuLaw(unittest.TestCase):
         shutil.copy(self.fmu, term_fmu)
         args = ["campaign", "paper_robustness", "--set", "campaign.variants=fmu", "--set", f"fmu.path={term_fmu}", "--runs", "1500",
                 "--out", self.path("term.h5"), "--quiet"]
-        p = subprocess.Popen([CLI, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            deadline = time.time() + 60
-            while time.time() < deadline and not glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")):
-                time.sleep(0.05)
-            self.assertTrue(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), "no unpacked folder seen")
-            journal = self.path("term.h5.journal")
-            while time.time() < deadline and not (os.path.exists(journal) and os.path.getsize(journal) > 65536):
-                time.sleep(0.02)  # some runs recorded, many to go
-            p.send_signal(signal.SIGTERM)
-            p.wait(60)
-        finally:
-            if p.poll() is None:
-                p.kill()
-                p.wait()
-        self.assertEqual(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), [])
+        journal = self.path("term.h5.journal")
+        # some runs recorded, many to go
+        self.signal_once_unpacked([CLI, *args], signal.SIGTERM, lambda: os.path.exists(journal) and os.path.getsize(journal) > 65536)
         # The interrupted campaign resumes with its FMU, not with another one at the same path.
         shutil.copy(term_fmu, term_fmu + ".saved")
         variant_fmu(term_fmu + ".new", lambda x: x.replace("hand-written C", "hand-written C, rebuilt"))
@@ -471,21 +478,9 @@ class FmuLaw(unittest.TestCase):
             self.assertEqual(f.attrs["complete"].decode(), "1")
             self.assertEqual(len(f["runs/status"]), 1500)
         # A signal in another command (simulate) removes the unpacked folder too.
-        p = subprocess.Popen([CLI, "simulate", os.path.join(os.environ["FTCMC_DATA_DIR"], "scenarios", "paper.ini"), "--set",
-                              "controller.variant=fmu", "--set", f"fmu.path={self.fmu}", "--set", "simulation.duration=3000",
-                              "--set", "simulation.log=none", "--out", self.path("long_run.h5")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            deadline = time.time() + 60
-            while time.time() < deadline and not glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*", "binaries")):
-                time.sleep(0.02)
-            self.assertTrue(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), "no unpacked folder seen")
-            p.send_signal(signal.SIGHUP)
-            p.wait(60)
-        finally:
-            if p.poll() is None:
-                p.kill()
-                p.wait()
-        self.assertEqual(glob.glob(os.path.join(tempfile.gettempdir(), f"ftcmc-fmu-{p.pid}-*")), [])
+        self.signal_once_unpacked([CLI, "simulate", os.path.join(os.environ["FTCMC_DATA_DIR"], "scenarios", "paper.ini"), "--set",
+                                   "controller.variant=fmu", "--set", f"fmu.path={self.fmu}", "--set", "simulation.duration=3000",
+                                   "--set", "simulation.log=none", "--out", self.path("long_run.h5")], signal.SIGHUP)
 
     def test_the_docs_list_every_signal(self):
         with open(DOCS, encoding="utf-8") as f:
