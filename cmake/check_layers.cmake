@@ -2,7 +2,7 @@
 # those of the layers below it (src/CMakeLists.txt draws them). An include against the direction is
 # an error naming the file, the line and the include.
 #   cmake -DSRC=<src folder> -P check_layers.cmake
-set(order util io solvers model trim control faults sensors observer sim stats campaign store run post perf search cli)
+set(order util io solvers model trim control faults sensors observer sim stats campaign store run post perf search cli python)
 # The folders of one layer see each other.
 set(peer_model trim)
 set(peer_trim model)

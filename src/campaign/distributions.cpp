@@ -2,6 +2,8 @@
 
 #include <boost/math/special_functions/erf.hpp>
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -181,6 +183,48 @@ double Distribution::value(double u) const {
     case K::Const: return numeric_choices ? p[0] : 0.0;
   }
   return 0;
+}
+
+double Distribution::coordinate(double v) const {
+  using K = Kind;
+  if (!std::isfinite(v)) throw std::invalid_argument("a value must be finite");
+  constexpr double top = 1.0 - 1.1102230246251565e-16;  // the largest double below 1
+  auto text_of = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", x);
+    return std::string(b);
+  };
+  switch (kind) {
+    case K::Const:
+      if (v != value(0.5)) throw std::invalid_argument(text_of(v) + " is not the constant " + text);
+      return 0.5;
+    case K::Choice: {
+      double lo = 0;
+      for (std::size_t i = 0; i < choices.size(); ++i) {
+        const double w = choice_probability(i);
+        if ((numeric_choices ? p[i] : static_cast<double>(i)) == v) return std::min(lo + w / 2, top);
+        lo += w;
+      }
+      throw std::invalid_argument(text_of(v) + " is not a value of " + text + (numeric_choices ? "" : " (a word choice is given by its index)"));
+    }
+    default: break;
+  }
+  const double lo = value(0), hi = value(top);
+  const double lower = kind == K::Normal ? -HUGE_VAL : kind == K::LogUniform || kind == K::Uniform ? p[0] : p[2];
+  const double upper = kind == K::Normal ? HUGE_VAL : kind == K::LogUniform || kind == K::Uniform ? p[1] : p[3];
+  if (v < lower || v > upper) throw std::invalid_argument(text_of(v) + " is outside the support of " + text);
+  if (v <= lo) return 0;
+  if (v >= hi) return top;
+  // value is nondecreasing in u: bisect on the bit patterns of u (ordered as integers for u >= 0) for
+  // the smallest u with value(u) >= v, then take it or its predecessor, whichever flies nearer v.
+  std::uint64_t a = 0, b = std::bit_cast<std::uint64_t>(top);
+  while (b - a > 1) {
+    const std::uint64_t m = a + (b - a) / 2;
+    if (value(std::bit_cast<double>(m)) >= v) b = m;
+    else a = m;
+  }
+  const double ub = std::bit_cast<double>(b), ua = std::bit_cast<double>(a);
+  return std::abs(value(ua) - v) < std::abs(value(ub) - v) ? ua : ub;
 }
 
 std::size_t Distribution::choice_index(double u) const {

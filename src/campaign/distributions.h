@@ -27,6 +27,11 @@ struct Distribution {
   std::string value_text(double u) const;
   /// Numeric value at u; for a word choice, the index of the item.
   double value(double u) const;
+  /// The design coordinate u in [0, 1) whose value(u) is `v`, or the nearest one can fly where no u
+  /// gives v exactly (v between two adjacent doubles' values): the inverse of value. For a choice, the
+  /// middle of the value's cell. Throws std::invalid_argument for a non-finite v, one outside the
+  /// support, or one a choice or const does not hold.
+  double coordinate(double v) const;
   /// Values at the ends of the support (+/- 6 sigma for a normal): checked against the scenario at load.
   std::vector<std::string> probe_values() const;
   double mean() const;      ///< analytic (for tests)

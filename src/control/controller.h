@@ -136,6 +136,9 @@ class ControllerRegistry {
  public:
   /// Adds a law; throws std::invalid_argument for a bad or taken name or a missing configure.
   void add(ControllerInfo info);
+  /// Replaces the law of info.name (a law redefined, as a Python session may); throws
+  /// std::invalid_argument if there is none or its configure is missing.
+  void replace(ControllerInfo info);
   const ControllerInfo* find(const std::string& name) const;
   const std::vector<ControllerInfo>& all() const { return laws_; }
   /// "ndi, ndi_rbf, ..." for messages.

@@ -157,6 +157,30 @@ const char* signal_name(int sig) {
   return "a signal";
 }
 
+Eigen::Matrix3d effectiveness_inverse(const ControllerContext& ctx) {
+  // The effectiveness at the trim point of the law's clean model, as the C++ PD example computes it.
+  const model::AirData air{ctx.Va_trim, ctx.trim->alpha, 0.0};
+  const model::MomentModel mm = model::moment_model(*ctx.aircraft, ctx.aircraft->aero, air, Eigen::Vector3d::Zero(), ctx.trim->controls.delta_t);
+  return mm.M_adelta.inverse() * inertia_matrix(*ctx.aircraft);
+}
+
+double context_value(const ControllerContext& ctx, const Eigen::Matrix3d& G, int i) {
+  const auto& act = ctx.aircraft->actuators;
+  switch (i) {
+    case 0: return ctx.dt_s;
+    case 1: return ctx.Va_trim;
+    case 2: return ctx.trim->alpha;
+    case 3: return ctx.trim->controls.delta_e;
+    case 4: return ctx.trim->controls.delta_a;
+    case 5: return ctx.trim->controls.delta_r;
+    case 6: return ctx.trim->controls.delta_t;
+    case 7: return act.elevator.max_rad;
+    case 8: return act.aileron.max_rad;
+    case 9: return act.rudder.max_rad;
+    default: return G((i - 10) / 3, (i - 10) % 3);
+  }
+}
+
 class FmuLaw final : public Controller {
  public:
   FmuLaw(const ControllerContext& ctx, std::shared_ptr<const Binding> b)
@@ -244,30 +268,6 @@ class FmuLaw final : public Controller {
     va_start(ap, message);
     std::vsnprintf(self->log_ + n, sizeof self->log_ - static_cast<std::size_t>(n), message, ap);
     va_end(ap);
-  }
-
-  static Eigen::Matrix3d effectiveness_inverse(const ControllerContext& ctx) {
-    // The effectiveness at the trim point of the law's clean model, as the C++ PD example computes it.
-    const model::AirData air{ctx.Va_trim, ctx.trim->alpha, 0.0};
-    const model::MomentModel mm = model::moment_model(*ctx.aircraft, ctx.aircraft->aero, air, Eigen::Vector3d::Zero(), ctx.trim->controls.delta_t);
-    return mm.M_adelta.inverse() * inertia_matrix(*ctx.aircraft);
-  }
-
-  static double context_value(const ControllerContext& ctx, const Eigen::Matrix3d& G, int i) {
-    const auto& act = ctx.aircraft->actuators;
-    switch (i) {
-      case 0: return ctx.dt_s;
-      case 1: return ctx.Va_trim;
-      case 2: return ctx.trim->alpha;
-      case 3: return ctx.trim->controls.delta_e;
-      case 4: return ctx.trim->controls.delta_a;
-      case 5: return ctx.trim->controls.delta_r;
-      case 6: return ctx.trim->controls.delta_t;
-      case 7: return act.elevator.max_rad;
-      case 8: return act.aileron.max_rad;
-      case 9: return act.rudder.max_rad;
-      default: return G((i - 10) / 3, (i - 10) % 3);
-    }
   }
 
   // `what` is read only after a fault: the call that was in progress.
@@ -541,6 +541,13 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
 }
 
 }  // namespace
+
+std::vector<double> context_parameter_values(const ControllerContext& ctx) {
+  const Eigen::Matrix3d G = effectiveness_inverse(ctx);
+  std::vector<double> v(fmu_context_parameters().size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = context_value(ctx, G, static_cast<int>(i));
+  return v;
+}
 
 ControllerInfo fmu_law_info() {
   ControllerInfo i;

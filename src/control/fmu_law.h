@@ -24,6 +24,10 @@ const std::vector<FmuSignal>& fmu_inputs();
 const std::vector<FmuSignal>& fmu_outputs();
 const std::vector<FmuSignal>& fmu_context_parameters();
 
+/// The values of fmu_context_parameters() for a run's context, in their order (also what a Python
+/// law is given).
+std::vector<double> context_parameter_values(const ControllerContext& ctx);
+
 /// The scenario key of an FMU parameter: "fmu.param." and its name, each character other than a
 /// letter, digit, '_', '-' or '.' replaced by '_'.
 std::string fmu_param_key(const std::string& variable_name);

@@ -144,6 +144,16 @@ void ControllerRegistry::add(ControllerInfo info) {
   laws_.push_back(std::move(info));
 }
 
+void ControllerRegistry::replace(ControllerInfo info) {
+  if (!info.configure) throw std::invalid_argument("controller '" + info.name + "' has no configure function");
+  for (auto& l : laws_)
+    if (l.name == info.name) {
+      l = std::move(info);
+      return;
+    }
+  throw std::invalid_argument("controller '" + info.name + "' is not registered");
+}
+
 const ControllerInfo* ControllerRegistry::find(const std::string& name) const {
   for (const auto& l : laws_)
     if (l.name == name) return &l;

@@ -24,8 +24,18 @@ namespace ftcmc::io {
 
 namespace fs = std::filesystem;
 
+namespace {
+std::string& data_dir_default() {
+  static std::string d;
+  return d;
+}
+}  // namespace
+
+void set_data_dir(const std::string& dir) { data_dir_default() = dir; }
+
 std::string data_dir() {
   if (const char* env = std::getenv("FTCMC_DATA_DIR"); env && *env) return env;
+  if (!data_dir_default().empty()) return data_dir_default();
   // The executable does not move while it runs: read its link once (a campaign asks for every run).
   static const std::string beside_exe = [] {
     std::error_code ec;

@@ -8,6 +8,9 @@ namespace ftcmc::io {
 /// The shipped data folder: $FTCMC_DATA_DIR if set, else <dir of the ftcmc executable>/../share/ftcmc.
 /// Both the build tree and an install have this layout, so no source-tree path is ever used.
 std::string data_dir();
+/// The data folder to use when $FTCMC_DATA_DIR is not set, instead of the one beside the executable:
+/// for a library loaded into another program (the Python module). Call before reading files.
+void set_data_dir(const std::string& dir);
 
 /// A shipped file by name (data_dir()/subdir/NAME.ext) or any existing path. Throws InputError naming
 /// what was tried.

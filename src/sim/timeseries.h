@@ -29,6 +29,12 @@ class TimeSeries {
   std::size_t size() const { return data_.empty() ? 0 : data_[0].size(); }
   const std::vector<Channel>& channels() const { return channels_; }
   const std::vector<double>& column(std::size_t i) const { return data_[i]; }
+  /// Moves the columns out (the series keeps its channels, with empty columns).
+  std::vector<std::vector<double>> release_columns() {
+    std::vector<std::vector<double>> d(data_.size());
+    d.swap(data_);
+    return d;
+  }
   /// Column by name; throws std::out_of_range if absent.
   const std::vector<double>& column(const std::string& name) const;
 

@@ -1,0 +1,573 @@
+// The extension module behind `import ftcmc` (src/python/ftcmc): the simulator, a campaign's box
+// and its evaluation on the worker threads, and control laws written in Python. The package's
+// Python code turns what this returns into xarray and pandas objects; this file only moves numbers
+// and names across, with the GIL released wherever the plant flies.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "campaign/campaign_file.h"
+#include "campaign/model.h"
+#include "campaign/validity.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "control/airspeed_hold.h"
+#include "control/controller.h"
+#include "control/fmu_law.h"
+#include "control/settings.h"
+#include "io/paths.h"
+#include "run/runner.h"
+#include "run/session.h"
+#include "search/evaluator.h"
+#include "sim/closed_loop.h"
+#include "sim/metric_schema.h"
+#include "sim/scenario_file.h"
+#include "util/error.h"
+#include "version.h"
+
+namespace py = pybind11;
+using namespace ftcmc;
+
+namespace {
+
+using Sets = std::vector<std::pair<std::string, std::string>>;
+
+[[noreturn]] void raise_keyboard_interrupt() {
+  PyErr_SetNone(PyExc_KeyboardInterrupt);
+  throw py::error_already_set();
+}
+
+// Set when a Python law's step raised KeyboardInterrupt (Ctrl-C while it held the GIL): the run
+// ends there, and the call that flew it raises KeyboardInterrupt.
+std::atomic<bool> g_law_interrupted{false};
+
+// A std::vector handed to numpy without a copy: the array owns it through a capsule.
+py::array_t<double> as_array(std::vector<double>&& v) {
+  auto* p = new std::vector<double>(std::move(v));
+  py::capsule owner(p, [](void* q) { delete static_cast<std::vector<double>*>(q); });
+  return py::array_t<double>({static_cast<py::ssize_t>(p->size())}, {sizeof(double)}, p->data(), owner);
+}
+
+py::list metric_schema() {
+  py::list l;
+  for (const auto& m : sim::metric_fields()) l.append(py::make_tuple(m.name, m.units, m.long_name));
+  return l;
+}
+
+py::list status_names() {
+  py::list l;
+  for (int i = 0; i < sim::kRunStatusCount; ++i) l.append(sim::status_name(static_cast<sim::RunStatus>(i)));
+  return l;
+}
+
+py::list signal_table(const std::vector<control::FmuSignal>& t) {
+  py::list l;
+  for (const auto& s : t) l.append(py::make_tuple(s.name, s.units, s.meaning));
+  return l;
+}
+
+// ---- one scenario ---------------------------------------------------------------------------------
+
+py::dict simulate(const std::string& scenario, const Sets& sets, bool history) {
+  const sim::LoadedScenario ls = sim::load_scenario(scenario, sets);
+  const sim::Scenario& sc = ls.scenario;
+  py::list warnings;
+  for (const auto& line : campaign::scenario_validity(sc)) warnings.append(line);
+  sim::RunOptions opt;
+  opt.log = history;
+  sim::ClosedLoopResult r;
+  g_law_interrupted = false;
+  {
+    py::gil_scoped_release unlocked;  // a Python law takes it back inside its step only
+    sim::simulate_closed_loop(sc, opt, r);
+  }
+  if (g_law_interrupted.exchange(false)) raise_keyboard_interrupt();
+  py::dict out;
+  out["scenario"] = ls.path;
+  out["scenario_text"] = ls.text;
+  out["variant"] = sc.controller.variant;
+  out["status"] = sim::status_name(r.status);
+  out["reason"] = r.reason;
+  out["t_end"] = r.t_end_s;
+  out["t_fail"] = r.t_fail_s;
+  out["finite"] = r.finite;
+  out["warnings"] = warnings;
+  const auto values = sim::metric_values(r);
+  py::dict metrics;
+  for (std::size_t i = 0; i < values.size(); ++i) metrics[sim::kMetrics[i].name] = values[i];
+  out["metrics"] = metrics;
+  py::list channels, columns;
+  const auto& chans = r.series.channels();
+  std::vector<std::vector<double>> cols = r.series.release_columns();
+  for (std::size_t i = 0; i < chans.size(); ++i) {
+    channels.append(py::make_tuple(chans[i].name, chans[i].units, chans[i].long_name));
+    columns.append(as_array(std::move(cols[i])));
+  }
+  out["channels"] = channels;
+  out["columns"] = columns;
+  py::dict prov;
+  for (const auto& [k, v] : sim::law_provenance(sc)) prov[py::str(k)] = v;
+  out["provenance"] = prov;
+  return out;
+}
+
+// ---- a campaign's box, evaluated ------------------------------------------------------------------
+
+const char* kind_name(campaign::Distribution::Kind k) {
+  using K = campaign::Distribution::Kind;
+  switch (k) {
+    case K::Uniform: return "uniform";
+    case K::Normal: return "normal";
+    case K::TruncNormal: return "truncnormal";
+    case K::LogUniform: return "loguniform";
+    case K::Choice: return "choice";
+    case K::Const: return "const";
+  }
+  return "";
+}
+
+class Campaign {
+ public:
+  Campaign(const std::string& name_or_path, const Sets& sets) {
+    campaign::CampaignOverrides ov;
+    ov.sets = sets;
+    spec_ = campaign::load_campaign(name_or_path, ov, &cache_);
+  }
+
+  const campaign::CampaignSpec& spec() const { return spec_; }
+
+  py::list dispersions() const {
+    py::list l;
+    for (std::size_t j = 0; j < spec_.dispersions.size(); ++j) {
+      const auto& d = spec_.dispersions[j];
+      py::dict x;
+      x["key"] = d.key;
+      x["text"] = d.dist.text;
+      x["kind"] = kind_name(d.dist.kind);
+      x["params"] = d.dist.p;
+      x["choices"] = d.dist.choices;
+      py::list w;
+      for (std::size_t i = 0; i < d.dist.choices.size(); ++i) w.append(d.dist.choice_probability(i));
+      x["weights"] = w;
+      x["numeric"] = d.dist.numeric_choices;
+      x["units"] = sim::scenario_key_units(d.key).value_or("1");
+      x["origin"] = d.origin;
+      x["line"] = d.line;
+      const auto [m, wi] = j < spec_.active_under.size() ? spec_.active_under[j] : std::pair<int, int>{-1, -1};
+      x["active_under"] = m < 0 ? py::object(py::none()) : py::object(py::make_tuple(spec_.dispersions[static_cast<std::size_t>(m)].key, wi));
+      l.append(x);
+    }
+    return l;
+  }
+
+  /// Design coordinates of values (n x d): each column through its distribution's inverse.
+  py::array_t<double> coordinates(const py::array_t<double, py::array::c_style>& values) const {
+    const auto [n, d] = shape_of(values);
+    py::array_t<double> u({n, d});
+    auto in = values.unchecked<2>();
+    auto out = u.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < n; ++i)
+      for (py::ssize_t k = 0; k < d; ++k) {
+        const auto& disp = spec_.dispersions[static_cast<std::size_t>(k)];
+        try {
+          out(i, k) = disp.dist.coordinate(in(i, k));
+        } catch (const std::invalid_argument& e) {
+          throw InputError(disp.origin, disp.line, disp.key, "point " + std::to_string(i) + ": " + e.what());
+        }
+      }
+    return u;
+  }
+
+  /// Values of design coordinates (n x d).
+  py::array_t<double> values(const py::array_t<double, py::array::c_style>& u) const {
+    const auto [n, d] = shape_of(u);
+    check_unit(u, "u");
+    py::array_t<double> v({n, d});
+    auto in = u.unchecked<2>();
+    auto out = v.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < n; ++i)
+      for (py::ssize_t k = 0; k < d; ++k) out(i, k) = spec_.dispersions[static_cast<std::size_t>(k)].dist.value(in(i, k));
+    return v;
+  }
+
+  /// Design coordinates of standard-normal points, u = Phi(z), as `ftcmc rare` maps them.
+  py::array_t<double> from_normal(const py::array_t<double, py::array::c_style>& z) const {
+    const auto [n, d] = shape_of(z);
+    py::array_t<double> u({n, d});
+    auto in = z.unchecked<2>();
+    auto out = u.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < n; ++i)
+      for (py::ssize_t k = 0; k < d; ++k) {
+        if (!std::isfinite(in(i, k))) throw InputError("", 0, spec_.dispersions[static_cast<std::size_t>(k)].key, "point " + std::to_string(i) + ": a normal coordinate must be finite");
+        out(i, k) = std::clamp(campaign::normal_cdf(in(i, k)), std::numeric_limits<double>::min(), search::kUnitTop);
+      }
+    return u;
+  }
+
+  /// The campaign's own design points of runs [first, first + n).
+  py::array_t<double> design(long first, long n) const {
+    if (first < 0 || n < 0 || first + n > spec_.runs)
+      throw InputError(spec_.path, 0, "campaign.runs", "runs " + std::to_string(first) + ".." + std::to_string(first + n - 1) + " are not in 0.." + std::to_string(spec_.runs - 1));
+    const campaign::DesignSampler s = campaign::campaign_sampler(spec_);
+    const auto d = static_cast<py::ssize_t>(spec_.dispersions.size());
+    py::array_t<double> u({static_cast<py::ssize_t>(n), d});
+    auto out = u.mutable_unchecked<2>();
+    for (long i = 0; i < n; ++i) {
+      const std::vector<double> p = s.point(static_cast<std::uint64_t>(first + i));
+      for (py::ssize_t k = 0; k < d; ++k) out(i, k) = p[static_cast<std::size_t>(k)];
+    }
+    return u;
+  }
+
+  /// Flies the points u (n x d, design coordinates) for `variant` on the threads, the GIL released.
+  /// Point i flies the noise and gusts of stream first_stream + i, or with fixed_stream all of
+  /// first_stream. Returns the metrics (n x metric count), the status codes and the reasons.
+  py::tuple evaluate(const py::array_t<double, py::array::c_style>& u, const std::string& variant, std::uint64_t first_stream,
+                     bool fixed_stream, int threads) {
+    const auto [n, d] = shape_of(u);
+    check_unit(u, "u");
+    const campaign::CampaignSpec& pc = points_campaign(variant);
+    constexpr std::uint64_t kStreams = std::numeric_limits<std::uint32_t>::max();  // a record's run field
+    if (first_stream > kStreams || (!fixed_stream && static_cast<std::uint64_t>(n) > kStreams - first_stream))
+      throw InputError("", 0, "noise", "stream indices must stay below 2^32");
+    const auto nm = static_cast<py::ssize_t>(sim::kMetricCount);
+    py::array_t<double> metrics({n, nm});
+    py::array_t<std::int32_t> status(n);
+    std::vector<std::string> reasons(static_cast<std::size_t>(n));
+    double* M = metrics.mutable_data();
+    std::int32_t* S = status.mutable_data();
+    const double* U = u.data();
+    bool stopped = false;
+    std::exception_ptr error;
+    {
+      py::gil_scoped_release unlocked;
+      campaign::StopSignals signals;  // Ctrl-C: the runs in hand finish, then KeyboardInterrupt
+      std::mutex m;
+      const int nt = campaign::worker_threads(threads);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
+      for (py::ssize_t i = 0; i < n; ++i) {
+        if (campaign::stop_requested()) continue;
+        try {
+          const std::vector<double> ui(U + i * d, U + (i + 1) * d);
+          const campaign::RunRequest req(fixed_stream ? first_stream : first_stream + static_cast<std::uint64_t>(i), 0);
+          const campaign::RunRecord rec = campaign::simulate_point(pc, ui, req);
+          for (py::ssize_t k = 0; k < nm; ++k) M[i * nm + k] = rec.metrics[static_cast<std::size_t>(k)];
+          S[i] = rec.status;
+          reasons[static_cast<std::size_t>(i)] = rec.reason;
+        } catch (...) {
+          const std::lock_guard<std::mutex> l(m);
+          if (!error) error = std::current_exception();
+          campaign::request_stop();
+        }
+      }
+      stopped = campaign::stop_requested() || g_law_interrupted.exchange(false);
+    }
+    if (error) std::rethrow_exception(error);
+    if (stopped) raise_keyboard_interrupt();
+    return py::make_tuple(metrics, status, reasons);
+  }
+
+ private:
+  static std::pair<py::ssize_t, py::ssize_t> shape_of_any(const py::array& a) {
+    if (a.ndim() != 2) throw InputError("", 0, "points", "points must be a 2-D array (points x keys), not " + std::to_string(a.ndim()) + "-D");
+    return {a.shape(0), a.shape(1)};
+  }
+  std::pair<py::ssize_t, py::ssize_t> shape_of(const py::array& a) const {
+    const auto s = shape_of_any(a);
+    if (static_cast<std::size_t>(s.second) != spec_.dispersions.size())
+      throw InputError(spec_.path, 0, "points", "points have " + std::to_string(s.second) + " columns, but the campaign disperses " +
+                                                    std::to_string(spec_.dispersions.size()) + " keys");
+    return s;
+  }
+  void check_unit(const py::array_t<double, py::array::c_style>& u, const char* what) const {
+    auto a = u.unchecked<2>();
+    for (py::ssize_t i = 0; i < a.shape(0); ++i)
+      for (py::ssize_t k = 0; k < a.shape(1); ++k)
+        if (!(a(i, k) >= 0 && a(i, k) < 1)) {
+          const auto& disp = spec_.dispersions[static_cast<std::size_t>(k)];
+          char b[64];
+          std::snprintf(b, sizeof b, "%.17g", a(i, k));
+          throw InputError(disp.origin, disp.line, disp.key, std::string("point ") + std::to_string(i) + ": the design coordinate " + what + " = " + b +
+                                                                 " is outside [0, 1)");
+        }
+  }
+  // The campaign as a points design for one law (a search's campaign, as falsify and rare fly it):
+  // evaluation i's noise is that of stream i, with the campaign's seed.
+  const campaign::CampaignSpec& points_campaign(const std::string& variant) {
+    auto it = points_.find(variant);
+    if (it != points_.end()) return *it->second;
+    auto pc = std::make_unique<campaign::CampaignSpec>(search::search_campaign(spec_, variant, "falsify", {}, campaign::kMaxRuns, &cache_));
+    return *points_.emplace(variant, std::move(pc)).first->second;
+  }
+
+  model::SourceCache cache_;
+  campaign::CampaignSpec spec_;
+  std::map<std::string, std::unique_ptr<campaign::CampaignSpec>> points_;
+};
+
+// ---- a campaign run to its file -------------------------------------------------------------------
+
+int run_campaign(const std::vector<std::string>& args) {
+  int rc = 0;
+  {
+    py::gil_scoped_release unlocked;
+    rc = cli::cmd_campaign(args);
+  }
+  if (rc == cli::kExitInterrupted) raise_keyboard_interrupt();
+  return rc;
+}
+
+// ---- laws written in Python -----------------------------------------------------------------------
+
+// A Python object kept by C++ objects that may die on any thread: its reference is dropped with
+// the GIL held, and not at all once the interpreter is gone.
+struct PyRef {
+  explicit PyRef(py::object o) : obj(std::move(o)) {}
+  ~PyRef() {
+    if (!Py_IsInitialized()) {
+      (void)obj.release();
+      return;
+    }
+    py::gil_scoped_acquire gil;
+    obj = py::object();
+  }
+  PyRef(const PyRef&) = delete;
+  PyRef& operator=(const PyRef&) = delete;
+  py::object obj;
+};
+
+struct PyLawDef {
+  std::string name;
+  std::shared_ptr<PyRef> cls;
+  std::vector<std::pair<std::string, double>> settings;  // name, default
+  std::string origin;                                    // module.qualname and the source's hash, for provenance
+};
+
+std::mutex g_laws_mutex;
+std::map<std::string, PyLawDef>& py_laws() {
+  static auto* m = new std::map<std::string, PyLawDef>;  // never destroyed: read by factories until exit
+  return *m;
+}
+
+constexpr int kLawInputs = 17;  // t, dt and the 15 signals of control::fmu_inputs()
+
+class PythonLaw final : public control::Controller {
+ public:
+  PythonLaw(const PyLawDef& def, const std::vector<std::pair<std::string, double>>& values, const control::ControllerContext& ctx,
+            const control::AirspeedHoldGains& hold)
+      : name_(def.name), cls_(def.cls), hold_(hold, ctx.Va_trim, ctx.trim->controls.delta_t) {
+    const std::vector<double> cv = control::context_parameter_values(ctx);
+    py::gil_scoped_acquire gil;
+    try {
+      py::dict context;
+      const auto& names = control::fmu_context_parameters();
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        std::string k = names[i].name;
+        context[py::str(k.substr(6))] = cv[i];  // without "ftcmc_"
+      }
+      py::array_t<double> G({3, 3});
+      for (int i = 0; i < 9; ++i) G.mutable_data()[i] = cv[10 + static_cast<std::size_t>(i)];
+      context["G"] = G;
+      py::dict settings;
+      for (const auto& [k, v] : values) settings[py::str(k)] = v;
+      obj_ = cls_->obj(context, settings);
+      step_ = obj_.attr("step");
+      py::array_t<double> in(kLawInputs);
+      in_data_ = in.mutable_data();
+      in_ = std::move(in);
+    } catch (py::error_already_set& e) {
+      obj_ = step_ = py::object();
+      throw control::LawFailure("Python law '" + name_ + "': constructing it raised " + e.what());
+    }
+  }
+  ~PythonLaw() override {
+    if (!Py_IsInitialized()) {
+      (void)obj_.release(), (void)step_.release(), (void)in_.release();
+      return;
+    }
+    py::gil_scoped_acquire gil;
+    obj_ = step_ = in_ = py::object();
+  }
+
+  control::ControllerOutput step(const control::ControllerInput& in) override {
+    control::ControllerOutput out;
+    py::gil_scoped_acquire gil;
+    double* v = in_data_;
+    v[0] = in.t_s;
+    v[1] = in.dt_s;
+    for (int i = 0; i < 3; ++i) {
+      v[2 + i] = in.meas->omega_m[i];
+      v[5 + i] = in.meas->Phi_m[i];
+      v[11 + i] = in.ref->Phi_d[i];
+      v[14 + i] = in.ref->Phi_dot_d[i];
+    }
+    v[8] = in.meas->Va_m;
+    v[9] = in.meas->alpha_m;
+    v[10] = in.meas->beta_m;
+    py::ssize_t n = 0;
+    const double* y = nullptr;
+    py::object keep;  // the returned array, alive while y points into it
+    try {
+      py::object r = step_(in_);
+      auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+      if (!a || a.ndim() != 1) {
+        PyErr_Clear();
+        throw control::LawFailure(at(in.t_s) + "step returned " + std::string(py::str(py::type::of(r).attr("__name__"))) +
+                                  ", not a 1-D array of 3, 4 or 13 numbers (ftcmc.OUTPUTS)");
+      }
+      n = a.shape(0);
+      y = a.data();
+      keep = std::move(a);
+    } catch (py::error_already_set& e) {
+      if (e.matches(PyExc_KeyboardInterrupt)) {
+        g_law_interrupted = true;
+        campaign::request_stop();
+      }
+      throw control::LawFailure(at(in.t_s) + "step raised " + e.what());
+    }
+    if (n != 3 && n != 4 && n != 13) throw control::LawFailure(at(in.t_s) + "step returned " + std::to_string(n) + " numbers, not 3, 4 or 13 (ftcmc.OUTPUTS)");
+    for (int i = 0; i < 3; ++i) out.surface_cmd_rad[i] = y[i];
+    out.throttle_cmd = n >= 4 ? y[3] : hold_.step(in.meas->Va_m, in.dt_s);
+    if (n == 13)
+      for (int i = 0; i < 3; ++i) {
+        out.surface_unsat_rad[i] = y[4 + i];
+        out.actuator_fault_est_rad[i] = y[7 + i];
+        out.gyro_fault_est_rad_s[i] = y[10 + i];
+      }
+    return out;
+  }
+
+ private:
+  std::string at(double t) const {
+    char b[64];
+    std::snprintf(b, sizeof b, " at t = %.6g s: ", t);
+    return "Python law '" + name_ + "'" + b;
+  }
+  std::string name_;
+  std::shared_ptr<PyRef> cls_;
+  // Python objects only, so that none is made before the constructor holds the GIL.
+  py::object obj_, step_, in_;
+  double* in_data_ = nullptr;
+  control::AirspeedHold hold_;
+};
+
+control::ControllerInfo python_law_info(const PyLawDef& def, const std::map<std::string, std::string>& units, const std::string& summary,
+                                        bool fault_estimates, bool gyro_estimates) {
+  control::ControllerInfo info;
+  info.name = def.name;
+  info.section = def.name;
+  info.summary = summary.empty() ? "a control law in Python (" + def.origin + ")" : summary;
+  info.fault_estimates = fault_estimates;
+  info.gyro_estimates = gyro_estimates;
+  for (const auto& [k, d] : def.settings) {
+    (void)d;
+    const auto u = units.find(k);
+    info.key_units.emplace_back(def.name + "." + k, u == units.end() ? "1" : u->second);
+  }
+  const std::string name = def.name;
+  info.configure = [name](io::IniReader& r, const control::LawEnvironment&) -> control::LawSetup {
+    PyLawDef d;
+    {
+      const std::lock_guard<std::mutex> l(g_laws_mutex);
+      d = py_laws().at(name);
+    }
+    std::vector<std::pair<std::string, double>> values;
+    for (const auto& [k, dflt] : d.settings) values.emplace_back(k, r.number_or(name + "." + k, dflt));
+    const control::AirspeedHoldGains hold = control::read_airspeed_hold(r);
+    control::LawSetup s(control::ControllerFactory([d, values, hold](const control::ControllerContext& ctx) -> std::unique_ptr<control::Controller> {
+      return std::make_unique<PythonLaw>(d, values, ctx, hold);
+    }));
+    s.provenance = {{"python_law_" + name, d.origin}};
+    return s;
+  };
+  return info;
+}
+
+void register_law(const std::string& name, py::object cls, const std::vector<std::pair<std::string, double>>& settings,
+                  const std::map<std::string, std::string>& units, const std::string& summary, bool fault_estimates, bool gyro_estimates,
+                  const std::string& origin) {
+  auto& reg = control::controller_registry();
+  PyLawDef def{name, std::make_shared<PyRef>(std::move(cls)), settings, origin};
+  const control::ControllerInfo info = python_law_info(def, units, summary, fault_estimates, gyro_estimates);
+  const std::lock_guard<std::mutex> l(g_laws_mutex);
+  const bool python = py_laws().count(name) > 0;
+  if (reg.find(name) && !python) throw InputError("", 0, "register_law", "'" + name + "' is a law of ftcmc's (" + reg.names() + "): choose another name");
+  try {
+    if (python) reg.replace(info);
+    else reg.add(info);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("", 0, "register_law", e.what());
+  }
+  py_laws()[name] = std::move(def);
+}
+
+py::list controllers() {
+  py::list l;
+  for (const auto& law : control::controller_registry().all()) {
+    py::dict x;
+    x["name"] = law.name;
+    x["summary"] = law.summary;
+    x["fault_estimates"] = law.fault_estimates;
+    x["gyro_estimates"] = law.gyro_estimates;
+    x["python"] = py_laws().count(law.name) > 0;
+    l.append(x);
+  }
+  return l;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_ftcmc, m) {
+  m.doc() = "ftcmc's simulator, campaigns and laws (the package ftcmc wraps this)";
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<SolveError> solve_error(m, "SolveError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      input_error(e.what());
+    } catch (const SolveError& e) {
+      solve_error(e.what());
+    } catch (const IoError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    }
+  });
+  m.attr("version") = FTCMC_VERSION;
+  m.attr("git_commit") = FTCMC_GIT_COMMIT;
+  m.def("_set_data_dir", &io::set_data_dir);
+  m.def("metric_schema", &metric_schema);
+  m.def("status_names", &status_names);
+  m.def("law_inputs", [] { return signal_table(control::fmu_inputs()); });
+  m.def("law_outputs", [] { return signal_table(control::fmu_outputs()); });
+  m.def("law_context", [] { return signal_table(control::fmu_context_parameters()); });
+  m.def("simulate", &simulate, py::arg("scenario"), py::arg("sets"), py::arg("history"));
+  m.def("run_campaign", &run_campaign, py::arg("args"));
+  m.def("register_law", &register_law);
+  m.def("controllers", &controllers);
+  py::class_<Campaign>(m, "Campaign")
+      .def(py::init<const std::string&, const Sets&>())
+      .def_property_readonly("path", [](const Campaign& c) { return c.spec().path; })
+      .def_property_readonly("text", [](const Campaign& c) { return c.spec().effective_text; })
+      .def_property_readonly("runs", [](const Campaign& c) { return c.spec().runs; })
+      .def_property_readonly("seed", [](const Campaign& c) { return c.spec().seed; })
+      .def_property_readonly("variants", [](const Campaign& c) { return c.spec().variants; })
+      .def_property_readonly("saltelli", [](const Campaign& c) { return c.spec().design == campaign::Design::Saltelli; })
+      .def_property_readonly("dispersions", &Campaign::dispersions)
+      .def("coordinates", &Campaign::coordinates)
+      .def("values", &Campaign::values)
+      .def("from_normal", &Campaign::from_normal)
+      .def("design", &Campaign::design)
+      .def("evaluate", &Campaign::evaluate);
+}
