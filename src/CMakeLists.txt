@@ -108,7 +108,6 @@ if(FTCMC_PYTHON AND NOT FTCMC_SANITIZE AND NOT FTCMC_FUZZ)
     set(FTCMC_PYTHON_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
     pybind11_add_module(ftcmc_python MODULE NO_EXTRAS python/module.cpp)
     target_link_libraries(ftcmc_python PRIVATE ftcmc::app)
-    target_compile_options(ftcmc_python PRIVATE -g)
     set_target_properties(ftcmc_python PROPERTIES OUTPUT_NAME _ftcmc LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/ftcmc)
     # The package's Python files beside the module, refreshed at every build: PYTHONPATH=build/python.
     add_custom_target(ftcmc_python_files ALL

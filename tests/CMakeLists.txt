@@ -151,3 +151,13 @@ add_test(NAME control.fmu COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/
 set_tests_properties(control.fmu PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_PD_CLI=$<TARGET_FILE:ftcmc_pd_cli>;FTCMC_TEST_FMU=${fmu_dir}/pd.fmu;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}"
   TIMEOUT 900)
+
+# The Python module (import ftcmc): pytest with Debian's interpreter, the package from the build tree.
+if(TARGET ftcmc_python)
+  set(ftcmc_python_env
+    "PYTHONPATH=${FTCMC_PYTHON_DIR}:${PROJECT_SOURCE_DIR}/examples/python"
+    "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>" "FTCMC_PD_CLI=$<TARGET_FILE:ftcmc_pd_cli>"
+    "FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" "PYTHONDONTWRITEBYTECODE=1")
+  add_test(NAME python.module COMMAND ${DEBIAN_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+  set_tests_properties(python.module PROPERTIES LABELS "integration" ENVIRONMENT "${ftcmc_python_env}" TIMEOUT 600)
+endif()

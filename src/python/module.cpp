@@ -232,16 +232,17 @@ class Campaign {
   }
 
   /// Flies the points u (n x d, design coordinates) for `variant` on the threads, the GIL released.
-  /// Point i flies the noise and gusts of stream first_stream + i, or with fixed_stream all of
-  /// first_stream. Returns the metrics (n x metric count), the status codes and the reasons.
-  py::tuple evaluate(const py::array_t<double, py::array::c_style>& u, const std::string& variant, std::uint64_t first_stream,
-                     bool fixed_stream, int threads) {
+  /// Point i flies the noise and gusts of streams[i] (with the campaign's seed). Returns the metrics (n x metric count), the status codes and the reasons.
+  py::tuple evaluate(const py::array_t<double, py::array::c_style>& u, const std::string& variant,
+                     const py::array_t<std::int64_t, py::array::c_style>& streams, int threads) {
     const auto [n, d] = shape_of(u);
     check_unit(u, "u");
+    if (streams.ndim() != 1 || streams.shape(0) != n) throw InputError("", 0, "noise", "give one noise stream per point");
+    const std::int64_t* K = streams.data();
+    for (py::ssize_t i = 0; i < n; ++i)
+      if (K[i] < 0 || K[i] > std::numeric_limits<std::uint32_t>::max())  // a record's run field
+        throw InputError("", 0, "noise", "point " + std::to_string(i) + ": stream " + std::to_string(K[i]) + " is not in 0 .. 2^32 - 1");
     const campaign::CampaignSpec& pc = points_campaign(variant);
-    constexpr std::uint64_t kStreams = std::numeric_limits<std::uint32_t>::max();  // a record's run field
-    if (first_stream > kStreams || (!fixed_stream && static_cast<std::uint64_t>(n) > kStreams - first_stream))
-      throw InputError("", 0, "noise", "stream indices must stay below 2^32");
     const auto nm = static_cast<py::ssize_t>(sim::kMetricCount);
     py::array_t<double> metrics({n, nm});
     py::array_t<std::int32_t> status(n);
@@ -261,7 +262,7 @@ class Campaign {
         if (campaign::stop_requested()) continue;
         try {
           const std::vector<double> ui(U + i * d, U + (i + 1) * d);
-          const campaign::RunRequest req(fixed_stream ? first_stream : first_stream + static_cast<std::uint64_t>(i), 0);
+          const campaign::RunRequest req(static_cast<std::uint64_t>(K[i]), 0);
           const campaign::RunRecord rec = campaign::simulate_point(pc, ui, req);
           for (py::ssize_t k = 0; k < nm; ++k) M[i * nm + k] = rec.metrics[static_cast<std::size_t>(k)];
           S[i] = rec.status;

@@ -190,7 +190,8 @@ class Campaign:
           ("fixed", k): every point flies the noise of stream k (common random numbers: outputs that
             differ only by the point);
           "fresh": streams this Campaign object has not used yet (the noise drawn anew, as a Monte
-            Carlo estimator needs across calls).
+            Carlo estimator needs across calls);
+          an integer array, one stream per point (a Saltelli design's rows share their base point's).
         outputs: metric names (ftcmc.METRICS); a str gives a 1-D result. Returns an array (n, len(outputs)),
         or with full=True an xarray.Dataset of every metric, the status names and reasons, and the points.
         Runs that were not flown (invalid_input: a draw the scenario refuses) are NaN, with a warning.
@@ -201,40 +202,52 @@ class Campaign:
         for o in outs:
             if o not in METRICS:
                 raise KeyError(f"{o!r} is not a metric ({', '.join(_METRIC_NAMES)})")
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or not 0 <= threads <= 1024:
+            raise ValueError(f"threads={threads!r}: an int in 0 .. 1024 (0: every core)")
         u = self._coords(points, space)
-        first, fixed = self._streams(noise, len(u))
-        m, status, reasons = self._c.evaluate(u, str(variant), first, fixed, int(threads))
+        streams = self._streams(noise, len(u))
+        m, status, reasons = self._c.evaluate(u, str(variant), streams, int(threads))
         bad = status == STATUS_NAMES.index("invalid_input")
         if bad.any():
             i = int(np.argmax(bad))
             warnings.warn(f"{int(bad.sum())} of {len(u)} points were not flown (invalid_input, NaN); point {i}: {reasons[i]}",
                           RuntimeWarning, stacklevel=2)
         if full:
-            return self._dataset(u, m, status, reasons, variant, first, fixed)
+            return self._dataset(u, m, status, reasons, variant, streams)
         idx = [_METRIC_NAMES.index(o) for o in outs]
         y = m[:, idx]
         return y[:, 0] if single else y
 
     def _streams(self, noise, n):
-        if isinstance(noise, str) and noise == "fresh":
+        """The noise stream of each point (int64, n)."""
+        if isinstance(noise, str):
+            if noise != "fresh":
+                raise ValueError(f"noise={noise!r}: an int k, ('fixed', k), 'fresh' or an array of streams")
             first = self._next_stream
             self._next_stream += n
-            return first, False
+            return np.arange(first, first + n, dtype=np.int64)
         if isinstance(noise, tuple) and len(noise) == 2 and noise[0] == "fixed":
-            k = noise[1]
-            fixed = True
-        elif isinstance(noise, (int, np.integer)) and not isinstance(noise, bool):
-            k = noise
-            fixed = False
-        else:
-            raise ValueError(f"noise={noise!r}: an int k (point i flies stream k + i), ('fixed', k) or 'fresh'")
-        if int(k) < 0:
-            raise ValueError(f"noise: stream {k} < 0")
-        if not fixed:
-            self._next_stream = max(self._next_stream, int(k) + n)
-        return int(k), fixed
+            k = self._stream(noise[1])
+            return np.full(n, k, dtype=np.int64)
+        if isinstance(noise, (int, np.integer)) and not isinstance(noise, bool):
+            k = self._stream(noise)
+            self._next_stream = max(self._next_stream, k + n)
+            return np.arange(k, k + n, dtype=np.int64)
+        a = np.asarray(noise)
+        if a.dtype.kind not in "iu" or a.shape != (n,):
+            raise ValueError(f"noise: an int k, ('fixed', k), 'fresh' or an integer array of {n} streams (one per point), not {noise!r:.60}")
+        if n and (a.min() < 0 or a.max() > 2 ** 32 - 1):
+            raise ValueError("noise: streams must be in 0 .. 2^32 - 1")
+        self._next_stream = max(self._next_stream, int(a.max()) + 1 if n else 0)
+        return np.ascontiguousarray(a, dtype=np.int64)
 
-    def _dataset(self, u, m, status, reasons, variant, first, fixed):
+    @staticmethod
+    def _stream(k):
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= int(k) <= 2 ** 32 - 1:
+            raise ValueError(f"noise: stream {k!r} is not an int in 0 .. 2^32 - 1")
+        return int(k)
+
+    def _dataset(self, u, m, status, reasons, variant, streams):
         import xarray as xr
         n = len(u)
         v = self._c.values(u)
@@ -242,7 +255,6 @@ class Campaign:
         data["status"] = (("point",), np.array([STATUS_NAMES[s] for s in status], dtype=object), {"long_name": "run status"})
         data["status_code"] = (("point",), status, {"long_name": "run status code", "units": "1"})
         data["reason"] = (("point",), np.array(reasons, dtype=object), {"long_name": "why the run ended early"})
-        streams = np.full(n, first, dtype=np.int64) if fixed else first + np.arange(n, dtype=np.int64)
         data["stream"] = (("point",), streams, {"long_name": "noise and gust stream (with the campaign seed)", "units": "1"})
         for j, k in enumerate(self.keys):
             data[k] = (("point",), v[:, j], {"units": self.units[k], "long_name": "dispersed: " + self.dispersions[j]["text"]})
@@ -250,6 +262,8 @@ class Campaign:
         return xr.Dataset(data, coords={"point": np.arange(n)}, attrs={"campaign": self.path, "variant": variant, "seed": self.seed})
 
     def __repr__(self):
+        if not hasattr(self, "path"):
+            return "<ftcmc.Campaign (not read)>"
         return f"<ftcmc.Campaign {self.path}: {self.dim} keys, variants {', '.join(self.variants)}, seed {self.seed}>"
 
 
