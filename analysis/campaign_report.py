@@ -25,7 +25,6 @@ import argparse
 import os
 import sys
 
-import h5py
 import numpy as np
 from scipy.stats import beta
 
@@ -49,27 +48,14 @@ def shown(column, values):
 
 
 def load(path):
-    with h5py.File(path, "r") as f:
-        if "runs" not in f or "summary" not in f:
-            raise ValueError(f"{path}: not an ftcmc campaign output (no /runs or /summary)")
-        runs = {k: f["runs"][k][()] for k in f["runs"].keys()}
-        UNITS.update({k: text(f["runs"][k].attrs.get("units", "")) for k in f["runs"].keys()})
-        for k in f["runs"].keys():
-            if "enum" in f["runs"][k].attrs:
-                ENUMS[k] = {int(i): w for i, w in (item.split(":", 1) for item in text(f["runs"][k].attrs["enum"]).split(","))}
-        variants = [text(v) for v in f["summary/variants"][()]]
-        keys = [k for k in text(f.attrs.get("dispersed_keys", "")).split(",") if k]
-        status_names = [text(v) for v in f["summary/status_names"][()]]
-        attrs = {k: text(v) for k, v in f.attrs.items()}
-        search = {}
-        for g in ("rare", "falsify"):
-            if g in f:
-                search = {"group": g, **{k: text(v) for k, v in f[g].attrs.items()}}
-                for name in ("trace_best", "threshold", "conditional_probability"):
-                    if name in f[g]:
-                        search[name] = f[g][name][()]
-    check_rows(path, runs, variants, status_names, attrs)
-    return runs, variants, keys, status_names, attrs, search
+    rows = ftcmc_h5.files().read_rows(path)
+    runs = rows["columns"]
+    UNITS.update(rows["units"])
+    ENUMS.update(rows["enums"])
+    attrs = rows["attrs"]
+    keys = [k for k in attrs.get("dispersed_keys", "").split(",") if k]
+    check_rows(path, runs, rows["variants"], rows["status_names"], attrs)
+    return runs, rows["variants"], keys, rows["status_names"], attrs, rows["search"]
 
 
 def check_rows(path, runs, variants, status_names, attrs):
@@ -117,25 +103,7 @@ def search_figure(runs, search, margin, out):
 
 def load_sensitivity(path):
     """The results `ftcmc sensitivity` stored under /sensitivity/<method>/<metric>/, sobol first."""
-    results = []
-    with h5py.File(path, "r") as f:
-        if "sensitivity" not in f:
-            return results
-        for method in sorted(f["sensitivity"].keys(), key=lambda m: (m != "sobol", m)):
-            for metric in sorted(f["sensitivity"][method].keys()):
-                g = f["sensitivity"][method][metric]
-                r = {"method": method, "metric": metric,
-                     "keys": [text(k) for k in g["keys"][()]],
-                     "variants": [text(v) for v in g["variants"][()]],
-                     "attrs": {k: text(v) for k, v in g.attrs.items()}}
-                for name in ("S", "S_low", "S_high", "ST", "ST_low", "ST_high", "r2", "p_value"):
-                    if name in g:
-                        r[name] = np.atleast_2d(g[name][()])
-                used = "base_points" if method == "sobol" else "rows"
-                r["used"] = g[used][()] if used in g else None
-                r["left_out"] = g[used + "_left_out"][()] if used + "_left_out" in g else None
-                results.append(r)
-    return results
+    return ftcmc_h5.files().sensitivity(path)
 
 
 def influence(r):

@@ -9,7 +9,11 @@ figure shows what the file says its data are.
     y, unit = ftcmc_h5.shown(phi)                     # values in deg, "deg"
     ax.set_ylabel(ftcmc_h5.label(phi))                # "roll angle [deg]"
 """
+import glob
+import importlib
 import math
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +24,34 @@ _DISPLAY = {
     "rad/s": ("deg/s", 180.0 / math.pi),
     "rad/s^2": ("deg/s^2", 180.0 / math.pi),
 }
+
+
+def files():
+    """ftcmc's file reader (the module ftcmc.files of the Python package): the installed or built package
+    if Python finds it, else the package's source beside these scripts (src/python) or its install
+    (PREFIX/lib/python3.X/dist-packages, these scripts being in PREFIX/share/ftcmc/analysis)."""
+    try:
+        return importlib.import_module("ftcmc.files")
+    except ImportError:
+        pass
+    here = os.path.dirname(os.path.abspath(__file__))
+    candidates = [os.path.join(here, os.pardir, "src", "python")]
+    candidates += sorted(glob.glob(os.path.join(here, os.pardir, os.pardir, os.pardir, "lib", "python3*", "dist-packages")))
+    for c in candidates:
+        if os.path.isfile(os.path.join(c, "ftcmc", "files.py")):
+            sys.path.insert(0, os.path.normpath(c))
+            return importlib.import_module("ftcmc.files")
+    raise ImportError("ftcmc's Python package (ftcmc.files) is not found: put its folder on PYTHONPATH")
+
+
+def read_history(path):
+    """The history of a run file (ftcmc simulate) as {channel: Series} with its time, and the file's
+    attributes."""
+    h = files().history(path)
+    data = {"time": Series(h.time.values, h.time.attrs.get("units", ""), h.time.attrs.get("long_name", ""), "time")}
+    for k, v in h.data_vars.items():
+        data[k] = Series(v.values, v.attrs.get("units", ""), v.attrs.get("long_name", ""), k)
+    return data, dict(h.attrs)
 
 
 def text(v):

@@ -18,7 +18,6 @@ import argparse
 import os
 import sys
 
-import h5py
 import numpy as np
 
 import matplotlib
@@ -33,11 +32,10 @@ from ftcmc_h5 import shown, unit_text  # noqa: E402
 
 class Run:
     def __init__(self, path, label=None):
-        with h5py.File(path, "r") as f:
-            if "timeseries" not in f:
-                raise ValueError(f"{path}: no /timeseries group")
-            self.d = ftcmc_h5.read_group(f, "timeseries")
-            self.attrs = {k: ftcmc_h5.text(v) for k, v in f.attrs.items()}
+        try:
+            self.d, self.attrs = ftcmc_h5.read_history(path)
+        except (KeyError, ValueError) as e:
+            raise ValueError(f"{path}: no /timeseries group ({e})") from None
         for need in ("time", "phi", "phi_ref", "actuator_fault_e", "gyro_fault_p"):
             if need not in self.d:
                 raise ValueError(f"{path}: /timeseries/{need} missing (not a closed-loop run?)")

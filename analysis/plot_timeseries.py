@@ -11,8 +11,6 @@ import math
 import os
 import sys
 
-import h5py
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -35,12 +33,10 @@ PANELS = [
 
 
 def load(path):
-    with h5py.File(path, "r") as f:
-        if "timeseries" not in f or "time" not in f["timeseries"]:
-            raise ValueError(f"{path}: no /timeseries/time dataset")
-        data = ftcmc_h5.read_group(f, "timeseries")
-        attrs = {k: ftcmc_h5.text(v) for k, v in f.attrs.items()}
-    return data, attrs
+    try:
+        return ftcmc_h5.read_history(path)
+    except (KeyError, ValueError) as e:
+        raise ValueError(f"{path}: no /timeseries/time dataset ({e})") from None
 
 
 def plot(data, attrs, out, title=None):

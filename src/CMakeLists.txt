@@ -94,17 +94,29 @@ install(TARGETS ftcmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc FILES_MATCHING PATTERN "*.h")
 install(FILES ${PROJECT_BINARY_DIR}/generated/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc)
 
-# The Python module (import ftcmc, src/python): Debian's pybind11 and Python 3 headers. It is left out
-# of sanitizer and fuzz builds, whose runtimes a stock interpreter does not load.
+# The Python package ftcmc (src/python/ftcmc): its reader (ftcmc.files, pure Python: the analysis
+# scripts use it) is installed always; its compiled module (import ftcmc's simulator, pybind11) when
+# Debian's pybind11 and Python 3 headers are present. The module is left out of sanitizer and fuzz
+# builds, whose runtimes a stock interpreter does not load.
+# Debian's interpreter: the python3 first on PATH may be another one, without numpy and h5py.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
 option(FTCMC_PYTHON "Build the Python module ftcmc (pybind11; needs pybind11-dev and python3-dev)" ON)
 if(FTCMC_PYTHON AND NOT FTCMC_SANITIZE AND NOT FTCMC_FUZZ)
-  # Debian's interpreter: the python3 first on PATH may be another one, without numpy and h5py.
-  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-    set(Python3_EXECUTABLE /usr/bin/python3)
-  endif()
   find_package(Python3 3.11 COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG)
-  if(Python3_FOUND AND pybind11_FOUND)
+else()
+  find_package(Python3 3.11 COMPONENTS Interpreter)
+endif()
+# Where the prefix's python3 looks (Debian: PREFIX/lib/python3.X/dist-packages for /usr/local; other
+# prefixes need PYTHONPATH, which the install prints).
+set(FTCMC_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
+    "Where cmake --install puts the Python package ftcmc, relative to the prefix")
+install(DIRECTORY python/ftcmc/ DESTINATION ${FTCMC_PYTHON_INSTALL_DIR}/ftcmc FILES_MATCHING PATTERN "*.py")
+install(CODE "message(STATUS \"Python package ftcmc: \${CMAKE_INSTALL_PREFIX}/${FTCMC_PYTHON_INSTALL_DIR}/ftcmc (PYTHONPATH=\${CMAKE_INSTALL_PREFIX}/${FTCMC_PYTHON_INSTALL_DIR} if ${Python3_EXECUTABLE} does not look there)\")")
+if(FTCMC_PYTHON AND NOT FTCMC_SANITIZE AND NOT FTCMC_FUZZ)
+  if(Python3_Development.Module_FOUND AND pybind11_FOUND)
     set(FTCMC_PYTHON_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
     pybind11_add_module(ftcmc_python MODULE NO_EXTRAS python/module.cpp)
     target_link_libraries(ftcmc_python PRIVATE ftcmc::app)
@@ -114,13 +126,7 @@ if(FTCMC_PYTHON AND NOT FTCMC_SANITIZE AND NOT FTCMC_FUZZ)
       COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/python/ftcmc ${PROJECT_BINARY_DIR}/python/ftcmc
       COMMENT "Copying the Python package ftcmc")
     add_dependencies(ftcmc_python ftcmc_python_files)
-    # Installed where the prefix's python3 looks (Debian: PREFIX/lib/python3.X/dist-packages for
-    # /usr/local; other prefixes need PYTHONPATH, which the install prints).
-    set(FTCMC_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
-        "Where cmake --install puts the Python package ftcmc, relative to the prefix")
     install(TARGETS ftcmc_python LIBRARY DESTINATION ${FTCMC_PYTHON_INSTALL_DIR}/ftcmc)
-    install(DIRECTORY python/ftcmc/ DESTINATION ${FTCMC_PYTHON_INSTALL_DIR}/ftcmc FILES_MATCHING PATTERN "*.py")
-    install(CODE "message(STATUS \"Python package ftcmc: \${CMAKE_INSTALL_PREFIX}/${FTCMC_PYTHON_INSTALL_DIR}/ftcmc (PYTHONPATH=\${CMAKE_INSTALL_PREFIX}/${FTCMC_PYTHON_INSTALL_DIR} if ${Python3_EXECUTABLE} does not look there)\")")
   else()
     message(STATUS "Python module ftcmc not built: install pybind11-dev and python3-dev (cmake/install-deps.sh does)")
   endif()

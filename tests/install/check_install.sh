@@ -48,3 +48,16 @@ test "$rc" = 2 && grep -q "pd.kp" "$work/bad.err" && test ! -e "$work/bad.h5"
 test "$rc2" = 2 && grep -q "pd" "$work/stock.err" && test ! -e "$work/stock.h5"
 cat "$work/pd_bench.txt"
 echo "install check passed"
+
+# The Python package, installed beside the library: importable from the prefix's dist-packages, finding
+# the installed data from its own location.
+pydir=$(ls -d "$work"/prefix/lib/python3*/dist-packages)
+test -f "$pydir/ftcmc/files.py"
+if ls "$pydir"/ftcmc/_ftcmc*.so > /dev/null 2>&1; then
+  grep -q "Python package ftcmc: $work/prefix/lib/python3" "$work/install.log"
+  (cd "$work" && env -u FTCMC_DATA_DIR PYTHONPATH="$pydir" /usr/bin/python3 -c '
+import ftcmc
+r = ftcmc.simulate("paper", variant="ndi", history=False)
+assert r.scenario.startswith(ftcmc._find_data_dir()) and "/prefix/share/ftcmc" in r.scenario, r.scenario
+print(r.status)')
+fi

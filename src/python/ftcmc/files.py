@@ -114,6 +114,55 @@ def open(path, grid=None):  # noqa: A001 (ftcmc.open, as xarray.open_dataset)
     return ds
 
 
+def read_rows(path):
+    """The raw rows of a campaign or search file, for tools that check them as they are (the report):
+    {"columns": {name: array}, "units": {name: units}, "enums": {name: {index: word}}, "attrs": root
+    attributes, "variants": names, "status_names": names, "search": the /rare or /falsify group's
+    attributes and arrays ({} for a campaign)}. ValueError for a file that is not one."""
+    with _h5(path) as f:
+        if "runs" not in f or "summary" not in f:
+            raise ValueError(f"{path}: not an ftcmc campaign output (no /runs or /summary)")
+        g = f["runs"]
+        out = {"columns": {k: g[k][()] for k in g.keys()}, "units": {k: _text(g[k].attrs.get("units", "")) for k in g.keys()},
+               "enums": {}, "attrs": _attrs(f), "search": {}}
+        for k in g.keys():
+            if "enum" in g[k].attrs:
+                out["enums"][k] = {int(i): w for i, w in (item.split(":", 1) for item in _text(g[k].attrs["enum"]).split(","))}
+        out["variants"] = [_text(v) for v in f["summary/variants"][()]]
+        out["status_names"] = [_text(v) for v in f["summary/status_names"][()]]
+        for name in ("rare", "falsify"):
+            if name in f:
+                s = {"group": name, **_attrs(f[name])}
+                for d in ("trace_best", "threshold", "conditional_probability"):
+                    if d in f[name]:
+                        s[d] = f[name][d][()]
+                out["search"] = s
+    return out
+
+
+def sensitivity(path):
+    """The results `ftcmc sensitivity` stored under /sensitivity/<method>/<metric>/ (Sobol' first):
+    a list of {"method", "metric", "keys", "variants", "attrs", the arrays S, S_low, S_high, ST, ST_low,
+    ST_high (Sobol') or r2, p_value (HSIC) as (variants x keys), "used", "left_out"}."""
+    results = []
+    with _h5(path) as f:
+        if "sensitivity" not in f:
+            return results
+        for method in sorted(f["sensitivity"].keys(), key=lambda m: (m != "sobol", m)):
+            for metric in sorted(f["sensitivity"][method].keys()):
+                g = f["sensitivity"][method][metric]
+                r = {"method": method, "metric": metric, "keys": [_text(k) for k in g["keys"][()]],
+                     "variants": [_text(v) for v in g["variants"][()]], "attrs": _attrs(g)}
+                for name in ("S", "S_low", "S_high", "ST", "ST_low", "ST_high", "r2", "p_value"):
+                    if name in g:
+                        r[name] = np.atleast_2d(g[name][()])
+                used = "base_points" if method == "sobol" else "rows"
+                r["used"] = g[used][()] if used in g else None
+                r["left_out"] = g[used + "_left_out"][()] if used + "_left_out" in g else None
+                results.append(r)
+    return results
+
+
 def runs_frame(path):
     """/runs as a pandas DataFrame, one row per file row (run, variant, status names, every column)."""
     return open(path, grid=False).to_dataframe()
