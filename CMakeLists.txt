@@ -55,7 +55,7 @@ add_custom_target(ftcmc_data ALL
   COMMENT "Copying shipped aircraft and campaign data")
 install(DIRECTORY campaigns/ DESTINATION ${FTCMC_DATA_SUBDIR})
 install(PROGRAMS analysis/plot_timeseries.py analysis/plot_run.py analysis/campaign_report.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
-install(FILES analysis/ftcmc_h5.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
+install(FILES analysis/ftcmc_h5.py analysis/report_html.py DESTINATION ${FTCMC_DATA_SUBDIR}/analysis)
 
 if(FTCMC_BUILD_TESTS)
   enable_testing()

@@ -13,6 +13,7 @@ Writes in DIR:
                          influential keys of the stored sensitivity results, else the first two)
   estimation_errors.png  distributions of the actuator- and gyro-fault estimation errors
   index.md               a Markdown index of the figures with the failure-rate and sensitivity tables
+  index.html             the same as one self-contained web page (figures embedded, no network)
 
 The sensitivity figures and tables come from the /sensitivity group that `ftcmc sensitivity` writes
 into the file; the report computes no index itself. In a saltelli design, the failure rates use the
@@ -35,6 +36,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ftcmc_h5  # noqa: E402
+import report_html  # noqa: E402
 from ftcmc_h5 import text  # noqa: E402
 
 UNITS = {}  # /runs/<column> -> its units attribute, set by load()
@@ -405,7 +407,8 @@ def main(argv=None):
                     "design, HSIC otherwise) and stores them in the file for this report.\n")
         for title, name, body in sens_figs:
             f.write(f"\n### {title}\n\n![{title}]({name})\n{body}")
-    print(f"campaign_report: wrote {len(figs) + len(sens_figs)} figures and index.md in {a.out}")
+    report_html.write_html(a.out)
+    print(f"campaign_report: wrote {len(figs) + len(sens_figs)} figures, index.md and index.html in {a.out}")
     return 0
 
 
@@ -441,7 +444,8 @@ def search_report(a, runs, variants, keys, status_names, attrs, search):
                 "a failure probability, so no failure rate or interval is given for them.\n")
         for title, name, body in figs:
             f.write(f"\n## {title}\n\n{body}![{title}]({name})\n")
-    print(f"campaign_report: wrote {len(figs)} figures and index.md in {a.out}")
+    report_html.write_html(a.out)
+    print(f"campaign_report: wrote {len(figs)} figures, index.md and index.html in {a.out}")
     return 0
 
 

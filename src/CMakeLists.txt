@@ -91,7 +91,7 @@ target_link_libraries(ftcmc_cli PRIVATE ftcmc)
 add_dependencies(ftcmc_cli ftcmc_data)
 
 install(TARGETS ftcmc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc FILES_MATCHING PATTERN "*.h" PATTERN "python" EXCLUDE)
 install(FILES ${PROJECT_BINARY_DIR}/generated/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ftcmc)
 
 # The Python package ftcmc (src/python/ftcmc): its reader (ftcmc.files, pure Python: the analysis

@@ -165,3 +165,7 @@ if(TARGET ftcmc_python)
   add_test(NAME python.openturns COMMAND ${DEBIAN_PYTHON3} -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_openturns.py)
   set_tests_properties(python.openturns PROPERTIES LABELS "statistical" ENVIRONMENT "${ftcmc_python_env}" TIMEOUT 900)
 endif()
+# The report's web page in headless Chromium (the reader ftcmc.files from the source tree).
+add_test(NAME analysis.report_html COMMAND ${DEBIAN_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_report.py)
+set_tests_properties(analysis.report_html PROPERTIES LABELS "integration" TIMEOUT 600
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR};PYTHONDONTWRITEBYTECODE=1")
