@@ -169,3 +169,7 @@ endif()
 add_test(NAME analysis.report_html COMMAND ${DEBIAN_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_report.py)
 set_tests_properties(analysis.report_html PROPERTIES LABELS "integration" TIMEOUT 600
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR};PYTHONDONTWRITEBYTECODE=1")
+if(TARGET ftcmc_python)
+  add_test(NAME python.notebook COMMAND ${DEBIAN_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_notebook.py)
+  set_tests_properties(python.notebook PROPERTIES LABELS "integration" ENVIRONMENT "${ftcmc_python_env}" TIMEOUT 600)
+endif()
