@@ -6,6 +6,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -80,6 +82,29 @@ py::list signal_table(const std::vector<control::FmuSignal>& t) {
 
 // ---- one scenario ---------------------------------------------------------------------------------
 
+// A flown run as the package's Run reads it: status, metrics, and the history handed over without a copy.
+py::dict result_dict(sim::ClosedLoopResult& r, const std::array<double, sim::kMetricCount>& values) {
+  py::dict out;
+  out["status"] = sim::status_name(r.status);
+  out["reason"] = r.reason;
+  out["t_end"] = r.t_end_s;
+  out["t_fail"] = r.t_fail_s;
+  out["finite"] = r.finite;
+  py::dict metrics;
+  for (std::size_t i = 0; i < values.size(); ++i) metrics[sim::kMetrics[i].name] = values[i];
+  out["metrics"] = metrics;
+  py::list channels, columns;
+  const auto& chans = r.series.channels();
+  std::vector<std::vector<double>> cols = r.series.release_columns();
+  for (std::size_t i = 0; i < chans.size(); ++i) {
+    channels.append(py::make_tuple(chans[i].name, chans[i].units, chans[i].long_name));
+    columns.append(as_array(std::move(cols[i])));
+  }
+  out["channels"] = channels;
+  out["columns"] = columns;
+  return out;
+}
+
 py::dict simulate(const std::string& scenario, const Sets& sets, bool history) {
   const sim::LoadedScenario ls = sim::load_scenario(scenario, sets);
   const sim::Scenario& sc = ls.scenario;
@@ -94,29 +119,11 @@ py::dict simulate(const std::string& scenario, const Sets& sets, bool history) {
     sim::simulate_closed_loop(sc, opt, r);
   }
   if (g_law_interrupted.exchange(false)) raise_keyboard_interrupt();
-  py::dict out;
+  py::dict out = result_dict(r, sim::metric_values(r));
   out["scenario"] = ls.path;
   out["scenario_text"] = ls.text;
   out["variant"] = sc.controller.variant;
-  out["status"] = sim::status_name(r.status);
-  out["reason"] = r.reason;
-  out["t_end"] = r.t_end_s;
-  out["t_fail"] = r.t_fail_s;
-  out["finite"] = r.finite;
   out["warnings"] = warnings;
-  const auto values = sim::metric_values(r);
-  py::dict metrics;
-  for (std::size_t i = 0; i < values.size(); ++i) metrics[sim::kMetrics[i].name] = values[i];
-  out["metrics"] = metrics;
-  py::list channels, columns;
-  const auto& chans = r.series.channels();
-  std::vector<std::vector<double>> cols = r.series.release_columns();
-  for (std::size_t i = 0; i < chans.size(); ++i) {
-    channels.append(py::make_tuple(chans[i].name, chans[i].units, chans[i].long_name));
-    columns.append(as_array(std::move(cols[i])));
-  }
-  out["channels"] = channels;
-  out["columns"] = columns;
   py::dict prov;
   for (const auto& [k, v] : sim::law_provenance(sc)) prov[py::str(k)] = v;
   out["provenance"] = prov;
@@ -229,6 +236,29 @@ class Campaign {
       for (py::ssize_t k = 0; k < d; ++k) out(i, k) = p[static_cast<std::size_t>(k)];
     }
     return u;
+  }
+
+  /// Run `run` of the campaign for `variant` as the campaign flew it (its design point, its noise),
+  /// with its history at the control rate: what `ftcmc replay` flies.
+  py::dict replay(long run, const std::string& variant) {
+    if (run < 0 || run >= spec_.runs) throw InputError(spec_.path, 0, "run", "run " + std::to_string(run) + " is not in 0.." + std::to_string(spec_.runs - 1));
+    const auto it = std::find(spec_.variants.begin(), spec_.variants.end(), variant);
+    if (it == spec_.variants.end()) throw InputError(spec_.path, 0, "campaign.variants", "the campaign does not fly '" + variant + "'");
+    campaign::RunRequest req(static_cast<std::uint64_t>(run), static_cast<std::uint32_t>(it - spec_.variants.begin()));
+    req.keep_history = true;
+    req.full_rate = true;
+    sim::ClosedLoopResult r;
+    req.full = &r;
+    campaign::RunRecord rec;
+    {
+      py::gil_scoped_release unlocked;
+      rec = campaign::simulate_run(spec_, campaign::campaign_sampler(spec_), req);
+    }
+    py::dict out = result_dict(r, rec.metrics);
+    out["status"] = sim::status_name(static_cast<sim::RunStatus>(rec.status));
+    out["reason"] = rec.reason;
+    out["t_fail"] = rec.t_fail;
+    return out;
   }
 
   /// Flies the points u (n x d, design coordinates) for `variant` on the threads, the GIL released.
@@ -570,5 +600,6 @@ PYBIND11_MODULE(_ftcmc, m) {
       .def("values", &Campaign::values)
       .def("from_normal", &Campaign::from_normal)
       .def("design", &Campaign::design)
-      .def("evaluate", &Campaign::evaluate);
+      .def("evaluate", &Campaign::evaluate)
+      .def("replay", &Campaign::replay);
 }

@@ -322,3 +322,25 @@ def test_history_of_a_run_file(tmp_path):
     subprocess.run([CLI, "simulate", "paper", "--out", str(out), "--quiet"], check=True)
     h = ftcmc.history(str(out))
     assert h.sizes["time"] == 12001 and h.theta.attrs["units"] == "rad"
+
+
+def test_replay_of_a_campaign_run_is_its_row(smoke_file):
+    c = ftcmc.Campaign("smoke")
+    ds = ftcmc.open(smoke_file)
+    with h5py.File(smoke_file) as f:
+        r, v = int(f["timeseries/index_run"][0]), int(f["timeseries/index_variant"][0])
+    law = str(ds.variant.values[v])
+    run = c.replay(r, law)
+    for m in FLOWN:
+        assert same(ds[m].values[r, v], run.metrics[m]), m
+    assert run.status == ds.status.values[r, v]
+    stored = ftcmc.history(smoke_file, r, law)  # 20 Hz, float32
+    full = run.history                          # 200 Hz, the whole run
+    every = 10
+    n = stored.sizes["time"]
+    assert same(stored.time.values, full.time.values[::every][:n].astype(np.float32))
+    assert same(stored.phi.values, full.phi.values[::every][:n].astype(np.float32))
+    with pytest.raises(ValueError, match="does not fly"):
+        c.replay(0, "indi")
+    with pytest.raises(ValueError, match="not in 0..7"):
+        c.replay(8, "ndi")

@@ -57,7 +57,7 @@ class Run:
     lines, as the CLI prints them), provenance (what the law loaded)."""
 
     def __init__(self, d):
-        self.scenario = d["scenario"]
+        self.scenario = d.get("scenario", "")
         self.variant = d["variant"]
         self.status = d["status"]
         self.reason = d["reason"]
@@ -66,14 +66,14 @@ class Run:
         self.metrics = dict(d["metrics"])
         self.units = {k: METRICS[k][0] for k in self.metrics}
         self.long_names = {k: METRICS[k][1] for k in self.metrics}
-        self.warnings = list(d["warnings"])
-        self.provenance = dict(d["provenance"])
+        self.warnings = list(d.get("warnings", ()))
+        self.provenance = dict(d.get("provenance", {}))
         ch = d["channels"]
         self.history = None
         if ch:
             self.history = channels_dataset([c[0] for c in ch], [c[1] for c in ch], [c[2] for c in ch], d["columns"],
                                             {"scenario": self.scenario, "variant": self.variant, "status": self.status,
-                                             "scenario_text": d["scenario_text"]})
+                                             "scenario_text": d.get("scenario_text", "")})
 
     @property
     def failed(self):
@@ -166,6 +166,16 @@ class Campaign:
         evaluate(c.design(), space="u", noise=0) flies the campaign's rows."""
         n = self.runs - first if n is None else n
         return self._c.design(int(first), int(n))
+
+    def replay(self, run, variant=None):
+        """Run `run` of the campaign for `variant` (the first by default), flown as the campaign flies it
+        (its design point and noise; the same bits as its /runs row), with its whole history at the
+        control rate: `ftcmc replay` in Python, for the Python laws too. Returns a Run."""
+        variant = self.variants[0] if variant is None else str(variant)
+        d = self._c.replay(int(run), variant)
+        d["variant"] = variant
+        d["scenario"] = self.path
+        return Run(d)
 
     def _coords(self, points, space):
         if space == "value":
