@@ -37,7 +37,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ftcmc_h5  # noqa: E402
 import report_html  # noqa: E402
-from ftcmc_h5 import text  # noqa: E402
 
 UNITS = {}  # /runs/<column> -> its units attribute, set by load()
 ENUMS = {}  # /runs/<column> of a word choice -> {index: word}, from its enum attribute ("0:none,1:loe")

@@ -3,13 +3,15 @@
 
 1. evaluate against `ftcmc campaign` on the same points (falsify_hard's design, no histories kept),
    1 and 2 threads: wall time per simulation, medians of --repeats;
-2. a law in Python: the paper run flown by the Python PD twin (examples/python/pd_law.py), by a law
-   that returns constants (the crossing alone), and the C++ ndi, per control step.
+2. a law in Python: the paper run flown by the Python PD twin (examples/python/pd_law.py) against the
+   C++ PD law it twins (ftcmc_pd_cli bench), per control step, and its own arithmetic alone.
 
-usage: PYTHONPATH=build/python:examples/python bench/python/bench_python.py --cli build/bin/ftcmc [--runs 400]
+usage: PYTHONPATH=build/python:examples/python bench/python/bench_python.py --cli build/bin/ftcmc \
+         --pd-cli build/bin/ftcmc_pd_cli [--runs 400] [--repeats 5]
 """
 import argparse
 import os
+import re
 import statistics
 import subprocess
 import tempfile
@@ -19,17 +21,6 @@ import numpy as np
 
 import ftcmc
 import pd_law
-
-
-class Constant(ftcmc.Law):
-    """The trim surfaces, always: what a Python step costs without any arithmetic of its own."""
-
-    def __init__(self, context, settings):
-        super().__init__(context, settings)
-        self.u = np.array([context["trim_delta_e_rad"], context["trim_delta_a_rad"], context["trim_delta_r_rad"]])
-
-    def step(self, x):
-        return self.u
 
 
 def median_time(f, repeats):
@@ -44,6 +35,7 @@ def median_time(f, repeats):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cli", required=True)
+    ap.add_argument("--pd-cli", help="ftcmc_pd_cli (examples/custom_controller), for the C++ PD law's step")
     ap.add_argument("--runs", type=int, default=400)
     ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
@@ -78,16 +70,33 @@ def main():
     print(f"\none evaluate call of one point (smoke, ndi): {1e3 * t1[0]:.2f} ms median")
 
     ftcmc.register_law("pypd", pd_law.PdLaw)
-    ftcmc.register_law("constant", Constant)
-    steps = 12000  # the paper run: 60 s at 200 Hz
+    # The Python arithmetic alone: PdLaw.step called from Python on a typical input, no ftcmc around it.
+    import timeit
+    ctx = {"G": np.eye(3) * 0.01, "trim_delta_e_rad": -0.05, "trim_delta_a_rad": 0.0, "trim_delta_r_rad": 0.0,
+           "delta_e_max_rad": 0.4, "delta_a_max_rad": 0.4, "delta_r_max_rad": 0.4}
+    law = pd_law.PdLaw(ctx, {"kp": 100.0, "kd": 20.0})
+    x = np.linspace(0.01, 0.17, len(ftcmc.INPUTS))
+    k = 100000
+    per = min(timeit.repeat(lambda: law.step(x), number=k, repeat=5)) / k
+    print(f"\nPdLaw.step alone, called from Python: {1e6 * per:.2f} us per call (best of 5 x {k})")
     print("\nthe paper run (60 s, 200 Hz), history off, medians of", a.repeats)
     print("| law | run [ms] | per control step [us] | status |")
     print("|---|---|---|---|")
-    for law in ("ndi", "pypd", "constant"):
+    per_step = {}
+    for law in ("ndi", "pypd"):
         r = ftcmc.simulate("paper", variant=law, history=False)
         t = median_time(lambda: ftcmc.simulate("paper", variant=law, history=False), a.repeats)
         n_steps = round(r.t_end * 200)
-        print(f"| {law} | {1e3 * t[0]:.1f} | {1e6 * t[0] / max(n_steps, 1):.2f} | {r.status} at {r.t_end:.2f} s |")
+        per_step[law] = t[0] / max(n_steps, 1)
+        print(f"| {law} | {1e3 * t[0]:.1f} | {1e6 * per_step[law]:.2f} | {r.status} at {r.t_end:.2f} s |")
+    if a.pd_cli:
+        out = subprocess.run([a.pd_cli, "bench", "--variant", "pd", "--runs", "8", "--threads", "2"], check=True,
+                             capture_output=True, text=True).stdout
+        cpp = float(re.search(r"closed-loop control step\s+([0-9.]+) ns", out).group(1)) * 1e-9
+        print(f"| pd (the C++ law, ftcmc_pd_cli bench) | | {1e6 * cpp:.2f} | |")
+        print(f"\nper control step, the Python twin costs {1e6 * (per_step['pypd'] - cpp):.2f} us more than the C++ law: "
+              f"{1e6 * per:.2f} us its own arithmetic, {1e6 * (per_step['pypd'] - cpp - per):.2f} us the crossing "
+              "(the GIL, the call, the arrays in and out)")
 
 
 if __name__ == "__main__":

@@ -125,8 +125,10 @@ def test_sobol_indices_equal_ftcmc_sensitivity_on_the_same_rows(tmp_path):
     s_me = np.array([k["S"] for k in sens["keys"]])
     np.testing.assert_allclose(s_from_ot, s_me, rtol=1e-9, atol=1e-12)
     s_jansen = np.array(jansen.getFirstOrderIndices())
-    print("ST ftcmc", np.round(st_me, 4), "\nST OT (Jansen, renormalised)", np.round(st_ot, 4),
-          "\nS ftcmc", np.round(s_me, 4), "\nS OT Jansen (another estimator)", np.round(s_jansen, 4))
+    print(f"Saltelli design, N = {n} ({len(u)} runs): key, ST ftcmc, ST OpenTURNS Jansen renormalised, S ftcmc, "
+          "S from OpenTURNS Mauntz-Kucherenko, S OpenTURNS Jansen (another estimator)")
+    for k, a, b, s1, s2, s3 in zip(c.keys, st_me, st_ot, s_me, s_from_ot, s_jansen):
+        print(f"  {k:28s} {a:10.6f} {b:10.6f} {s1:10.4f} {s2:10.4f} {s3:10.4f}")
 
 
 def test_differential_evolution_finds_a_counterexample():

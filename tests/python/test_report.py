@@ -7,8 +7,6 @@ import shutil
 import subprocess
 
 import matplotlib.image as mpimg
-import numpy as np
-import pytest
 
 CLI = os.environ["FTCMC_CLI"]
 REPORT = os.path.join(os.path.dirname(__file__), os.pardir, os.pardir, "analysis", "campaign_report.py")
