@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -49,6 +50,19 @@ using Sets = std::vector<std::pair<std::string, std::string>>;
 [[noreturn]] void raise_keyboard_interrupt() {
   PyErr_SetNone(PyExc_KeyboardInterrupt);
   throw py::error_already_set();
+}
+
+// Registering a law changes the process's registry, which every reading of a file and every run
+// reads: the flights and readings share this lock, register_law takes it alone. Each is taken with
+// the GIL released, so that no thread waits for it while holding the GIL a Python law's step needs.
+std::shared_mutex g_registry_lock;
+// One Ctrl-C handler at a time (run/session.h's StopSignals is the process's).
+std::mutex g_stop_lock;
+using Shared = std::shared_lock<std::shared_mutex>;
+template <class Lock, class M>
+Lock lock_without_gil(M& m) {
+  py::gil_scoped_release unlocked;
+  return Lock(m);
 }
 
 // Set when a Python law's step raised KeyboardInterrupt (Ctrl-C while it held the GIL): the run
@@ -106,6 +120,7 @@ py::dict result_dict(sim::ClosedLoopResult& r, const std::array<double, sim::kMe
 }
 
 py::dict simulate(const std::string& scenario, const Sets& sets, bool history) {
+  const auto shared = lock_without_gil<Shared>(g_registry_lock);
   const sim::LoadedScenario ls = sim::load_scenario(scenario, sets);
   const sim::Scenario& sc = ls.scenario;
   py::list warnings;
@@ -148,6 +163,7 @@ const char* kind_name(campaign::Distribution::Kind k) {
 class Campaign {
  public:
   Campaign(const std::string& name_or_path, const Sets& sets) {
+    const auto shared = lock_without_gil<Shared>(g_registry_lock);
     campaign::CampaignOverrides ov;
     ov.sets = sets;
     spec_ = campaign::load_campaign(name_or_path, ov, &cache_);
@@ -241,6 +257,7 @@ class Campaign {
   /// Run `run` of the campaign for `variant` as the campaign flew it (its design point, its noise),
   /// with its history at the control rate: what `ftcmc replay` flies.
   py::dict replay(long run, const std::string& variant) {
+    const auto shared = lock_without_gil<Shared>(g_registry_lock);
     if (run < 0 || run >= spec_.runs) throw InputError(spec_.path, 0, "run", "run " + std::to_string(run) + " is not in 0.." + std::to_string(spec_.runs - 1));
     const auto it = std::find(spec_.variants.begin(), spec_.variants.end(), variant);
     if (it == spec_.variants.end()) throw InputError(spec_.path, 0, "campaign.variants", "the campaign does not fly '" + variant + "'");
@@ -272,6 +289,7 @@ class Campaign {
     for (py::ssize_t i = 0; i < n; ++i)
       if (K[i] < 0 || K[i] > std::numeric_limits<std::uint32_t>::max())  // a record's run field
         throw InputError("", 0, "noise", "point " + std::to_string(i) + ": stream " + std::to_string(K[i]) + " is not in 0 .. 2^32 - 1");
+    const auto shared = lock_without_gil<Shared>(g_registry_lock);
     const campaign::CampaignSpec& pc = points_campaign(variant);
     const auto nm = static_cast<py::ssize_t>(sim::kMetricCount);
     py::array_t<double> metrics({n, nm});
@@ -284,6 +302,7 @@ class Campaign {
     std::exception_ptr error;
     {
       py::gil_scoped_release unlocked;
+      const std::lock_guard<std::mutex> one(g_stop_lock);
       campaign::StopSignals signals;  // Ctrl-C: the runs in hand finish, then KeyboardInterrupt
       std::mutex m;
       const int nt = campaign::worker_threads(threads);
@@ -354,6 +373,8 @@ int run_campaign(const std::vector<std::string>& args) {
   int rc = 0;
   {
     py::gil_scoped_release unlocked;
+    const Shared shared(g_registry_lock);
+    const std::lock_guard<std::mutex> one(g_stop_lock);
     rc = cli::cmd_campaign(args);
   }
   if (rc == cli::kExitInterrupted) raise_keyboard_interrupt();
@@ -532,6 +553,7 @@ void register_law(const std::string& name, py::object cls, const std::vector<std
   auto& reg = control::controller_registry();
   PyLawDef def{name, std::make_shared<PyRef>(std::move(cls)), settings, origin};
   const control::ControllerInfo info = python_law_info(def, units, summary, fault_estimates, gyro_estimates);
+  const auto alone = lock_without_gil<std::unique_lock<std::shared_mutex>>(g_registry_lock);
   const std::lock_guard<std::mutex> l(g_laws_mutex);
   const bool python = py_laws().count(name) > 0;
   if (reg.find(name) && !python) throw InputError("", 0, "register_law", "'" + name + "' is a law of ftcmc's (" + reg.names() + "): choose another name");
@@ -545,6 +567,7 @@ void register_law(const std::string& name, py::object cls, const std::vector<std
 }
 
 py::list controllers() {
+  const auto shared = lock_without_gil<Shared>(g_registry_lock);
   py::list l;
   for (const auto& law : control::controller_registry().all()) {
     py::dict x;

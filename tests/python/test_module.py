@@ -344,3 +344,20 @@ def test_replay_of_a_campaign_run_is_its_row(smoke_file):
         c.replay(0, "indi")
     with pytest.raises(ValueError, match="not in 0..7"):
         c.replay(8, "ndi")
+
+
+def test_registering_a_law_while_another_thread_flies_waits_for_the_flight():
+    c = ftcmc.Campaign("falsify_hard")
+    x = c.sample(6, seed=2)
+    res = {}
+    t = threading.Thread(target=lambda: res.setdefault("y", c.evaluate(x, "pypd", threads=2)))
+    t.start()
+    time.sleep(0.05)
+
+    class Late(ftcmc.Law):
+        def step(self, x):
+            return np.zeros(3)
+    ftcmc.register_law("late", Late)  # the registry changes only once the flight is done
+    t.join()
+    assert "late" in [law["name"] for law in ftcmc.controllers()]
+    assert same(res["y"], c.evaluate(x, "pypd", threads=1))
