@@ -35,6 +35,8 @@ def _inline(text):
 
 def _image(alt, name, folder):
     path = os.path.join(folder, name)
+    if not os.path.isfile(path):  # counted as a figure, never loaded: the page says so, a browser check sees it
+        return f'<p class="missing"><b>Figure missing:</b> {html.escape(name)} ({html.escape(alt)})</p>'
     with open(path, "rb") as f:
         data = base64.b64encode(f.read()).decode()
     return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"></figure>'
