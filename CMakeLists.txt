@@ -97,3 +97,7 @@ add_custom_target(quickstart
   DEPENDS ftcmc_cli ftcmc_data
   USES_TERMINAL
   COMMENT "Quick start: the paper scenario (${qs}/paper.h5, ${qs}/paper/*.png) and paper_robustness (${qs}/paper_robustness.h5, ${qs}/report/)")
+# The Python module too, so that the README's Python lines work after the quick start.
+if(TARGET ftcmc_python)
+  add_dependencies(quickstart ftcmc_python)
+endif()

@@ -34,8 +34,8 @@ class Run:
     def __init__(self, path, label=None):
         try:
             self.d, self.attrs = ftcmc_h5.read_history(path)
-        except (KeyError, ValueError) as e:
-            raise ValueError(f"{path}: no /timeseries group ({e})") from None
+        except (KeyError, ValueError, TypeError) as e:
+            raise ValueError(f"{path}: no /timeseries group of one run ({e}); a campaign's run: ftcmc replay FILE --run K --out RUN.h5") from None
         for need in ("time", "phi", "phi_ref", "actuator_fault_e", "gyro_fault_p"):
             if need not in self.d:
                 raise ValueError(f"{path}: /timeseries/{need} missing (not a closed-loop run?)")

@@ -35,7 +35,7 @@ PANELS = [
 def load(path):
     try:
         return ftcmc_h5.read_history(path)
-    except (KeyError, ValueError) as e:
+    except (KeyError, ValueError, TypeError) as e:
         raise ValueError(f"{path}: no /timeseries/time dataset ({e})") from None
 
 

@@ -128,6 +128,8 @@ if(FTCMC_PYTHON AND NOT FTCMC_SANITIZE AND NOT FTCMC_FUZZ)
     add_dependencies(ftcmc_python ftcmc_python_files)
     install(TARGETS ftcmc_python LIBRARY DESTINATION ${FTCMC_PYTHON_INSTALL_DIR}/ftcmc)
   else()
-    message(STATUS "Python module ftcmc not built: install pybind11-dev and python3-dev (cmake/install-deps.sh does)")
+    # Refused rather than left out in silence: its tests would vanish with it.
+    message(FATAL_ERROR "The Python module ftcmc needs pybind11-dev and python3-dev (bash cmake/install-deps.sh installs "
+                        "them), or configure with -DFTCMC_PYTHON=OFF to build without it")
   endif()
 endif()

@@ -34,7 +34,6 @@ class PdLaw(ftcmc.Law):
         self.G = [[float(context["G"][i, j]) for j in range(3)] for i in range(3)]
         self.trim = (context["trim_delta_e_rad"], context["trim_delta_a_rad"], context["trim_delta_r_rad"])
         self.limit = (context["delta_e_max_rad"], context["delta_a_max_rad"], context["delta_r_max_rad"])
-        self.out = np.zeros(7)  # the surface commands, a throttle slot ftcmc's airspeed hold fills, the unsaturated ones
 
     def step(self, x):
         # x: ftcmc.INPUTS = t_s, dt_s, p q r measured, phi theta psi measured, Va alpha beta, the reference and its rate

@@ -56,6 +56,9 @@ using Sets = std::vector<std::pair<std::string, std::string>>;
 // reads: the flights and readings share this lock, register_law takes it alone. Each is taken with
 // the GIL released, so that no thread waits for it while holding the GIL a Python law's step needs.
 std::shared_mutex g_registry_lock;
+// Counts the Python laws registered again: a Campaign read before reads its file again, so that
+// its runs fly the law as it is now.
+std::atomic<long> g_law_generation{0};
 // One Ctrl-C handler at a time (run/session.h's StopSignals is the process's).
 std::mutex g_stop_lock;
 using Shared = std::shared_lock<std::shared_mutex>;
@@ -66,8 +69,40 @@ Lock lock_without_gil(M& m) {
 }
 
 // Set when a Python law's step raised KeyboardInterrupt (Ctrl-C while it held the GIL): the run
-// ends there, and the call that flew it raises KeyboardInterrupt.
+// ends there, and the call that flew it raises KeyboardInterrupt. Cleared as each flying call begins.
 std::atomic<bool> g_law_interrupted{false};
+
+// True on a thread while it runs a Python law's __init__ or step: ftcmc is not called from there
+// (it would wait for itself: the flight holds the locks the call needs).
+thread_local bool t_in_law = false;
+
+struct InLaw {
+  InLaw() { t_in_law = true; }
+  ~InLaw() { t_in_law = false; }
+  InLaw(const InLaw&) = delete;
+  InLaw& operator=(const InLaw&) = delete;
+};
+
+// What every call into ftcmc checks first.
+void entering(const char* what) {
+  if (t_in_law)
+    throw InputError("", 0, what, "ftcmc is called from inside a Python law's __init__ or step: a law may not fly or read "
+                                  "campaigns; do that before or after the flight");
+}
+
+// The GIL for a Python law on any thread. On a thread Python did not make (an OpenMP worker), the
+// first acquisition makes its thread state and keeps it for the thread's life, rather than making
+// and freeing one at every step.
+struct LawGil {
+  LawGil() {
+    thread_local bool kept = false;
+    if (!kept) {
+      gil.inc_ref();
+      kept = true;
+    }
+  }
+  py::gil_scoped_acquire gil;
+};
 
 // A std::vector handed to numpy without a copy: the array owns it through a capsule.
 py::array_t<double> as_array(std::vector<double>&& v) {
@@ -120,6 +155,7 @@ py::dict result_dict(sim::ClosedLoopResult& r, const std::array<double, sim::kMe
 }
 
 py::dict simulate(const std::string& scenario, const Sets& sets, bool history) {
+  entering("simulate");
   const auto shared = lock_without_gil<Shared>(g_registry_lock);
   const sim::LoadedScenario ls = sim::load_scenario(scenario, sets);
   const sim::Scenario& sc = ls.scenario;
@@ -131,10 +167,21 @@ py::dict simulate(const std::string& scenario, const Sets& sets, bool history) {
   g_law_interrupted = false;
   {
     py::gil_scoped_release unlocked;  // a Python law takes it back inside its step only
-    sim::simulate_closed_loop(sc, opt, r);
+    try {
+      sim::simulate_closed_loop(sc, opt, r);
+    } catch (const control::LawFailure& e) {  // the law could not be built: the run's result, as in a campaign
+      r = sim::ClosedLoopResult{};
+      r.status = sim::RunStatus::SolverFailure;
+      r.reason = e.what();
+      r.t_fail_s = 0;
+      r.finite = true;
+    }
   }
   if (g_law_interrupted.exchange(false)) raise_keyboard_interrupt();
-  py::dict out = result_dict(r, sim::metric_values(r));
+  auto values = sim::metric_values(r);
+  if (r.status == sim::RunStatus::SolverFailure && r.series.size() == 0 && r.t_end_s == 0)
+    values.fill(std::numeric_limits<double>::quiet_NaN());  // nothing was flown
+  py::dict out = result_dict(r, values);
   out["scenario"] = ls.path;
   out["scenario_text"] = ls.text;
   out["variant"] = sc.controller.variant;
@@ -162,11 +209,10 @@ const char* kind_name(campaign::Distribution::Kind k) {
 
 class Campaign {
  public:
-  Campaign(const std::string& name_or_path, const Sets& sets) {
+  Campaign(const std::string& name_or_path, const Sets& sets) : name_(name_or_path), sets_(sets) {
+    entering("Campaign");
     const auto shared = lock_without_gil<Shared>(g_registry_lock);
-    campaign::CampaignOverrides ov;
-    ov.sets = sets;
-    spec_ = campaign::load_campaign(name_or_path, ov, &cache_);
+    load();
   }
 
   const campaign::CampaignSpec& spec() const { return spec_; }
@@ -201,15 +247,30 @@ class Campaign {
     py::array_t<double> u({n, d});
     auto in = values.unchecked<2>();
     auto out = u.mutable_unchecked<2>();
-    for (py::ssize_t i = 0; i < n; ++i)
+    for (py::ssize_t i = 0; i < n; ++i) {
       for (py::ssize_t k = 0; k < d; ++k) {
         const auto& disp = spec_.dispersions[static_cast<std::size_t>(k)];
+        if (std::isnan(in(i, k)) && gate(k).first >= 0) continue;  // a parameter of a fault mode: below
         try {
           out(i, k) = disp.dist.coordinate(in(i, k));
         } catch (const std::invalid_argument& e) {
           throw InputError(disp.origin, disp.line, disp.key, "point " + std::to_string(i) + ": " + e.what());
         }
       }
+      // NaN, as /runs stores a parameter of a fault mode the run did not draw: any coordinate flies
+      // the same run then, and a NaN of a mode that is drawn is refused.
+      for (py::ssize_t k = 0; k < d; ++k) {
+        const auto [m, w] = gate(k);
+        if (!std::isnan(in(i, k)) || m < 0) continue;
+        const auto& mode = spec_.dispersions[static_cast<std::size_t>(m)];
+        if (static_cast<int>(mode.dist.choice_index(out(i, m))) == w) {
+          const auto& disp = spec_.dispersions[static_cast<std::size_t>(k)];
+          throw InputError(disp.origin, disp.line, disp.key, "point " + std::to_string(i) + ": NaN, but " + mode.key +
+                                                                 " draws the mode it acts under: give a value");
+        }
+        out(i, k) = 0.5;
+      }
+    }
     return u;
   }
 
@@ -233,7 +294,8 @@ class Campaign {
     auto out = u.mutable_unchecked<2>();
     for (py::ssize_t i = 0; i < n; ++i)
       for (py::ssize_t k = 0; k < d; ++k) {
-        if (!std::isfinite(in(i, k))) throw InputError("", 0, spec_.dispersions[static_cast<std::size_t>(k)].key, "point " + std::to_string(i) + ": a normal coordinate must be finite");
+        const auto& disp = spec_.dispersions[static_cast<std::size_t>(k)];
+        if (!std::isfinite(in(i, k))) throw InputError(disp.origin, disp.line, disp.key, "point " + std::to_string(i) + ": a normal coordinate must be finite");
         out(i, k) = std::clamp(campaign::normal_cdf(in(i, k)), std::numeric_limits<double>::min(), search::kUnitTop);
       }
     return u;
@@ -257,7 +319,9 @@ class Campaign {
   /// Run `run` of the campaign for `variant` as the campaign flew it (its design point, its noise),
   /// with its history at the control rate: what `ftcmc replay` flies.
   py::dict replay(long run, const std::string& variant) {
+    entering("replay");
     const auto shared = lock_without_gil<Shared>(g_registry_lock);
+    refresh();
     if (run < 0 || run >= spec_.runs) throw InputError(spec_.path, 0, "run", "run " + std::to_string(run) + " is not in 0.." + std::to_string(spec_.runs - 1));
     const auto it = std::find(spec_.variants.begin(), spec_.variants.end(), variant);
     if (it == spec_.variants.end()) throw InputError(spec_.path, 0, "campaign.variants", "the campaign does not fly '" + variant + "'");
@@ -267,10 +331,12 @@ class Campaign {
     sim::ClosedLoopResult r;
     req.full = &r;
     campaign::RunRecord rec;
+    g_law_interrupted = false;
     {
       py::gil_scoped_release unlocked;
       rec = campaign::simulate_run(spec_, campaign::campaign_sampler(spec_), req);
     }
+    if (g_law_interrupted.exchange(false)) raise_keyboard_interrupt();
     py::dict out = result_dict(r, rec.metrics);
     out["status"] = sim::status_name(static_cast<sim::RunStatus>(rec.status));
     out["reason"] = rec.reason;
@@ -282,6 +348,7 @@ class Campaign {
   /// Point i flies the noise and gusts of streams[i] (with the campaign's seed). Returns the metrics (n x metric count), the status codes and the reasons.
   py::tuple evaluate(const py::array_t<double, py::array::c_style>& u, const std::string& variant,
                      const py::array_t<std::int64_t, py::array::c_style>& streams, int threads) {
+    entering("evaluate");
     const auto [n, d] = shape_of(u);
     check_unit(u, "u");
     if (streams.ndim() != 1 || streams.shape(0) != n) throw InputError("", 0, "noise", "give one noise stream per point");
@@ -290,6 +357,7 @@ class Campaign {
       if (K[i] < 0 || K[i] > std::numeric_limits<std::uint32_t>::max())  // a record's run field
         throw InputError("", 0, "noise", "point " + std::to_string(i) + ": stream " + std::to_string(K[i]) + " is not in 0 .. 2^32 - 1");
     const auto shared = lock_without_gil<Shared>(g_registry_lock);
+    refresh();
     const campaign::CampaignSpec& pc = points_campaign(variant);
     const auto nm = static_cast<py::ssize_t>(sim::kMetricCount);
     py::array_t<double> metrics({n, nm});
@@ -300,6 +368,7 @@ class Campaign {
     const double* U = u.data();
     bool stopped = false;
     std::exception_ptr error;
+    g_law_interrupted = false;
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard<std::mutex> one(g_stop_lock);
@@ -322,7 +391,8 @@ class Campaign {
           campaign::request_stop();
         }
       }
-      stopped = campaign::stop_requested() || g_law_interrupted.exchange(false);
+      const bool law_interrupted = g_law_interrupted.exchange(false);
+      stopped = campaign::stop_requested() || law_interrupted;
     }
     if (error) std::rethrow_exception(error);
     if (stopped) raise_keyboard_interrupt();
@@ -330,6 +400,10 @@ class Campaign {
   }
 
  private:
+  std::pair<int, int> gate(py::ssize_t k) const {
+    const auto j = static_cast<std::size_t>(k);
+    return j < spec_.active_under.size() ? spec_.active_under[j] : std::pair<int, int>{-1, -1};
+  }
   static std::pair<py::ssize_t, py::ssize_t> shape_of_any(const py::array& a) {
     if (a.ndim() != 2) throw InputError("", 0, "points", "points must be a 2-D array (points x keys), not " + std::to_string(a.ndim()) + "-D");
     return {a.shape(0), a.shape(1)};
@@ -362,6 +436,22 @@ class Campaign {
     return *points_.emplace(variant, std::move(pc)).first->second;
   }
 
+  void load() {
+    campaign::CampaignOverrides ov;
+    ov.sets = sets_;
+    generation_ = g_law_generation.load();
+    spec_ = campaign::load_campaign(name_, ov, &cache_);
+    points_.clear();
+  }
+  // A Python law registered again since the file was read: read it again (its laws' factories hold
+  // the classes as they were).
+  void refresh() {
+    if (generation_ != g_law_generation.load()) load();
+  }
+
+  std::string name_;
+  Sets sets_;
+  long generation_ = 0;
   model::SourceCache cache_;
   campaign::CampaignSpec spec_;
   std::map<std::string, std::unique_ptr<campaign::CampaignSpec>> points_;
@@ -370,14 +460,17 @@ class Campaign {
 // ---- a campaign run to its file -------------------------------------------------------------------
 
 int run_campaign(const std::vector<std::string>& args) {
+  entering("run_campaign");
   int rc = 0;
+  g_law_interrupted = false;
   {
     py::gil_scoped_release unlocked;
     const Shared shared(g_registry_lock);
     const std::lock_guard<std::mutex> one(g_stop_lock);
     rc = cli::cmd_campaign(args);
   }
-  if (rc == cli::kExitInterrupted) raise_keyboard_interrupt();
+  const bool law_interrupted = g_law_interrupted.exchange(false);
+  if (rc == cli::kExitInterrupted || law_interrupted) raise_keyboard_interrupt();
   return rc;
 }
 
@@ -413,7 +506,7 @@ std::map<std::string, PyLawDef>& py_laws() {
   return *m;
 }
 
-constexpr int kLawInputs = 17;  // t, dt and the 15 signals of control::fmu_inputs()
+constexpr int kLawInputs = 17;  // t, dt and the 15 signals of control::fmu_inputs() (checked at import)
 
 class PythonLaw final : public control::Controller {
  public:
@@ -421,7 +514,7 @@ class PythonLaw final : public control::Controller {
             const control::AirspeedHoldGains& hold)
       : name_(def.name), cls_(def.cls), hold_(hold, ctx.Va_trim, ctx.trim->controls.delta_t) {
     const std::vector<double> cv = control::context_parameter_values(ctx);
-    py::gil_scoped_acquire gil;
+    const LawGil gil;
     try {
       py::dict context;
       const auto& names = control::fmu_context_parameters();
@@ -434,12 +527,19 @@ class PythonLaw final : public control::Controller {
       context["G"] = G;
       py::dict settings;
       for (const auto& [k, v] : values) settings[py::str(k)] = v;
-      obj_ = cls_->obj(context, settings);
+      {
+        const InLaw in_law;
+        obj_ = cls_->obj(context, settings);
+      }
       step_ = obj_.attr("step");
       py::array_t<double> in(kLawInputs);
       in_data_ = in.mutable_data();
       in_ = std::move(in);
     } catch (py::error_already_set& e) {
+      if (e.matches(PyExc_KeyboardInterrupt)) {
+        g_law_interrupted = true;
+        campaign::request_stop();
+      }
       obj_ = step_ = py::object();
       throw control::LawFailure("Python law '" + name_ + "': constructing it raised " + e.what());
     }
@@ -449,13 +549,13 @@ class PythonLaw final : public control::Controller {
       (void)obj_.release(), (void)step_.release(), (void)in_.release();
       return;
     }
-    py::gil_scoped_acquire gil;
+    const LawGil gil;
     obj_ = step_ = in_ = py::object();
   }
 
   control::ControllerOutput step(const control::ControllerInput& in) override {
     control::ControllerOutput out;
-    py::gil_scoped_acquire gil;
+    const LawGil gil;
     double* v = in_data_;
     v[0] = in.t_s;
     v[1] = in.dt_s;
@@ -472,7 +572,11 @@ class PythonLaw final : public control::Controller {
     const double* y = nullptr;
     py::object keep;  // the returned array, alive while y points into it
     try {
-      py::object r = step_(in_);
+      py::object r;
+      {
+        const InLaw in_law;
+        r = step_(in_);
+      }
       auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
       if (!a || a.ndim() != 1) {
         PyErr_Clear();
@@ -550,6 +654,7 @@ control::ControllerInfo python_law_info(const PyLawDef& def, const std::map<std:
 void register_law(const std::string& name, py::object cls, const std::vector<std::pair<std::string, double>>& settings,
                   const std::map<std::string, std::string>& units, const std::string& summary, bool fault_estimates, bool gyro_estimates,
                   const std::string& origin) {
+  entering("register_law");
   auto& reg = control::controller_registry();
   PyLawDef def{name, std::make_shared<PyRef>(std::move(cls)), settings, origin};
   const control::ControllerInfo info = python_law_info(def, units, summary, fault_estimates, gyro_estimates);
@@ -564,6 +669,7 @@ void register_law(const std::string& name, py::object cls, const std::vector<std
     throw InputError("", 0, "register_law", e.what());
   }
   py_laws()[name] = std::move(def);
+  if (python) ++g_law_generation;
 }
 
 py::list controllers() {
@@ -587,6 +693,7 @@ PYBIND11_MODULE(_ftcmc, m) {
   m.doc() = "ftcmc's simulator, campaigns and laws (the package ftcmc wraps this)";
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<SolveError> solve_error(m, "SolveError", PyExc_ValueError);
+  if (control::fmu_inputs().size() + 2 != kLawInputs) throw std::logic_error("_ftcmc: the law's input table changed");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

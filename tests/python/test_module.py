@@ -349,15 +349,138 @@ def test_replay_of_a_campaign_run_is_its_row(smoke_file):
 def test_registering_a_law_while_another_thread_flies_waits_for_the_flight():
     c = ftcmc.Campaign("falsify_hard")
     x = c.sample(6, seed=2)
+    flying = threading.Event()
+    order = []
+
+    class Slow(pd_law.PdLaw):
+        def step(self, x):
+            flying.set()
+            return super().step(x)
+    ftcmc.register_law("slowpd", Slow)
+    c = ftcmc.Campaign("falsify_hard")
     res = {}
-    t = threading.Thread(target=lambda: res.setdefault("y", c.evaluate(x, "pypd", threads=2)))
+
+    def fly():
+        res["y"] = c.evaluate(x, "slowpd", threads=2)
+        order.append("flight done")
+    t = threading.Thread(target=fly)
     t.start()
-    time.sleep(0.05)
+    assert flying.wait(30)
 
     class Late(ftcmc.Law):
         def step(self, x):
             return np.zeros(3)
     ftcmc.register_law("late", Late)  # the registry changes only once the flight is done
+    order.append("registered")
     t.join()
+    assert order == ["flight done", "registered"]
     assert "late" in [law["name"] for law in ftcmc.controllers()]
-    assert same(res["y"], c.evaluate(x, "pypd", threads=1))
+    assert same(res["y"], c.evaluate(x, "slowpd", threads=1))
+
+
+def test_a_law_registered_again_flies_as_it_is_now_in_a_campaign_read_before():
+    class A(ftcmc.Law):
+        def step(self, x):
+            c = self.context
+            return np.array([c["trim_delta_e_rad"], c["trim_delta_a_rad"], c["trim_delta_r_rad"]])
+    ftcmc.register_law("again", A)
+    c = ftcmc.Campaign("smoke")
+    first = c.evaluate(c.design(2), "again", space="u", outputs="t_end")
+
+    class B(ftcmc.Law):
+        def step(self, x):
+            raise ValueError("B")
+    ftcmc.register_law("again", B)
+    with pytest.warns(RuntimeWarning, match="error of the Python law"):
+        second = c.evaluate(c.design(2), "again", space="u", outputs="t_end", full=True)
+    assert list(second.status.values) == ["solver_failure"] * 2 and "B" in second.reason.values[0]
+    assert not same(first, second.t_end.values)
+
+
+def test_errors_in_a_laws_init_and_ctrl_c_inside_a_law():
+    class BadInit(ftcmc.Law):
+        def __init__(self, context, settings):
+            raise RuntimeError("no gains")
+
+        def step(self, x):
+            return np.zeros(3)
+
+    class Interrupting(ftcmc.Law):
+        def step(self, x):
+            raise KeyboardInterrupt
+    ftcmc.register_law("badinit", BadInit)
+    ftcmc.register_law("interrupting", Interrupting)
+    r = ftcmc.simulate("paper", variant="badinit")
+    assert r.status == "solver_failure" and "no gains" in r.reason and np.isnan(r.metrics["safety_margin"])
+    c = ftcmc.Campaign("smoke")
+    with pytest.warns(RuntimeWarning, match="error of the Python law"):
+        y = c.evaluate(c.design(2), "badinit", space="u")
+    assert np.isnan(y).all() or (y <= 0).all()
+    with pytest.raises(KeyboardInterrupt):
+        c.evaluate(c.design(4), "interrupting", space="u", threads=2)
+    with pytest.raises(KeyboardInterrupt):
+        ftcmc.simulate("paper", variant="interrupting")
+    # nothing stale: the next calls fly normally
+    assert c.evaluate(c.design(2), "ndi", space="u").shape == (2, 1)
+    assert ftcmc.simulate("paper", variant="ndi", history=False).variant == "ndi"
+
+
+def test_ftcmc_cannot_be_called_from_inside_a_law():
+    class Nested(ftcmc.Law):
+        def step(self, x):
+            ftcmc.simulate("paper")
+            return np.zeros(3)
+    ftcmc.register_law("nested", Nested)
+    r = ftcmc.simulate("paper", variant="nested")
+    assert r.status == "solver_failure" and "inside a Python law" in r.reason
+
+
+def test_coordinates_of_every_kind_round_trip(tmp_path):
+    paper = os.path.join(os.environ["FTCMC_DATA_DIR"], "scenarios", "paper.ini")
+    f = tmp_path / "kinds.ini"
+    f.write_text(f"""[campaign]
+scenario = {paper}
+runs = 64
+seed = 1
+design = lhs
+variants = ndi
+[dispersions]
+faults.elevator.loe = uniform(0, 0.6)
+faults.gyro_p.bias_deg_s = normal(0.5, 2)
+aircraft.mass = truncnormal(13.5, 1.0, 11, 16)
+icing.kprime_scale = loguniform(0.5, 1.1)
+faults.elevator.bias_deg = choice(0: 0.2, 1.5: 0.5, 2: 0.3)
+faults.pitot.mode = choice(none, drain_blocked, frozen)
+icing.onset = const(30)
+""")
+    c = ftcmc.Campaign(str(f))
+    x = c.values(c.design())
+    u = c.coordinates(x)
+    assert np.array_equal(c.values(u), x)
+    assert c.bounds()[4] == (0.0, 2.0) and c.bounds()[5] == (0.0, 2.0)
+    with pytest.raises(ftcmc.InputError, match=r"kinds.ini:\d+: .*icing.onset.*not the constant"):
+        c.coordinates(np.array([[0.1, 0, 13, 0.8, 0, 0, 31.0]]))
+
+
+def test_a_rows_values_fly_again_nan_for_a_mode_not_drawn(tmp_path):
+    out = tmp_path / "fm.h5"
+    subprocess.run([CLI, "campaign", "fault_modes", "--runs", "12", "--set", "campaign.variants=ndi",
+                    "--set", "output.histories=none", "--out", str(out), "--quiet"], check=True)
+    c = ftcmc.Campaign("fault_modes", set={"campaign.runs": 12, "campaign.variants": "ndi", "output.histories": "none"})
+    ds = ftcmc.open(out)
+    x = np.stack([ds[k].values[:, 0] for k in c.keys], axis=1)
+    assert np.isnan(x).any()  # parameters of modes the runs did not draw
+    y = c.evaluate(x, "ndi", outputs=FLOWN, noise=0)
+    for j, m in enumerate(FLOWN):
+        assert same(ds[m].values[:, 0], y[:, j]), m
+
+
+def test_open_a_search_file_as_rows(tmp_path):
+    out = tmp_path / "f.h5"
+    subprocess.run([CLI, "falsify", "smoke", "--variant", "ndi", "--budget", "10", "--out", str(out), "--quiet"], check=True,
+                   capture_output=True)
+    ds = ftcmc.open(out)
+    with h5py.File(out) as f:
+        n = f["runs/run"].shape[0]  # falsify stops at its first counterexample
+    assert "row" in ds.dims and ds.sizes["row"] == n >= 1 and set(ds.variant.values) == {"ndi"}
+    assert all("units" in ds[v].attrs and "long_name" in ds[v].attrs for v in list(ds.data_vars) + list(ds.coords))

@@ -6,12 +6,13 @@
   the same rows: the total indices (Jansen's estimator in both) up to the variance normaliser, the
   first-order ones (Saltelli 2010 in ftcmc, which OpenTURNS's Mauntz-Kucherenko estimator equals up
   to the centring of the output) by the exact identity between them;
-- scipy's differential_evolution on the margin finds a counterexample that the CLI confirms.
+- scipy's differential_evolution on the margin finds a counterexample that `ftcmc simulate` confirms.
 """
 import json
 import os
 import subprocess
 
+import h5py
 import numpy as np
 import openturns as ot
 import pytest
@@ -131,7 +132,7 @@ def test_sobol_indices_equal_ftcmc_sensitivity_on_the_same_rows(tmp_path):
         print(f"  {k:28s} {a:10.6f} {b:10.6f} {s1:10.4f} {s2:10.4f} {s3:10.4f}")
 
 
-def test_differential_evolution_finds_a_counterexample():
+def test_differential_evolution_finds_a_counterexample(tmp_path):
     c = ftcmc.Campaign("falsify_hard")
     bounds = c.bounds()
 
@@ -153,9 +154,12 @@ def test_differential_evolution_finds_a_counterexample():
     m = c.evaluate(np.atleast_2d(x), LAW, outputs="safety_margin", noise=("fixed", 0))[0]
     print(f"differential_evolution: margin {m:.4g} after {flown[0]} simulations ({res.nit} generations) at", dict(zip(c.keys, np.round(x, 4))))
     assert m <= 0, f"no counterexample in {flown[0]} simulations (best margin {m})"
-    # the CLI flies the same point (its values set, the noise of stream 0) to the same failure
+    # the CLI flies the same point (its values set, the noise of stream 0, the campaign's criteria) to the same failure
+    out = tmp_path / "counterexample.h5"
     sets = [f"{k}={v!r}" for k, v in zip(c.keys, x.tolist())]
-    run = ftcmc.simulate(os.path.join(DATA, "scenarios", "paper.ini"), variant=LAW,
-                         set=dict([("seeds.seed", c.seed), ("seeds.run", 0), ("failure.attitude_error_deg", 10),
-                                   ("failure.heading_error_deg", 30)] + [s.split("=", 1) for s in sets]), history=False)
-    assert run.failed and run.metrics["safety_margin"] == m
+    sets += [f"seeds.seed={c.seed}", "seeds.run=0", "failure.attitude_error_deg=10", "failure.heading_error_deg=30"]
+    subprocess.run([CLI, "simulate", os.path.join(DATA, "scenarios", "paper.ini"), "--set", f"controller.variant={LAW}",
+                    *[a for kv in sets for a in ("--set", kv)], "--out", str(out), "--quiet"], check=True)
+    with h5py.File(out) as f:
+        assert f["metrics/safety_margin"][0] == m
+        assert f.attrs["status"] != b"ok" and f.attrs["status"] != "ok"

@@ -54,5 +54,6 @@ def test_search_report_page(tmp_path):
                    check=True, capture_output=True)
     folder = tmp_path / "search"
     subprocess.run(["/usr/bin/python3", REPORT, str(out), "--out", str(folder)], check=True, capture_output=True)
-    check_page(str(folder), tmp_path)
+    n = check_page(str(folder), tmp_path)
+    assert n == len([f for f in os.listdir(folder) if f.endswith(".png")])
     assert "Search report" in (folder / "index.html").read_text()

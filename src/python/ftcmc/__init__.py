@@ -49,5 +49,6 @@ if _ftcmc is not None:
         _ftcmc._set_data_dir(_d)
     __version__ = _ftcmc.version
 
-__all__ = ["open", "history", "runs_frame", "simulate", "Campaign", "Run", "Law", "register_law", "run_campaign",
+# (ftcmc.open is not star-exported: it would shadow the builtin open)
+__all__ = ["history", "runs_frame", "simulate", "Campaign", "Run", "Law", "register_law", "run_campaign",
            "controllers", "INPUTS", "OUTPUTS", "CONTEXT", "METRICS", "InputError", "SolveError", "STATUS_NAMES"]

@@ -33,10 +33,10 @@ def _sets(set_):
             v = "true" if v else "false"
         elif isinstance(v, (list, tuple)):
             v = ", ".join(str(x) for x in v)
-        elif isinstance(v, float):
+        elif isinstance(v, (float, np.floating)):
             if not np.isfinite(v):
                 raise ValueError(f"set: {k} = {v}: a value must be finite")
-            v = repr(v)
+            v = repr(float(v))  # the shortest text that reads back as the same double
         out.append((k, str(v)))
     return out
 
@@ -97,7 +97,8 @@ def simulate(scenario, variant=None, set=None, seed=None, history=True):  # noqa
 
 
 def _points(points, d, what="points"):
-    """A float64 C-contiguous (n, d) array of points, or TypeError/ValueError for anything else."""
+    """A float64 C-contiguous (n, d) array of points, or TypeError/ValueError for another shape or
+    dtype (the values themselves are checked by the module, which names the key, file and line)."""
     a = np.asarray(points)
     if a.dtype == object or a.dtype.kind not in "fiu":
         raise TypeError(f"{what} must be real numbers, not dtype {a.dtype}")
@@ -105,12 +106,7 @@ def _points(points, d, what="points"):
         a = a.reshape(-1, 1)
     if a.ndim != 2 or a.shape[1] != d:
         raise ValueError(f"{what} must have shape (n, {d}) (one column per dispersed key), not {a.shape}")
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    bad = ~np.isfinite(a)
-    if bad.any():
-        i, k = np.argwhere(bad)[0]
-        raise ValueError(f"{what}[{i}, {k}] is {a[i, k]}: a point must be finite")
-    return a
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 class Campaign:
@@ -135,10 +131,14 @@ class Campaign:
 
     def bounds(self):
         """Per key, (lower, upper) of its values: a bounded support's ends, a normal's 1e-6 and 1 - 1e-6
-        quantiles (what falsify searches), a choice's smallest and largest value."""
+        quantiles (what falsify searches), a choice's smallest and largest value (a continuous
+        optimiser over a choice key should work in space="u", where every coordinate is a value)."""
         lo = self.values(np.full((1, self.dim), 0.0))[0]
         hi = self.values(np.full((1, self.dim), 1.0 - 2.0 ** -53))[0]
         for j, d in enumerate(self.dispersions):
+            if d["kind"] == "choice":
+                values = d["params"] if d["numeric"] else range(len(d["choices"]))
+                lo[j], hi[j] = min(values), max(values)
             if d["kind"] == "normal":
                 lo[j], hi[j] = self.values(np.full((1, self.dim), 1e-6))[0][j], self.values(np.full((1, self.dim), 1 - 1e-6))[0][j]
             elif d["kind"] in ("uniform", "loguniform"):
@@ -207,6 +207,8 @@ class Campaign:
         Runs that were not flown (invalid_input: a draw the scenario refuses) are NaN, with a warning.
         """
         variant = self.variants[0] if variant is None else variant
+        if not isinstance(variant, str):
+            raise TypeError(f"variant must be a law's name (str), not {type(variant).__name__}")
         single = isinstance(outputs, str)
         outs = [outputs] if single else list(outputs)
         for o in outs:
@@ -222,6 +224,11 @@ class Campaign:
             i = int(np.argmax(bad))
             warnings.warn(f"{int(bad.sum())} of {len(u)} points were not flown (invalid_input, NaN); point {i}: {reasons[i]}",
                           RuntimeWarning, stacklevel=2)
+        law = np.array([r.startswith("Python law '") for r in reasons], dtype=bool)
+        if law.any():  # the law's own error, not a failure of the flight: say so, never a silent margin
+            i = int(np.argmax(law))
+            warnings.warn(f"{int(law.sum())} of {len(u)} points ended by an error of the Python law (solver_failure); "
+                          f"point {i}: {reasons[i]}", RuntimeWarning, stacklevel=2)
         if full:
             return self._dataset(u, m, status, reasons, variant, streams)
         idx = [_METRIC_NAMES.index(o) for o in outs]
@@ -350,7 +357,8 @@ def run_campaign(campaign, out, set=None, runs=None, seed=None, threads=0, resum
     """Runs a campaign to its HDF5 file as `ftcmc campaign` does (the same code: journal, resume,
     validity warnings, summary), the Python laws registered in this process among its variants.
     Ctrl-C stops it with the completed runs kept (resume=True continues) and raises KeyboardInterrupt.
-    Returns the path of the file; ftcmc.open(path) reads it."""
+    Returns `out` as given (with a shard, the CLI puts the shard's index in place of {shard});
+    ftcmc.open(path) reads it."""
     args = [_exists_or_name(campaign), "--out", os.fspath(out), "--threads", str(int(threads))]
     for k, v in _sets(set):
         args += ["--set", f"{k}={v}"]

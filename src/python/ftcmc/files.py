@@ -43,6 +43,9 @@ def _read_runs(f, path):
     if "runs" not in f:
         raise ValueError(f"{path}: no /runs group (a run file of `ftcmc simulate`? read it with ftcmc.history({path!r}))")
     g = f["runs"]
+    for need in ("run", "variant"):
+        if need not in g:
+            raise ValueError(f"{path}: /runs/{need} is missing: not a campaign or search file ftcmc wrote")
     n = g["run"].shape[0]
     cols = {}
     for name, d in g.items():
@@ -61,8 +64,8 @@ def open(path, grid=None):  # noqa: A001 (ftcmc.open, as xarray.open_dataset)
     """/runs of a campaign or search file as an xarray.Dataset.
 
     grid=None (default): dimensions (run, variant) when the rows are every run of every variant, as a
-    campaign's are (paired variants: ds.safety_margin.sel(variant="ndi")); else one dimension `row`
-    with `run` and `variant` as coordinates (a search's file, a part of a shard). grid=True insists on
+    campaign's are (paired variants: ds.safety_margin.sel(variant="ndi")); else, and for a search's
+    file (falsify, rare), one dimension `row` with `run` and `variant` as coordinates. grid=True insists on
     the grid, grid=False gives rows. `status` holds the status names, `status_code` the codes;
     `.to_dataframe()` gives the pandas table.
     """
@@ -70,28 +73,34 @@ def open(path, grid=None):  # noqa: A001 (ftcmc.open, as xarray.open_dataset)
     with _h5(path) as f:
         n, cols = _read_runs(f, path)
         root = _attrs(f)
+        listed = [_text(v) for v in f["summary/variants"][()]] if "summary" in f and "variants" in f["summary"] else []
+        searched = any(g in f for g in ("rare", "falsify")) or bool(root.get("search"))
     run = cols.pop("run")[0].astype(np.int64)
     vcode = cols.pop("variant")[0].astype(np.int64)
     vname = cols.pop("variant_name", (None, None))[0]
-    names = {}
+    names = dict(enumerate(listed))
     if vname is not None:
         for c, nm in zip(vcode, vname):
             names.setdefault(int(c), nm)
-    variants = [names.get(i, str(i)) for i in range(int(vcode.max()) + 1)] if n else []
+    top = max([int(vcode.max()) + 1 if n else 0, len(listed)])
+    variants = [names.get(i, str(i)) for i in range(top)]
     if "status" in cols:
         codes, a = cols.pop("status")
         cols.pop("status_name", None)
         codes = codes.astype(np.int32)
         cols["status_code"] = (codes, {"long_name": "run status code", "units": "1", "names": ",".join(STATUS_NAMES)})
         cols["status"] = (np.array([STATUS_NAMES[c] if 0 <= c < len(STATUS_NAMES) else str(c) for c in codes], dtype=object),
-                          {"long_name": "run status"})
+                          {"long_name": "run status", "units": ""})
+    for k, (v, a) in cols.items():  # every variable with both, as the file's columns nearly all have
+        a.setdefault("units", "" if v.dtype == object else "1")
+        a.setdefault("long_name", k)
     runs_sorted = np.unique(run)
     is_grid = n > 0 and n == len(runs_sorted) * len(variants) and len(set(zip(run.tolist(), vcode.tolist()))) == n
     if grid is True and not is_grid:
         raise ValueError(f"{path}: the rows are not every run of every variant ({n} rows, {len(runs_sorted)} runs, "
                          f"{len(variants)} variants): open it with grid=False")
     if grid is None:
-        grid = is_grid
+        grid = is_grid and not searched  # a search's rows are where it chose to look: rows
     data = {}
     if grid:
         ri = np.searchsorted(runs_sorted, run)
@@ -100,15 +109,15 @@ def open(path, grid=None):  # noqa: A001 (ftcmc.open, as xarray.open_dataset)
             out = np.full((len(runs_sorted), len(variants)), fill, dtype=v.dtype)
             out[ri, vcode] = v
             data[k] = (("run", "variant"), out, a)
-        coords = {"run": ("run", runs_sorted, {"long_name": "run index (its design point and noise)"}),
-                  "variant": ("variant", np.array(variants, dtype=object), {"long_name": "control law"})}
+        coords = {"run": ("run", runs_sorted, {"long_name": "run index (its design point and noise)", "units": "1"}),
+                  "variant": ("variant", np.array(variants, dtype=object), {"long_name": "control law", "units": ""})}
     else:
         for k, (v, a) in cols.items():
             data[k] = (("row",), v, a)
-        coords = {"run": ("row", run, {"long_name": "run index"}),
+        coords = {"run": ("row", run, {"long_name": "run index", "units": "1"}),
                   "variant": ("row", np.array([variants[c] if c < len(variants) else str(c) for c in vcode], dtype=object),
-                              {"long_name": "control law"}),
-                  "row": ("row", np.arange(n), {"long_name": "row of /runs"})}
+                              {"long_name": "control law", "units": ""}),
+                  "row": ("row", np.arange(n), {"long_name": "row of /runs", "units": "1"})}
     ds = xr.Dataset(data, coords=coords, attrs=root)
     ds.attrs["source"] = os.path.abspath(path)
     return ds
@@ -204,7 +213,9 @@ def history(path, run=None, variant=None):
         runs = t["index_run"][()]
         vars_ = t["index_variant"][()]
         vnames = None
-        if "runs" in f and "variant_name" in f["runs"]:
+        if "summary" in f and "variants" in f["summary"]:
+            vnames = {_text(v): i for i, v in enumerate(f["summary/variants"][()])}
+        elif "runs" in f and "variant_name" in f["runs"]:
             vmap = dict(zip(f["runs"]["variant"][()].tolist(), _strings(f["runs"]["variant_name"])))
             vnames = {str(v): k for k, v in vmap.items()}
         if run is None:
