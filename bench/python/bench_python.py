@@ -63,6 +63,13 @@ def main():
         over.append((time.perf_counter() - t0) / w.sum() - 1)
     print(f"\nevaluate on 1 thread against the sum of the runs' own wall_time: overhead {100 * statistics.median(over):+.2f} % "
           f"(median of {a.repeats}; {100 * min(over):+.2f} .. {100 * max(over):+.2f} %)")
+    # The default space, "value": the coordinates found by bisection on the calling thread.
+    x = c.values(u)
+    tv = median_time(lambda: c.evaluate(x, "ndi_rbf_ndo", space="value", noise=0, threads=2), a.repeats)
+    tu = median_time(lambda: c.evaluate(u, "ndi_rbf_ndo", space="u", noise=0, threads=2), a.repeats)
+    tc = median_time(lambda: c.coordinates(x), a.repeats)
+    print(f"\nspace='value' against 'u' on 2 threads: {1e3 * tv[0] / n:.3f} against {1e3 * tu[0] / n:.3f} ms per simulation "
+          f"({100 * (tv[0] / tu[0] - 1):+.2f} %); c.coordinates alone {1e6 * tc[0] / n:.1f} us per point")
     # The fixed cost of a call: one point.
     short = ftcmc.Campaign("smoke", set={"simulation.duration": 60})
     one = short.design(1)
@@ -90,13 +97,28 @@ def main():
         per_step[law] = t[0] / max(n_steps, 1)
         print(f"| {law} | {1e3 * t[0]:.1f} | {1e6 * per_step[law]:.2f} | {r.status} at {r.t_end:.2f} s |")
     if a.pd_cli:
+        out_ndi = subprocess.run([a.cli, "bench", "--variant", "ndi", "--runs", "8", "--threads", "2"], check=True,
+                                 capture_output=True, text=True).stdout
+        ndi_bench = float(re.search(r"closed-loop control step\s+([0-9.]+) ns", out_ndi).group(1)) * 1e-9
+        harness = per_step["ndi"] - ndi_bench  # simulate's set-up and call, per step, against ftcmc bench's loop
+        print(f"| ndi (ftcmc bench: the loop alone) | | {1e6 * ndi_bench:.2f} | |")
         out = subprocess.run([a.pd_cli, "bench", "--variant", "pd", "--runs", "8", "--threads", "2"], check=True,
                              capture_output=True, text=True).stdout
         cpp = float(re.search(r"closed-loop control step\s+([0-9.]+) ns", out).group(1)) * 1e-9
         print(f"| pd (the C++ law, ftcmc_pd_cli bench) | | {1e6 * cpp:.2f} | |")
-        print(f"\nper control step, the Python twin costs {1e6 * (per_step['pypd'] - cpp):.2f} us more than the C++ law: "
-              f"{1e6 * per:.2f} us its own arithmetic, {1e6 * (per_step['pypd'] - cpp - per):.2f} us the crossing "
-              "(the GIL, the call, the arrays in and out)")
+        extra = per_step["pypd"] - harness - cpp
+        print(f"\nper control step, the Python twin costs {1e6 * extra:.2f} us more than the C++ law (simulate's own "
+              f"set-up, {1e6 * harness:.2f} us per step as measured on ndi, taken off): {1e6 * per:.2f} us its own arithmetic, "
+              f"{1e6 * (extra - per):.2f} us the crossing (the GIL, the call, the arrays in and out)")
+    # A Python law in evaluate: the workers take turns on the GIL.
+    m = 48
+    xs = c.sample(m, seed=9)
+    t1 = median_time(lambda: c.evaluate(xs, "pypd", threads=1), a.repeats)
+    t2 = median_time(lambda: c.evaluate(xs, "pypd", threads=2), a.repeats)
+    n1 = median_time(lambda: c.evaluate(xs, "ndi_rbf_ndo", threads=1), a.repeats)
+    n2 = median_time(lambda: c.evaluate(xs, "ndi_rbf_ndo", threads=2), a.repeats)
+    print(f"\nevaluate of {m} falsify_hard points: pypd {1e3 * t1[0] / m:.2f} ms per simulation on 1 thread, "
+          f"{1e3 * t2[0] / m:.2f} on 2 (x{t1[0] / t2[0]:.2f}); ndi_rbf_ndo {1e3 * n1[0] / m:.2f} and {1e3 * n2[0] / m:.2f} (x{n1[0] / n2[0]:.2f})")
 
 
 if __name__ == "__main__":

@@ -508,11 +508,20 @@ std::map<std::string, PyLawDef>& py_laws() {
 
 constexpr int kLawInputs = 17;  // t, dt and the 15 signals of control::fmu_inputs() (checked at import)
 
+// Runs of Python laws take turns, one at a time in the process, each holding its turn for its whole
+// flight: two workers that each take the GIL at every control step hand it back and forth, and
+// that costs more than the steps (measured: 84 ms per simulation on 2 threads against 29 ms on 1,
+// bench/README.md). Runs of C++ laws fly beside them on the other workers.
+std::mutex& python_law_turn() {
+  static std::mutex m;
+  return m;
+}
+
 class PythonLaw final : public control::Controller {
  public:
   PythonLaw(const PyLawDef& def, const std::vector<std::pair<std::string, double>>& values, const control::ControllerContext& ctx,
             const control::AirspeedHoldGains& hold)
-      : name_(def.name), cls_(def.cls), hold_(hold, ctx.Va_trim, ctx.trim->controls.delta_t) {
+      : turn_(python_law_turn()), name_(def.name), cls_(def.cls), hold_(hold, ctx.Va_trim, ctx.trim->controls.delta_t) {
     const std::vector<double> cv = control::context_parameter_values(ctx);
     const LawGil gil;
     try {
@@ -611,6 +620,7 @@ class PythonLaw final : public control::Controller {
     std::snprintf(b, sizeof b, " at t = %.6g s: ", t);
     return "Python law '" + name_ + "'" + b;
   }
+  std::unique_lock<std::mutex> turn_;  // first: released last, after the Python objects
   std::string name_;
   std::shared_ptr<PyRef> cls_;
   // Python objects only, so that none is made before the constructor holds the GIL.
