@@ -63,8 +63,8 @@ def markdown_to_html(md, folder):
             flush()
         elif line.startswith("#"):
             flush()
-            level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{_inline(line[level:].strip())}</h{level}>")
+            level = min(len(line) - len(line.lstrip("#")), 6)
+            out.append(f"<h{level}>{_inline(line.lstrip('#').strip())}</h{level}>")
         elif m_img:
             flush()
             out.append(_image(m_img.group(1), m_img.group(2), folder))

@@ -484,3 +484,35 @@ def test_open_a_search_file_as_rows(tmp_path):
         n = f["runs/run"].shape[0]  # falsify stops at its first counterexample
     assert "row" in ds.dims and ds.sizes["row"] == n >= 1 and set(ds.variant.values) == {"ndi"}
     assert all("units" in ds[v].attrs and "long_name" in ds[v].attrs for v in list(ds.data_vars) + list(ds.coords))
+
+
+def test_ctrl_c_in_run_campaign_keeps_the_completed_runs_and_resume_finishes(tmp_path):
+    out = tmp_path / "long.h5"
+    sets = {"campaign.variants": "ndi_rbf_ndo"}
+    script = tmp_path / "campaign.py"
+    script.write_text(textwrap.dedent(f"""
+        import sys, ftcmc
+        print("started", flush=True)
+        try:
+            ftcmc.run_campaign("falsify_hard", {str(out)!r}, runs=600, set={sets!r}, threads=2)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(7)
+    """))
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, env=os.environ)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.5)
+    p.send_signal(signal.SIGINT)
+    stdout, _ = p.communicate(timeout=60)
+    assert p.returncode == 7 and "interrupted" in stdout
+    partial = ftcmc.open(out, grid=False)  # the completed runs, in a file marked incomplete
+    assert partial.attrs["complete"] == "0" and 0 < partial.sizes["row"] < 600, partial.sizes
+    ftcmc.run_campaign("falsify_hard", out, runs=600, set=sets, resume=True)
+    resumed = ftcmc.open(out)
+    assert resumed.sizes["run"] == 600 and resumed.attrs["complete"] == "1"
+    whole = tmp_path / "whole.h5"
+    subprocess.run([CLI, "campaign", "falsify_hard", "--runs", "600", "--set", "campaign.variants=ndi_rbf_ndo", "--out", str(whole),
+                    "--quiet"], check=True)
+    straight = ftcmc.open(whole)
+    for m in FLOWN:
+        assert same(resumed[m].values, straight[m].values), m

@@ -33,7 +33,7 @@ def _find_data_dir():
     """The shipped data (aircraft, scenarios, campaigns): $FTCMC_DATA_DIR, else beside the package in
     the build tree (build/share/ftcmc) or in an install (PREFIX/share/ftcmc)."""
     here = _os.path.dirname(_os.path.abspath(__file__))
-    for up in (2, 4):
+    for up in range(2, 8):  # build/python/ftcmc: 2; PREFIX/lib/python3.X/dist-packages/ftcmc: 4; other install folders
         d = _os.path.join(here, *([_os.pardir] * up), "share", "ftcmc")
         if _os.path.isdir(_os.path.join(d, "aircraft")):
             return _os.path.normpath(d)

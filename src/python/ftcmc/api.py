@@ -209,6 +209,9 @@ class Campaign:
         variant = self.variants[0] if variant is None else variant
         if not isinstance(variant, str):
             raise TypeError(f"variant must be a law's name (str), not {type(variant).__name__}")
+        laws = [law["name"] for law in _ftcmc.controllers()]
+        if variant not in laws:
+            raise _ftcmc.InputError(f"{self.path}: variant '{variant}' is not a registered control law ({', '.join(laws)})")
         single = isinstance(outputs, str)
         outs = [outputs] if single else list(outputs)
         for o in outs:

@@ -74,6 +74,8 @@ def open(path, grid=None):  # noqa: A001 (ftcmc.open, as xarray.open_dataset)
         n, cols = _read_runs(f, path)
         root = _attrs(f)
         listed = [_text(v) for v in f["summary/variants"][()]] if "summary" in f and "variants" in f["summary"] else []
+        names_of_status = ([_text(v) for v in f["summary/status_names"][()]]
+                           if "summary" in f and "status_names" in f["summary"] else list(STATUS_NAMES))
         searched = any(g in f for g in ("rare", "falsify")) or bool(root.get("search"))
     run = cols.pop("run")[0].astype(np.int64)
     vcode = cols.pop("variant")[0].astype(np.int64)
@@ -88,8 +90,8 @@ def open(path, grid=None):  # noqa: A001 (ftcmc.open, as xarray.open_dataset)
         codes, a = cols.pop("status")
         cols.pop("status_name", None)
         codes = codes.astype(np.int32)
-        cols["status_code"] = (codes, {"long_name": "run status code", "units": "1", "names": ",".join(STATUS_NAMES)})
-        cols["status"] = (np.array([STATUS_NAMES[c] if 0 <= c < len(STATUS_NAMES) else str(c) for c in codes], dtype=object),
+        cols["status_code"] = (codes, {"long_name": "run status code", "units": "1", "names": ",".join(names_of_status)})
+        cols["status"] = (np.array([names_of_status[c] if 0 <= c < len(names_of_status) else str(c) for c in codes], dtype=object),
                           {"long_name": "run status", "units": ""})
     for k, (v, a) in cols.items():  # every variable with both, as the file's columns nearly all have
         a.setdefault("units", "" if v.dtype == object else "1")
