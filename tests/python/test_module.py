@@ -347,23 +347,19 @@ def test_replay_of_a_campaign_run_is_its_row(smoke_file):
 
 
 def test_registering_a_law_while_another_thread_flies_waits_for_the_flight():
-    c = ftcmc.Campaign("falsify_hard")
-    x = c.sample(6, seed=2)
+    x = ftcmc.Campaign("falsify_hard").sample(6, seed=2)
     flying = threading.Event()
-    order = []
+    steps = [0]
 
     class Slow(pd_law.PdLaw):
         def step(self, x):
+            steps[0] += 1
             flying.set()
             return super().step(x)
     ftcmc.register_law("slowpd", Slow)
     c = ftcmc.Campaign("falsify_hard")
     res = {}
-
-    def fly():
-        res["y"] = c.evaluate(x, "slowpd", threads=2)
-        order.append("flight done")
-    t = threading.Thread(target=fly)
+    t = threading.Thread(target=lambda: res.setdefault("y", c.evaluate(x, "slowpd", threads=2)))
     t.start()
     assert flying.wait(30)
 
@@ -371,9 +367,9 @@ def test_registering_a_law_while_another_thread_flies_waits_for_the_flight():
         def step(self, x):
             return np.zeros(3)
     ftcmc.register_law("late", Late)  # the registry changes only once the flight is done
-    order.append("registered")
+    at_registration = steps[0]
     t.join()
-    assert order == ["flight done", "registered"]
+    assert steps[0] == at_registration > 1000  # no step of the flight came after the registration
     assert "late" in [law["name"] for law in ftcmc.controllers()]
     assert same(res["y"], c.evaluate(x, "slowpd", threads=1))
 
