@@ -431,25 +431,8 @@ def test_ftcmc_cannot_be_called_from_inside_a_law():
     assert r.status == "solver_failure" and "inside a Python law" in r.reason
 
 
-def test_coordinates_of_every_kind_round_trip(tmp_path):
-    paper = os.path.join(os.environ["FTCMC_DATA_DIR"], "scenarios", "paper.ini")
-    f = tmp_path / "kinds.ini"
-    f.write_text(f"""[campaign]
-scenario = {paper}
-runs = 64
-seed = 1
-design = lhs
-variants = ndi
-[dispersions]
-faults.elevator.loe = uniform(0, 0.6)
-faults.gyro_p.bias_deg_s = normal(0.5, 2)
-aircraft.mass = truncnormal(13.5, 1.0, 11, 16)
-icing.kprime_scale = loguniform(0.5, 1.1)
-faults.elevator.bias_deg = choice(0: 0.2, 1.5: 0.5, 2: 0.3)
-faults.pitot.mode = choice(none, drain_blocked, frozen)
-icing.onset = const(30)
-""")
-    c = ftcmc.Campaign(str(f))
+def test_coordinates_of_every_kind_round_trip(kinds_campaign):
+    c = ftcmc.Campaign(kinds_campaign(runs=64, design="lhs"))
     x = c.values(c.design())
     u = c.coordinates(x)
     assert np.array_equal(c.values(u), x)

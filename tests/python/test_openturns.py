@@ -26,24 +26,8 @@ DATA = os.environ["FTCMC_DATA_DIR"]
 LAW = "ndi_rbf_ndo"
 
 
-def test_marginals_equal_ftcmcs_at_quantiles(tmp_path):
-    f = tmp_path / "kinds.ini"
-    f.write_text(f"""[campaign]
-scenario = {DATA}/scenarios/paper.ini
-runs = 4
-seed = 1
-design = mc
-variants = ndi
-[dispersions]
-faults.elevator.loe = uniform(0, 0.6)
-faults.gyro_p.bias_deg_s = normal(0.5, 2)
-aircraft.mass = truncnormal(13.5, 1.0, 11, 16)
-icing.kprime_scale = loguniform(0.5, 1.1)
-faults.elevator.bias_deg = choice(0: 0.2, 1.5: 0.5, 2: 0.3)
-faults.pitot.mode = choice(none, drain_blocked, frozen)
-icing.onset = const(30)
-""")
-    c = ftcmc.Campaign(str(f))
+def test_marginals_equal_ftcmcs_at_quantiles(kinds_campaign):
+    c = ftcmc.Campaign(kinds_campaign(runs=4, design="mc"))
     X = fot.distribution(c)
     assert list(X.getDescription()) == c.keys
     # away from a choice's cell edges (0.2, 0.7; 1/3, 2/3), where [lo, hi) and inf{x: F(x) >= q} differ

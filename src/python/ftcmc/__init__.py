@@ -22,11 +22,12 @@ except ImportError as _e:  # the reader above works without the compiled module
     _import_error = _e
 
 
-def _module():
-    if _ftcmc is None:
-        raise ImportError("ftcmc's compiled module _ftcmc is not importable (build the target ftcmc_python, "
-                          f"and put build/python on PYTHONPATH): {_import_error}")
-    return _ftcmc
+def __getattr__(name):
+    """Without the compiled module, the simulator's names say why they are missing (the reader works)."""
+    if _ftcmc is None and name in __all__:
+        raise ImportError(f"ftcmc.{name} needs ftcmc's compiled module _ftcmc, which is not importable (build the target "
+                          f"ftcmc_python, and put build/python on PYTHONPATH): {_import_error}")
+    raise AttributeError(f"module 'ftcmc' has no attribute {name!r}")
 
 
 def _find_data_dir():

@@ -133,14 +133,13 @@ class Campaign:
         """Per key, (lower, upper) of its values: a bounded support's ends, a normal's 1e-6 and 1 - 1e-6
         quantiles (what falsify searches), a choice's smallest and largest value (a continuous
         optimiser over a choice key should work in space="u", where every coordinate is a value)."""
-        lo = self.values(np.full((1, self.dim), 0.0))[0]
-        hi = self.values(np.full((1, self.dim), 1.0 - 2.0 ** -53))[0]
+        lo, hi, lo6, hi6 = self.values(np.array([[0.0], [1.0 - 2.0 ** -53], [1e-6], [1 - 1e-6]]) * np.ones(self.dim))
         for j, d in enumerate(self.dispersions):
             if d["kind"] == "choice":
                 values = d["params"] if d["numeric"] else range(len(d["choices"]))
                 lo[j], hi[j] = min(values), max(values)
             if d["kind"] == "normal":
-                lo[j], hi[j] = self.values(np.full((1, self.dim), 1e-6))[0][j], self.values(np.full((1, self.dim), 1 - 1e-6))[0][j]
+                lo[j], hi[j] = lo6[j], hi6[j]
             elif d["kind"] in ("uniform", "loguniform"):
                 lo[j], hi[j] = d["params"][0], d["params"][1]
             elif d["kind"] == "truncnormal":

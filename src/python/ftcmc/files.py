@@ -4,7 +4,6 @@ Pure Python (h5py, numpy, xarray): it needs no compiled module, so the analysis 
 Every variable carries the file's `units` and `long_name`; the file's provenance (root attributes:
 command, campaign text, git commit, ...) is the Dataset's attrs.
 """
-import builtins
 import os
 
 import numpy as np
@@ -235,7 +234,7 @@ def history(path, run=None, variant=None):
             vi = int(variant)
         rows = np.nonzero((runs == int(run)) & (vars_ == vi))[0]
         if len(rows) == 0:
-            kept = builtins.list(zip(runs.tolist(), vars_.tolist()))[:10]
+            kept = list(zip(runs.tolist(), vars_.tolist()))[:10]
             raise KeyError(f"{path} keeps no history of run {run}, variant {variant if variant is not None else vi} "
                            f"(kept: {kept}{', ...' if len(runs) > 10 else ''}); `ftcmc replay {path} --run {run}` flies it")
         r = int(rows[0])
