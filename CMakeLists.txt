@@ -31,6 +31,9 @@ set(FTCMC_DATA_SUBDIR ${CMAKE_INSTALL_DATADIR}/ftcmc)
 
 
 add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic>")
+# No fused multiply-add contraction anywhere: the scalar path and every SIMD width must round the
+# same operations the same way (a run's bits may not depend on its lane, the width or the ISA).
+add_compile_options(-ffp-contract=off)
 if(FTCMC_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "run/lockstep.h"
 #include "run/runner.h"
 #include "control/ndi.h"
 #include "control/rbf.h"
@@ -167,3 +168,46 @@ static void BM_Campaign(benchmark::State& st) {
 }
 BENCHMARK(BM_Campaign)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->ArgNames({"threads", "output"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// 20 runs x the seven laws of paper_robustness per iteration, without output: flown one at a time
+// (simulate_point) or in lockstep lanes of each instruction set. Items are simulations.
+static void BM_CampaignLanes(benchmark::State& st) {
+  static const campaign::CampaignSpec c = [] {
+    campaign::CampaignOverrides ov;
+    ov.runs = 20;
+    return campaign::load_campaign(std::string(FTCMC_BENCH_DATA_DIR) + "/paper_robustness.ini", ov);
+  }();
+  const int which = static_cast<int>(st.range(0));  // -1: alone, else a model::SimdIsa
+  if (which >= 0 && !model::simd_isa_available(static_cast<model::SimdIsa>(which))) {
+    st.SkipWithError("instruction set not available on this machine");
+    return;
+  }
+  const campaign::DesignSampler sampler = campaign::campaign_sampler(c);
+  const long V = static_cast<long>(c.variants.size()), total = c.runs * V;
+  long run_steps = 0;
+  for (auto _ : st) {
+    if (which < 0) {
+      for (long i = 0; i < total; ++i) {
+        const campaign::RunRecord r = campaign::simulate_point(c, sampler.point(static_cast<std::uint64_t>(i / V)), campaign::RunRequest(i / V, i % V));
+        benchmark::DoNotOptimize(r.metrics);
+      }
+    } else {
+      long i = 0;
+      const campaign::LockstepStats s = campaign::fly_lockstep(
+          c, static_cast<model::SimdIsa>(which),
+          [&](campaign::LockstepJob& j) {
+            if (i >= total) return false;
+            j.req = campaign::RunRequest(i / V, i % V);
+            j.u = sampler.point(static_cast<std::uint64_t>(i / V));
+            ++i;
+            return true;
+          },
+          [](campaign::RunRecord&& r) { benchmark::DoNotOptimize(r.metrics); });
+      run_steps += s.lane_periods;
+    }
+  }
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()) * total);
+  if (which >= 0) st.counters["ns_per_run_step"] = benchmark::Counter(static_cast<double>(run_steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.SetLabel(which < 0 ? "alone" : model::simd_isa_name(static_cast<model::SimdIsa>(which)));
+}
+BENCHMARK(BM_CampaignLanes)->Arg(-1)->Arg(0)->Arg(1)->Arg(2)->ArgName("isa")->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,8 +1,12 @@
-// Plant microbenchmarks (Release build): derivative, one RK4 step, one ARKODE step, one trim.
+// Plant microbenchmarks (Release build): derivative, one RK4 step, one ARKODE step, one trim, and
+// one RK4 period of a batch of lanes per instruction set.
 #include <benchmark/benchmark.h>
+
+#include <vector>
 
 #include "model/aircraft_file.h"
 #include "model/plant.h"
+#include "model/plant_batch.h"
 #include "sim/integrator.h"
 #include "trim/trim.h"
 
@@ -69,3 +73,32 @@ static void BM_Trim(benchmark::State& st) {
 BENCHMARK(BM_Trim)->Arg(0)->Arg(1)->ArgName("mavsim");
 
 // main() comes from benchmark::benchmark_main.
+
+// One RK4 period (5 ms, 4 derivatives) of a batch of lanes, per instruction set: items are
+// run-steps, so items/s inverted is the cost per run-step at that width.
+static void BM_PlantBatchPeriod(benchmark::State& st) {
+  const auto isa = static_cast<SimdIsa>(st.range(0));
+  if (!simd_isa_available(isa)) {
+    st.SkipWithError("instruction set not available on this machine");
+    return;
+  }
+  const Setup& s = setup(0);
+  auto batch = make_plant_batch(isa, plant_structure(s.p));
+  const int W = batch->width();
+  const PlantLane<double> lane = plant_lane(s.p);
+  for (int i = 0; i < W; ++i) batch->set_lane(i, lane, IcingSchedule{});
+  std::vector<double> x(13 * W), t(W, 0.0), u(4 * W), wind(3 * W, 0.0), gust(3 * W, 0.0);
+  for (int i = 0; i < W; ++i) {
+    for (int j = 0; j < 13; ++j) x[j * W + i] = s.t.state[j];
+    const double c[4] = {s.t.controls.delta_e, s.t.controls.delta_a, s.t.controls.delta_r, s.t.controls.delta_t};
+    for (int j = 0; j < 4; ++j) u[j * W + i] = c[j];
+  }
+  for (auto _ : st) {
+    batch->advance(t.data(), 0.005, 1, u.data(), wind.data(), gust.data(), x.data());
+    for (double& ti : t) ti += 0.005;
+    benchmark::DoNotOptimize(x.data());
+  }
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()) * W);
+  st.SetLabel(simd_isa_name(isa));
+}
+BENCHMARK(BM_PlantBatchPeriod)->Arg(static_cast<int>(SimdIsa::Scalar))->Arg(static_cast<int>(SimdIsa::Avx2))->Arg(static_cast<int>(SimdIsa::Avx512))->ArgName("isa");

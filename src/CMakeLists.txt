@@ -38,6 +38,9 @@ function(ftcmc_layer name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/ftcmc>)
   target_link_libraries(ftcmc_${name} PUBLIC Eigen3::Eigen ${L_DEPS} PRIVATE ${L_PRIVATE_DEPS})
   target_compile_definitions(ftcmc_${name} PUBLIC EIGEN_MPL2_ONLY)
+  # The headers carry inline vm:: kernels: a program built on them must not contract them into FMAs
+  # either, or its copies would round otherwise than the library's lanes.
+  target_compile_options(ftcmc_${name} INTERFACE -ffp-contract=off)
   install(TARGETS ftcmc_${name} EXPORT ftcmcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
@@ -49,9 +52,20 @@ find_package(pugixml REQUIRED)
 ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp io/chunk_codec.cpp io/sha256.cpp io/zip_archive.cpp
             PRIVATE_DEPS hdf5::hdf5 Boost::program_options ZLIB::ZLIB PkgConfig::LIBZIP)
 ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt)
+# The plant's SIMD kernels: one unit per instruction set, each with its own target flags (chosen
+# at run time by model::best_simd_isa; the rest of the build stays baseline x86-64).
+set(ftcmc_simd_sources)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(ftcmc_simd_sources model/plant_batch_avx2.cpp model/plant_batch_avx512.cpp)
+  set_source_files_properties(model/plant_batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(model/plant_batch_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+endif()
 ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
-            model/actuators.cpp model/aircraft_file.cpp trim/trim.cpp
+            model/actuators.cpp model/aircraft_file.cpp model/plant_batch.cpp ${ftcmc_simd_sources} trim/trim.cpp
             DEPS ftcmc::io ftcmc::solvers)
+if(ftcmc_simd_sources)
+  target_compile_definitions(ftcmc_model PRIVATE FTCMC_HAVE_X86_KERNELS)
+endif()
 ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/settings.cpp control/paper_law.cpp control/indi.cpp control/registry.cpp
             control/fmu.cpp control/fmu_law.cpp observer/ndo_design.cpp
             DEPS ftcmc::model PRIVATE_DEPS pugixml::pugixml ${CMAKE_DL_LIBS})
@@ -64,7 +78,7 @@ ftcmc_layer(campaign SOURCES campaign/distributions.cpp campaign/design.cpp camp
 ftcmc_layer(store SOURCES store/record.cpp store/journal.cpp store/file_facts.cpp store/summary.cpp store/output.cpp store/stored.cpp
             store/merge.cpp
             DEPS ftcmc::campaign ftcmc::stats)
-ftcmc_layer(run SOURCES run/session.cpp run/runner.cpp run/shard.cpp run/progress.cpp DEPS ftcmc::store OpenMP::OpenMP_CXX)
+ftcmc_layer(run SOURCES run/session.cpp run/runner.cpp run/lockstep.cpp run/shard.cpp run/progress.cpp DEPS ftcmc::store OpenMP::OpenMP_CXX)
 ftcmc_layer(post SOURCES post/summary_text.cpp post/query.cpp post/replay.cpp post/sensitivity.cpp DEPS ftcmc::run)
 ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::run)
 ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/rare.cpp

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 add_executable(ftcmc_tests
   model/test_state.cpp model/test_plant.cpp model/test_icing.cpp model/test_actuators.cpp
-  model/test_atmosphere.cpp
+  model/test_atmosphere.cpp model/test_plant_batch.cpp util/test_vmath.cpp run/test_lockstep.cpp
   sim/test_integrators.cpp sim/test_open_loop.cpp
   trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
   io/test_ini.cpp io/test_paths.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp
@@ -69,6 +69,10 @@ set_tests_properties(cli.hostile_files PROPERTIES LABELS "integration"
 
 add_test(NAME cli.sensitivity COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sensitivity.py -v)
 set_tests_properties(cli.sensitivity PROPERTIES LABELS "integration;long"
+  ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
+
+add_test(NAME cli.simd COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_simd.py -v)
+set_tests_properties(cli.simd PROPERTIES LABELS "integration"
   ENVIRONMENT "FTCMC_CLI=$<TARGET_FILE:ftcmc_cli>;FTCMC_DATA_DIR=${PROJECT_BINARY_DIR}/${FTCMC_DATA_SUBDIR}" TIMEOUT 600)
 
 add_test(NAME cli.outputs COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_outputs.py -v)

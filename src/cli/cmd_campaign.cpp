@@ -24,6 +24,7 @@
 #include "sim/metrics.h"
 #include "util/error.h"
 #include "util/utc_time.h"
+#include "util/vmath.h"
 #include "version.h"
 
 namespace ftcmc::cli {
@@ -33,6 +34,8 @@ int cmd_campaign(const std::vector<std::string>& args) {
   d.add_options()("campaign", po::value<std::string>(), "campaign file (or a shipped name: smoke, paper_robustness, ...)")(
       "out", po::value<std::string>(), "HDF5 output file (required)")(
       "threads", number_value("0"), "worker threads (0 = number of cores)")(
+      "simd", po::value<std::string>()->default_value("auto"),
+      "SIMD lanes the plants fly in: auto (the widest this CPU runs), avx512 (8), avx2 (4) or scalar; the results are the same bits")(
       "runs", number_value(), "override campaign.runs")("seed", number_value(), "override campaign.seed")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "override a key: campaign.*, dispersions.*, failure.*, output.* of the campaign, or any scenario key (repeatable)")(
@@ -58,6 +61,7 @@ int cmd_campaign(const std::vector<std::string>& args) {
   const campaign::CampaignSpec c = campaign::load_campaign(vm["campaign"].as<std::string>(), ov, &cache);
   campaign::RunnerOptions o;
   o.threads = threads;
+  o.simd = model::parse_simd_isa(vm["simd"].as<std::string>());
   o.out = vm["out"].as<std::string>();
   o.command = command_line("campaign", args);
   if (vm.count("shard")) {
@@ -264,7 +268,7 @@ int cmd_replay(const std::vector<std::string>& args) {
   if (rr.full.series.size() > 0) {
     const sim::RunMetrics m = sim::compute_metrics(rr.full.series, rr.scenario);
     std::map<std::string, std::string> attrs = {
-        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"created", utc_now()},
+        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"math", vm::kMathName}, {"created", utc_now()},
         {"command", command_line("replay", args)}, {"scenario", f + " run " + std::to_string(k)},
         {"scenario_text", rr.scenario_text}, {"aircraft", rr.scenario.aircraft.name}, {"aircraft_file", rr.aircraft_text},
         {"kprime_text", rr.kprime_text}, {"variant", rr.variant},
@@ -273,6 +277,11 @@ int cmd_replay(const std::vector<std::string>& args) {
     sim::write_run_h5(out, rr.full, m, attrs);
   }
   for (const auto& diff : rr.differences) std::fprintf(stderr, "ftcmc replay: %s differs: %s\n", rr.variant.c_str(), diff.c_str());
+  if (!rr.differences.empty() && rr.file_math != vm::kMathName)
+    std::fprintf(stderr,
+                 "ftcmc replay: note: the file was written with other transcendental functions (%s) than this build's (%s), "
+                 "so its last bits differ (bench/README.md, 'Vector math')\n",
+                 rr.file_math.empty() ? "libm" : rr.file_math.c_str(), vm::kMathName);
   std::printf("replayed run %ld, variant %s: %s%s%s; inputs and metrics %s the campaign's row\n", k, rr.variant.c_str(),
               sim::status_name(static_cast<sim::RunStatus>(rr.record.status)), rr.record.reason.empty() ? "" : " - ",
               rr.record.reason.c_str(), rr.differences.empty() ? "bit-identical to" : "DIFFER from");

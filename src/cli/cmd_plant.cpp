@@ -22,6 +22,7 @@
 #include "util/error.h"
 #include "util/json.h"
 #include "util/utc_time.h"
+#include "util/vmath.h"
 #include "version.h"
 #include "util/units.h"
 
@@ -151,7 +152,7 @@ int cmd_simulate_scenario(const std::vector<std::string>& args) {
   const sim::RunMetrics m = sim::compute_metrics(r.series, sc);
   {
     std::map<std::string, std::string> attrs = {
-        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+        {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"math", vm::kMathName},
         {"created", utc_now()}, {"command", command_line("simulate", args)}, {"scenario", ls.path}, {"scenario_text", ls.text},
         {"aircraft", sc.aircraft.name}, {"aircraft_file", read_text(sc.aircraft.source_path)},
         {"kprime_text", read_text(sc.aircraft.icing_kprime_path)},
@@ -299,7 +300,7 @@ int cmd_simulate(const std::vector<std::string>& args) {
 
   const sim::OpenLoopResult r = sim::simulate_open_loop(ac, x0, table, opt);
   std::map<std::string, std::string> attrs = {
-      {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+      {"format_version", "1"}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"math", vm::kMathName},
       {"created", utc_now()}, {"command", command_line("simulate", args)}, {"aircraft", ac.name}, {"initial", start},
       {"integrator", sim::integrator_name(opt.integrator)}, {"dt", JsonObject::number(opt.dt_s)},
       {"aircraft_file", read_text(ac.source_path)}, {"aircraft_overrides", overrides_text(vm)},

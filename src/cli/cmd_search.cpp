@@ -5,6 +5,7 @@
 #include "campaign/campaign_file.h"
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "model/plant_batch.h"
 #include "search/falsify.h"
 #include "search/rare.h"
 #include "util/error.h"
@@ -19,6 +20,7 @@ void add_common(po::options_description& d) {
       "margin", po::value<std::string>()->default_value("safety_margin"), "the margin to steer by: safety_margin or margin_<criterion>")(
       "seed", number_value("1"), "seed of the search (and of every evaluation's noise)")(
       "threads", number_value("0"), "worker threads (0 = number of cores)")(
+      "simd", po::value<std::string>()->default_value("auto"), "SIMD lanes a batch of evaluations flies in: auto, avx512, avx2, scalar (the same bits)")(
       "set", po::value<std::vector<std::string>>()->composing(), "override a key of the campaign or scenario (repeatable)")(
       "out", po::value<std::string>(), "HDF5 output (required)")("resume", "continue an interrupted search from its journal")(
       "force", "overwrite an existing output")("quiet", "no progress bar (the result is still printed)")("json", "print the result as JSON");
@@ -34,6 +36,7 @@ campaign::CampaignSpec read_common(const po::variables_map& vm, const char* cmd,
   o.margin = vm["margin"].as<std::string>();
   o.seed = static_cast<std::uint64_t>(*integer_option(vm, "seed", 0, std::numeric_limits<long long>::max()));
   o.threads = static_cast<int>(*integer_option(vm, "threads", 0, 1024));
+  o.simd = static_cast<int>(model::parse_simd_isa(vm["simd"].as<std::string>()));
   o.resume = vm.count("resume") > 0;
   o.force = vm.count("force") > 0;
   o.quiet = vm.count("quiet") > 0;

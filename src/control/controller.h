@@ -102,6 +102,9 @@ struct LawSetup {
   std::vector<std::pair<std::string, std::string>> pinned;
   /// Root attributes of a result file (name, value) describing what the law loaded.
   std::vector<std::pair<std::string, std::string>> provenance;
+  /// Each run holds a per-process resource for its whole flight (an FMU that allows one instance per
+  /// process, a law in Python): a lockstep batch flies such runs one at a time, never two on one thread.
+  bool exclusive = false;
 };
 
 /// What a law's configure sees besides its keys.

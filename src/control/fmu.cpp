@@ -200,6 +200,7 @@ std::string file_uri(const std::string& abs_path) {
 void Unit::poison(const std::string& why) const {
   const std::lock_guard<std::mutex> l(poison_m_);
   if (poison_.empty()) poison_ = why;
+  poisoned_flag_.store(true, std::memory_order_release);
 }
 
 std::string Unit::poisoned() const {

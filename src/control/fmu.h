@@ -4,6 +4,7 @@
 // its binary for this platform loaded once. Instances are made per run by the FMU law
 // (control/fmu_law.h); this is the only file that sees pugixml and dlopen.
 #include <cstdint>
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -85,6 +86,8 @@ class Unit {
   void poison(const std::string& why) const;
   /// The reason it was poisoned, "" if it was not.
   std::string poisoned() const;
+  /// The same as !poisoned().empty(), without the lock (checked before every call into the FMU).
+  bool is_poisoned() const { return poisoned_flag_.load(std::memory_order_acquire); }
 
   Unit(const Unit&) = delete;
   Unit& operator=(const Unit&) = delete;
@@ -100,6 +103,7 @@ class Unit {
   mutable std::mutex instance_m_;
   mutable std::mutex poison_m_;
   mutable std::string poison_;
+  mutable std::atomic<bool> poisoned_flag_{false};
 };
 
 /// Calls f() with SIGSEGV, SIGBUS, SIGFPE and SIGILL raised by its code on this thread turned into

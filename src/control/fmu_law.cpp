@@ -273,6 +273,12 @@ class FmuLaw final : public Controller {
   // `what` is read only after a fault: the call that was in progress.
   template <class F, class R = std::invoke_result_t<F&>>
   R guarded(const char* const& what, double t, F&& f) {
+    // FMI 2.0, 2.1.3: after another instance's fmi2Fatal (or a crash of a once-per-process FMU) no
+    // function of any instance may be called, this one's included: it ends here, not freed.
+    if (b_->unit->is_poisoned()) {
+      crashed_ = true;
+      throw LawFailure(b_->unit->poisoned());
+    }
     struct Call {
       std::remove_reference_t<F>* f;
       R result;
@@ -537,6 +543,7 @@ LawSetup configure_fmu(io::IniReader& r, const LawEnvironment&) {
   setup.pinned = {{"fmu.path", u.path()}, {"fmu.sha256", u.sha256()}};
   setup.provenance = {{"fmu_path", u.path()}, {"fmu_sha256", u.sha256()}, {"fmu_model_name", d.model_name},
                       {"fmu_guid", d.guid}, {"fmu_generation_tool", d.generation_tool}};
+  setup.exclusive = d.once_per_process;
   return setup;
 }
 

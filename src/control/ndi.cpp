@@ -1,4 +1,5 @@
 #include "control/ndi.h"
+#include "util/vmath.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -7,14 +8,19 @@
 namespace ftcmc::control {
 
 Eigen::Matrix3d euler_rate_matrix(double phi, double theta) {
-  const double sp = std::sin(phi), cp = std::cos(phi), tt = std::tan(theta), ct = std::cos(theta);
+  double sp, cp, st, ct;
+  vm::sincos(phi, sp, cp);
+  vm::sincos(theta, st, ct);
+  const double tt = st / ct;
   Eigen::Matrix3d C;
   C << 1, sp * tt, cp * tt, 0, cp, -sp, 0, sp / ct, cp / ct;
   return C;
 }
 
 Eigen::Matrix3d euler_rate_matrix_inverse(double phi, double theta) {
-  const double sp = std::sin(phi), cp = std::cos(phi), st = std::sin(theta), ct = std::cos(theta);
+  double sp, cp, st, ct;
+  vm::sincos(phi, sp, cp);
+  vm::sincos(theta, st, ct);
   Eigen::Matrix3d C;
   C << 1, 0, -st, 0, cp, sp * ct, 0, -sp, cp * ct;
   return C;

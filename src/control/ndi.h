@@ -7,6 +7,7 @@
 // The arithmetic is in templates on the scalar T (a batch of runs can later share SIMD lanes); the
 // double overloads below are what the laws call today.
 #include <cmath>
+#include "util/vmath.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -30,9 +31,10 @@ struct EulerRateMatricesT {
 };
 template <class T>
 EulerRateMatricesT<T> euler_rate_matrices(T phi, T theta) {
-  using std::cos;
-  using std::sin;
-  const T sp = sin(phi), cp = cos(phi), st = sin(theta), ct = cos(theta), tt = st / ct;
+  T sp, cp, st, ct;
+  vm::sincos(phi, sp, cp);
+  vm::sincos(theta, st, ct);
+  const T tt = st / ct;
   EulerRateMatricesT<T> m;
   m.Cn << T(1), sp * tt, cp * tt, T(0), cp, -sp, T(0), sp / ct, cp / ct;
   m.Cn_inv << T(1), T(0), -st, T(0), cp, sp * ct, T(0), -sp, cp * ct;

@@ -14,6 +14,7 @@
 // The arithmetic is in templates on the scalar T (rbf_features, rbf_estimate, rbf_adapt) so a batch
 // of runs can later share SIMD lanes; RbfCompensator is the double shell the laws hold.
 #include <cmath>
+#include "util/vmath.h"
 
 #include <Eigen/Core>
 
@@ -49,7 +50,7 @@ struct RbfParams {
 template <class T>
 RbfFeaturesT<T> rbf_features(const RbfParams& p, const Eigen::Matrix<T, 3, 1>& z_command,
                              const Eigen::Matrix<T, 3, 1>& omega) {
-  using std::exp;
+  using vm::exp;
   RbfFeaturesT<T> phi = RbfFeaturesT<T>::Zero();
   const int n = p.centres;
   const T step = T(n > 1 ? (p.centre_max - p.centre_min) / (n - 1) : 0.0);

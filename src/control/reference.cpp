@@ -1,4 +1,5 @@
 #include "control/reference.h"
+#include "util/vmath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -50,7 +51,7 @@ AttitudeReference ReferenceGenerator::step(double t, double dt) {
     r.Phi_dot_d.setZero();
   }
   if (p_.yaw_coordinated) {
-    const double psidot = g_ * std::tan(r.Phi_d[0]) / Va_ref_;
+    const double psidot = g_ * vm::tan(r.Phi_d[0]) / Va_ref_;
     r.Phi_d[2] = trim_[2] + psi_;
     r.Phi_dot_d[2] = psidot;
     // Trapezoidal in phi_d would need the next value; the rate is smooth, so Euler at 200 Hz is

@@ -1,4 +1,5 @@
 #include "faults/faults.h"
+#include "util/vmath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +16,7 @@ double SurfaceFault::bias(double t) const {
       const double v = bias_rate_rad_s * tau;
       return bias_rad != 0 ? std::clamp(v, -std::abs(bias_rad), std::abs(bias_rad)) : v;
     }
-    case BiasShape::Sine: return bias_rad * std::sin(2 * units::kPi * bias_freq_hz * tau);
+    case BiasShape::Sine: return bias_rad * vm::sin(2 * units::kPi * bias_freq_hz * tau);
     case BiasShape::None: break;
   }
   return 0.0;

@@ -1,4 +1,5 @@
 #include "model/actuators.h"
+#include "util/vmath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +7,7 @@
 namespace ftcmc::model {
 
 namespace {
-double factor(double tau, double dt) { return tau > 0 ? 1 - std::exp(-dt / tau) : 1.0; }
+double factor(double tau, double dt) { return tau > 0 ? 1 - vm::exp(-dt / tau) : 1.0; }
 double lag(double prev, double target, double k, double rate_limit, double dt) {
   double step = (target - prev) * k;
   if (rate_limit > 0) step = std::clamp(step, -rate_limit * dt, rate_limit * dt);

@@ -1,4 +1,5 @@
 #include "model/atmosphere.h"
+#include "util/vmath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,7 @@ namespace {
 // (s + a/sqrt3)/(s + a)^2 in controllable form x1' = x2, x2' = -a^2 x1 - 2a x2 + w, y = a/sqrt3 x1 + x2,
 // advanced exactly over dt with w held.
 double second_order(Eigen::Vector2d& x, double a, double dt, double w) {
-  const double E = std::exp(-a * dt);
+  const double E = vm::exp(-a * dt);
   const double x1 = E * ((1 + a * dt) * x[0] + dt * x[1]) + (1 - E * (1 + a * dt)) / (a * a) * w;
   const double x2 = E * (-a * a * dt * x[0] + (1 - a * dt) * x[1]) + dt * E * w;
   x = {x1, x2};
@@ -22,7 +23,7 @@ Eigen::Vector3d DrydenGust::step(double Va, double dt, Rng& rng) {
   const double scale = 1.0 / std::sqrt(dt);  // held white noise of unit PSD
   const double wu = rng.normal() * scale, wv = rng.normal() * scale, ww = rng.normal() * scale;
   const double au = Va / p_.L_u;
-  const double Eu = std::exp(-au * dt);
+  const double Eu = vm::exp(-au * dt);
   xu_ = Eu * xu_ + (1 - Eu) / au * wu;
   const double gu = p_.sigma_u * std::sqrt(2 * Va / p_.L_u) * xu_;
   const double gv = p_.sigma_v * std::sqrt(3 * Va / p_.L_v) * second_order(xv_, Va / p_.L_v, dt, wv);

@@ -1,5 +1,7 @@
 #include "model/plant.h"
 
+#include "model/plant_kernel.h"
+
 #include <algorithm>
 #include <cmath>
 #include "util/units.h"
@@ -8,10 +10,6 @@ namespace ftcmc::model {
 
 namespace {
 using units::kPi;
-// Below this airspeed the rate terms c q/(2Va), b p/(2Va) are dropped: they are 0/0 at rest.
-constexpr double kMinVa = 1e-6;
-
-double sign(double v) { return (v > 0) - (v < 0); }
 }  // namespace
 
 AeroCoeffs iced_coefficients(const AircraftParams& p, double eta) {
@@ -21,41 +19,86 @@ AeroCoeffs iced_coefficients(const AircraftParams& p, double eta) {
   return C;
 }
 
-AirData air_data(const StateVec& x, const Environment& env) {
-  Eigen::Vector3d v_air_B = x.segment<3>(idx::u) - env.gust_B;
-  if (!env.wind_NED.isZero(0.0)) {  // the rotation only matters when there is steady wind
-    const Eigen::Matrix3d R = rotation_body_to_ned(Eigen::Vector4d(x.segment<4>(idx::e0)));
-    v_air_B -= R.transpose() * env.wind_NED;
-  }
-  AirData a;
-  a.Va = v_air_B.norm();
-  a.alpha = std::atan2(v_air_B[2], v_air_B[0]);
-  a.beta = a.Va > kMinVa ? std::asin(std::clamp(v_air_B[1] / a.Va, -1.0, 1.0)) : 0.0;
-  return a;
+PlantStructure plant_structure(const AircraftParams& p) {
+  return {p.drag == DragModel::Linear, p.propulsion == PropulsionModel::MotorProp};
 }
 
-double stall_blend(double M, double alpha0, double alpha) {
-  const double ep = std::exp(-M * (alpha - alpha0));
-  const double em = std::exp(M * (alpha + alpha0));
-  return (1 + ep + em) / ((1 + ep) * (1 + em));
+PlantLane<double> plant_lane(const AircraftParams& p) {
+  PlantLane<double> L{};
+  L.mass_kg = p.mass_kg;
+  L.Jy = p.Jy;
+  L.S_wing = p.S_wing;
+  L.b = p.b;
+  L.c = p.c;
+  L.rho = p.rho;
+  L.pi_e_AR = kPi * p.e * p.aspect_ratio();
+  L.gravity = p.gravity;
+  L.M = p.M;
+  L.alpha0 = p.alpha0;
+  L.cdp_from_cd0 = p.aero.C_D_p == 0 ? 1.0 : 0.0;
+  L.S_prop = p.simple.S_prop;
+  L.C_prop = p.simple.C_prop;
+  L.k_motor = p.simple.k_motor;
+  L.k_T_p = p.simple.k_T_p;
+  L.k_Omega = p.simple.k_Omega;
+  L.D_prop = p.motor.D_prop;
+  L.KQ = p.motor.KQ;
+  L.R_motor = p.motor.R_motor;
+  L.i0 = p.motor.i0;
+  L.V_max = p.motor.V_max;
+  L.C_Q0 = p.motor.C_Q0;
+  L.C_Q1 = p.motor.C_Q1;
+  L.C_Q2 = p.motor.C_Q2;
+  L.C_T0 = p.motor.C_T0;
+  L.C_T1 = p.motor.C_T1;
+  L.C_T2 = p.motor.C_T2;
+  const InertiaGammas G = inertia_gammas(p);
+  L.g1 = G.g[1];
+  L.g2 = G.g[2];
+  L.g3 = G.g[3];
+  L.g4 = G.g[4];
+  L.g5 = G.g[5];
+  L.g6 = G.g[6];
+  L.g7 = G.g[7];
+  L.g8 = G.g[8];
+  const auto& fields = aero_coeff_fields();
+  for (int k = 0; k < ac::count; ++k) {
+    L.aero[k] = p.aero.*fields[k].member;
+    L.kprime[k] = p.icing_kprime.*fields[k].member;
+  }
+  return L;
 }
+
+EnvironmentK<double> environment_k(const Environment& env) {
+  return {{env.wind_NED[0], env.wind_NED[1], env.wind_NED[2]}, {env.gust_B[0], env.gust_B[1], env.gust_B[2]}, env.eta_ice};
+}
+
+AirData air_data(const StateVec& x, const Environment& env) {
+  double e[4], R[9], v_air[3];
+  unit_quaternion_rotation(x.data(), e, R);
+  air_velocity_B(x.data(), R, environment_k(env), v_air);
+  const AirDataK<double> a = air_data_of(v_air);
+  return {a.Va, a.alpha, a.beta};
+}
+
+double stall_blend(double M, double alpha0, double alpha) { return stall_blend_k(M, alpha0, alpha); }
 
 double lift_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha) {
-  return lift_coefficient_alpha(p, C, alpha, std::sin(alpha), std::cos(alpha));
+  double sa, ca;
+  vm::sincos(alpha, sa, ca);
+  return lift_coefficient_alpha(p, C, alpha, sa, ca);
 }
 
 double lift_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha, double sa, double ca) {
-  const double s = stall_blend(p.M, p.alpha0, alpha);
-  return (1 - s) * (C.C_L_0 + C.C_L_alpha * alpha) + s * 2 * sign(alpha) * sa * sa * ca;
+  PlantLane<double> L{};
+  L.M = p.M;
+  L.alpha0 = p.alpha0;
+  return lift_coefficient_k(L, C.C_L_0, C.C_L_alpha, alpha, sa, ca);
 }
 
 double drag_coefficient_alpha(const AircraftParams& p, const AeroCoeffs& C, double alpha, double eta) {
-  if (p.drag == DragModel::Linear) return C.C_D_0 + C.C_D_alpha * alpha;
-  // Icing scales C_D_p; where the set has no parasitic term, icing adds eta k' C_D_0 instead.
-  double C_Dp = C.C_D_p;
-  if (p.aero.C_D_p == 0) C_Dp = eta * p.icing_kprime.C_D_p * p.aero.C_D_0;
-  const double CL_lin = C.C_L_0 + C.C_L_alpha * alpha;
-  return C_Dp + CL_lin * CL_lin / (kPi * p.e * p.aspect_ratio());
+  const PlantLane<double> L = plant_lane(p);
+  return drag_coefficient_k(plant_structure(p), L, C.C_D_0, C.C_D_alpha, C.C_D_p, C.C_L_0, C.C_L_alpha, alpha, eta);
 }
 
 Propulsion propulsion(const AircraftParams& p, double Va, double delta_t) {
@@ -88,62 +131,15 @@ Propulsion propulsion(const AircraftParams& p, double Va, double delta_t) {
 
 ForcesMoments forces_moments(const AircraftParams& p, const StateVec& x, const Controls& u,
                              const Environment& env) {
+  const ForcesMomentsK<double> k = forces_moments_k(plant_structure(p), plant_lane(p), x.data(),
+                                                    ControlsK<double>{u.delta_e, u.delta_a, u.delta_r, u.delta_t},
+                                                    environment_k(env));
   ForcesMoments fm;
-  fm.air = air_data(x, env);
-  const double Va = fm.air.Va, alpha = fm.air.alpha, beta = fm.air.beta;
-  AeroCoeffs iced;
-  if (env.eta_ice != 0) iced = iced_coefficients(p, env.eta_ice);
-  const AeroCoeffs& C = env.eta_ice != 0 ? iced : p.aero;  // no copy when clean
-  const double pr = x[idx::p], qr = x[idx::q], rr = x[idx::r];
-
-  const double qbar = 0.5 * p.rho * Va * Va;
-  const double cq = Va > kMinVa ? p.c * qr / (2 * Va) : 0.0;
-  const double bp = Va > kMinVa ? p.b * pr / (2 * Va) : 0.0;
-  const double br = Va > kMinVa ? p.b * rr / (2 * Va) : 0.0;
-
-
-  const double drag = qbar * p.S_wing * (drag_coefficient_alpha(p, C, alpha, env.eta_ice) +
-                                         C.C_D_q * cq + C.C_D_delta_e * u.delta_e);
-  // cos and sin of alpha from the air-relative velocity: the same values as cos(atan2(w, u)), without
-  // the transcendental calls (this runs at every integrator stage).
-  double ca = 1, sa = 0;
-  {
-    const Eigen::Vector3d v_air = x.segment<3>(idx::u) - env.gust_B;
-    const double uw = std::sqrt(v_air[0] * v_air[0] + v_air[2] * v_air[2]);
-    if (env.wind_NED.isZero(0.0) && uw > 0) {
-      ca = v_air[0] / uw;
-      sa = v_air[2] / uw;
-    } else {
-      ca = std::cos(alpha);
-      sa = std::sin(alpha);
-    }
-  }
-  const double lift = qbar * p.S_wing *
-                      (lift_coefficient_alpha(p, C, alpha, sa, ca) + C.C_L_q * cq + C.C_L_delta_e * u.delta_e);
-
-  const Eigen::Vector4d e = x.segment<4>(idx::e0).normalized();
-  const double mg = p.mass_kg * p.gravity;
-  const Eigen::Vector3d f_grav_B(mg * 2 * (e[1] * e[3] - e[2] * e[0]), mg * 2 * (e[2] * e[3] + e[1] * e[0]),
-                                 mg * (e[3] * e[3] + e[0] * e[0] - e[1] * e[1] - e[2] * e[2]));
-
-  const Propulsion prop = propulsion(p, Va, u.delta_t);
-  fm.thrust_N = prop.thrust_N;
-  fm.prop_torque_Nm = prop.torque_Nm;
-
-  const double fy_aero = qbar * p.S_wing *
-                         (C.C_Y_0 + C.C_Y_beta * beta + C.C_Y_p * bp + C.C_Y_r * br +
-                          C.C_Y_delta_a * u.delta_a + C.C_Y_delta_r * u.delta_r);
-  fm.f_B = f_grav_B + Eigen::Vector3d(-drag * ca + lift * sa + prop.thrust_N, fy_aero, -drag * sa - lift * ca);
-
-  const double l = qbar * p.S_wing * p.b *
-                   (C.C_ell_0 + C.C_ell_beta * beta + C.C_ell_p * bp + C.C_ell_r * br +
-                    C.C_ell_delta_a * u.delta_a + C.C_ell_delta_r * u.delta_r);
-  const double m = qbar * p.S_wing * p.c *
-                   (C.C_m_0 + C.C_m_alpha * alpha + C.C_m_q * cq + C.C_m_delta_e * u.delta_e);
-  const double n = qbar * p.S_wing * p.b *
-                   (C.C_n_0 + C.C_n_beta * beta + C.C_n_p * bp + C.C_n_r * br + C.C_n_delta_a * u.delta_a +
-                    C.C_n_delta_r * u.delta_r);
-  fm.m_B = Eigen::Vector3d(l - prop.torque_Nm, m, n);
+  fm.f_B = Eigen::Vector3d(k.f_B[0], k.f_B[1], k.f_B[2]);
+  fm.m_B = Eigen::Vector3d(k.m_B[0], k.m_B[1], k.m_B[2]);
+  fm.air = {k.air.Va, k.air.alpha, k.air.beta};
+  fm.thrust_N = k.thrust_N;
+  fm.prop_torque_Nm = k.prop_torque_Nm;
   return fm;
 }
 
@@ -152,25 +148,19 @@ StateVec derivatives(const AircraftParams& p, const StateVec& x, const ForcesMom
 }
 
 StateVec derivatives(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const ForcesMoments& fm) {
-  const Eigen::Vector4d e = x.segment<4>(idx::e0);
-  const Eigen::Matrix3d R = rotation_body_to_ned(e);
-  const double u = x[idx::u], v = x[idx::v], w = x[idx::w];
-  const double pr = x[idx::p], q = x[idx::q], r = x[idx::r];
-  const Eigen::Vector3d& f = fm.f_B;
-  const Eigen::Vector3d& mo = fm.m_B;
-
+  PlantLane<double> L{};
+  L.mass_kg = p.mass_kg;
+  L.Jy = p.Jy;
+  L.g1 = G.g[1];
+  L.g2 = G.g[2];
+  L.g3 = G.g[3];
+  L.g4 = G.g[4];
+  L.g5 = G.g[5];
+  L.g6 = G.g[6];
+  L.g7 = G.g[7];
+  L.g8 = G.g[8];
   StateVec xd;
-  xd.segment<3>(idx::pn) = R * x.segment<3>(idx::u);
-  xd[idx::u] = r * v - q * w + f[0] / p.mass_kg;
-  xd[idx::v] = pr * w - r * u + f[1] / p.mass_kg;
-  xd[idx::w] = q * u - pr * v + f[2] / p.mass_kg;
-  xd[idx::e0] = 0.5 * (-pr * e[1] - q * e[2] - r * e[3]);
-  xd[idx::e1] = 0.5 * (pr * e[0] + r * e[2] - q * e[3]);
-  xd[idx::e2] = 0.5 * (q * e[0] - r * e[1] + pr * e[3]);
-  xd[idx::e3] = 0.5 * (r * e[0] + q * e[1] - pr * e[2]);
-  xd[idx::p] = G.g[1] * pr * q - G.g[2] * q * r + G.g[3] * mo[0] + G.g[4] * mo[2];
-  xd[idx::q] = G.g[5] * pr * r - G.g[6] * (pr * pr - r * r) + mo[1] / p.Jy;
-  xd[idx::r] = G.g[7] * pr * q - G.g[1] * q * r + G.g[4] * mo[0] + G.g[8] * mo[2];
+  derivatives_k(L, x.data(), fm.f_B.data(), fm.m_B.data(), xd.data());
   return xd;
 }
 

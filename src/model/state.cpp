@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "util/vmath.h"
+
 namespace ftcmc::model {
 
 Eigen::Vector4d quat_from_euler(double phi, double theta, double psi) {
-  const double cph = std::cos(phi / 2), sph = std::sin(phi / 2);
-  const double cth = std::cos(theta / 2), sth = std::sin(theta / 2);
-  const double cps = std::cos(psi / 2), sps = std::sin(psi / 2);
+  double cph, sph, cth, sth, cps, sps;
+  vm::sincos(phi / 2, sph, cph);
+  vm::sincos(theta / 2, sth, cth);
+  vm::sincos(psi / 2, sps, cps);
   return {cps * cth * cph + sps * sth * sph, cps * cth * sph - sps * sth * cph,
           cps * sth * cph + sps * cth * sph, sps * cth * cph - cps * sth * sph};
 }
@@ -16,10 +19,10 @@ Eigen::Vector4d quat_from_euler(double phi, double theta, double psi) {
 Eigen::Vector3d euler_from_quat(const Eigen::Vector4d& q) {
   const Eigen::Vector4d e = q.normalized();
   const double e0 = e[0], e1 = e[1], e2 = e[2], e3 = e[3];
-  const double phi = std::atan2(2 * (e0 * e1 + e2 * e3), e0 * e0 + e3 * e3 - e1 * e1 - e2 * e2);
+  const double phi = vm::atan2(2 * (e0 * e1 + e2 * e3), e0 * e0 + e3 * e3 - e1 * e1 - e2 * e2);
   const double s = std::clamp(2 * (e0 * e2 - e1 * e3), -1.0, 1.0);
-  const double theta = std::asin(s);
-  const double psi = std::atan2(2 * (e0 * e3 + e1 * e2), e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3);
+  const double theta = vm::asin(s);
+  const double psi = vm::atan2(2 * (e0 * e3 + e1 * e2), e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3);
   return {phi, theta, psi};
 }
 
@@ -34,8 +37,10 @@ Eigen::Matrix3d rotation_body_to_ned(const Eigen::Vector4d& q) {
 }
 
 Eigen::Matrix3d rotation_body_to_ned(double phi, double theta, double psi) {
-  const double cph = std::cos(phi), sph = std::sin(phi), cth = std::cos(theta), sth = std::sin(theta);
-  const double cps = std::cos(psi), sps = std::sin(psi);
+  double cph, sph, cth, sth, cps, sps;
+  vm::sincos(phi, sph, cph);
+  vm::sincos(theta, sth, cth);
+  vm::sincos(psi, sps, cps);
   Eigen::Matrix3d R;
   R << cth * cps, sph * sth * cps - cph * sps, cph * sth * cps + sph * sps,
       cth * sps, sph * sth * sps + cph * cps, cph * sth * sps - sph * cps,
@@ -44,7 +49,10 @@ Eigen::Matrix3d rotation_body_to_ned(double phi, double theta, double psi) {
 }
 
 Eigen::Vector3d euler_rates(double phi, double theta, const Eigen::Vector3d& w) {
-  const double cph = std::cos(phi), sph = std::sin(phi), cth = std::cos(theta), tth = std::tan(theta);
+  double cph, sph, sth, cth;
+  vm::sincos(phi, sph, cph);
+  vm::sincos(theta, sth, cth);
+  const double tth = sth / cth;
   return {w[0] + sph * tth * w[1] + cph * tth * w[2], cph * w[1] - sph * w[2],
           (sph * w[1] + cph * w[2]) / cth};
 }

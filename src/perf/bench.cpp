@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -16,8 +17,10 @@
 #include <thread>
 #include <vector>
 
+#include "run/lockstep.h"
 #include "run/runner.h"
 #include "campaign/campaign_file.h"
+#include "model/plant_batch.h"
 #include "io/paths.h"
 #include "sim/integrator.h"
 #include "sim/scenario_file.h"
@@ -174,26 +177,45 @@ BenchReport run_bench(const BenchOptions& o) {
       updates += static_cast<long>(kBatch);
     }
   }
-  const model::InertiaGammas gammas = model::inertia_gammas(sc.aircraft);
-  sim::Rk4Integrator rk4(Ts / sc.plant_steps_per_period);
-  model::Environment env;
-  env.wind_NED = sc.wind_NED;
-  for (int rep = 0; rep < std::max(1, o.repeats); ++rep)
-    for (std::size_t b = 0; b + kBatch <= n; b += kBatch) {
-      const auto t0 = std::chrono::steady_clock::now();
-      for (std::size_t i = b; i < b + kBatch; ++i) {
-        model::StateVec x = trace.x[i];
-        const model::Controls u = trace.applied[i];
-        const double t = static_cast<double>(i) * Ts;
-        rk4.step_many(t, t + Ts, x, [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
-          model::Environment e = env;
-          e.eta_ice = sc.icing.eta(tt);
-          xd = model::dynamics(sc.aircraft, gammas, xs, u, e);
-        });
-        sink += x[0];
+  // The plant as the loop runs it: the RK4 kernel, one batch of lanes per instruction set, each lane
+  // replaying the run's states and controls from its own offset.
+  const model::PlantLane<double> lane = model::plant_lane(sc.aircraft);
+  for (model::SimdIsa isa : {model::SimdIsa::Scalar, model::SimdIsa::Avx2, model::SimdIsa::Avx512}) {
+    if (!model::simd_isa_available(isa)) continue;
+    auto batch = model::make_plant_batch(isa, model::plant_structure(sc.aircraft));
+    const int W = batch->width();
+    for (int i = 0; i < W; ++i) batch->set_lane(i, lane, sc.icing);
+    std::array<double, 13 * 8> x{};
+    std::array<double, 8> t{};
+    std::array<double, 4 * 8> u{};
+    std::array<double, 3 * 8> wind{}, gust{};
+    for (int i = 0; i < W; ++i)
+      for (int j = 0; j < 3; ++j) wind[static_cast<std::size_t>(j * W + i)] = sc.wind_NED[j];
+    std::vector<double> ns;
+    for (int rep = 0; rep < std::max(1, o.repeats); ++rep)
+      for (std::size_t b0 = 0; b0 + kBatch + static_cast<std::size_t>(W) <= n; b0 += kBatch) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (std::size_t k = b0; k < b0 + kBatch; ++k) {
+          for (int i = 0; i < W; ++i) {
+            const std::size_t at = k + static_cast<std::size_t>(i);
+            t[static_cast<std::size_t>(i)] = static_cast<double>(at) * Ts;
+            for (int j = 0; j < 13; ++j) x[static_cast<std::size_t>(j * W + i)] = trace.x[at][j];
+            const model::Controls& c = trace.applied[at];
+            const double cj[4] = {c.delta_e, c.delta_a, c.delta_r, c.delta_t};
+            for (int j = 0; j < 4; ++j) u[static_cast<std::size_t>(j * W + i)] = cj[j];
+          }
+          batch->advance(t.data(), Ts, std::max(1, sc.plant_steps_per_period), u.data(), wind.data(), gust.data(), x.data());
+          sink += x[0];
+        }
+        ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / (kBatch * static_cast<double>(W)));
       }
-      plant_ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kBatch);
-    }
+    BenchReport::Lanes L;
+    L.isa = model::simd_isa_name(isa);
+    L.width = W;
+    L.plant_ns = ns.empty() ? std::numeric_limits<double>::quiet_NaN() : median(ns);
+    if (isa == model::SimdIsa::Scalar) plant_ns = ns;
+    r.lanes.push_back(L);
+  }
   if (!std::isfinite(sink) && n > 0) r.run_status += " (non-finite output in the replay)";
   // A run shorter than one batch measures nothing: NaN, not 0.
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -207,13 +229,43 @@ BenchReport run_bench(const BenchOptions& o) {
   ov.sets = o.sets;
   ov.sets.emplace_back("campaign.variants", o.variant);
   const campaign::CampaignSpec c = campaign::load_campaign("paper_robustness", ov, &cache);
+
+  // The closed loop in lockstep, one thread: per run-step at each width (the scalar width flies its
+  // runs through the same lanes driver, one lane).
+  {
+    const campaign::DesignSampler sampler = campaign::campaign_sampler(c);
+    const long total = std::min<long>(c.runs, 32);
+    for (BenchReport::Lanes& L : r.lanes) {
+      const model::SimdIsa isa = model::parse_simd_isa(L.isa);
+      long i = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      const campaign::LockstepStats st = campaign::fly_lockstep(
+          c, isa,
+          [&](campaign::LockstepJob& job) {
+            if (i >= total) return false;
+            job.req = campaign::RunRequest(static_cast<std::uint64_t>(i), 0);
+            job.u = sampler.point(static_cast<std::uint64_t>(i));
+            ++i;
+            return true;
+          },
+          [&](campaign::RunRecord&& rec) { sink += rec.metrics[0]; });
+      const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+      L.step_ns = st.lane_periods > 0 ? ns / static_cast<double>(st.lane_periods) : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+
   campaign::RunnerOptions ro;
   ro.threads = r.threads;
   ro.quiet = true;
   ro.force = true;
   ro.out = (std::filesystem::temp_directory_path() / ("ftcmc-bench-" + std::to_string(::getpid()) + ".h5")).string();
+  r.simd = model::simd_isa_name(ro.simd);
   const campaign::RunnerReport a = campaign::run_campaign(c, ro);
   std::filesystem::remove(ro.out);
+  ro.simd = model::SimdIsa::Scalar;
+  const campaign::RunnerReport sc1 = campaign::run_campaign(c, ro);
+  std::filesystem::remove(ro.out);
+  ro.simd = model::best_simd_isa();
   ro.write_output = false;
   const campaign::RunnerReport b = campaign::run_campaign(c, ro);
   r.campaign_sims = a.simulations_done;
@@ -221,6 +273,7 @@ BenchReport run_bench(const BenchOptions& o) {
   r.campaign_no_output_s = b.wall_s;
   r.campaign_sims_per_s = a.simulations_done / std::max(a.wall_s, 1e-9);
   r.campaign_sims_per_s_no_output = b.simulations_done / std::max(b.wall_s, 1e-9);
+  r.campaign_sims_per_s_scalar = sc1.simulations_done / std::max(sc1.wall_s, 1e-9);
   return r;
 }
 
@@ -235,6 +288,11 @@ std::string format_bench(const BenchReport& r, bool json) {
     j.num("steps_per_s", r.steps_per_s).num("realtime_factor", r.realtime_factor).num("campaign_simulations", static_cast<double>(r.campaign_sims));
     j.num("campaign_sims_per_s", r.campaign_sims_per_s).num("campaign_sims_per_s_no_output", r.campaign_sims_per_s_no_output);
     j.num("output_cost_fraction", r.campaign_s / std::max(r.campaign_no_output_s, 1e-9) - 1);
+    j.str("simd", r.simd).num("campaign_sims_per_s_scalar", r.campaign_sims_per_s_scalar);
+    for (const auto& L : r.lanes) {
+      j.num("plant_ns_per_run_step_" + L.isa, L.plant_ns);
+      j.num("step_ns_per_run_step_" + L.isa, L.step_ns);
+    }
     return j.str() + "\n";
   }
   std::ostringstream s;
@@ -260,6 +318,14 @@ std::string format_bench(const BenchReport& r, bool json) {
   std::snprintf(b, sizeof b, "                            %8.1f sims/s without output: the output costs %+.1f %%\n", r.campaign_sims_per_s_no_output,
                 100 * (r.campaign_s / std::max(r.campaign_no_output_s, 1e-9) - 1));
   s << b;
+  std::snprintf(b, sizeof b, "                            %8.1f sims/s one run per thread at a time (--simd scalar): lanes (%s) x%.2f\n",
+                r.campaign_sims_per_s_scalar, r.simd.c_str(), r.campaign_sims_per_s / std::max(r.campaign_sims_per_s_scalar, 1e-9));
+  s << b;
+  s << "\nper run-step, by SIMD width (one thread; plant: RK4 over one period replayed on the paper run; step: the\nwhole closed loop in lockstep, runs of paper_robustness flying " << r.variant << ")\n";
+  for (const auto& L : r.lanes) {
+    std::snprintf(b, sizeof b, "  %-7s %d lane%s  plant %6.0f ns   step %6.0f ns\n", L.isa.c_str(), L.width, L.width == 1 ? " " : "s", L.plant_ns, L.step_ns);
+    s << b;
+  }
   return s.str();
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The user-facing throughput report of `ftcmc bench` for one control law: its own cost per update
 // (median ns, heap allocations), the plant's cost per control period, the closed-loop step, the
-// real-time factor and campaign simulations per second on N threads, with the machine and build.
+// real-time factor and campaign simulations per second on N threads (in SIMD lanes and one at a time),
+// the cost per run-step at each SIMD width this machine runs, with the machine and build.
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +34,16 @@ struct BenchReport {
   double campaign_sims_per_s = 0;  ///< with the HDF5 output
   double campaign_sims_per_s_no_output = 0;
   double campaign_s = 0, campaign_no_output_s = 0;
+  std::string simd;                       ///< the lanes the campaign flew in (the machine's widest)
+  double campaign_sims_per_s_scalar = 0;  ///< the same campaign, output included, one run per thread at a time
+  /// Per instruction set this machine runs: the cost per run-step at its width.
+  struct Lanes {
+    std::string isa;
+    int width = 1;
+    double plant_ns = 0;  ///< the plant over one control period, per run (the batch replayed on the paper run)
+    double step_ns = 0;   ///< the whole closed-loop step in lockstep, per run-step (runs of paper_robustness)
+  };
+  std::vector<Lanes> lanes;
 };
 
 BenchReport run_bench(const BenchOptions& o);

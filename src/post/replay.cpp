@@ -80,6 +80,7 @@ ReplayResult replay_run(const std::string& file, long k, const std::optional<std
   res.scenario_text = run_scenario_text(c, run_overrides(c, u));
   res.aircraft_text = f.attribute("/", "aircraft_text");
   res.kprime_text = f.attribute("/", "kprime_text");
+  res.file_math = f.attribute_if("/", "math").value_or("");
   RunRequest req{static_cast<std::uint64_t>(k), vi};
   req.keep_history = true;
   req.full_rate = true;

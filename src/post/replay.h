@@ -21,6 +21,7 @@ struct ReplayResult {
   sim::Scenario scenario;            ///< as replayed
   std::string scenario_text;         ///< the run's scenario as flown (the file's, with the campaign's overrides and the run's values)
   std::string aircraft_text, kprime_text;  ///< the file's: the aircraft and k' table flown
+  std::string file_math;             ///< the file's `math` attribute (empty: written with libm, before it existed)
 };
 
 /// Flies run k of `file` (for `variant`, default the campaign's first). Throws InputError for a file

@@ -656,6 +656,7 @@ control::ControllerInfo python_law_info(const PyLawDef& def, const std::map<std:
       return std::make_unique<PythonLaw>(d, values, ctx, hold);
     }));
     s.provenance = {{"python_law_" + name, d.origin}};
+    s.exclusive = true;  // its runs take turns (python_law_turn) for their whole flight
     return s;
   };
   return info;

@@ -1,5 +1,7 @@
 #include "run/runner.h"
 
+#include "run/lockstep.h"
+
 #include <omp.h>
 #include <unistd.h>
 
@@ -80,13 +82,12 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, cons
   return simulate_point(c, sampler.point(r.run), r);
 }
 
-RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& req) {
-  const std::uint64_t k = req.run;
-  const std::uint32_t vi = req.variant;
-  const bool keep_history = req.keep_history;
-  RunRecord rec;
-  rec.run = static_cast<std::uint32_t>(k);
-  rec.variant = vi;
+PreparedRun prepare_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& req) {
+  PreparedRun p;
+  p.t0 = std::chrono::steady_clock::now();
+  RunRecord& rec = p.rec;
+  rec.run = static_cast<std::uint32_t>(req.run);
+  rec.variant = req.variant;
   for (std::size_t j = 0; j < c.dispersions.size(); ++j) {
     // A parameter of a fault mode this run did not draw does not act: NaN, not a value never flown.
     const auto [m, w] = j < c.active_under.size() ? c.active_under[j] : std::pair<int, int>{-1, -1};
@@ -95,53 +96,72 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, co
   }
   rec.t_fail = std::numeric_limits<double>::quiet_NaN();
   rec.metrics.fill(std::numeric_limits<double>::quiet_NaN());
-  const auto t0 = std::chrono::steady_clock::now();
   try {
-    sim::Scenario s = c.model->scenario(c.dispersions, u, k, vi);
-    if (req.full_rate) s.log_rate_hz = s.control_rate_hz;  // the monitors, not the log, give the metrics
-    sim::RunOptions opt;
-    opt.log = keep_history;
-    // A thread's workspace: the result and its history buffers are reused run after run.
-    thread_local sim::ClosedLoopResult workspace;
-    sim::ClosedLoopResult& r = req.full ? *req.full : workspace;
-    sim::simulate_closed_loop(s, opt, r);
-    rec.status = static_cast<std::int32_t>(r.status);
-    rec.t_fail = r.t_fail_s;
-    rec.reason = r.reason;
-    rec.metrics = sim::metric_values(r);
-    if (keep_history && req.retain && req.retain(rec.status) && r.series.size() > 0) {
-      // Each channel's row at the campaign's history width, NaN after the run's end, encoded as the
-      // file's chunk here, on the worker.
-      thread_local std::unique_ptr<io::ChunkEncoder> encoder;
-      if (!encoder || encoder->level() != c.output.compression) encoder = std::make_unique<io::ChunkEncoder>(c.output.compression);
-      thread_local std::vector<float> row;
-      const std::size_t nch = r.series.channels().size(), width = c.output.history_width;
-      rec.samples = static_cast<std::uint32_t>(std::min(r.series.size(), width));
-      row.assign(width, std::numeric_limits<float>::quiet_NaN());
-      rec.chunks.resize(nch);
-      for (std::size_t ch = 0; ch < nch; ++ch) {
-        const auto& col = r.series.column(ch);
-        for (std::size_t i = 0; i < rec.samples; ++i) row[i] = static_cast<float>(col[i]);
-        encoder->encode(row.data(), width, rec.chunks[ch]);
-      }
-    }
-  } catch (const InputError& e) {
+    p.scenario = c.model->scenario(c.dispersions, u, req.run, req.variant);
+    if (req.full_rate) p.scenario->log_rate_hz = p.scenario->control_rate_hz;  // the monitors, not the log, give the metrics
+  } catch (const std::exception& e) {
+    record_error(e, p);
+  }
+  return p;
+}
+
+void record_error(const std::exception& error, PreparedRun& p) {
+  RunRecord& rec = p.rec;
+  p.scenario.reset();
+  rec.t_fail = 0;
+  rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - p.t0).count();
+  if (const auto* e = dynamic_cast<const InputError*>(&error)) {
     // The drawn scenario breaks the scenario's rules (jointly, where the load-time probes of each
     // dispersion and pair could not see it): not flown, and not a failure of the law.
     rec.status = static_cast<std::int32_t>(sim::RunStatus::InvalidInput);
-    rec.t_fail = 0;
-    rec.reason = escaped_excerpt((e.key().empty() ? "" : e.key() + ": ") + e.message(), 95);
-    rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  } catch (const std::exception& e) {
-    // Trim or NDO design failed: a result, not a crash. Nothing flew, so no criterion has a margin;
-    // the run as a whole has none left (a failure).
-    rec.status = static_cast<std::int32_t>(sim::RunStatus::SolverFailure);
-    rec.t_fail = 0;
-    rec.reason = escaped_excerpt(e.what(), 95);
-    rec.metrics[static_cast<std::size_t>(sim::metric_index("safety_margin"))] = 0;
-    rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rec.reason = escaped_excerpt((e->key().empty() ? "" : e->key() + ": ") + e->message(), 95);
+    return;
   }
-  return rec;
+  // Trim or NDO design failed: a result, not a crash. Nothing flew, so no criterion has a margin;
+  // the run as a whole has none left (a failure).
+  rec.status = static_cast<std::int32_t>(sim::RunStatus::SolverFailure);
+  rec.reason = escaped_excerpt(error.what(), 95);
+  rec.metrics[static_cast<std::size_t>(sim::metric_index("safety_margin"))] = 0;
+}
+
+void record_result(const CampaignSpec& c, const RunRequest& req, const sim::ClosedLoopResult& r, RunRecord& rec) {
+  rec.status = static_cast<std::int32_t>(r.status);
+  rec.t_fail = r.t_fail_s;
+  rec.reason = r.reason;
+  rec.metrics = sim::metric_values(r);
+  if (req.keep_history && req.retain && req.retain(rec.status) && r.series.size() > 0) {
+    // Each channel's row at the campaign's history width, NaN after the run's end, encoded as the
+    // file's chunk here, on the worker.
+    thread_local std::unique_ptr<io::ChunkEncoder> encoder;
+    if (!encoder || encoder->level() != c.output.compression) encoder = std::make_unique<io::ChunkEncoder>(c.output.compression);
+    thread_local std::vector<float> row;
+    const std::size_t nch = r.series.channels().size(), width = c.output.history_width;
+    rec.samples = static_cast<std::uint32_t>(std::min(r.series.size(), width));
+    row.assign(width, std::numeric_limits<float>::quiet_NaN());
+    rec.chunks.resize(nch);
+    for (std::size_t ch = 0; ch < nch; ++ch) {
+      const auto& col = r.series.column(ch);
+      for (std::size_t i = 0; i < rec.samples; ++i) row[i] = static_cast<float>(col[i]);
+      encoder->encode(row.data(), width, rec.chunks[ch]);
+    }
+  }
+}
+
+RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& req) {
+  PreparedRun p = prepare_point(c, u, req);
+  if (!p.scenario) return std::move(p.rec);
+  try {
+    sim::RunOptions opt;
+    opt.log = req.keep_history;
+    // A thread's workspace: the result and its history buffers are reused run after run.
+    thread_local sim::ClosedLoopResult workspace;
+    sim::ClosedLoopResult& r = req.full ? *req.full : workspace;
+    sim::simulate_closed_loop(*p.scenario, opt, r);
+    record_result(c, req, r, p.rec);
+  } catch (const std::exception& e) {
+    record_error(e, p);
+  }
+  return std::move(p.rec);
 }
 
 namespace {
@@ -150,19 +170,46 @@ namespace {
 // keep it; failures are known only afterwards, so it is recorded when failures are retained and
 // dropped from passing runs.
 template <class IsDone>
-void fly_range(const CampaignSpec& c, RunRange range, int threads, bool histories, BoundedQueue& queue, IsDone is_done) {
+void fly_range(const CampaignSpec& c, RunRange range, int threads, bool histories, model::SimdIsa isa, BoundedQueue& queue,
+               IsDone is_done) {
   const long V = static_cast<long>(c.variants.size());
   const DesignSampler sampler = campaign_sampler(c);
+  auto request = [&](long k, long v) {
+    RunRequest req{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)};
+    req.keep_history = histories && c.output.retention.may_keep(k);
+    if (req.keep_history) req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
+    return req;
+  };
+  if (model::simd_width(isa) > 1) {
+    // Lockstep: each thread keeps its lanes full from one shared cursor over (run, variant).
+    const long total = (range.end - range.begin) * V;
+    std::atomic<long> cursor{0};
+#pragma omp parallel num_threads(threads)
+    fly_lockstep(
+        c, isa,
+        [&](LockstepJob& job) {
+          for (;;) {
+            if (stop_requested()) return false;
+            const long i = cursor.fetch_add(1);
+            if (i >= total) return false;
+            const long k = range.begin + i / V, v = i % V;
+            if (is_done(k, v)) continue;
+            job.req = request(k, v);
+            job.u = sampler.point(static_cast<std::uint64_t>(k));
+            return true;
+          }
+        },
+        [&](RunRecord&& r) { queue.push(std::move(r)); });
+    queue.close();
+    return;
+  }
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (long k = range.begin; k < range.end; ++k) {
     if (stop_requested()) continue;
     for (long v = 0; v < V; ++v) {
       if (is_done(k, v)) continue;
       if (stop_requested()) break;
-      RunRequest req{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)};
-      req.keep_history = histories && c.output.retention.may_keep(k);
-      if (req.keep_history) req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
-      queue.push(simulate_run(c, sampler, req));
+      queue.push(simulate_run(c, sampler, request(k, v)));
     }
   }
   queue.close();
@@ -182,7 +229,7 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, R
       if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
     }
   });
-  fly_range(c, range, threads, false, queue, [](long, long) { return false; });
+  fly_range(c, range, threads, false, o.simd, queue, [](long, long) { return false; });
   writer.join();
   rep.simulations_done = n.load();
   rep.failures = failed.load();
@@ -208,6 +255,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
   so.resume = o.resume;
   so.force = o.force;
   so.quiet = o.quiet;
+  so.simd = std::string(model::simd_isa_name(o.simd)) + ", " + std::to_string(model::simd_width(o.simd)) + (model::simd_width(o.simd) == 1 ? " lane" : " lanes");
   OutputSession session(c, so);
   if (session.already_complete()) {
     rep.complete = true;
@@ -270,7 +318,7 @@ RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
     }
   });
 
-  fly_range(c, range, threads, true, queue, is_done);
+  fly_range(c, range, threads, true, o.simd, queue, is_done);
   writer.join();
   {
     const std::lock_guard<std::mutex> l(sync_m);

@@ -2,7 +2,9 @@
 // The campaign runner: an OpenMP loop over runs (dynamic schedule), one simulation workspace per
 // thread, a bounded queue to one writer thread that owns the output, a journal that survives any
 // kill, and the final HDF5 file assembled from it.
+#include <chrono>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "campaign/spec.h"
@@ -10,6 +12,7 @@
 #include "store/record.h"
 #include "run/session.h"
 #include "model/aircraft_file.h"
+#include "model/plant_batch.h"
 
 namespace ftcmc::campaign {
 
@@ -20,6 +23,9 @@ struct RunnerOptions {
   std::string command;  ///< the command line, for the file's provenance
   bool resume = false, force = false, quiet = false;
   bool write_output = true;  ///< false: results are produced and dropped (to measure the output's cost)
+  /// The SIMD lanes the runs fly in (model::parse_simd_isa; the default: the widest this machine runs).
+  /// Scalar flies one run per thread at a time; the records are the same bits either way.
+  model::SimdIsa simd = model::best_simd_isa();
 };
 
 struct RunnerReport {
@@ -59,6 +65,19 @@ RunRecord simulate_run(const CampaignSpec& c, const DesignSampler& sampler, cons
 /// what a search evaluates.
 RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& r);
 DesignSampler campaign_sampler(const CampaignSpec& c);
+
+/// simulate_point in its three parts, for a lockstep batch that flies several runs at once: the
+/// record's inputs and the run's scenario (none if drawing it failed: the record is then final),
+/// the record of a flown result, and the record of a run that could not fly (an InputError is an
+/// invalid input, anything else a solver failure).
+struct PreparedRun {
+  RunRecord rec;
+  std::optional<sim::Scenario> scenario;
+  std::chrono::steady_clock::time_point t0;
+};
+PreparedRun prepare_point(const CampaignSpec& c, const std::vector<double>& u, const RunRequest& r);
+void record_result(const CampaignSpec& c, const RunRequest& r, const sim::ClosedLoopResult& result, RunRecord& rec);
+void record_error(const std::exception& error, PreparedRun& p);
 
 /// The worker threads of an option: `requested`, or with 0 the machine's cores (at least 1).
 int worker_threads(int requested);

@@ -10,6 +10,8 @@
 #include "campaign/model.h"
 #include "io/hdf5_file.h"
 #include "sim/scenario_file.h"
+#include "util/rng.h"
+#include "util/vmath.h"
 #include "util/error.h"
 #include "util/hash.h"
 #include "util/utc_time.h"
@@ -98,6 +100,7 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
 
   // Provenance: the campaign hash binds the journal to the effective campaign and scenario.
   prov_.command = o.command;
+  prov_.simd = o.simd;
   prov_.range = range;
   prov_.hash = campaign_text_hash(c.effective_text, c.scenario_text);
   std::vector<std::string> inputs{c.path, c.scenario_path};
@@ -118,7 +121,9 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
 
   JournalHeader& hdr = header_;
   hdr.campaign_hash = prov_.hash;
-  hdr.schema_hash = record_schema_hash();
+  // The journal's schema also names the build's transcendental functions: a journal of a build whose
+  // results differ in their last bits is not resumed into one file with this build's.
+  hdr.schema_hash = record_schema_hash() ^ stream_hash(vm::kMathName);
   hdr.created = utc_now();
   hdr.dims = static_cast<std::uint32_t>(c.dispersions.size());
   hdr.variants = static_cast<std::uint32_t>(V);
@@ -189,7 +194,7 @@ OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
       throw InputError(o.out, 0, "--resume", "the journal " + jpath_ +
                                                " belongs to a different campaign (hash differs: another campaign file, --runs, --seed or --set, or another FMU at fmu.path or the FMU at another path: both are pinned)");
     if (jh.schema_hash != hdr.schema_hash)
-      throw InputError(o.out, 0, "--resume", "the journal " + jpath_ + " was written by an ftcmc build with other metrics; resume it with that build");
+      throw InputError(o.out, 0, "--resume", "the journal " + jpath_ + " was written by an ftcmc build with other metrics or other transcendental functions (this build: " + vm::kMathName + "); resume it with that build, or start again with --force");
     if (jh.dims != hdr.dims || jh.variants != hdr.variants || jh.channels != hdr.channels || jh.run_begin != hdr.run_begin ||
         jh.run_end != hdr.run_end || jh.history_width != hdr.history_width || jh.history_level != hdr.history_level ||
         jh.extra != hdr.extra)

@@ -24,6 +24,7 @@ struct SessionOptions {
   RunRange range;  ///< the runs the journal may hold (a shard's, or a search's evaluation budget)
   bool resume = false, force = false, quiet = false;
   const char* tool = "campaign";  ///< the command, in messages
+  std::string simd;               ///< the file's `simd` attribute (empty: none)
 };
 
 class OutputSession {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <thread>
 
 #include "campaign/campaign_file.h"
+#include "run/lockstep.h"
 #include "run/runner.h"
 #include "io/ini.h"
 #include "control/controller.h"
@@ -120,16 +122,35 @@ std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const st
   }
   const int threads = campaign::worker_threads(o_.threads);
   const auto& ret = c_.output.retention;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (std::size_t t = 0; t < todo.size(); ++t) {
-    const std::size_t i = todo[t];
+  auto request = [&](std::size_t i) {
     const std::uint64_t id = first_id + i;
     campaign::RunRequest req{id, 0};
     req.keep_history = ret.may_keep(static_cast<long>(id));
     req.retain = [&ret, id](std::int32_t st) { return ret.keep(static_cast<long>(id), sim::is_failure(static_cast<sim::RunStatus>(st))); };
-    out[i] = campaign::simulate_point(c_, u[i], req);
+    return req;
+  };
+  auto store = [&](std::size_t i, campaign::RunRecord&& r) {
+    out[i] = std::move(r);
     out[i].extra.assign(extra, 0.0);
     for (std::size_t k = 0; k < d; ++k) out[i].extra[k] = u[i][k];
+  };
+  if (model::simd_width(o_.simd) > 1 && todo.size() > 1) {
+    // A batch of points (a start design, a level's chains) in lockstep lanes: the same records.
+    std::atomic<std::size_t> cursor{0};
+#pragma omp parallel num_threads(threads)
+    campaign::fly_lockstep(
+        c_, o_.simd,
+        [&](campaign::LockstepJob& job) {
+          const std::size_t t = cursor.fetch_add(1);
+          if (t >= todo.size()) return false;
+          job.req = request(todo[t]);
+          job.u = u[todo[t]];
+          return true;
+        },
+        [&](campaign::RunRecord&& r) { store(static_cast<std::size_t>(r.run - first_id), std::move(r)); });
+  } else {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (std::size_t t = 0; t < todo.size(); ++t) store(todo[t], campaign::simulate_point(c_, u[todo[t]], request(todo[t])));
   }
   flown_ += static_cast<long>(todo.size());
   return out;
@@ -145,6 +166,8 @@ EvaluatorOptions evaluator_options(const SearchCommon& o, const char* tool, long
   eo.session.quiet = o.quiet;
   eo.session.tool = tool;
   eo.threads = o.threads;
+  if (o.simd >= 0) eo.simd = static_cast<model::SimdIsa>(o.simd);
+  eo.session.simd = std::string(model::simd_isa_name(eo.simd)) + ", " + std::to_string(model::simd_width(eo.simd)) + (model::simd_width(eo.simd) == 1 ? " lane" : " lanes");
   eo.margin = margin;
   return eo;
 }

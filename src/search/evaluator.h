@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "model/plant_batch.h"
 #include "store/record.h"
 #include "run/session.h"
 #include "campaign/spec.h"
@@ -47,6 +48,7 @@ struct EvaluatorOptions {
   campaign::SessionOptions session;
   int threads = 0;  ///< 0 = number of cores
   int margin = 0;   ///< metric index (margin_index)
+  model::SimdIsa simd = model::best_simd_isa();  ///< a batch's evaluations fly in these lanes (the same bits)
 };
 
 /// The evaluator's options for a search writing `tool`'s file over `budget` evaluations.

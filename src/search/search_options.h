@@ -11,6 +11,9 @@ struct SearchCommon {
   std::string margin = "safety_margin";
   std::uint64_t seed = 1;
   int threads = 0;
+  /// The SIMD lanes a batch of evaluations flies in (model::SimdIsa as an int: this header stays
+  /// free of the model's); -1 = the widest this machine runs.
+  int simd = -1;
   std::string out, command;
   bool resume = false, force = false, quiet = false;
 };

@@ -1,4 +1,5 @@
 #include "sensors/sensors.h"
+#include "util/vmath.h"
 
 #include <algorithm>
 #include <cmath>
@@ -32,7 +33,7 @@ Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, 
       pitot_dp0_ = dp;
       pitot_h0_ = h;
     }
-    const double decay = std::exp(-(t - f.pitot.onset_s) / std::max(f.pitot.tau_s, 1e-9));
+    const double decay = vm::exp(-(t - f.pitot.onset_s) / std::max(f.pitot.tau_s, 1e-9));
     if (f.pitot.mode == faults::PitotMode::DrainBlocked) {
       dp *= decay;  // total pressure leaks out through the drain: the reading decays to zero
     } else {

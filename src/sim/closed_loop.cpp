@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "model/actuators.h"
+#include "model/plant_kernel.h"
 
 namespace ftcmc::sim {
 
@@ -103,6 +104,12 @@ std::unique_ptr<control::Controller> make_controller(const Scenario& s, const tr
   return law;
 }
 
+bool law_is_exclusive(const Scenario& s) {
+  const auto it = s.controller.configured.find(s.controller.variant);
+  return it != s.controller.configured.end() ? it->second.exclusive
+                                             : control::default_law_setup(s.controller.variant, 1.0 / s.control_rate_hz).exclusive;
+}
+
 std::vector<std::pair<std::string, std::string>> law_provenance(const Scenario& s) {
   const auto it = s.controller.configured.find(s.controller.variant);
   return it == s.controller.configured.end() ? std::vector<std::pair<std::string, std::string>>{} : it->second.provenance;
@@ -112,27 +119,43 @@ std::vector<std::pair<std::string, std::string>> law_provenance(const Scenario& 
 
 namespace {
 
-// The plant over one period with the controls held: RK4 inline, or another integrator. A solver
-// that throws leaves a non-finite state, which the loop classifies.
+// The plant over one period with the controls held: the RK4 kernel the batched loop runs (one lane
+// here), or another integrator on the same right-hand side. A solver that throws leaves a
+// non-finite state, which the loop classifies.
 class PlantStepper {
  public:
-  PlantStepper(const Scenario& s, double Ts) : rk4_(Ts / s.plant_steps_per_period) {
+  PlantStepper(const Scenario& s, double Ts)
+      : structure_(model::plant_structure(s.aircraft)), lane_(model::plant_lane(s.aircraft)),
+        icing_{s.icing.onset_s, s.icing.transient_s, s.icing.eta_final},
+        substeps_(std::max(1, s.plant_steps_per_period)), Ts_(Ts) {
     IntegratorOptions o;
     o.max_step_s = Ts / s.plant_steps_per_period;
     if (s.integrator != IntegratorKind::Rk4) other_ = make_integrator(s.integrator, o);
   }
-  template <class F>
-  void advance(double t0, double t1, model::StateVec& x, F&& rhs) {
+  void advance(double t, model::StateVec& x, const model::Controls& held, const model::Environment& env) {
+    model::EnvironmentK<double> e{{env.wind_NED[0], env.wind_NED[1], env.wind_NED[2]}, {env.gust_B[0], env.gust_B[1], env.gust_B[2]}, 0.0};
+    const model::ControlsK<double> u{held.delta_e, held.delta_a, held.delta_r, held.delta_t};
+    if (!other_) {
+      const double t1 = t + Ts_;
+      model::rk4_advance_k(structure_, lane_, icing_, e, u, t, (t1 - t) / substeps_, substeps_, x.data());
+      return;
+    }
     try {
-      if (other_) other_->integrate(t0, t1, x, rhs);
-      else rk4_.step_many(t0, t1, x, rhs);
+      other_->integrate(t, t + Ts_, x, [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
+        e.eta_ice = icing_.eta(tt);
+        model::dynamics_k(structure_, lane_, xs.data(), u, e, xd.data());
+      });
     } catch (const std::exception&) {
       x.setConstant(NAN);
     }
   }
 
  private:
-  Rk4Integrator rk4_;
+  model::PlantStructure structure_;
+  model::PlantLane<double> lane_;
+  model::IcingK<double> icing_;
+  int substeps_;
+  double Ts_;
   std::unique_ptr<Integrator> other_;
 };
 
@@ -174,10 +197,11 @@ struct ClosedLoop::Impl {
   RunOptions opt;
   ClosedLoopResult& res;
   std::chrono::steady_clock::time_point wall0, flight0;
+  bool shared_clock = false;  // in a lockstep batch: the flight's time is what the batch accounts to it
+  double flight_accounted_s = 0;
   bool log;
   double Ts;
   long n_steps, k = 0;
-  model::InertiaGammas gammas;
   model::ServoFactors servo;
   Eigen::Vector3d limits;
   PlantStepper plant;
@@ -198,7 +222,7 @@ struct ClosedLoop::Impl {
 
   Impl(const Scenario& sc, const RunOptions& o, ClosedLoopResult& r, std::chrono::steady_clock::time_point w0, trim::TrimResult trimmed)
       : s(sc), opt(o), res(r), wall0(w0), log(o.log && sc.log_mode != LogMode::None), Ts(1.0 / sc.control_rate_hz),
-        n_steps(control_steps(sc)), gammas(model::inertia_gammas(sc.aircraft)),
+        n_steps(control_steps(sc)),
         servo(model::servo_factors(sc.aircraft.actuators, 1.0 / sc.control_rate_hz)),
         limits(sc.aircraft.actuators.elevator.max_rad, sc.aircraft.actuators.aileron.max_rad, sc.aircraft.actuators.rudder.max_rad),
         plant(sc, Ts), sens(sc.sensors, sc.aircraft.rho, sc.aircraft.gravity, sc.seed, sc.run_index), gust_rng(sc.seed, sc.run_index, "gust"),
@@ -231,7 +255,13 @@ struct ClosedLoop::Impl {
     t_end = t;
   }
 
-  bool step() {
+  // The flight's wall time so far: its own clock, or its share of a lockstep batch's.
+  double flight_s() const {
+    return shared_clock ? flight_accounted_s : std::chrono::duration<double>(std::chrono::steady_clock::now() - flight0).count();
+  }
+
+  // Everything of a control step before the plant: sensors, law, faults, servos, observers, gust.
+  bool begin_step() {
     if (finished) return false;
     const double t = static_cast<double>(k) * Ts;
     const model::AirData air = model::air_data(x, env);
@@ -284,7 +314,7 @@ struct ClosedLoop::Impl {
       end(t);
       return false;
     }
-    if (k % 200 == 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - flight0).count() > s.failure.wall_time_limit_s) {
+    if (k % 200 == 0 && flight_s() > s.failure.wall_time_limit_s) {
       char why[64];
       std::snprintf(why, sizeof why, "wall time over %g s", s.failure.wall_time_limit_s);
       monitor.mark(RunStatus::Timeout, t, why);
@@ -292,14 +322,14 @@ struct ClosedLoop::Impl {
       return false;
     }
 
-    // The plant over [t, t + Ts] with the applied controls held.
+    // The plant over [t, t + Ts] with the applied controls held: here, or in a lockstep batch.
     if (s.gusts) env.gust_B = dryden.step(air.Va, Ts, gust_rng);
-    const model::Controls held = applied;
-    plant.advance(t, t + Ts, x, [&](double tt, const model::StateVec& xs, model::StateVec& xd) {
-      model::Environment e = env;
-      e.eta_ice = s.icing.eta(tt);
-      xd = model::dynamics(s.aircraft, gammas, xs, held, e);
-    });
+    return true;
+  }
+
+  // After the plant: the step count, and a state gone non-finite ends the run.
+  bool end_step() {
+    const double t = static_cast<double>(k) * Ts;
     ++k;
     if (!x.allFinite()) {
       res.finite = false;
@@ -308,6 +338,12 @@ struct ClosedLoop::Impl {
       return false;
     }
     return true;
+  }
+
+  bool step() {
+    if (!begin_step()) return false;
+    plant.advance(static_cast<double>(k) * Ts, x, applied, env);
+    return end_step();
   }
 };
 
@@ -327,6 +363,19 @@ ClosedLoop::~ClosedLoop() = default;
 
 bool ClosedLoop::step() { return impl_->step(); }
 
+bool ClosedLoop::begin_step() { return impl_->begin_step(); }
+bool ClosedLoop::end_step() { return impl_->end_step(); }
+
+ClosedLoop::PlantIO ClosedLoop::plant_io() {
+  Impl& m = *impl_;
+  return {static_cast<double>(m.k) * m.Ts, &m.x, &m.applied, &m.env};
+}
+
+bool ClosedLoop::lockstep_capable() const { return impl_->s.integrator == IntegratorKind::Rk4; }
+
+void ClosedLoop::share_clock() { impl_->shared_clock = true; }
+void ClosedLoop::account_flight_time(double seconds) { impl_->flight_accounted_s += seconds; }
+
 void ClosedLoop::finish() {
   Impl& m = *impl_;
   ClosedLoopResult& res = m.res;
@@ -335,7 +384,8 @@ void ClosedLoop::finish() {
   res.t_fail_s = m.monitor.t_fail();
   res.reason = m.monitor.reason();
   res.metrics = m.monitor.finish(m.reached_end, !(m.opt.stop_on_failure && m.s.failure.stop));
-  res.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - m.wall0).count();
+  res.metrics.wall_time_s = m.shared_clock ? std::chrono::duration<double>(m.flight0 - m.wall0).count() + m.flight_accounted_s
+                                           : std::chrono::duration<double>(std::chrono::steady_clock::now() - m.wall0).count();
 }
 
 ClosedLoopResult simulate_closed_loop(const Scenario& s, const RunOptions& opt) {

@@ -121,6 +121,10 @@ const std::vector<Channel>& closed_loop_channels();
 long log_every_steps(const Scenario& s);
 long history_samples(const Scenario& s);
 
+/// Whether the scenario's law holds a per-process resource for a run's whole flight
+/// (control::LawSetup::exclusive): such runs fly one at a time per thread, never in lanes.
+bool law_is_exclusive(const Scenario& s);
+
 /// The law of a run of s, as the loop builds it; s and trim must outlive it.
 std::unique_ptr<control::Controller> make_controller(const Scenario& s, const trim::TrimResult& trim);
 /// What the scenario's law records of what it loaded (an FMU's name, GUID, tool, SHA-256), as a
@@ -141,6 +145,27 @@ class ClosedLoop {
   /// One control period. False once the run has ended: its last step, a tripped criterion (with
   /// stop_on_failure), a non-finite state, or the wall-time limit.
   bool step();
+
+  /// step() in two halves around the plant, for a lockstep batch that integrates the plants of
+  /// several runs at once: begin_step() (false: the run has ended), then the caller advances
+  /// plant_io().x over [t, t + Ts] with u and env held exactly as the RK4 kernel does here, then
+  /// end_step() (false: the run has ended). The same bits as step().
+  bool begin_step();
+  bool end_step();
+  struct PlantIO {
+    double t;                          ///< the step's time [s]
+    model::StateVec* x;                ///< the plant state, advanced in place
+    const model::Controls* u;          ///< the servo positions held over the period
+    const model::Environment* env;     ///< steady wind and the period's gust (eta from the schedule)
+  };
+  PlantIO plant_io();
+  /// Whether the run's plant is the fixed-step RK4 a batch integrates (other integrators fly alone).
+  bool lockstep_capable() const;
+  /// In a lockstep batch the run's flight time (its wall-time limit, its wall_time metric) is the
+  /// share of the batch's periods the batch accounts to it, not the time since it started, which
+  /// runs on while the other lanes step.
+  void share_clock();
+  void account_flight_time(double seconds);
   /// The result's status, reason, metrics and end time (once, after the last step).
   void finish();
 

@@ -46,7 +46,7 @@ Shard read_shard(const std::string& path) {
     if (!v) throw InputError(path, 0, "", std::string("not an ftcmc campaign file of this format (no attribute '") + a + "')");
     s.attrs[a] = *v;
   }
-  for (const char* a : {"created", "command", "complete", "run_begin", "run_end", "shard_index", "shard_count", "base_points"})
+  for (const char* a : {"created", "command", "complete", "run_begin", "run_end", "shard_index", "shard_count", "base_points", "math", "simd"})
     if (const auto v = f.attribute_if("/", a)) s.attrs[a] = *v;
   if (x.kind == FileFacts::Kind::Search)
     throw InputError(path, 0, "", "is the file of a search (falsify or rare), not a campaign shard: searches are not sharded");
@@ -198,6 +198,17 @@ MergeReport merge_shards(const MergeOptions& o) {
   std::string from;
   for (const auto& s : shards) from += (from.empty() ? "" : "\n") + s.path;
   attrs["merged_from"] = from;
+  // The shards share their build (git_commit), so their math, unless a tree was edited: refused then.
+  // Their SIMD lanes may differ, not their bits.
+  for (const auto& s : shards)
+    if ((s.attrs.count("math") ? s.attrs.at("math") : "") != (first.attrs.count("math") ? first.attrs.at("math") : ""))
+      throw InputError(s.path, 0, "", "was written with other transcendental functions than " + first.path + " (attribute math): their rows differ in the last bits");
+  if (first.attrs.count("math")) attrs["math"] = first.attrs.at("math");
+  std::string simd;
+  for (const auto& s : shards)
+    if (s.attrs.count("simd") && ("; " + simd + "; ").find("; " + s.attrs.at("simd") + "; ") == std::string::npos)
+      simd += (simd.empty() ? "" : "; ") + s.attrs.at("simd");
+  if (!simd.empty()) attrs["simd"] = simd;
   for (const auto& [k, v] : law_provenance_attributes(spec)) attrs[k] = v;  // the FMU the shards flew (pinned: same hash)
   ShardStream stream(shards, spec);
   try {

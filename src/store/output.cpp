@@ -1,3 +1,4 @@
+#include "util/vmath.h"
 #include "store/output.h"
 
 #include <algorithm>
@@ -332,7 +333,7 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
   for (const auto& v : c.variants) vnames += (vnames.empty() ? "" : ",") + v;
   for (const auto& d : c.dispersions) dkeys += (dkeys.empty() ? "" : ",") + d.key;
   std::map<std::string, std::string> a = {
-      {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT},
+      {"format_version", kCampaignFormatVersion}, {"ftcmc_version", FTCMC_VERSION}, {"git_commit", FTCMC_GIT_COMMIT}, {"math", vm::kMathName},
       {"campaign", c.path}, {"campaign_text", c.text}, {"campaign_effective", c.effective_text},
       {"scenario", c.scenario_path}, {"scenario_text", c.scenario_text}, {"aircraft_text", p.aircraft_text},
       {"kprime_text", p.kprime_text}, {"hash", hash}, {"schema_hash", schema}, {"seed", std::to_string(c.seed)},
@@ -345,6 +346,7 @@ std::map<std::string, std::string> campaign_attributes(const CampaignSpec& c, co
     a["shard_count"] = std::to_string(p.range.shards);
   }
   if (!p.merged_from.empty()) a["merged_from"] = p.merged_from;
+  if (!p.simd.empty()) a["simd"] = p.simd;
   for (const auto& [k, v] : law_provenance_attributes(c)) a[k] = v;
   return a;
 }

@@ -35,6 +35,7 @@ struct CampaignProvenance {
   std::string aircraft_text, kprime_text;  ///< the sources, so replay needs only the file
   RunRange range;
   std::string merged_from;     ///< merge: the shard files, one per line
+  std::string simd;            ///< the lanes the runs flew in ("avx512, 8 lanes"); the bits do not depend on it
 };
 
 /// What the campaign's laws loaded (an FMU's fmu_name, fmu_guid, fmu_sha256, ...), as root attributes.

@@ -2,6 +2,7 @@
 // Explicit, reproducible random streams: each derives from (seed, run index, stream name) only, so
 // results do not depend on threads, scheduling or resume. xoshiro256** seeded through SplitMix64.
 #include <cmath>
+#include "util/vmath.h"
 #include <cstdint>
 #include <string_view>
 #include "util/units.h"
@@ -43,7 +44,8 @@ class Rng {
   }
   /// Uniform in [0, 1), 53 bits.
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  /// Standard normal (Box-Muller; both values of each pair are used, one log and one sincos per two).
+  /// Standard normal (Box-Muller; both values of each pair are used, one log and one sincos per two;
+  /// vm:: kernels, so a batch of lanes draws the same values).
   double normal() {
     if (has_spare_) {
       has_spare_ = false;
@@ -51,11 +53,13 @@ class Rng {
     }
     const double u1 = 1.0 - uniform();  // (0, 1]
     const double u2 = uniform();
-    const double rad = std::sqrt(-2.0 * std::log(u1));
+    const double rad = std::sqrt(-2.0 * vm::log(u1));
     const double a = units::kTwoPi * u2;
-    spare_ = rad * std::sin(a);
+    double s, c;
+    vm::sincos(a, s, c);
+    spare_ = rad * s;
     has_spare_ = true;
-    return rad * std::cos(a);
+    return rad * c;
   }
 
  private:

@@ -9,8 +9,11 @@ run file holds it only for the laws that have one), and /runs/reason, the failur
 since to name the axis and the time ("roll error 10.3 deg > 10 deg at 25.47 s"; its status, t_fail
 and margins are digested and unchanged), and /runs/beyond_validity, a column added since that marks
 the rows whose draws pass a model's data range (tests/post/test_query.py checks it). The metrics
-recovered and time_outside (digests.ADDED_SINCE), added since, are left out the same way. Recorded with the build before the campaign was
-compiled once (the model/run split), by the build of commit 6164a06 (g++ 12.2, Release).
+recovered and time_outside (digests.ADDED_SINCE), added since, are left out the same way. First recorded
+before the campaign was compiled once (the model/run split), by the build of commit 6164a06 (g++ 12.2,
+Release); recorded again, once, when the loop's transcendental functions moved from libm to ftcmc's
+own kernels (src/util/vmath.h), which changes results in their last bits (bench/README.md, "Vector
+math", measures by how much).
 
   model_identity.py check            (FTCMC_CLI names the binary)
   model_identity.py record           (prints the digests of the same files flown by FTCMC_CLI)

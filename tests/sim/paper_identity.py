@@ -3,8 +3,9 @@
 the paper scenario (each of the paper's four variants) and of a 50-run paper_robustness campaign.
 A run file of a law without an NDO no longer holds /ndo (its recorded digests are left unchecked).
 
-The digests were recorded with the build before the control laws moved behind control::Controller
-(commit 20fa0f5, g++ 12.2, Release). Left out: provenance (attributes, wall_time), and the estimates
+The digests were first recorded with the build before the control laws moved behind control::Controller
+(commit 20fa0f5, g++ 12.2, Release), and recorded again, once, when the loop's transcendental
+functions moved from libm to ftcmc's own kernels (src/util/vmath.h; bench/README.md, "Vector math"). Left out: provenance (attributes, wall_time), and the estimates
 of a variant that makes none (they became NaN, where that build logged 0): its actuator estimates
 without the RBF, its gyro estimates without the NDO. The estimates of the variants that make them
 are digested, row by row in the campaign. Also left out: /runs/reason (the failure's text, reworded

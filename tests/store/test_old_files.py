@@ -1,10 +1,12 @@
 """Files written by an earlier build (commit 6164a06, tests/store/data/6164a06) still read as they
-did: `summary` prints the same statistics, every (run, variant) replays bit-identical to its row, and
+did: `summary` prints the same statistics, every (run, variant) replays to its row's status (in the
+last bits apart: that build used libm's transcendental functions, this one its own kernels), and
 the merge of its three shards holds exactly the rows and histories of the unsharded file, written in
 this build's layout: the metrics added since (recovered, time_outside) NaN, not measured. Run with
 Debian's python3 (h5py): FTCMC_CLI is the binary under test."""
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -58,16 +60,26 @@ class OldFiles(unittest.TestCase):
         self.assertEqual(code, 2, out)
         self.assertIn("'recovered' was not measured by the ftcmc build that wrote the file", out)
 
-    def test_every_row_replays_bit_identical(self):
+    def test_every_row_replays_to_its_status_and_says_why_the_last_bits_differ(self):
+        # That build used libm's transcendental functions; this one uses its own kernels (the same
+        # bits at every SIMD width), so a replay differs from the row in the last bits only: the same
+        # status, every number within 1e-9 relative (measured: 9.2e-12 at most), and replay says why.
         with h5py.File(self.path("smoke.h5")) as f:
             runs = f["runs/run"][()]
             variants = [v.decode() for v in f["runs/variant_name"][()]]
+            self.assertNotIn("math", f.attrs)
         self.assertEqual(len(runs), 16)
         for run, variant in zip(runs, variants):
             out = self.path(f"r{run}_{variant}.h5")
             code, text = ftcmc("replay", self.path("smoke.h5"), "--run", str(run), "--variant", variant, "--out", out)
-            self.assertEqual(code, 0, f"run {run} {variant}: {text}")
-            self.assertIn("bit-identical", text)
+            self.assertEqual(code, 1, f"run {run} {variant}: {text}")
+            self.assertIn("written with other transcendental functions (libm)", text)
+            self.assertNotIn("differs: status", text)
+            for line in text.splitlines():
+                m = re.search(r"differs: (\S+): file (\S+), replay (\S+)$", line)
+                if m:
+                    a, b = float(m.group(2)), float(m.group(3))
+                    self.assertLessEqual(abs(a - b), 1e-9 * max(abs(a), 1e-12), line)
             os.remove(out)
 
     def test_the_shards_merge_into_the_unsharded_file(self):

@@ -8,7 +8,7 @@ import subprocess
 import h5py
 
 CLI = os.environ["FTCMC_CLI"]
-PROVENANCE = ("created", "command", "merged_from")
+PROVENANCE = ("created", "command", "merged_from", "simd")
 MEASURED = ("/runs/wall_time", "/summary/quantiles/wall_time")
 
 

@@ -1,0 +1,177 @@
+#include "run/lockstep.h"
+
+#include <array>
+#include <chrono>
+#include <memory>
+
+namespace ftcmc::campaign {
+
+namespace {
+
+constexpr int kMaxLanes = 8;
+
+struct Lane {
+  bool busy = false;
+  LockstepJob job;
+  PreparedRun prep;
+  sim::ClosedLoopResult result;  // reused run after run: its history keeps its memory
+  std::unique_ptr<sim::ClosedLoop> loop;
+};
+
+// What runs must share to fly in one batch: the plant model, the period and its RK4 substeps.
+struct BatchShape {
+  model::PlantStructure plant;
+  double Ts = 0;
+  int substeps = 0;
+  bool operator==(const BatchShape&) const = default;
+};
+BatchShape shape_of(const sim::Scenario& s) {
+  return {model::plant_structure(s.aircraft), 1.0 / s.control_rate_hz, std::max(1, s.plant_steps_per_period)};
+}
+
+}  // namespace
+
+LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std::function<bool(LockstepJob&)>& next,
+                           const std::function<void(RunRecord&&)>& emit) {
+  LockstepStats stats;
+  const int W = model::simd_width(isa);
+  std::array<Lane, kMaxLanes> lanes;
+  std::unique_ptr<model::PlantBatch> batch;
+  BatchShape shape;
+  bool source_open = true;
+
+  auto emit_lane = [&](Lane& L) {
+    L.loop.reset();
+    L.busy = false;
+    ++stats.runs;
+    emit(std::move(L.prep.rec));
+  };
+  // A throw ends the run as simulate_point records it: a solver failure (the loop, which refers to
+  // the scenario, goes first).
+  auto fail = [&](Lane& L, const std::exception& e) {
+    L.loop.reset();
+    L.busy = false;
+    record_error(e, L.prep);
+    emit_lane(L);
+  };
+  // A run's end: its record from the result.
+  auto finish = [&](Lane& L) {
+    const bool batched = L.busy;
+    try {
+      L.loop->finish();
+      record_result(c, L.job.req, L.result, L.prep.rec);
+    } catch (const std::exception& e) {
+      fail(L, e);
+      return;
+    }
+    if (batched) ++stats.batched_runs;
+    emit_lane(L);
+  };
+  // Starts the next run that batches in lane i, flying those that do not alone on this thread (another
+  // integrator or plant shape, or a law that holds a per-process resource for its whole flight); true
+  // if one started.
+  auto start = [&](int i) {
+    Lane& L = lanes[static_cast<std::size_t>(i)];
+    while (source_open) {
+      if (!next(L.job)) {
+        source_open = false;
+        break;
+      }
+      L.prep = prepare_point(c, L.job.u, L.job.req);
+      if (!L.prep.scenario) {
+        emit_lane(L);
+        continue;
+      }
+      try {
+        const sim::Scenario& s = *L.prep.scenario;
+        const bool alone = sim::law_is_exclusive(s) || s.integrator != sim::IntegratorKind::Rk4 || (batch && !(shape_of(s) == shape));
+        sim::RunOptions opt;
+        opt.log = L.job.req.keep_history;
+        L.loop = std::make_unique<sim::ClosedLoop>(s, opt, L.result);
+        if (alone) {
+          while (L.loop->step()) {
+          }
+          finish(L);
+          continue;
+        }
+        if (!batch) {
+          shape = shape_of(s);
+          batch = model::make_plant_batch(isa, shape.plant);
+        }
+        batch->set_lane(i, model::plant_lane(s.aircraft), s.icing);
+        L.loop->share_clock();
+        L.busy = true;
+        return true;
+      } catch (const std::exception& e) {
+        fail(L, e);
+      }
+    }
+    return false;
+  };
+  // One lane's half step; a throw ends its run as a solver failure.
+  auto guarded = [&](Lane& L, bool (sim::ClosedLoop::*half)()) {
+    try {
+      return ((*L.loop).*half)();
+    } catch (const std::exception& e) {
+      fail(L, e);
+      return false;
+    }
+  };
+
+  alignas(64) std::array<double, 13 * kMaxLanes> x{};
+  alignas(64) std::array<double, kMaxLanes> t{};
+  alignas(64) std::array<double, 4 * kMaxLanes> u{};
+  alignas(64) std::array<double, 3 * kMaxLanes> wind{}, gust{};
+  for (;;) {
+    const auto period0 = std::chrono::steady_clock::now();
+    // Each lane's step up to the plant; a lane whose run ends takes the next run at once.
+    int busy = 0, any_busy = -1;
+    for (int i = 0; i < W; ++i) {
+      Lane& L = lanes[static_cast<std::size_t>(i)];
+      for (;;) {
+        if (!L.busy && !start(i)) break;
+        if (guarded(L, &sim::ClosedLoop::begin_step)) break;
+        if (L.busy) finish(L);
+      }
+      if (L.busy) {
+        ++busy;
+        any_busy = i;
+      }
+    }
+    if (busy == 0) break;
+    // Gather, advance every lane's plant together, scatter. An idle lane integrates a busy lane's
+    // state with its last parameters: numbers never read.
+    for (int i = 0; i < W; ++i) {
+      const int from = lanes[static_cast<std::size_t>(i)].busy ? i : any_busy;
+      const sim::ClosedLoop::PlantIO io = lanes[static_cast<std::size_t>(from)].loop->plant_io();
+      t[static_cast<std::size_t>(i)] = io.t;
+      for (int j = 0; j < 13; ++j) x[static_cast<std::size_t>(j * W + i)] = (*io.x)[j];
+      const double cj[4] = {io.u->delta_e, io.u->delta_a, io.u->delta_r, io.u->delta_t};
+      for (int j = 0; j < 4; ++j) u[static_cast<std::size_t>(j * W + i)] = cj[j];
+      for (int j = 0; j < 3; ++j) {
+        wind[static_cast<std::size_t>(j * W + i)] = io.env->wind_NED[j];
+        gust[static_cast<std::size_t>(j * W + i)] = io.env->gust_B[j];
+      }
+    }
+    batch->advance(t.data(), shape.Ts, shape.substeps, u.data(), wind.data(), gust.data(), x.data());
+    ++stats.periods;
+    stats.lane_periods += busy;
+    for (int i = 0; i < W; ++i) {
+      Lane& L = lanes[static_cast<std::size_t>(i)];
+      if (!L.busy) continue;
+      model::StateVec& xs = *L.loop->plant_io().x;
+      for (int j = 0; j < 13; ++j) xs[j] = x[static_cast<std::size_t>(j * W + i)];
+    }
+    // The period's wall time, shared by the runs that flew it (their wall-time limit and metric).
+    const double share = std::chrono::duration<double>(std::chrono::steady_clock::now() - period0).count() / busy;
+    for (int i = 0; i < W; ++i) {
+      Lane& L = lanes[static_cast<std::size_t>(i)];
+      if (!L.busy) continue;
+      L.loop->account_flight_time(share);
+      if (!guarded(L, &sim::ClosedLoop::end_step) && L.busy) finish(L);
+    }
+  }
+  return stats;
+}
+
+}  // namespace ftcmc::campaign
