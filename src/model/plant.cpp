@@ -10,6 +10,17 @@ namespace ftcmc::model {
 
 namespace {
 using units::kPi;
+
+void set_inertia_gammas(PlantLane<double>& L, const InertiaGammas& G) {
+  L.g1 = G.g[1];
+  L.g2 = G.g[2];
+  L.g3 = G.g[3];
+  L.g4 = G.g[4];
+  L.g5 = G.g[5];
+  L.g6 = G.g[6];
+  L.g7 = G.g[7];
+  L.g8 = G.g[8];
+}
 }  // namespace
 
 AeroCoeffs iced_coefficients(const AircraftParams& p, double eta) {
@@ -52,15 +63,7 @@ PlantLane<double> plant_lane(const AircraftParams& p) {
   L.C_T0 = p.motor.C_T0;
   L.C_T1 = p.motor.C_T1;
   L.C_T2 = p.motor.C_T2;
-  const InertiaGammas G = inertia_gammas(p);
-  L.g1 = G.g[1];
-  L.g2 = G.g[2];
-  L.g3 = G.g[3];
-  L.g4 = G.g[4];
-  L.g5 = G.g[5];
-  L.g6 = G.g[6];
-  L.g7 = G.g[7];
-  L.g8 = G.g[8];
+  set_inertia_gammas(L, inertia_gammas(p));
   const auto& fields = aero_coeff_fields();
   for (int k = 0; k < ac::count; ++k) {
     L.aero[k] = p.aero.*fields[k].member;
@@ -68,6 +71,8 @@ PlantLane<double> plant_lane(const AircraftParams& p) {
   }
   return L;
 }
+
+ControlsK<double> controls_k(const Controls& u) { return {u.delta_e, u.delta_a, u.delta_r, u.delta_t}; }
 
 EnvironmentK<double> environment_k(const Environment& env) {
   return {{env.wind_NED[0], env.wind_NED[1], env.wind_NED[2]}, {env.gust_B[0], env.gust_B[1], env.gust_B[2]}, env.eta_ice};
@@ -131,9 +136,7 @@ Propulsion propulsion(const AircraftParams& p, double Va, double delta_t) {
 
 ForcesMoments forces_moments(const AircraftParams& p, const StateVec& x, const Controls& u,
                              const Environment& env) {
-  const ForcesMomentsK<double> k = forces_moments_k(plant_structure(p), plant_lane(p), x.data(),
-                                                    ControlsK<double>{u.delta_e, u.delta_a, u.delta_r, u.delta_t},
-                                                    environment_k(env));
+  const ForcesMomentsK<double> k = forces_moments_k(plant_structure(p), plant_lane(p), x.data(), controls_k(u), environment_k(env));
   ForcesMoments fm;
   fm.f_B = Eigen::Vector3d(k.f_B[0], k.f_B[1], k.f_B[2]);
   fm.m_B = Eigen::Vector3d(k.m_B[0], k.m_B[1], k.m_B[2]);
@@ -151,16 +154,23 @@ StateVec derivatives(const AircraftParams& p, const InertiaGammas& G, const Stat
   PlantLane<double> L{};
   L.mass_kg = p.mass_kg;
   L.Jy = p.Jy;
-  L.g1 = G.g[1];
-  L.g2 = G.g[2];
-  L.g3 = G.g[3];
-  L.g4 = G.g[4];
-  L.g5 = G.g[5];
-  L.g6 = G.g[6];
-  L.g7 = G.g[7];
-  L.g8 = G.g[8];
+  set_inertia_gammas(L, G);
   StateVec xd;
   derivatives_k(L, x.data(), fm.f_B.data(), fm.m_B.data(), xd.data());
+  return xd;
+}
+
+StateVec dynamics(const AircraftParams& p, const StateVec& x, const Controls& u, const Environment& env) {
+  StateVec xd;
+  dynamics_k(plant_structure(p), plant_lane(p), x.data(), controls_k(u), environment_k(env), xd.data());
+  return xd;
+}
+
+StateVec dynamics(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const Controls& u, const Environment& env) {
+  PlantLane<double> L = plant_lane(p);
+  set_inertia_gammas(L, G);
+  StateVec xd;
+  dynamics_k(plant_structure(p), L, x.data(), controls_k(u), environment_k(env), xd.data());
   return xd;
 }
 

@@ -62,15 +62,10 @@ StateVec derivatives(const AircraftParams& p, const StateVec& x, const ForcesMom
 /// The same with the inertia combinations computed once by the caller (the hot loop).
 StateVec derivatives(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const ForcesMoments& fm);
 
-/// dx/dt of the whole plant.
-inline StateVec dynamics(const AircraftParams& p, const StateVec& x, const Controls& u,
-                         const Environment& env) {
-  return derivatives(p, x, forces_moments(p, x, u, env));
-}
-inline StateVec dynamics(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const Controls& u,
-                         const Environment& env) {
-  return derivatives(p, G, x, forces_moments(p, x, u, env));
-}
+/// dx/dt of the whole plant: derivatives(forces_moments), in one pass of the plant kernel.
+StateVec dynamics(const AircraftParams& p, const StateVec& x, const Controls& u, const Environment& env);
+/// The same with the inertia combinations given.
+StateVec dynamics(const AircraftParams& p, const InertiaGammas& G, const StateVec& x, const Controls& u, const Environment& env);
 
 /// Aerodynamic + propulsive moment, affine in the surfaces: m_B = M_a0 + M_adelta [de, da, dr].
 /// Evaluated from the given coefficients (the controller passes its clean copy).

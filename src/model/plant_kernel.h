@@ -76,6 +76,13 @@ template <class T>
 struct EnvironmentK {
   T wind_NED[3], gust_B[3], eta_ice;
 };
+// (model/plant.h's types, declared here: the ISA units that include this header must not see Eigen.)
+struct Controls;
+struct Environment;
+/// The scalar API's controls and environment as one lane's.
+ControlsK<double> controls_k(const Controls& u);
+EnvironmentK<double> environment_k(const Environment& env);
+
 template <class T>
 struct ForcesMomentsK {
   T f_B[3], m_B[3];

@@ -133,8 +133,9 @@ class PlantStepper {
     if (s.integrator != IntegratorKind::Rk4) other_ = make_integrator(s.integrator, o);
   }
   void advance(double t, model::StateVec& x, const model::Controls& held, const model::Environment& env) {
-    model::EnvironmentK<double> e{{env.wind_NED[0], env.wind_NED[1], env.wind_NED[2]}, {env.gust_B[0], env.gust_B[1], env.gust_B[2]}, 0.0};
-    const model::ControlsK<double> u{held.delta_e, held.delta_a, held.delta_r, held.delta_t};
+    model::EnvironmentK<double> e = model::environment_k(env);
+    e.eta_ice = 0.0;  // from the icing schedule, per stage
+    const model::ControlsK<double> u = model::controls_k(held);
     if (!other_) {
       const double t1 = t + Ts_;
       model::rk4_advance_k(structure_, lane_, icing_, e, u, t, (t1 - t) / substeps_, substeps_, x.data());
