@@ -1,6 +1,6 @@
 // Controller and campaign benchmarks (Release build): NDI, RBF forward and update, NDO, sensors and
-// faults, one full 60-s paper run with and without logging (and so one control step), and campaign
-// throughput on 1 and 2 threads with and without the HDF5 output.
+// faults, one full 60-s paper run with and without logging (and so one control step), a history's
+// encoding per codec, and campaign throughput on 1 and 2 threads with and without the HDF5 output.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -11,6 +11,7 @@
 #include "control/ndi.h"
 #include "control/rbf.h"
 #include "control/settings.h"
+#include "io/chunk_codec.h"
 #include "campaign/campaign_file.h"
 #include "sim/scenario_file.h"
 #include "observer/ndo.h"
@@ -148,6 +149,30 @@ static void BM_RunSetup(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_RunSetup)->Unit(benchmark::kMicrosecond);
+
+// A kept history's encoding, as a worker does it: the paper run's 41 channels at 20 Hz as float32
+// rows of 1201 samples, in the codec of the arg (-1 SZIP, else the deflate level with shuffle).
+static void BM_HistoryEncode(benchmark::State& st) {
+  sim::Scenario s = paper();
+  s.log_rate_hz = 20;
+  const sim::ClosedLoopResult r = sim::simulate_closed_loop(s);
+  const std::size_t n = r.series.size(), nch = r.series.channels().size();
+  std::vector<std::vector<float>> rows(nch, std::vector<float>(n));
+  for (std::size_t ch = 0; ch < nch; ++ch)
+    for (std::size_t i = 0; i < n; ++i) rows[ch][i] = static_cast<float>(r.series.column(ch)[i]);
+  io::ChunkEncoder enc(static_cast<int>(st.range(0)));
+  std::vector<char> chunk;
+  std::size_t encoded = 0;
+  for (auto _ : st)
+    for (const auto& row : rows) {
+      enc.encode(row.data(), n, chunk);
+      encoded += chunk.size();
+    }
+  const double raw = 4.0 * static_cast<double>(n * nch) * static_cast<double>(st.iterations());
+  st.SetBytesProcessed(static_cast<std::int64_t>(raw));
+  st.counters["ratio"] = raw / static_cast<double>(encoded);
+}
+BENCHMARK(BM_HistoryEncode)->Arg(io::kSzip)->Arg(0)->Arg(1)->Arg(4)->ArgName("codec")->Unit(benchmark::kMicrosecond);
 
 // Campaign throughput: paper_robustness, 30 runs x 4 variants; args: threads, HDF5 output on/off.
 static void BM_Campaign(benchmark::State& st) {

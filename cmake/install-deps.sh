@@ -6,7 +6,7 @@
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config
       libeigen3-dev libsundials-dev libnlopt-cxx-dev libnlopt-dev
-      libhdf5-dev hdf5-tools zlib1g-dev libzip-dev libpugixml-dev libboost-program-options-dev libboost-random-dev
+      libhdf5-dev libaec-dev hdf5-tools zlib1g-dev libzip-dev libpugixml-dev libboost-program-options-dev libboost-random-dev
       libgtest-dev libgmock-dev libbenchmark-dev
       python3 python3-dev pybind11-dev python3-h5py python3-numpy python3-matplotlib python3-scipy python3-pandas
       python3-xarray python3-openturns python3-pytest jupyter-nbconvert python3-ipykernel python3-nbclient chromium)

@@ -49,8 +49,12 @@ find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(pugixml REQUIRED)
+# libaec's SZIP interface (libaec-dev), the encoder of HDF5's own SZIP filter in Debian.
+find_path(SZLIB_INCLUDE_DIR szlib.h REQUIRED)
+find_library(SZ_LIBRARY NAMES sz REQUIRED)
 ftcmc_layer(io SOURCES io/ini.cpp io/paths.cpp io/hdf5_file.cpp io/chunk_codec.cpp io/sha256.cpp io/zip_archive.cpp
-            PRIVATE_DEPS hdf5::hdf5 Boost::program_options ZLIB::ZLIB PkgConfig::LIBZIP)
+            PRIVATE_DEPS hdf5::hdf5 Boost::program_options ZLIB::ZLIB PkgConfig::LIBZIP ${SZ_LIBRARY})
+target_include_directories(ftcmc_io PRIVATE ${SZLIB_INCLUDE_DIR})
 ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt)
 # The plant's SIMD kernels: one unit per instruction set, each with its own target flags (chosen
 # at run time by model::best_simd_isa; the rest of the build stays baseline x86-64).

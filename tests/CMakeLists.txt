@@ -10,7 +10,7 @@ add_executable(ftcmc_tests
   cli/test_cli.cpp
   control/test_ndi.cpp control/test_rbf.cpp control/test_airspeed_hold.cpp control/test_indi.cpp control/test_controller.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
   faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
-  sim/test_scenario_file.cpp sim/test_monitor.cpp store/test_journal.cpp store/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp campaign/test_keys.cpp
+  sim/test_scenario_file.cpp sim/test_monitor.cpp store/test_journal.cpp store/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp campaign/test_keys.cpp campaign/test_campaign_file.cpp
   stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp
   search/test_subset_simulation.cpp search/test_rare.cpp post/test_query.cpp io/test_sha256.cpp control/test_fmu_description.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)

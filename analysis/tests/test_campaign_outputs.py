@@ -52,8 +52,10 @@ class CampaignOutputs(unittest.TestCase):
             self.assertGreater(rows, 0)
             self.assertEqual(ts["phi"].dtype, np.float32)
             self.assertEqual(ts["phi"].shape[0], rows)
-            self.assertEqual(ts["phi"].compression, "gzip")
-            self.assertTrue(ts["phi"].shuffle)
+            # SZIP, HDF5's built-in filter: h5py reads it without a plug-in.
+            self.assertEqual(ts["phi"].compression, "szip")
+            self.assertEqual(ts["phi"].compression_opts, ("nn", 16))
+            self.assertTrue(np.isfinite(ts["phi"][0, :2]).all())
             s = f["summary"]
             self.assertEqual([text(v) for v in s["variants"][()]], ["ndi", "ndi_rbf_ndo"])
             self.assertEqual(s["status_counts"].shape, (2, 8))

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "campaign/model.h"
+#include "io/chunk_codec.h"
 #include "io/paths.h"
 #include "sim/scenario_file.h"
 #include "util/error.h"
@@ -136,7 +137,13 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   }
   o.log_rate_hz = r.number_or("output.log_rate", o.log_rate_hz);
   if (!(o.log_rate_hz > 0 && o.log_rate_hz <= 1e5)) r.fail("output.log_rate", "must be in (0, 1e5] Hz");
-  o.compression = static_cast<int>(r.integer_or("output.compression", 0, 9, o.compression));
+  // SZIP by default: it encodes the histories 2.5 times faster than deflate level 1 at the same size,
+  // and every HDF5 built with its SZIP filter (Debian's, MATLAB's, h5py's) decodes it; deflate stays
+  // a choice for readers without it (bench/README.md "Output cost").
+  const std::string codec = r.string_or("output.compression", "szip");
+  if (codec == "szip") o.compression = io::kSzip;
+  else if (const auto level = parse_integer(codec); level && *level >= 0 && *level <= 9) o.compression = static_cast<int>(*level);
+  else r.fail("output.compression", "'" + escaped_excerpt(codec) + "' is not szip or a deflate level 0..9");
   const std::string f32 = r.string_or("output.float32", "true");
   if (f32 != "true") r.fail("output.float32", "histories are stored as float32; only 'true' is supported");
 
@@ -289,6 +296,8 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
           }
         }
     }
+  // SZIP codes blocks of kSzipPixelsPerBlock samples: histories shorter than one deflate.
+  if (c.output.compression == io::kSzip && c.output.history_width < io::kSzipPixelsPerBlock) c.output.compression = 1;
   return c;
 }
 

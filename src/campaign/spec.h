@@ -1,6 +1,7 @@
 #pragma once
 // A campaign: the base scenario, the design over the dispersed keys, the paired controller variants,
 // the failure criteria and what to keep.
+#include "io/chunk_codec.h"
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -43,7 +44,7 @@ struct Retention {
 struct OutputOptions {
   Retention retention;
   double log_rate_hz = 20;  ///< stored histories: an overview; replay gives any run at the full rate
-  int compression = 1;  ///< deflate level 0..9 (with shuffle); 1: most of the gain at a third of level 4's CPU
+  int compression = io::kSzip;  ///< the histories' codec: io::kSzip, or a deflate level 0..9 with shuffle (io/chunk_codec.h)
   std::uint32_t history_width = 0;  ///< samples of a stored history row: the longest run's (set by read_campaign)
 };
 

@@ -12,6 +12,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "io/chunk_codec.h"
 #include "io/paths.h"
 #include "util/error.h"
 
@@ -84,12 +85,17 @@ void write_scalar_attr(hid_t obj, const std::string& name, hid_t type, T value) 
   H5Sclose(space);
 }
 
-hid_t make_dcpl(hsize_t chunk_rows, hsize_t chunk_cols, int rank, int deflate) {
+// The filters of a codec (io/chunk_codec.h): SZIP alone, or shuffle then deflate at its level.
+hid_t make_dcpl(hsize_t chunk_rows, hsize_t chunk_cols, int rank, int codec) {
   const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
   hsize_t chunk[2] = {chunk_rows, chunk_cols};
   H5Pset_chunk(dcpl, rank, chunk);
+  if (codec == kSzip) {
+    h5check(H5Pset_szip(dcpl, H5_SZIP_NN_OPTION_MASK, kSzipPixelsPerBlock), "set the szip filter (this HDF5 has no szip encoder?)");
+    return dcpl;
+  }
   H5Pset_shuffle(dcpl);
-  if (deflate > 0) H5Pset_deflate(dcpl, static_cast<unsigned>(deflate));
+  if (codec > 0) H5Pset_deflate(dcpl, static_cast<unsigned>(codec));
   return dcpl;
 }
 
@@ -615,24 +621,32 @@ void H5Reader::read_row(const std::string& path, std::size_t row, std::size_t co
   h5read_check(H5Dread(ds.id, H5T_NATIVE_FLOAT, mspace.id, fspace.id, H5P_DEFAULT, out), path_, path);
 }
 
-bool H5Reader::has_row_chunks(const std::string& path, int deflate) const {
+std::optional<int> H5Reader::row_codec(const std::string& path) const {
   hsize_t d[2] = {0, 0};
   const Handle ds(open_dataset(path, 2, d), H5Dclose);
   const Handle dcpl(H5Dget_create_plist(ds.id), H5Pclose);
-  if (H5Pget_layout(dcpl.id) != H5D_CHUNKED) return false;
+  if (H5Pget_layout(dcpl.id) != H5D_CHUNKED) return std::nullopt;
   hsize_t chunk[2] = {0, 0};
-  if (H5Pget_chunk(dcpl.id, 2, chunk) != 2 || chunk[0] != 1 || chunk[1] != d[1]) return false;
+  if (H5Pget_chunk(dcpl.id, 2, chunk) != 2 || chunk[0] != 1 || chunk[1] != d[1]) return std::nullopt;
   const int n = H5Pget_nfilters(dcpl.id);
-  if (n != (deflate > 0 ? 2 : 1)) return false;
-  for (int i = 0; i < n; ++i) {
-    unsigned flags = 0, cd[8] = {};
-    std::size_t ncd = 8;
-    const H5Z_filter_t f = H5Pget_filter2(dcpl.id, static_cast<unsigned>(i), &flags, &ncd, cd, 0, nullptr, nullptr);
-    if (f != (i == 0 ? H5Z_FILTER_SHUFFLE : H5Z_FILTER_DEFLATE)) return false;
-    if (i == 1 && (ncd < 1 || static_cast<int>(cd[0]) != deflate)) return false;
+  unsigned flags = 0, cd[8] = {};
+  std::size_t ncd = 8;
+  const H5Z_filter_t first = n >= 1 ? H5Pget_filter2(dcpl.id, 0, &flags, &ncd, cd, 0, nullptr, nullptr) : H5Z_FILTER_NONE;
+  if (n == 1 && first == H5Z_FILTER_SZIP) {
+    // Chunks pass between files only where HDF5 decodes them with the parameters they were coded with.
+    const SzipParams p = szip_params(static_cast<std::size_t>(d[1]));
+    const bool ours = ncd == 4 && cd[0] == p.mask && cd[1] == p.pixels_per_block && cd[2] == p.bits_per_pixel && cd[3] == p.pixels_per_scanline;
+    return ours ? std::optional<int>(kSzip) : std::nullopt;
   }
-  return true;
+  if (first != H5Z_FILTER_SHUFFLE) return std::nullopt;
+  if (n == 1) return 0;
+  ncd = 8;
+  if (n != 2 || H5Pget_filter2(dcpl.id, 1, &flags, &ncd, cd, 0, nullptr, nullptr) != H5Z_FILTER_DEFLATE || ncd < 1 || cd[0] < 1 || cd[0] > 9)
+    return std::nullopt;
+  return static_cast<int>(cd[0]);
 }
+
+bool H5Reader::has_row_chunks(const std::string& path, int codec) const { return row_codec(path) == codec; }
 
 void H5Reader::read_encoded_row(const std::string& path, std::size_t row, std::size_t max_bytes, std::vector<char>& out) const {
   hsize_t d[2] = {0, 0};

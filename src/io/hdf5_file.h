@@ -96,9 +96,10 @@ class H5Writer {
     std::int64_t ds_ = -1;
     unsigned long long cols_ = 0, n_ = 0, cap_ = 0;
   };
-  /// chunk_rows rows per chunk (a block of histories is written in one call).
+  /// chunk_rows rows per chunk (a block of histories is written in one call), filtered by `codec`
+  /// (io/chunk_codec.h: kSzip, or shuffle + deflate at a level 0..9).
   Table table(const std::string& path, std::size_t cols, const std::string& units, const std::string& long_name,
-              int deflate, std::size_t chunk_rows = 1);
+              int codec, std::size_t chunk_rows = 1);
 
   /// String attribute on an object ("/" for the root).
   void attribute(const std::string& object, const std::string& name, const std::string& value);
@@ -141,9 +142,12 @@ class H5Reader {
   /// Shape of a 2-D dataset (rows, cols), and one of its rows as float32.
   std::pair<std::size_t, std::size_t> shape2(const std::string& dataset) const;
   void read_row(const std::string& dataset, std::size_t row, std::size_t cols, float* out) const;
-  /// True if the 2-D dataset is chunked one row per chunk, with the shuffle filter then deflate at
-  /// `deflate` (none at 0): the layout whose chunks read_encoded_row gives as they are.
-  bool has_row_chunks(const std::string& dataset, int deflate) const;
+  /// True if the 2-D dataset is chunked one row per chunk with the filters of `codec` (SZIP with
+  /// io::szip_params, or shuffle then deflate at that level, none at 0): the layout whose chunks
+  /// read_encoded_row gives as they are.
+  bool has_row_chunks(const std::string& dataset, int codec) const;
+  /// The codec of such a dataset (nullopt: another layout or other filters).
+  std::optional<int> row_codec(const std::string& dataset) const;
   /// One row's chunk as stored (filtered), checked to be no larger than `max_bytes`.
   void read_encoded_row(const std::string& dataset, std::size_t row, std::size_t max_bytes, std::vector<char>& out) const;
   /// A scalar fixed-length string attribute ("/" for the root); attribute_if: nullopt if absent.

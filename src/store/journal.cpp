@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "io/chunk_codec.h"
 #include "util/error.h"
 
 namespace ftcmc::campaign {
@@ -149,7 +150,7 @@ bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunR
   const auto nchunks = in.get<std::uint32_t>();
   if (!in.ok() || (nchunks != 0 && nchunks != h.channels)) return false;
   r.chunks.resize(nchunks);
-  const std::size_t max_chunk = 4 * static_cast<std::size_t>(h.history_width) * 1001 / 1000 + 1024;  // above deflateBound
+  const std::size_t max_chunk = io::max_encoded_bytes(h.history_width);
   for (auto& c : r.chunks) {
     in.vec(c);
     if (c.empty() || c.size() > max_chunk) return false;

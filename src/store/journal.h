@@ -20,7 +20,7 @@ struct JournalHeader {
   std::string created;              ///< UTC time the campaign started (kept across resumes)
   std::uint32_t dims = 0, variants = 0, channels = 0;
   std::uint32_t history_width = 0;  ///< samples of an encoded history row
-  std::int32_t history_level = 1;   ///< its deflate level
+  std::int32_t history_level = 1;   ///< its codec (io/chunk_codec.h: kSzip or a deflate level)
   std::uint64_t run_begin = 0, run_end = 0;  ///< the runs this journal holds: [run_begin, run_end)
   std::uint32_t extra = 0;          ///< extra columns per record (a search's design coordinates, level, chain)
 };

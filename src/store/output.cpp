@@ -1,4 +1,3 @@
-#include "util/vmath.h"
 #include "store/output.h"
 
 #include <algorithm>
@@ -15,10 +14,12 @@
 #include "store/record.h"
 #include "sim/scenario_file.h"
 #include "stats/stats.h"
+#include "io/chunk_codec.h"
 #include "io/hdf5_file.h"
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/json.h"
+#include "util/vmath.h"
 #include "version.h"
 #include "store/layout.h"
 #include "campaign/model.h"
@@ -302,7 +303,7 @@ bool H5CampaignStream::next(std::size_t n, std::vector<RunRecord>& out) {
       if (hr == r.run && hv == r.variant) {
         r.samples = static_cast<std::uint32_t>(hl);
         r.chunks.resize(channels.size());
-        const std::size_t max_chunk = 4 * static_cast<std::size_t>(m.c.output.history_width) * 1001 / 1000 + 1024;
+        const std::size_t max_chunk = io::max_encoded_bytes(m.c.output.history_width);
         for (std::size_t ch = 0; ch < channels.size(); ++ch)
           m.f.read_encoded_row(layout::kTimeseriesPrefix + channels[ch].name, m.next_history, max_chunk, r.chunks[ch]);
         ++m.next_history;

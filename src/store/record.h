@@ -43,7 +43,7 @@ struct RunRecord {
   std::array<double, kMetricCount> metrics{};
   std::uint32_t samples = 0;   ///< history length (0 = not kept)
   /// The kept history: per channel, its /timeseries row (the campaign's history width, NaN after the
-  /// run's end) encoded as the file's chunk (shuffle + deflate, io/chunk_codec.h); empty if not kept.
+  /// run's end) encoded as the file's chunk in the campaign's codec (io/chunk_codec.h); empty if not kept.
   std::vector<std::vector<char>> chunks;
 };
 

@@ -7,7 +7,9 @@
 
 #include "campaign/campaign_file.h"
 #include "store/file_facts.h"
+#include "store/layout.h"
 #include "store/output.h"
+#include "sim/closed_loop.h"
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/hash.h"
@@ -41,6 +43,11 @@ StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<
     doc.set("aircraft.file", ac, file + ":campaign_effective");
     doc.set("aircraft.icing.kprime_file", kp, file + ":campaign_effective");
     spec_ = read_campaign(doc, dir_, cache_.get(), /*search_file=*/true);
+    // The histories' codec is the file's own: a file of a build before SZIP was the default holds
+    // deflate tables under a campaign text that names no codec.
+    const std::string first_table = layout::kTimeseriesPrefix + sim::closed_loop_channels().front().name;
+    if (f.has(first_table))
+      if (const auto codec = f.row_codec(first_table)) spec_.output.compression = *codec;
   } catch (...) {
     fs::remove_all(dir, ec);
     throw;

@@ -1,6 +1,6 @@
 // Zero heap allocations inside the run loop, proved with a counting global operator new: a 60-s run
 // allocates exactly as often as a 5-s run (set-up, trim, NDO design and the history reserve are the
-// same), with and without logging, passing and failing. Its own executable, so the replaced
+// same), with and without logging, passing and failing, alone and in SIMD lockstep. Its own executable, so the replaced
 // operator new counts nothing else.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,12 @@
 #include <cstdlib>
 #include <new>
 
+#include <filesystem>
+#include <fstream>
+
+#include "campaign/campaign_file.h"
 #include "control/controller.h"
+#include "run/lockstep.h"
 #include "sim/scenario_file.h"
 #include "sim/closed_loop.h"
 
@@ -73,4 +78,46 @@ TEST(Allocations, NoneInsideTheRunLoop) {
   const long n_fail = g_allocs.load() - before;
   ASSERT_NE(r.status, sim::RunStatus::Ok);
   EXPECT_LE(n_fail, allocations(paper, 5, false) + 1);  // + the reason string, copied out after the loop
+}
+
+TEST(Allocations, NoneInsideTheLockstepLoop) {
+  // The same 24 runs in lanes (the widest ISA here, refilled as runs end), 41 s and 60 s long (the
+  // paper's last fault starts at 40 s): the set-ups are the same, so the counts are equal if no step
+  // allocates.
+  const std::string path = ::testing::TempDir() + "/alloc_lockstep.ini";
+  {
+    std::ofstream f(path);
+    f << "[campaign]\nscenario = " << FTCMC_TEST_DATA_DIR << "/scenarios/paper.ini\nruns = 12\nseed = 3\ndesign = mc\n"
+      << "variants = ndi_rbf_ndo, indi\n[dispersions]\naircraft.mass = uniform(13, 14)\n[output]\nhistories = none\n";
+  }
+  auto allocations_in_lanes = [&](const char* duration) {
+    campaign::CampaignOverrides ov;
+    ov.sets = {{"simulation.duration", duration}};
+    const campaign::CampaignSpec c = campaign::load_campaign(path, ov);
+    const campaign::DesignSampler sampler = campaign::campaign_sampler(c);
+    std::vector<campaign::RunRecord> rows;
+    rows.reserve(24);
+    long i = 0;
+    const long before = g_allocs.load();
+    const campaign::LockstepStats st = campaign::fly_lockstep(
+        c, model::best_simd_isa(),
+        [&](campaign::LockstepJob& job) {
+          if (i >= 24) return false;
+          job.req = campaign::RunRequest(static_cast<std::uint64_t>(i / 2), static_cast<std::uint32_t>(i % 2));
+          job.u = sampler.point(static_cast<std::uint64_t>(i / 2));
+          ++i;
+          return true;
+        },
+        [&](campaign::RunRecord&& r) { rows.push_back(std::move(r)); });
+    const long n = g_allocs.load() - before;
+    EXPECT_EQ(st.runs, 24);
+    EXPECT_EQ(st.batched_runs, 24);
+    for (const auto& r : rows) EXPECT_EQ(r.status, 0) << "run " << r.run << " variant " << r.variant << ": " << r.reason;
+    return n;
+  };
+  (void)allocations_in_lanes("41");  // the laws' NDO designs, made once per process
+  const long short_runs = allocations_in_lanes("41"), long_runs = allocations_in_lanes("60");
+  EXPECT_GT(short_runs, 0);
+  EXPECT_EQ(long_runs, short_runs) << long_runs - short_runs << " allocations grow with the run length in lockstep";
+  std::filesystem::remove(path);
 }
