@@ -138,8 +138,8 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
   o.log_rate_hz = r.number_or("output.log_rate", o.log_rate_hz);
   if (!(o.log_rate_hz > 0 && o.log_rate_hz <= 1e5)) r.fail("output.log_rate", "must be in (0, 1e5] Hz");
   // SZIP by default: it encodes the histories 2.5 times faster than deflate level 1 at the same size,
-  // and every HDF5 built with its SZIP filter (Debian's, MATLAB's, h5py's) decodes it; deflate stays
-  // a choice for readers without it (bench/README.md "Output cost").
+  // and every HDF5 built with its SZIP filter (Debian's and so its h5py, MATLAB's) decodes it;
+  // deflate stays a choice for readers without it (bench/README.md "Output cost").
   const std::string codec = r.string_or("output.compression", "szip");
   if (codec == "szip") o.compression = io::kSzip;
   else if (const auto level = parse_integer(codec); level && *level >= 0 && *level <= 9) o.compression = static_cast<int>(*level);

@@ -20,6 +20,7 @@
 #include "control/reference.h"
 #include "io/ini.h"
 #include "model/aircraft.h"
+#include "model/plant_batch.h"
 #include "observer/ndo_design.h"
 #include "sensors/sensors.h"
 #include "trim/trim.h"
@@ -44,6 +45,8 @@ struct ControllerOutput {
   Eigen::Vector3d gyro_fault_est_rad_s = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());    ///< estimated f_s per gyro axis
 };
 
+class LawLanes;
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -51,6 +54,26 @@ class Controller {
   virtual ControllerOutput step(const ControllerInput& in) = 0;
   /// The NDO this law flies, for the run's provenance (a run file's /ndo); null if it has none.
   virtual const observer::NdoDesign* ndo_design() const { return nullptr; }
+  /// The batch form of step, for a lockstep batch of runs on the instruction set `isa`: lanes that
+  /// step several laws of this one's kind at once, or null. Null is the default adapter: the batch
+  /// calls each run's step() in turn, so a law that has only step flies in lockstep unchanged.
+  virtual std::unique_ptr<LawLanes> make_lanes(model::SimdIsa /*isa*/) const { return nullptr; }
+};
+
+/// A law's runs stepped several at a time, one per SIMD lane (Controller::make_lanes): the same bits
+/// as each run's step(). It holds each lane's numbers from set_lane on; the laws keep their state,
+/// which step reads and writes back.
+class LawLanes {
+ public:
+  virtual ~LawLanes() = default;
+  virtual int width() const = 0;
+  /// Whether `law` can fly in these lanes: its class, and the options that shape its arithmetic.
+  virtual bool accepts(const Controller& law) const = 0;
+  /// Lane i flies `law` (accepted) from now on.
+  virtual void set_lane(int i, const Controller& law) = 0;
+  /// One control period of every lane i whose laws[i] is not null (the law set on it), with in[i],
+  /// into out[i]. Throws nothing a run could cause.
+  virtual void step(Controller* const* laws, const ControllerInput* in, ControllerOutput* out) = 0;
 };
 
 /// Everything a law may use to build itself for one run: its model of the aircraft (the scenario's

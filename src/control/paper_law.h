@@ -1,10 +1,12 @@
 #pragma once
 // The seed paper's law as one Controller: NDO -> NDI outer/inner -> RBF compensation, and the
 // airspeed hold on throttle. The RBF and the NDO are options; the four names ndi, ndi_rbf, ndi_ndo
-// and ndi_rbf_ndo are its four combinations.
+// and ndi_rbf_ndo are its four combinations. Its arithmetic is control/paper_law_kernel.h, on one
+// lane here and on W lanes in a lockstep batch (make_lanes).
 #include <memory>
 
 #include "control/controller.h"
+#include "control/paper_law_kernel.h"
 #include "control/settings.h"
 #include "observer/ndo.h"
 
@@ -25,19 +27,22 @@ class PaperLaw final : public Controller {
   PaperLaw(const ControllerContext& ctx, const PaperLawSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo);
   ControllerOutput step(const ControllerInput& in) override;
   const observer::NdoDesign* ndo_design() const override { return ndo_design_.get(); }
+  std::unique_ptr<LawLanes> make_lanes(model::SimdIsa isa) const override;
+
+  // The kernel's view of the law, for its lanes.
+  const PaperLawShape& shape() const { return shape_; }
+  const PaperLawLane<double>& lane() const { return lane_; }
+  PaperLawState<double>& state() { return state_; }
 
  private:
-  PaperLawSettings cfg_;
   std::shared_ptr<const observer::NdoDesign> ndo_design_;
-  const model::AircraftParams& ac_;
-  Eigen::Matrix3d I_;
-  Eigen::Vector3d limits_;
-  RbfCompensator rbf_;
-  observer::Ndo ndo_;
-  AirspeedHold hold_;
-  double delta_t_cmd_;
-  Eigen::Vector3d omega_c_prev_ = Eigen::Vector3d::Zero(), omega_c_dot_ = Eigen::Vector3d::Zero();
-  bool first_ = true;
+  PaperLawShape shape_;
+  PaperLawLane<double> lane_;
+  PaperLawState<double> state_;
 };
+
+/// The kernel's input from the loop's, and its output as the loop's.
+PaperLawIn<double> paper_law_input(const ControllerInput& in);
+ControllerOutput paper_law_output(const PaperLawOut<double>& out);
 
 }  // namespace ftcmc::control

@@ -34,9 +34,10 @@ SzipParams szip_params(std::size_t n) {
 }
 
 std::size_t max_encoded_bytes(std::size_t n) {
-  // Above deflateBound and above SZIP's worst case (a block sent uncompressed costs its identifier,
-  // about 1 % at 16 pixels of 32 bits), plus the SZIP size word.
-  return 4 * n + 4 * n / 50 + 1024;
+  // Above deflateBound and above SZIP's worst case: libaec codes a 32-bit pixel as four 8-bit
+  // samples, and a block sent uncompressed costs its identifier, 131 bits per 128 (+2.3 %); plus the
+  // SZIP size word.
+  return 4 * n + 4 * n / 16 + 1024;
 }
 
 struct ChunkEncoder::State {

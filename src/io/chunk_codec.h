@@ -15,8 +15,8 @@ namespace ftcmc::io {
 /// kSzip HDF5's built-in SZIP filter (H5Z_FILTER_SZIP, libaec) with nearest-neighbour pre-processing
 /// on the 32-bit words.
 inline constexpr int kSzip = -1;
-/// SZIP pixels per block: of 8, 16 and 32, 16 encoded paper_robustness histories fastest and smallest
-/// (bench/README.md "Output cost").
+/// SZIP pixels per block: of 8, 16 and 32, 16 gave paper_robustness histories the smallest files
+/// (ratio 2.51 against 2.48), 32 encoded them 5 % faster (bench/README.md "Output cost").
 inline constexpr unsigned kSzipPixelsPerBlock = 16;
 
 /// "szip", "deflate N" or "shuffle".

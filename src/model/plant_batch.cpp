@@ -25,6 +25,9 @@ class PlantBatchScalar final : public PlantBatch {
     const double t1 = t[0] + Ts;
     rk4_advance_k(st_, lane_, icing_, env, ControlsK<double>{c[0], c[1], c[2], c[3]}, t[0], (t1 - t[0]) / substeps, substeps, x);
   }
+  void attitude_and_air(const double* x, const double* wind, const double* gust, double* euler, double* air) override {
+    attitude_and_air_k<double, 1>(x, wind, gust, euler, air);
+  }
 
  private:
   PlantStructure st_;

@@ -35,6 +35,10 @@ class PlantBatch {
   /// advanced in place; t, the controls (4 x W: e, a, r, throttle), wind_NED and gust_B (3 x W).
   virtual void advance(const double* t, double Ts, int substeps, const double* controls, const double* wind_NED,
                        const double* gust_B, double* x) = 0;
+  /// Each lane's Euler angles (3 x W) and true air data (Va, alpha, beta: 3 x W) at the state x
+  /// (13 x W) in wind_NED and gust_B (3 x W): the bits of model::euler_from_state and
+  /// model::air_data, for the next step of the lane's closed loop.
+  virtual void attitude_and_air(const double* x, const double* wind_NED, const double* gust_B, double* euler, double* air) = 0;
 };
 
 std::unique_ptr<PlantBatch> make_plant_batch(SimdIsa isa, const PlantStructure& structure);

@@ -53,6 +53,10 @@ class PlantBatchLanes final : public PlantBatch {
     rk4_advance_k(st_, lanes_, icing_, env, u, t0, h, substeps, xl);
     for (int j = 0; j < 13; ++j) xl[j].store(x + j * W);
   }
+  void attitude_and_air(const double* x, const double* wind_NED, const double* gust_B, double* euler, double* air) override {
+    const CleanUpperOnExit clean;
+    attitude_and_air_k<L, W>(x, wind_NED, gust_B, euler, air);
+  }
 
  private:
   PlantStructure st_;

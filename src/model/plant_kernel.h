@@ -110,6 +110,21 @@ void unit_quaternion_rotation(const T* x, T e[4], T R[9]) {
   R[8] = ((e3 * e3 + e0 * e0) - e1 * e1) - e2 * e2;
 }
 
+/// Euler angles phi, theta, psi [rad] of the quaternion q (not necessarily unit): q normalised as
+/// Eigen's normalized() does it on SSE2 (the squares summed (q0^2 + q2^2) + (q1^2 + q3^2), each
+/// component divided by the root), so that model::euler_from_quat, which is this kernel on one lane,
+/// kept its bits when it moved here.
+template <class T>
+void euler_of_quaternion(const T q[4], T Phi[3]) {
+  const T z = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]);
+  const auto positive = z > T(0);
+  const T root = vm::select(positive, simd::sqrt(z), T(1));
+  const T e0 = q[0] / root, e1 = q[1] / root, e2 = q[2] / root, e3 = q[3] / root;
+  Phi[0] = vm::atan2(T(2) * (e0 * e1 + e2 * e3), ((e0 * e0 + e3 * e3) - e1 * e1) - e2 * e2);
+  Phi[1] = vm::asin(simd::clamp(T(2) * (e0 * e2 - e1 * e3), T(-1), T(1)));
+  Phi[2] = vm::atan2(T(2) * (e0 * e3 + e1 * e2), ((e0 * e0 + e1 * e1) - e2 * e2) - e3 * e3);
+}
+
 /// The air-relative velocity in body axes: u v w - gust - R^T wind.
 template <class T>
 void air_velocity_B(const T* x, const T R[9], const EnvironmentK<T>& env, T v_air[3]) {
@@ -126,6 +141,28 @@ AirDataK<T> air_data_of(const T v_air[3]) {
   const T ratio = simd::clamp(v_air[1] / vm::select(a.Va > T(kMinVa), a.Va, T(1)), T(-1), T(1));
   a.beta = vm::select(a.Va > T(kMinVa), vm::asin(ratio), T(0));
   return a;
+}
+
+/// Euler angles and true air data of W lanes stored structure-of-arrays (element j of lane i at
+/// [j * W + i]; L = double, W = 1: one lane), as model::euler_from_state and model::air_data give them.
+template <class L, int W>
+void attitude_and_air_k(const double* x, const double* wind_NED, const double* gust_B, double* euler, double* air) {
+  L xl[13];
+  for (int j = 0; j < 13; ++j) xl[j] = simd::load_lanes<L>(x + j * W);
+  EnvironmentK<L> env;
+  for (int j = 0; j < 3; ++j) {
+    env.wind_NED[j] = simd::load_lanes<L>(wind_NED + j * W);
+    env.gust_B[j] = simd::load_lanes<L>(gust_B + j * W);
+  }
+  env.eta_ice = L(0.0);
+  L Phi[3], e[4], R[9], v_air[3];
+  euler_of_quaternion(xl + 6, Phi);
+  unit_quaternion_rotation(xl, e, R);
+  air_velocity_B(xl, R, env, v_air);
+  const AirDataK<L> a = air_data_of(v_air);
+  const L out[6] = {Phi[0], Phi[1], Phi[2], a.Va, a.alpha, a.beta};
+  for (int j = 0; j < 3; ++j) simd::store_lanes(out[j], euler + j * W);
+  for (int j = 0; j < 3; ++j) simd::store_lanes(out[3 + j], air + j * W);
 }
 
 /// Stall blending sigma(alpha), Beard & McLain eq. 4.10.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/plant_kernel.h"
 #include "util/vmath.h"
 
 namespace ftcmc::model {
@@ -17,13 +18,11 @@ Eigen::Vector4d quat_from_euler(double phi, double theta, double psi) {
 }
 
 Eigen::Vector3d euler_from_quat(const Eigen::Vector4d& q) {
-  const Eigen::Vector4d e = q.normalized();
-  const double e0 = e[0], e1 = e[1], e2 = e[2], e3 = e[3];
-  const double phi = vm::atan2(2 * (e0 * e1 + e2 * e3), e0 * e0 + e3 * e3 - e1 * e1 - e2 * e2);
-  const double s = std::clamp(2 * (e0 * e2 - e1 * e3), -1.0, 1.0);
-  const double theta = vm::asin(s);
-  const double psi = vm::atan2(2 * (e0 * e3 + e1 * e2), e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3);
-  return {phi, theta, psi};
+  // The kernel a lockstep batch runs on its lanes, so that both give the same bits.
+  const double qa[4] = {q[0], q[1], q[2], q[3]};
+  double Phi[3];
+  euler_of_quaternion(qa, Phi);
+  return {Phi[0], Phi[1], Phi[2]};
 }
 
 Eigen::Matrix3d rotation_body_to_ned(const Eigen::Vector4d& q) {

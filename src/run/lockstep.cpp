@@ -3,6 +3,9 @@
 #include <array>
 #include <chrono>
 #include <memory>
+#include <vector>
+
+#include "control/controller.h"
 
 namespace ftcmc::campaign {
 
@@ -12,6 +15,8 @@ constexpr int kMaxLanes = 8;
 
 struct Lane {
   bool busy = false;
+  bool ready = false;  // stepped up to the plant in this period
+  int group = -1;      // the law lanes its law steps in, or -1: its step() alone
   LockstepJob job;
   PreparedRun prep;
   sim::ClosedLoopResult result;  // reused run after run: its history keeps its memory
@@ -67,6 +72,21 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
     if (batched) ++stats.batched_runs;
     emit_lane(L);
   };
+  // The laws in SIMD lanes: one set of lanes per kind of law (control::LawLanes::accepts), made by the
+  // first law of that kind; a law without lanes (make_lanes gives null) steps alone, in its lane.
+  std::vector<std::unique_ptr<control::LawLanes>> groups;
+  auto law_group = [&](int i, const control::Controller& law) {
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      if (groups[g]->accepts(law)) {
+        groups[g]->set_lane(i, law);
+        return static_cast<int>(g);
+      }
+    std::unique_ptr<control::LawLanes> made = law.make_lanes(isa);
+    if (!made || made->width() != W || !made->accepts(law)) return -1;
+    made->set_lane(i, law);
+    groups.push_back(std::move(made));
+    return static_cast<int>(groups.size() - 1);
+  };
   // Starts the next run that batches in lane i, flying those that do not alone on this thread (another
   // integrator or plant shape, or a law that holds a per-process resource for its whole flight); true
   // if one started.
@@ -99,6 +119,7 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
           batch = model::make_plant_batch(isa, shape.plant);
         }
         batch->set_lane(i, model::plant_lane(s.aircraft), s.icing);
+        L.group = law_group(i, L.loop->law());
         L.loop->share_clock();
         L.busy = true;
         return true;
@@ -121,22 +142,66 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
   alignas(64) std::array<double, 13 * kMaxLanes> x{};
   alignas(64) std::array<double, kMaxLanes> t{};
   alignas(64) std::array<double, 4 * kMaxLanes> u{};
-  alignas(64) std::array<double, 3 * kMaxLanes> wind{}, gust{};
+  alignas(64) std::array<double, 3 * kMaxLanes> wind{}, gust{}, euler{}, air{};
+  std::array<control::Controller*, kMaxLanes> laws{};
+  std::array<control::ControllerInput, kMaxLanes> ins{};
+  std::array<control::ControllerOutput, kMaxLanes> outs;
   for (;;) {
     const auto period0 = std::chrono::steady_clock::now();
-    // Each lane's step up to the plant; a lane whose run ends takes the next run at once.
+    // Each lane's step up to the plant; a lane whose run ends takes the next run at once, and that
+    // run's step comes in another round of the same period.
+    for (bool again = true; again;) {
+      again = false;
+      auto ended = [&](Lane& L) {
+        if (L.busy) finish(L);
+        again = true;
+      };
+      for (int i = 0; i < W; ++i) {
+        Lane& L = lanes[static_cast<std::size_t>(i)];
+        if (L.ready || (!L.busy && !start(i))) continue;
+        if (L.group < 0) {
+          if (guarded(L, &sim::ClosedLoop::begin_step)) L.ready = true;
+          else ended(L);
+        } else if (guarded(L, &sim::ClosedLoop::sense)) {
+          laws[static_cast<std::size_t>(i)] = &L.loop->law();
+          ins[static_cast<std::size_t>(i)] = L.loop->law_input();
+        } else {
+          ended(L);
+        }
+      }
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        std::array<control::Controller*, kMaxLanes> member{};
+        bool any = false;
+        for (int i = 0; i < W; ++i)
+          if (laws[static_cast<std::size_t>(i)] && lanes[static_cast<std::size_t>(i)].group == static_cast<int>(g)) {
+            member[static_cast<std::size_t>(i)] = laws[static_cast<std::size_t>(i)];
+            any = true;
+          }
+        if (!any) continue;
+        groups[g]->step(member.data(), ins.data(), outs.data());
+        for (int i = 0; i < W; ++i) {
+          if (!member[static_cast<std::size_t>(i)]) continue;
+          laws[static_cast<std::size_t>(i)] = nullptr;
+          Lane& L = lanes[static_cast<std::size_t>(i)];
+          bool on = false;
+          try {
+            on = L.loop->act(outs[static_cast<std::size_t>(i)]);
+          } catch (const std::exception& e) {
+            fail(L, e);
+          }
+          if (on) L.ready = true;
+          else ended(L);
+        }
+      }
+    }
     int busy = 0, any_busy = -1;
     for (int i = 0; i < W; ++i) {
       Lane& L = lanes[static_cast<std::size_t>(i)];
-      for (;;) {
-        if (!L.busy && !start(i)) break;
-        if (guarded(L, &sim::ClosedLoop::begin_step)) break;
-        if (L.busy) finish(L);
-      }
       if (L.busy) {
         ++busy;
         any_busy = i;
       }
+      L.ready = false;
     }
     if (busy == 0) break;
     // Gather, advance every lane's plant together, scatter. An idle lane integrates a busy lane's
@@ -154,6 +219,8 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
       }
     }
     batch->advance(t.data(), shape.Ts, shape.substeps, u.data(), wind.data(), gust.data(), x.data());
+    // The next step's attitude and air data in the lanes too: atan2, asin and sqrt at 1/W the cost.
+    batch->attitude_and_air(x.data(), wind.data(), gust.data(), euler.data(), air.data());
     ++stats.periods;
     stats.lane_periods += busy;
     for (int i = 0; i < W; ++i) {
@@ -161,6 +228,8 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
       if (!L.busy) continue;
       model::StateVec& xs = *L.loop->plant_io().x;
       for (int j = 0; j < 13; ++j) xs[j] = x[static_cast<std::size_t>(j * W + i)];
+      auto at = [&](const std::array<double, 3 * kMaxLanes>& a, int j) { return a[static_cast<std::size_t>(j * W + i)]; };
+      L.loop->set_next_attitude_and_air({at(euler, 0), at(euler, 1), at(euler, 2)}, model::AirData{at(air, 0), at(air, 1), at(air, 2)});
     }
     // The period's wall time, shared by the runs that flew it (their wall-time limit and metric).
     const double share = std::chrono::duration<double>(std::chrono::steady_clock::now() - period0).count() / busy;

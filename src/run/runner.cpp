@@ -181,8 +181,11 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
     return req;
   };
   if (model::simd_width(isa) > 1) {
-    // Lockstep: each thread keeps its lanes full from one shared cursor over (run, variant).
-    const long total = (range.end - range.begin) * V;
+    // Lockstep: each thread keeps its lanes full from one shared cursor over (run, variant), in
+    // blocks of kBlock runs taken variant by variant, so that a thread's lanes mostly hold runs of
+    // one law, which then step together (control::LawLanes). The records are the same in any order.
+    constexpr long kBlock = 64;
+    const long runs = range.end - range.begin, total = runs * V;
     std::atomic<long> cursor{0};
 #pragma omp parallel num_threads(threads)
     fly_lockstep(
@@ -192,7 +195,9 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
             if (stop_requested()) return false;
             const long i = cursor.fetch_add(1);
             if (i >= total) return false;
-            const long k = range.begin + i / V, v = i % V;
+            const long block = i / (kBlock * V), in_block = i % (kBlock * V);
+            const long n = std::min(kBlock, runs - block * kBlock);
+            const long k = range.begin + block * kBlock + in_block % n, v = in_block / n;
             if (is_done(k, v)) continue;
             job.req = request(k, v);
             job.u = sampler.point(static_cast<std::uint64_t>(k));
@@ -240,7 +245,15 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, R
 }
 }  // namespace
 
-RunnerReport run_campaign(const CampaignSpec& c, const RunnerOptions& o) {
+RunnerReport run_campaign(const CampaignSpec& spec, const RunnerOptions& o) {
+  // A resume goes on in the histories' codec its journal was written in.
+  std::optional<CampaignSpec> adopted;
+  if (o.resume && o.write_output)
+    if (const auto codec = resumed_history_codec(o.out); codec && *codec != spec.output.compression) {
+      adopted = spec;
+      adopted->output.compression = *codec;
+    }
+  const CampaignSpec& c = adopted ? *adopted : spec;
   RunnerReport rep;
   const auto wall0 = std::chrono::steady_clock::now();
   const long V = static_cast<long>(c.variants.size());

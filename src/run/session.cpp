@@ -8,8 +8,11 @@
 #include "campaign/campaign_file.h"
 #include "store/file_facts.h"
 #include "campaign/model.h"
+#include "io/chunk_codec.h"
 #include "io/hdf5_file.h"
+#include "sim/closed_loop.h"
 #include "sim/scenario_file.h"
+#include "store/layout.h"
 #include "util/rng.h"
 #include "util/vmath.h"
 #include "util/error.h"
@@ -91,6 +94,30 @@ StopSignals::~StopSignals() {
 }
 
 std::string lock_path(const std::string& out) { return io::lock_path(out); }
+
+std::optional<int> resumed_history_codec(const std::string& out) {
+  std::error_code ec;
+  const auto valid = [](int codec) { return codec == io::kSzip || (codec >= 0 && codec <= 9); };
+  const std::string jpath = campaign::journal_path(out);
+  if (std::filesystem::exists(jpath, ec)) {
+    try {
+      const JournalScan js = scan_journal_header(jpath);
+      if (!js.empty && valid(js.header.history_level)) return js.header.history_level;
+    } catch (const InputError&) {
+      // A foreign journal: the session refuses it with its own message.
+    }
+    return std::nullopt;
+  }
+  if (!std::filesystem::exists(out, ec)) return std::nullopt;
+  try {
+    const io::H5Reader f(out);
+    const std::string first = layout::kTimeseriesPrefix + sim::closed_loop_channels().front().name;
+    if (f.has(first)) return f.row_codec(first);
+  } catch (const InputError&) {
+    // Not an HDF5 file: the session says so.
+  }
+  return std::nullopt;
+}
 
 OutputSession::OutputSession(const CampaignSpec& c, const SessionOptions& o)
     : c_(c), o_(o), jpath_(campaign::journal_path(o.out)) {

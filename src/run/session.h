@@ -84,4 +84,9 @@ void request_stop();
 /// The lock file that belongs to an output file (io::lock_path; its journal: journal_path).
 std::string lock_path(const std::string& out);
 
+/// The histories' codec an interrupted flight of `out` was written in (its journal's, else a
+/// partial file's tables), or nullopt (nothing to resume, or nothing that says). A resume goes on in
+/// it: the codec changes no result, and a journal of a build with another default stays resumable.
+std::optional<int> resumed_history_codec(const std::string& out);
+
 }  // namespace ftcmc::campaign

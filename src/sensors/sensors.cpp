@@ -45,11 +45,11 @@ Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, 
 
   if (p_.noise) {
     const double sg = p_.gyro_noise_density_rad_s_rthz / std::sqrt(dt);
-    for (int i = 0; i < 3; ++i) m.omega_m[i] += sg * f.gyro[i].noise_scale(t) * gyro_rng_.normal();
-    for (int i = 0; i < 3; ++i) m.Phi_m[i] += p_.attitude_noise_rad * att_rng_.normal();
-    dp += p_.pitot_noise_pa * pitot_rng_.normal();
-    m.alpha_m += p_.airdata_angle_noise_rad * air_rng_.normal();
-    m.beta_m += p_.airdata_angle_noise_rad * air_rng_.normal();
+    for (int i = 0; i < 3; ++i) m.omega_m[i] += sg * f.gyro[i].noise_scale(t) * gyro_rng_.next();
+    for (int i = 0; i < 3; ++i) m.Phi_m[i] += p_.attitude_noise_rad * att_rng_.next();
+    dp += p_.pitot_noise_pa * pitot_rng_.next();
+    m.alpha_m += p_.airdata_angle_noise_rad * air_rng_.next();
+    m.beta_m += p_.airdata_angle_noise_rad * air_rng_.next();
   }
   m.Va_m = std::sqrt(2 * std::max(dp, 0.0) / rho_);
   return m;

@@ -40,7 +40,7 @@ class SensorSuite {
  private:
   SensorParams p_;
   double rho_, gravity_;  // [kg/m^3], [m/s^2]: the aircraft's, for the frozen pitot's static head
-  Rng gyro_rng_, att_rng_, pitot_rng_, air_rng_;
+  NormalStream gyro_rng_, att_rng_, pitot_rng_, air_rng_;
   bool pitot_latched_ = false;
   double pitot_dp0_ = 0, pitot_h0_ = 0;
 };

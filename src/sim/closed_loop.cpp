@@ -217,6 +217,9 @@ struct ClosedLoop::Impl {
   model::StateVec x;
   model::Controls applied;
   model::Environment env;
+  bool have_next = false;  // the next step's attitude and air data, from a lockstep batch
+  Eigen::Vector3d next_Phi = Eigen::Vector3d::Zero();
+  model::AirData next_air;
   bool finished = false;
   bool reached_end = false;  // flown to the duration, not stopped at a failure or ended early
   double t_end = 0;
@@ -261,24 +264,49 @@ struct ClosedLoop::Impl {
     return shared_clock ? flight_accounted_s : std::chrono::duration<double>(std::chrono::steady_clock::now() - flight0).count();
   }
 
+  // A step's samples, between sense() and act().
+  double t_step = 0;
+  model::AirData air_step;
+  model::EulerStateVec xe_step;
+  sensors::Measurements m_step;
+  control::AttitudeReference r_step;
+
+  // The step's sensors and reference, for the law.
+  bool sense() {
+    if (finished) return false;
+    t_step = static_cast<double>(k) * Ts;
+    // Once per step, for the sensors, the monitor and the log (or from the lockstep batch's lanes).
+    air_step = have_next ? next_air : model::air_data(x, env);
+    if (have_next) xe_step << x.segment<6>(0), next_Phi, x.segment<3>(model::idx::p);
+    else xe_step = model::euler_from_state(x);
+    have_next = false;
+    m_step = sens.sample(t_step, Ts, x, xe_step.segment<3>(6), air_step, s.faults);
+    r_step = ref.step(t_step, Ts);
+    return true;
+  }
+
   // Everything of a control step before the plant: sensors, law, faults, servos, observers, gust.
   bool begin_step() {
-    if (finished) return false;
-    const double t = static_cast<double>(k) * Ts;
-    const model::AirData air = model::air_data(x, env);
-    const model::EulerStateVec xe = model::euler_from_state(x);  // once per step: sensors, monitor, log
-    const sensors::Measurements m = sens.sample(t, Ts, x, xe.segment<3>(6), air, s.faults);
-    const control::AttitudeReference r = ref.step(t, Ts);
-
+    if (!sense()) return false;
     // The law. One that cannot go on (an FMU's error status) ends the run here as a solver failure.
     control::ControllerOutput u;
     try {
-      u = law->step({t, Ts, &m, &r});
+      u = law->step({t_step, Ts, &m_step, &r_step});
     } catch (const control::LawFailure& e) {
-      monitor.mark(RunStatus::SolverFailure, t, e.what());
-      end(t);
+      monitor.mark(RunStatus::SolverFailure, t_step, e.what());
+      end(t_step);
       return false;
     }
+    return act(u);
+  }
+
+  // The law's output on: faults, servos, the observers, the gust.
+  bool act(const control::ControllerOutput& u) {
+    const double t = t_step;
+    const model::AirData& air = air_step;
+    const model::EulerStateVec& xe = xe_step;
+    const sensors::Measurements& m = m_step;
+    const control::AttitudeReference& r = r_step;
     StepView v;
     v.t = t;
     v.x = &x;
@@ -365,11 +393,24 @@ ClosedLoop::~ClosedLoop() = default;
 bool ClosedLoop::step() { return impl_->step(); }
 
 bool ClosedLoop::begin_step() { return impl_->begin_step(); }
+bool ClosedLoop::sense() { return impl_->sense(); }
+control::Controller& ClosedLoop::law() { return *impl_->law; }
+control::ControllerInput ClosedLoop::law_input() const {
+  const Impl& m = *impl_;
+  return {m.t_step, m.Ts, &m.m_step, &m.r_step};
+}
+bool ClosedLoop::act(const control::ControllerOutput& u) { return impl_->act(u); }
 bool ClosedLoop::end_step() { return impl_->end_step(); }
 
 ClosedLoop::PlantIO ClosedLoop::plant_io() {
   Impl& m = *impl_;
   return {static_cast<double>(m.k) * m.Ts, &m.x, &m.applied, &m.env};
+}
+
+void ClosedLoop::set_next_attitude_and_air(const Eigen::Vector3d& Phi, const model::AirData& air) {
+  impl_->next_Phi = Phi;
+  impl_->next_air = air;
+  impl_->have_next = true;
 }
 
 bool ClosedLoop::lockstep_capable() const { return impl_->s.integrator == IntegratorKind::Rk4; }

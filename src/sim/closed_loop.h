@@ -152,6 +152,13 @@ class ClosedLoop {
   /// end_step() (false: the run has ended). The same bits as step().
   bool begin_step();
   bool end_step();
+  /// begin_step() in its three parts, for a batch that steps the laws of its lanes together
+  /// (control::LawLanes): sense() (false: the run has ended), the law's step on law_input() (valid
+  /// until act), then act() with its output (false: the run has ended). The same bits as begin_step.
+  bool sense();
+  control::Controller& law();
+  control::ControllerInput law_input() const;
+  bool act(const control::ControllerOutput& u);
   struct PlantIO {
     double t;                          ///< the step's time [s]
     model::StateVec* x;                ///< the plant state, advanced in place
@@ -159,6 +166,10 @@ class ClosedLoop {
     const model::Environment* env;     ///< steady wind and the period's gust (eta from the schedule)
   };
   PlantIO plant_io();
+  /// The Euler angles [rad] and true air data of plant_io().x after the batch advanced it, as the
+  /// batch computed them in its lanes (model::PlantBatch::attitude_and_air, the same bits): the next
+  /// begin_step uses them instead of computing them again.
+  void set_next_attitude_and_air(const Eigen::Vector3d& Phi, const model::AirData& air);
   /// Whether the run's plant is the fixed-step RK4 a batch integrates (other integrators fly alone).
   bool lockstep_capable() const;
   /// In a lockstep batch the run's flight time (its wall-time limit, its wall_time metric) is the

@@ -12,6 +12,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include <immintrin.h>
 
@@ -118,6 +119,18 @@ template <class T>
 inline constexpr int width_of = LaneTraits<T>::width;
 
 inline double select(bool m, double a, double b) { return m ? a : b; }
+/// T from W consecutive doubles, and back (T = double: one).
+template <class T>
+inline T load_lanes(const double* p) {
+  if constexpr (std::is_same_v<T, double>) return *p;
+  else return T::load(p);
+}
+template <class T>
+inline void store_lanes(T x, double* p) {
+  if constexpr (std::is_same_v<T, double>) *p = x;
+  else x.store(p);
+}
+
 template <int W, class Isa>
 inline Lanes<W, Isa> select(Mask<W, Isa> m, Lanes<W, Isa> a, Lanes<W, Isa> b) {
   return Lanes<W, Isa>::of(m.m ? a.v : b.v);

@@ -117,6 +117,51 @@ void expect_batches_match(const char* aircraft, int sub) {
 TEST(PlantBatch, EveryWidthAndIsaGivesTheScalarBits) { expect_batches_match("aerosonde", 1); }
 TEST(PlantBatch, EveryWidthAndIsaGivesTheScalarBitsMotorModelTwoSubsteps) { expect_batches_match("aerosonde_mavsim", 2); }
 
+// The attitude and air data a batch hands the next step are model::euler_from_state's and
+// model::air_data's bits, in every lane at every width, over states with wind and gusts (a
+// quaternion off unit norm, as the RK4 leaves it).
+TEST(PlantBatch, AttitudeAndAirDataAreTheScalarBits) {
+  const AircraftParams base = test::aircraft("aerosonde");
+  const PlantStructure st = plant_structure(base);
+  Rng rng(5, 0, "attitude");
+  for (SimdIsa isa : {SimdIsa::Scalar, SimdIsa::Avx2, SimdIsa::Avx512}) {
+    if (!simd_isa_available(isa)) continue;
+    auto b = make_plant_batch(isa, st);
+    const int W = b->width();
+    for (int round = 0; round < 200; ++round) {
+      std::vector<double> x(13 * W), wind(3 * W), gust(3 * W), euler(3 * W), air(3 * W);
+      std::vector<StateVec> xs(static_cast<std::size_t>(W));
+      std::vector<Environment> envs(static_cast<std::size_t>(W));
+      for (int i = 0; i < W; ++i) {
+        StateVec& xi = xs[static_cast<std::size_t>(i)];
+        for (int j = 0; j < 13; ++j) xi[j] = 4 * (rng.uniform() - 0.5);
+        xi[idx::u] += 25;
+        const double scale = 1 + 1e-3 * (rng.uniform() - 0.5);  // |q| off 1
+        const Eigen::Vector4d q = Eigen::Vector4d::Random().normalized() * scale;
+        xi.segment<4>(idx::e0) = q;
+        Environment& e = envs[static_cast<std::size_t>(i)];
+        e.wind_NED = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * 10;
+        e.gust_B = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * 3;
+        for (int j = 0; j < 13; ++j) x[static_cast<std::size_t>(j * W + i)] = xi[j];
+        for (int j = 0; j < 3; ++j) {
+          wind[static_cast<std::size_t>(j * W + i)] = e.wind_NED[j];
+          gust[static_cast<std::size_t>(j * W + i)] = e.gust_B[j];
+        }
+      }
+      b->attitude_and_air(x.data(), wind.data(), gust.data(), euler.data(), air.data());
+      for (int i = 0; i < W; ++i) {
+        const EulerStateVec xe = euler_from_state(xs[static_cast<std::size_t>(i)]);
+        const AirData a = air_data(xs[static_cast<std::size_t>(i)], envs[static_cast<std::size_t>(i)]);
+        const double want[6] = {xe[6], xe[7], xe[8], a.Va, a.alpha, a.beta};
+        for (int j = 0; j < 6; ++j) {
+          const double got = j < 3 ? euler[static_cast<std::size_t>(j * W + i)] : air[static_cast<std::size_t>((j - 3) * W + i)];
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(want[j])) << simd_isa_name(isa) << " lane " << i << " output " << j;
+        }
+      }
+    }
+  }
+}
+
 // The scalar batch is the closed loop's plant: dynamics_k on one lane equals model::dynamics.
 TEST(PlantBatch, KernelIsTheScalarPlant) {
   const AircraftParams p = test::aircraft("aerosonde");

@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "model/state.h"
 #include "util/units.h"
+#include "util/vmath.h"
 
 using namespace ftcmc::model;
 
@@ -60,4 +64,22 @@ TEST(State, QuaternionKinematicsMatchEulerRates) {
   const double h = 1e-6;
   const Eigen::Vector3d fd = (euler_from_quat(e + h * edot) - euler_from_quat(e - h * edot)) / (2 * h);
   EXPECT_LT((fd - euler_rates(phi, theta, w)).norm(), 1e-8);
+}
+
+TEST(State, EulerFromQuatKeepsTheBitsOfEigensNormalisation) {
+  // euler_from_quat runs the lanes' kernel on one lane; it must give the bits it gave when it
+  // normalised with Eigen (q.normalized(), then the same formulas), over quaternions off unit norm.
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 100000; ++i) {
+    Eigen::Vector4d q(u(gen), u(gen), u(gen), u(gen));
+    if (i % 3 == 0) q = q.normalized() * (1 + 1e-6 * u(gen));
+    const Eigen::Vector4d e = q.normalized();
+    const double e0 = e[0], e1 = e[1], e2 = e[2], e3 = e[3];
+    const double want[3] = {ftcmc::vm::atan2(2 * (e0 * e1 + e2 * e3), e0 * e0 + e3 * e3 - e1 * e1 - e2 * e2),
+                            ftcmc::vm::asin(std::clamp(2 * (e0 * e2 - e1 * e3), -1.0, 1.0)),
+                            ftcmc::vm::atan2(2 * (e0 * e3 + e1 * e2), e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3)};
+    const Eigen::Vector3d got = ftcmc::model::euler_from_quat(q);
+    for (int j = 0; j < 3; ++j) ASSERT_EQ(std::bit_cast<std::uint64_t>(got[j]), std::bit_cast<std::uint64_t>(want[j])) << i << " " << j;
+  }
 }

@@ -13,7 +13,10 @@ recovered and time_outside (digests.ADDED_SINCE), added since, are left out the 
 before the campaign was compiled once (the model/run split), by the build of commit 6164a06 (g++ 12.2,
 Release); recorded again, once, when the loop's transcendental functions moved from libm to ftcmc's
 own kernels (src/util/vmath.h), which changes results in their last bits (bench/README.md, "Vector
-math", measures by how much).
+math", measures by how much); and again when the paper's law became one kernel for one lane and for
+SIMD lanes (src/control/paper_law_kernel.h: a closed-form inner-loop solve, fixed summation orders,
+a branch-free angle wrap), which changed the five paper laws' last bits and left INDI's as they were
+(bench/README.md, "The law in lanes").
 
   model_identity.py check            (FTCMC_CLI names the binary)
   model_identity.py record           (prints the digests of the same files flown by FTCMC_CLI)

@@ -4,8 +4,10 @@ the paper scenario (each of the paper's four variants) and of a 50-run paper_rob
 A run file of a law without an NDO no longer holds /ndo (its recorded digests are left unchecked).
 
 The digests were first recorded with the build before the control laws moved behind control::Controller
-(commit 20fa0f5, g++ 12.2, Release), and recorded again, once, when the loop's transcendental
-functions moved from libm to ftcmc's own kernels (src/util/vmath.h; bench/README.md, "Vector math"). Left out: provenance (attributes, wall_time), and the estimates
+(commit 20fa0f5, g++ 12.2, Release), recorded again when the loop's transcendental functions moved
+from libm to ftcmc's own kernels (src/util/vmath.h; bench/README.md, "Vector math"), and when the
+paper's law became one kernel for one lane and for SIMD lanes (src/control/paper_law_kernel.h;
+bench/README.md, "The law in lanes"). Left out: provenance (attributes, wall_time), and the estimates
 of a variant that makes none (they became NaN, where that build logged 0): its actuator estimates
 without the RBF, its gyro estimates without the NDO. The estimates of the variants that make them
 are digested, row by row in the campaign. Also left out: /runs/reason (the failure's text, reworded

@@ -34,6 +34,14 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// The nothrow forms too (std::stable_sort's buffer): every new here pairs with the free above.
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  ++g_allocs;
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 using namespace ftcmc;
 
@@ -82,13 +90,13 @@ TEST(Allocations, NoneInsideTheRunLoop) {
 
 TEST(Allocations, NoneInsideTheLockstepLoop) {
   // The same 24 runs in lanes (the widest ISA here, refilled as runs end), 41 s and 60 s long (the
-  // paper's last fault starts at 40 s): the set-ups are the same, so the counts are equal if no step
-  // allocates.
+  // paper's last fault starts at 40 s), every history logged and encoded: the set-ups and the
+  // records allocate as often whatever the length, so the counts are equal if no step allocates.
   const std::string path = ::testing::TempDir() + "/alloc_lockstep.ini";
   {
     std::ofstream f(path);
     f << "[campaign]\nscenario = " << FTCMC_TEST_DATA_DIR << "/scenarios/paper.ini\nruns = 12\nseed = 3\ndesign = mc\n"
-      << "variants = ndi_rbf_ndo, indi\n[dispersions]\naircraft.mass = uniform(13, 14)\n[output]\nhistories = none\n";
+      << "variants = ndi_rbf_ndo, indi\n[dispersions]\naircraft.mass = uniform(13, 14)\n[output]\nhistories = all\n";
   }
   auto allocations_in_lanes = [&](const char* duration) {
     campaign::CampaignOverrides ov;
@@ -104,6 +112,8 @@ TEST(Allocations, NoneInsideTheLockstepLoop) {
         [&](campaign::LockstepJob& job) {
           if (i >= 24) return false;
           job.req = campaign::RunRequest(static_cast<std::uint64_t>(i / 2), static_cast<std::uint32_t>(i % 2));
+          job.req.keep_history = true;  // logged and encoded as the file's chunks: per run, not per step
+          job.req.retain = [](std::int32_t) { return true; };
           job.u = sampler.point(static_cast<std::uint64_t>(i / 2));
           ++i;
           return true;
@@ -112,10 +122,14 @@ TEST(Allocations, NoneInsideTheLockstepLoop) {
     const long n = g_allocs.load() - before;
     EXPECT_EQ(st.runs, 24);
     EXPECT_EQ(st.batched_runs, 24);
-    for (const auto& r : rows) EXPECT_EQ(r.status, 0) << "run " << r.run << " variant " << r.variant << ": " << r.reason;
+    for (const auto& r : rows) {
+      EXPECT_EQ(r.status, 0) << "run " << r.run << " variant " << r.variant << ": " << r.reason;
+      EXPECT_FALSE(r.chunks.empty()) << "run " << r.run << ": its history was not encoded";
+    }
     return n;
   };
-  (void)allocations_in_lanes("41");  // the laws' NDO designs, made once per process
+  // The laws' NDO designs, made once per process, and the workers' buffers at the longest width.
+  (void)allocations_in_lanes("60");
   const long short_runs = allocations_in_lanes("41"), long_runs = allocations_in_lanes("60");
   EXPECT_GT(short_runs, 0);
   EXPECT_EQ(long_runs, short_runs) << long_runs - short_runs << " allocations grow with the run length in lockstep";
