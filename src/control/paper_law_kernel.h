@@ -244,7 +244,7 @@ void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLa
   }
   for (int j = 0; j < 3; ++j) {
     out.unsat[j] = sh.rbf ? delta_nom[j] - delta_hat[j] : delta_nom[j];
-    out.surface_cmd[j] = simd::clamp(out.unsat[j], -p.limit[j], p.limit[j]);
+    out.surface_cmd[j] = simd::clamp_keep_nan(out.unsat[j], -p.limit[j], p.limit[j]);
     out.fa_est[j] = sh.rbf ? delta_hat[j] : nan;
   }
   if (sh.rbf) {
@@ -282,7 +282,7 @@ void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLa
   const T unsat_t = base + p.ki * (s.integral + ea * Ts);
   const auto push = ((unsat_t > one) & (ea > zero)) | ((unsat_t < zero) & (ea < zero));
   s.integral = select(push, s.integral, s.integral + ea * Ts);
-  s.delta_t_cmd = simd::clamp(base + p.ki * s.integral, zero, one);
+  s.delta_t_cmd = simd::clamp_keep_nan(base + p.ki * s.integral, zero, one);
   out.throttle = s.delta_t_cmd;
 
   // The NDO over the period: z1' = C_n omega_m + z2 - L1 e, z2' = L2 e, e = Phi_m - z1 (yaw wrapped).

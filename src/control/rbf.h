@@ -11,8 +11,10 @@
 // yields W_dot = -Gamma phi e^T M_adelta (`stable`, the default). The paper prints
 // +Gamma phi e^T M_adelta (`paper_printed`), which makes the estimate run away.
 //
-// The arithmetic is in templates on the scalar T (rbf_features, rbf_estimate, rbf_adapt) so a batch
-// of runs can later share SIMD lanes; RbfCompensator is the double shell the laws hold.
+// The network in Eigen form: templates on the scalar T (rbf_features, rbf_estimate, rbf_adapt) and
+// RbfCompensator, their double shell. The paper's law flies its own copy of this arithmetic in
+// control/paper_law_kernel.h (the same for one lane and for SIMD lanes); this form is the reference
+// its tests hold it to, and the benchmarks' network.
 #include <cmath>
 #include "util/vmath.h"
 

@@ -121,7 +121,7 @@ void euler_of_quaternion(const T q[4], T Phi[3]) {
   const T root = vm::select(positive, simd::sqrt(z), T(1));
   const T e0 = q[0] / root, e1 = q[1] / root, e2 = q[2] / root, e3 = q[3] / root;
   Phi[0] = vm::atan2(T(2) * (e0 * e1 + e2 * e3), ((e0 * e0 + e3 * e3) - e1 * e1) - e2 * e2);
-  Phi[1] = vm::asin(simd::clamp(T(2) * (e0 * e2 - e1 * e3), T(-1), T(1)));
+  Phi[1] = vm::asin(simd::clamp_keep_nan(T(2) * (e0 * e2 - e1 * e3), T(-1), T(1)));
   Phi[2] = vm::atan2(T(2) * (e0 * e3 + e1 * e2), ((e0 * e0 + e1 * e1) - e2 * e2) - e3 * e3);
 }
 

@@ -102,11 +102,11 @@ std::optional<int> resumed_history_codec(const std::string& out) {
   if (std::filesystem::exists(jpath, ec)) {
     try {
       const JournalScan js = scan_journal_header(jpath);
-      if (!js.empty && valid(js.header.history_level)) return js.header.history_level;
+      if (!js.empty) return valid(js.header.history_level) ? std::optional<int>(js.header.history_level) : std::nullopt;
+      // A journal killed before its header counts as none: the partial file's tables say.
     } catch (const InputError&) {
-      // A foreign journal: the session refuses it with its own message.
+      return std::nullopt;  // a foreign journal: the session refuses it with its own message
     }
-    return std::nullopt;
   }
   if (!std::filesystem::exists(out, ec)) return std::nullopt;
   try {

@@ -191,6 +191,12 @@ template <class T>
 inline T clamp(T x, T lo, T hi) {
   return min(max(x, lo), hi);
 }
+/// clamp, but NaN stays NaN (as std::clamp and Eigen's cwiseMax/cwiseMin pass it on): a value that
+/// must not hide a NaN, such as a command that is to end a run as non-finite.
+template <class T>
+inline T clamp_keep_nan(T x, T lo, T hi) {
+  return select(x != x, x, clamp(x, lo, hi));
+}
 inline bool is_finite(double x) { return (to_bits(x) & 0x7FF0000000000000ull) != 0x7FF0000000000000ull; }
 template <int W, class Isa>
 inline Mask<W, Isa> is_finite(Lanes<W, Isa> x) {

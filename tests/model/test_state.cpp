@@ -83,3 +83,8 @@ TEST(State, EulerFromQuatKeepsTheBitsOfEigensNormalisation) {
     for (int j = 0; j < 3; ++j) ASSERT_EQ(std::bit_cast<std::uint64_t>(got[j]), std::bit_cast<std::uint64_t>(want[j])) << i << " " << j;
   }
 }
+
+TEST(State, EulerFromANaNQuaternionIsNaN) {
+  const Eigen::Vector3d e = ftcmc::model::euler_from_quat(Eigen::Vector4d(std::nan(""), 0, 0, 1));
+  for (int j = 0; j < 3; ++j) EXPECT_TRUE(std::isnan(e[j])) << j;
+}
