@@ -10,9 +10,7 @@
 #include "campaign/model.h"
 #include "io/chunk_codec.h"
 #include "io/hdf5_file.h"
-#include "sim/closed_loop.h"
 #include "sim/scenario_file.h"
-#include "store/layout.h"
 #include "util/rng.h"
 #include "util/vmath.h"
 #include "util/error.h"
@@ -110,9 +108,7 @@ std::optional<int> resumed_history_codec(const std::string& out) {
   }
   if (!std::filesystem::exists(out, ec)) return std::nullopt;
   try {
-    const io::H5Reader f(out);
-    const std::string first = layout::kTimeseriesPrefix + sim::closed_loop_channels().front().name;
-    if (f.has(first)) return f.row_codec(first);
+    return history_codec(io::H5Reader(out));
   } catch (const InputError&) {
     // Not an HDF5 file: the session says so.
   }

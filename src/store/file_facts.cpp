@@ -9,6 +9,7 @@
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/hash.h"
+#include "sim/closed_loop.h"
 #include "store/layout.h"
 
 namespace ftcmc::campaign {
@@ -129,6 +130,11 @@ FileFacts read_file_facts(const io::H5Reader& f) {
     bad("says complete, but /runs holds " + std::to_string(x.rows) + " rows for its " + runs_text(x.run_begin, x.run_end) + " x " +
         std::to_string(x.variants.size()) + " variants (" + std::to_string(want) + "): the file was edited or damaged");
   return x;
+}
+
+std::optional<int> history_codec(const io::H5Reader& f) {
+  const std::string first = layout::kTimeseriesPrefix + sim::closed_loop_channels().front().name;
+  return f.has(first) ? f.row_codec(first) : std::nullopt;
 }
 
 }  // namespace ftcmc::campaign

@@ -5,6 +5,7 @@
 // edited or damaged file says. Cheap: no scenario or law is built, so a file of a law this program
 // does not have can still be read.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,5 +44,9 @@ std::string hash_text(std::uint64_t hash);
 /// campaign's; the run range lies in the campaign and is its shard's; a complete campaign file (not
 /// a search's) holds a row for every run of its range and every variant. InputError names the file.
 FileFacts read_file_facts(const io::H5Reader& f);
+
+/// The codec of a campaign file's history tables (io/chunk_codec.h), read from its first table's
+/// filters; nullopt if it holds none or they are not a codec ftcmc writes.
+std::optional<int> history_codec(const io::H5Reader& f);
 
 }  // namespace ftcmc::campaign

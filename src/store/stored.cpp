@@ -7,9 +7,7 @@
 
 #include "campaign/campaign_file.h"
 #include "store/file_facts.h"
-#include "store/layout.h"
 #include "store/output.h"
-#include "sim/closed_loop.h"
 #include "io/ini.h"
 #include "util/error.h"
 #include "util/hash.h"
@@ -45,9 +43,7 @@ StoredCampaign::StoredCampaign(const io::H5Reader& f) : cache_(std::make_unique<
     spec_ = read_campaign(doc, dir_, cache_.get(), /*search_file=*/true);
     // The histories' codec is the file's own: a file of a build before SZIP was the default holds
     // deflate tables under a campaign text that names no codec.
-    const std::string first_table = layout::kTimeseriesPrefix + sim::closed_loop_channels().front().name;
-    if (f.has(first_table))
-      if (const auto codec = f.row_codec(first_table)) spec_.output.compression = *codec;
+    if (const auto codec = history_codec(f)) spec_.output.compression = *codec;
   } catch (...) {
     fs::remove_all(dir, ec);
     throw;
