@@ -61,9 +61,9 @@ ftcmc_layer(solvers SOURCES solvers/nlopt_minimize.cpp PRIVATE_DEPS NLopt::nlopt
 set(ftcmc_simd_sources)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set(ftcmc_simd_sources model/plant_batch_avx2.cpp model/plant_batch_avx512.cpp)
-  set(ftcmc_law_simd_sources control/paper_law_lanes_avx2.cpp control/paper_law_lanes_avx512.cpp)
-  set_source_files_properties(model/plant_batch_avx2.cpp control/paper_law_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
-  set_source_files_properties(model/plant_batch_avx512.cpp control/paper_law_lanes_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
+  set(ftcmc_law_simd_sources control/law_lanes_avx2.cpp control/law_lanes_avx512.cpp sensors/normal_block_avx2.cpp sensors/normal_block_avx512.cpp)
+  set_source_files_properties(model/plant_batch_avx2.cpp control/law_lanes_avx2.cpp sensors/normal_block_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(model/plant_batch_avx512.cpp control/law_lanes_avx512.cpp sensors/normal_block_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f")
 endif()
 ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp model/icing.cpp model/atmosphere.cpp
             model/actuators.cpp model/aircraft_file.cpp model/plant_batch.cpp ${ftcmc_simd_sources} trim/trim.cpp
@@ -71,7 +71,7 @@ ftcmc_layer(model SOURCES model/aircraft.cpp model/state.cpp model/plant.cpp mod
 if(ftcmc_simd_sources)
   target_compile_definitions(ftcmc_model PRIVATE FTCMC_HAVE_X86_KERNELS)
 endif()
-ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/settings.cpp control/paper_law.cpp control/indi.cpp control/registry.cpp
+ftcmc_layer(control SOURCES faults/faults.cpp sensors/sensors.cpp sensors/normal_stream.cpp control/reference.cpp control/ndi.cpp control/rbf.cpp control/settings.cpp control/paper_law.cpp control/indi.cpp control/kernel_law.cpp control/registry.cpp
             control/fmu.cpp control/fmu_law.cpp observer/ndo_design.cpp ${ftcmc_law_simd_sources}
             DEPS ftcmc::model PRIVATE_DEPS pugixml::pugixml ${CMAKE_DL_LIBS})
 if(ftcmc_law_simd_sources)

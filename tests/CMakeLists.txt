@@ -3,13 +3,13 @@ include(GoogleTest)
 
 add_executable(ftcmc_tests
   model/test_state.cpp model/test_plant.cpp model/test_icing.cpp model/test_actuators.cpp
-  model/test_atmosphere.cpp model/test_plant_batch.cpp util/test_vmath.cpp util/test_rng.cpp run/test_lockstep.cpp run/test_session.cpp
+  model/test_atmosphere.cpp model/test_plant_batch.cpp util/test_vmath.cpp run/test_lockstep.cpp run/test_session.cpp
   sim/test_integrators.cpp sim/test_open_loop.cpp
   trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
   io/test_ini.cpp io/test_paths.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp
   cli/test_cli.cpp
   control/test_ndi.cpp control/test_rbf.cpp control/test_airspeed_hold.cpp control/test_indi.cpp control/test_paper_law.cpp control/test_controller.cpp control/test_reference.cpp observer/test_ndo.cpp observer/test_ndo_design.cpp
-  faults/test_faults.cpp sensors/test_sensors.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
+  faults/test_faults.cpp sensors/test_sensors.cpp sensors/test_normal_stream.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
   sim/test_scenario_file.cpp sim/test_monitor.cpp store/test_journal.cpp store/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp campaign/test_keys.cpp campaign/test_campaign_file.cpp
   stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp
   search/test_subset_simulation.cpp search/test_rare.cpp post/test_query.cpp io/test_sha256.cpp control/test_fmu_description.cpp)

@@ -4,7 +4,8 @@
 
 #include "util/error.h"
 
-#include "model/plant.h"
+#include "control/kernel_law.h"
+#include "model/actuators.h"
 
 namespace ftcmc::control {
 
@@ -38,65 +39,52 @@ ControllerSettingsProblem indi_rate_problem(const IndiParams& p, double dt_s) {
 }
 
 IndiLaw::IndiLaw(const ControllerContext& ctx, const IndiSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo)
-    : cfg_(settings),
-      ndo_design_(std::move(ndo)),
-      ac_(*ctx.aircraft),
-      I_(inertia_matrix(*ctx.aircraft)),
-      limits_(ctx.aircraft->actuators.elevator.max_rad, ctx.aircraft->actuators.aileron.max_rad, ctx.aircraft->actuators.rudder.max_rad),
-      servo_(model::servo_factors(ctx.aircraft->actuators, ctx.dt_s)),
-      ndo_(ndo_design_ ? ndo_design_->gains : observer::NdoGains{}),
-      hold_(settings.airspeed, ctx.Va_trim, ctx.trim->controls.delta_t),
-      delta_t_cmd_(ctx.trim->controls.delta_t),
-      surfaces_model_(ctx.trim->controls) {
+    : ndo_design_(std::move(ndo)) {
   // The scenario readers refuse this rate where an INDI law flies (indi_rate_problem); a program
   // that builds its law without them meets it here: that run is not flown.
-  if (const ControllerSettingsProblem p = indi_rate_problem(cfg_.indi, ctx.dt_s); !p.message.empty())
+  if (const ControllerSettingsProblem p = indi_rate_problem(settings.indi, ctx.dt_s); !p.message.empty())
     throw InputError("", 0, "indi.filter_wn", p.message);
+  const model::AircraftParams& ac = *ctx.aircraft;
+  const IndiParams& f = settings.indi;
+  shape_.ndo = ndo_design_ != nullptr;
+  IndiLane<double>& p = lane_;
+  const observer::NdoGains l = ndo_design_ ? ndo_design_->gains : observer::NdoGains{};
+  const model::ServoFactors lag = model::servo_factors(ac.actuators, ctx.dt_s);
+  const model::Servo* servo[3] = {&ac.actuators.elevator, &ac.actuators.aileron, &ac.actuators.rudder};
+  for (int i = 0; i < 3; ++i) {
+    p.lambda_Phi[i] = settings.ndi.gains.lambda_Phi[i];
+    p.lambda_omega[i] = f.lambda_omega[i];
+    p.limit[i] = servo[i]->max_rad;
+    p.rate_limit[i] = servo[i]->max_rate_rad_s;
+    p.l1[i] = l.l1[i];
+    p.l2[i] = l.l2[i];
+  }
+  p.lag[0] = lag.e, p.lag[1] = lag.a, p.lag[2] = lag.r;
+  p.wn2 = f.filter_wn_rad_s * f.filter_wn_rad_s;
+  p.two_zeta_wn = 2 * f.filter_zeta * f.filter_wn_rad_s;
+  p.Jx = ac.Jx, p.Jy = ac.Jy, p.Jz = ac.Jz, p.Jxz = ac.Jxz;
+  p.Va_cmd = ctx.Va_trim;
+  p.delta_t_trim = ctx.trim->controls.delta_t;
+  p.kp = settings.airspeed.kp;
+  p.ki = settings.airspeed.ki;
+  p.model = model::plant_lane(ac);  // the clean coefficients: icing and faults act on the plant only
+
+  IndiState<double>& s = state_;
+  s = IndiState<double>{};
+  s.first = 1;
+  s.surf_model[0] = ctx.trim->controls.delta_e;
+  s.surf_model[1] = ctx.trim->controls.delta_a;
+  s.surf_model[2] = ctx.trim->controls.delta_r;
 }
 
 ControllerOutput IndiLaw::step(const ControllerInput& in) {
-  const sensors::Measurements& m = *in.meas;
-  const AttitudeReference& r = *in.ref;
-  const double Ts = in.dt_s;
-  const IndiParams& p = cfg_.indi;
-  ControllerOutput out;
+  LawOut<double> out;
+  indi_step_k(shape_, lane_, state_, law_kernel_input(in), out);
+  return law_kernel_output(out);
+}
 
-  if (first_) ndo_.reset(m.Phi_m);
-  const EulerRateMatrices Cm = euler_rate_matrices(m.Phi_m[0], m.Phi_m[1]);
-  Eigen::Vector3d f_hat = Eigen::Vector3d::Zero();
-  if (ndo_design_) f_hat = ndo_.fault_estimate(Cm.Cn_inv);
-  const Eigen::Vector3d omega_hat = m.omega_m - f_hat;
-
-  // Rates and the modelled surface positions through the same filter (synchronised).
-  const Eigen::Vector3d surf(surfaces_model_.delta_e, surfaces_model_.delta_a, surfaces_model_.delta_r);
-  if (first_) {
-    rate_filter_.reset(omega_hat);
-    surface_filter_.reset(surf);
-  } else {
-    rate_filter_.step(omega_hat, p.filter_wn_rad_s, p.filter_zeta, Ts);
-    surface_filter_.step(surf, p.filter_wn_rad_s, p.filter_zeta, Ts);
-  }
-
-  const Eigen::Vector3d omega_c = ndi_outer(Cm.Cn_inv, m.Phi_m, r.Phi_d, r.Phi_dot_d, cfg_.ndi.gains);
-  const Eigen::Vector3d nu = p.lambda_omega.cwiseProduct(omega_c - rate_filter_.y);
-  const model::AirData air_m{m.Va_m, m.alpha_m, m.beta_m};
-  const model::MomentModel mm = model::moment_model(ac_, ac_.aero, air_m, rate_filter_.y, delta_t_cmd_);
-  const Eigen::Vector3d unsat = indi_command<double>(I_, mm.M_adelta, nu, rate_filter_.ydot, surface_filter_.y);
-  out.surface_unsat_rad = unsat;
-  out.surface_cmd_rad = unsat.cwiseMax(-limits_).cwiseMin(limits_);
-
-  delta_t_cmd_ = hold_.step(m.Va_m, Ts);
-  out.throttle_cmd = delta_t_cmd_;
-  if (ndo_design_) {
-    ndo_.step(Cm.Cn, m.Phi_m, m.omega_m, Ts);
-    out.gyro_fault_est_rad_s = f_hat;
-  }
-  // The law's model of where its commands take the surfaces over the next period.
-  const model::Controls cmd{out.surface_cmd_rad[0], out.surface_cmd_rad[1], out.surface_cmd_rad[2], delta_t_cmd_};
-  surfaces_model_ = first_ ? model::clamp_controls(ac_.actuators, surfaces_model_)
-                           : model::servo_step(ac_.actuators, servo_, surfaces_model_, cmd, Ts);
-  first_ = false;
-  return out;
+std::unique_ptr<LawLanes> IndiLaw::make_lanes(model::SimdIsa isa) const {
+  return make_kernel_law_lanes<IndiLaw, IndiKernel>(isa, shape_);
 }
 
 }  // namespace ftcmc::control

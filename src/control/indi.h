@@ -13,43 +13,19 @@
 // at the measured air data. Only the increment depends on the model, which is why INDI tolerates
 // loss of effectiveness and icing without learning: the measured acceleration carries them.
 //
-// The math is templated on the scalar so a batch of runs can later share SIMD lanes.
-#include <Eigen/Core>
-#include <Eigen/LU>
-
+// Its arithmetic is control/indi_kernel.h, on one lane here and on W lanes in a lockstep batch
+// (make_lanes).
 #include "control/controller.h"
+#include "control/indi_kernel.h"
 #include "control/settings.h"
-#include "model/actuators.h"
 #include "observer/ndo.h"
 
 namespace ftcmc::control {
 
-/// y'' = wn^2 (u - y) - 2 zeta wn y', per axis; semi-implicit Euler over dt. With x = wn dt its
-/// update matrix has determinant 1 - 2 zeta x and trace 2 - x^2 - 2 zeta x; the Jury conditions
-/// reduce to x^2 + 4 zeta x < 4 (lowpass2_stable).
-template <class T>
-struct Lowpass2 {
-  Vec3<T> y = Vec3<T>::Zero(), ydot = Vec3<T>::Zero();
-  void reset(const Vec3<T>& u) {
-    y = u;
-    ydot.setZero();
-  }
-  void step(const Vec3<T>& u, T wn, T zeta, T dt) {
-    ydot += dt * (wn * wn * (u - y) - T(2) * zeta * wn * ydot);
-    y += dt * ydot;
-  }
-};
-
+/// Whether the filter of lowpass2_step_k is stable at the period dt: x^2 + 4 zeta x < 4, x = wn dt.
 inline bool lowpass2_stable(double wn, double zeta, double dt) {
   const double x = wn * dt;
   return x > 0 && x * x + 4 * zeta * x < 4;
-}
-
-/// The INDI surface command: delta_f + M_delta^-1 I (nu - omega_dot_f).
-template <class T>
-Vec3<T> indi_command(const Mat3<T>& I, const Mat3<T>& M_delta, const Vec3<T>& nu, const Vec3<T>& omega_dot_f,
-                     const Vec3<T>& delta_f) {
-  return delta_f + M_delta.partialPivLu().solve(I * (nu - omega_dot_f));
 }
 
 /// INDI's own settings (section [indi]).
@@ -77,20 +53,18 @@ class IndiLaw final : public Controller {
   IndiLaw(const ControllerContext& ctx, const IndiSettings& settings, std::shared_ptr<const observer::NdoDesign> ndo);
   ControllerOutput step(const ControllerInput& in) override;
   const observer::NdoDesign* ndo_design() const override { return ndo_design_.get(); }
+  std::unique_ptr<LawLanes> make_lanes(model::SimdIsa isa) const override;
+
+  // The kernel's view of the law, for its lanes.
+  const IndiShape& shape() const { return shape_; }
+  const IndiLane<double>& lane() const { return lane_; }
+  IndiState<double>& state() { return state_; }
 
  private:
-  IndiSettings cfg_;
   std::shared_ptr<const observer::NdoDesign> ndo_design_;
-  const model::AircraftParams& ac_;
-  Eigen::Matrix3d I_;
-  Eigen::Vector3d limits_;
-  model::ServoFactors servo_;
-  observer::Ndo ndo_;
-  AirspeedHold hold_;
-  double delta_t_cmd_;
-  model::Controls surfaces_model_;  ///< the law's servo-model estimate of the surface positions
-  Lowpass2<double> rate_filter_, surface_filter_;
-  bool first_ = true;
+  IndiShape shape_;
+  IndiLane<double> lane_;
+  IndiState<double> state_;
 };
 
 }  // namespace ftcmc::control

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "control/ndi.h"
-#include "control/paper_law_lanes.h"
+#include "control/kernel_law.h"
 
 namespace ftcmc::control {
 
@@ -60,80 +60,14 @@ PaperLaw::PaperLaw(const ControllerContext& ctx, const PaperLawSettings& setting
   s.delta_t_cmd = ctx.trim->controls.delta_t;
 }
 
-PaperLawIn<double> paper_law_input(const ControllerInput& in) {
-  const sensors::Measurements& m = *in.meas;
-  const AttitudeReference& r = *in.ref;
-  PaperLawIn<double> k;
-  for (int i = 0; i < 3; ++i) {
-    k.Phi_m[i] = m.Phi_m[i];
-    k.omega_m[i] = m.omega_m[i];
-    k.Phi_d[i] = r.Phi_d[i];
-    k.Phi_dot_d[i] = r.Phi_dot_d[i];
-  }
-  k.Va_m = m.Va_m;
-  k.alpha_m = m.alpha_m;
-  k.beta_m = m.beta_m;
-  k.Ts = in.dt_s;
-  return k;
-}
-
-ControllerOutput paper_law_output(const PaperLawOut<double>& k) {
-  ControllerOutput out;
-  out.surface_cmd_rad = Eigen::Vector3d(k.surface_cmd[0], k.surface_cmd[1], k.surface_cmd[2]);
-  out.surface_unsat_rad = Eigen::Vector3d(k.unsat[0], k.unsat[1], k.unsat[2]);
-  out.actuator_fault_est_rad = Eigen::Vector3d(k.fa_est[0], k.fa_est[1], k.fa_est[2]);
-  out.gyro_fault_est_rad_s = Eigen::Vector3d(k.fs_est[0], k.fs_est[1], k.fs_est[2]);
-  out.throttle_cmd = k.throttle;
-  return out;
-}
-
 ControllerOutput PaperLaw::step(const ControllerInput& in) {
-  PaperLawOut<double> out;
-  paper_law_step_k(shape_, lane_, state_, paper_law_input(in), out);
-  return paper_law_output(out);
+  LawOut<double> out;
+  paper_law_step_k(shape_, lane_, state_, law_kernel_input(in), out);
+  return law_kernel_output(out);
 }
-
-namespace {
-// The loop's side of the lanes: the inputs and outputs converted, the laws' states handed to the
-// instruction set's kernel.
-class PaperLawLanes final : public LawLanes {
- public:
-  PaperLawLanes(std::unique_ptr<PaperLawLaneKernel> k, const PaperLawShape& shape) : k_(std::move(k)), shape_(shape) {}
-  int width() const override { return k_->width(); }
-  bool accepts(const Controller& law) const override {
-    const auto* p = dynamic_cast<const PaperLaw*>(&law);
-    return p && p->shape() == shape_;
-  }
-  void set_lane(int i, const Controller& law) override { k_->set_lane(i, static_cast<const PaperLaw&>(law).lane()); }
-  void step(Controller* const* laws, const ControllerInput* in, ControllerOutput* out) override {
-    const int W = k_->width();
-    for (int i = 0; i < W; ++i) {
-      state_[i] = laws[i] ? &static_cast<PaperLaw*>(laws[i])->state() : nullptr;
-      if (laws[i]) in_[i] = paper_law_input(in[i]);
-    }
-    k_->step(shape_, state_, in_, out_);
-    for (int i = 0; i < W; ++i)
-      if (laws[i]) out[i] = paper_law_output(out_[i]);
-  }
-
- private:
-  static constexpr int kMax = 8;
-  std::unique_ptr<PaperLawLaneKernel> k_;
-  PaperLawShape shape_;
-  PaperLawState<double>* state_[kMax] = {};
-  PaperLawIn<double> in_[kMax];
-  PaperLawOut<double> out_[kMax];
-};
-}  // namespace
 
 std::unique_ptr<LawLanes> PaperLaw::make_lanes(model::SimdIsa isa) const {
-  std::unique_ptr<PaperLawLaneKernel> k;
-#if defined(FTCMC_HAVE_X86_KERNELS)
-  if (isa == model::SimdIsa::Avx512) k = detail::make_paper_law_kernel_avx512();
-  if (isa == model::SimdIsa::Avx2) k = detail::make_paper_law_kernel_avx2();
-#endif
-  if (!k) return nullptr;  // one lane: step() is the kernel already
-  return std::make_unique<PaperLawLanes>(std::move(k), shape_);
+  return make_kernel_law_lanes<PaperLaw, PaperLawKernel>(isa, shape_);
 }
 
 }  // namespace ftcmc::control

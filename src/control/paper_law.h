@@ -41,8 +41,4 @@ class PaperLaw final : public Controller {
   PaperLawState<double> state_;
 };
 
-/// The kernel's input from the loop's, and its output as the loop's.
-PaperLawIn<double> paper_law_input(const ControllerInput& in);
-ControllerOutput paper_law_output(const PaperLawOut<double>& out);
-
 }  // namespace ftcmc::control

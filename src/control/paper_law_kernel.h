@@ -1,18 +1,12 @@
 #pragma once
 // The paper's law (Sec. III: the NDO, the NDI outer and inner loops, the RBF compensation, and the
 // airspeed hold on throttle) as one kernel on T = double or simd::Lanes<W, Isa>: PaperLaw::step runs
-// it on one lane, a lockstep batch on W lanes (control/paper_law_lanes_<isa>.cpp). Like the plant
-// kernel it sees no Eigen (the instruction-set units must not) and uses only + - * / sqrt, the vm::
-// kernels and selects, every sum in one fixed order, so a lane computes the bits of its run flown
-// alone. The 3x3 inner-loop solve is closed-form (the adjugate over the determinant): no pivoting,
-// so no branch.
+// it on one lane, a lockstep batch on W lanes (control/law_lanes_<isa>.cpp), under the rules of
+// control/law_kernel.h. The 3x3 inner-loop solve is closed-form (solve3).
 #include <cstdint>
 #include <limits>
 
-#include "model/plant_kernel.h"
-#include "util/lanes.h"
-#include "util/units.h"
-#include "util/vmath.h"
+#include "control/law_kernel.h"
 
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
@@ -64,15 +58,6 @@ struct PaperLawState {
   T W[3][kMaxPaperLawFeatures];  ///< RBF weights, per surface
 };
 
-template <class T>
-struct PaperLawIn {
-  T Phi_m[3], omega_m[3], Va_m, alpha_m, beta_m, Phi_d[3], Phi_dot_d[3], Ts;
-};
-template <class T>
-struct PaperLawOut {
-  T surface_cmd[3], unsat[3], fa_est[3], fs_est[3], throttle;
-};
-
 /// Calls f(a_field, b_field) for every number of two lanes (gather and scatter, field by field).
 template <class A, class B, class F>
 void for_each_number(A& a, B& b, F f) {
@@ -105,36 +90,10 @@ void for_each_state_number(A& a, B& b, int n, F f) {
   f(a.delta_t_cmd, b.delta_t_cmd);
 }
 
-/// An angle difference wrapped to about [-pi, pi]: a - 2 pi round(a / 2 pi), exact where no turn is
-/// taken off (|a| < pi), branch-free.
-template <class T>
-T wrap_angle(T a) {
-  const T turns = vm::detail::round_small(a / T(units::kTwoPi));
-  return a - turns * T(units::kTwoPi);
-}
-
-/// y = M x for a row-major 3x3 M, each row summed left to right.
-template <class T>
-void mat3_vec(const T M[9], const T x[3], T y[3]) {
-  for (int i = 0; i < 3; ++i) y[i] = (M[3 * i] * x[0] + M[3 * i + 1] * x[1]) + M[3 * i + 2] * x[2];
-}
-
-/// x = M^-1 r by the adjugate over the determinant (row-major M).
-template <class T>
-void solve3(const T m[9], const T r[3], T x[3]) {
-  const T c00 = m[4] * m[8] - m[5] * m[7], c01 = m[5] * m[6] - m[3] * m[8], c02 = m[3] * m[7] - m[4] * m[6];
-  const T c10 = m[2] * m[7] - m[1] * m[8], c11 = m[0] * m[8] - m[2] * m[6], c12 = m[1] * m[6] - m[0] * m[7];
-  const T c20 = m[1] * m[5] - m[2] * m[4], c21 = m[2] * m[3] - m[0] * m[5], c22 = m[0] * m[4] - m[1] * m[3];
-  const T det = (m[0] * c00 + m[1] * c01) + m[2] * c02;
-  x[0] = ((c00 * r[0] + c10 * r[1]) + c20 * r[2]) / det;
-  x[1] = ((c01 * r[0] + c11 * r[1]) + c21 * r[2]) / det;
-  x[2] = ((c02 * r[0] + c12 * r[1]) + c22 * r[2]) / det;
-}
-
 /// One control period of the paper's law.
 template <class T>
-void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLawState<T>& s, const PaperLawIn<T>& in,
-                      PaperLawOut<T>& out) {
+void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLawState<T>& s, const LawIn<T>& in,
+                      LawOut<T>& out) {
   using simd::select;
   namespace ac = model::ac;
   const T zero(0.0), one(1.0), nan(std::numeric_limits<double>::quiet_NaN());
@@ -142,29 +101,15 @@ void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLa
   const T Ts = in.Ts;
 
   // The NDO starts at the first measurement; its gyro-fault estimate corrects the rates.
-  for (int i = 0; i < 3; ++i) {
-    s.z1[i] = select(first, in.Phi_m[i], s.z1[i]);
-    s.z2[i] = select(first, zero, s.z2[i]);
-  }
-  T sp, cp, st, ct;
-  vm::sincos(in.Phi_m[0], sp, cp);
-  vm::sincos(in.Phi_m[1], st, ct);
-  const T tt = st / ct;
-  const T Cn[9] = {one, sp * tt, cp * tt, zero, cp, -sp, zero, sp / ct, cp / ct};
-  const T Cn_inv[9] = {one, zero, -st, zero, cp, sp * ct, zero, -sp, cp * ct};
+  ndo_start_k(first, in.Phi_m, s.z1, s.z2);
+  const EulerRatesK<T> E = euler_rates_k(in.Phi_m[0], in.Phi_m[1]);
   T f_hat[3] = {zero, zero, zero}, omega[3];
-  if (sh.ndo) {
-    mat3_vec(Cn_inv, s.z2, f_hat);
-    for (T& f : f_hat) f = -f;
-  }
+  if (sh.ndo) ndo_estimate_k(E.Cn_inv, s.z2, f_hat);
   for (int i = 0; i < 3; ++i) omega[i] = in.omega_m[i] - f_hat[i];
 
-  // NDI outer loop: omega_c = C_n^-1 (Phi_dot_d + Lambda_Phi (Phi_d - Phi)), the yaw error wrapped.
-  T e[3], v[3], omega_c[3];
-  for (int i = 0; i < 3; ++i) e[i] = in.Phi_d[i] - in.Phi_m[i];
-  e[2] = wrap_angle(e[2]);
-  for (int i = 0; i < 3; ++i) v[i] = in.Phi_dot_d[i] + p.lambda_Phi[i] * e[i];
-  mat3_vec(Cn_inv, v, omega_c);
+  // NDI outer loop.
+  T omega_c[3];
+  ndi_outer_k(E.Cn_inv, in, p.lambda_Phi, omega_c);
   if (sh.feedforward) {
     const T a = Ts / (p.ff_tau + Ts);
     for (int i = 0; i < 3; ++i) {
@@ -182,26 +127,20 @@ void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLa
   const T cq = select(moving, (m.c * omega[1]) / two_Va, zero);
   const T bp = select(moving, (m.b * omega[0]) / two_Va, zero);
   const T br = select(moving, (m.b * omega[2]) / two_Va, zero);
-  const T qS = ((T(0.5) * m.rho) * Va) * Va * m.S_wing;
-  const T qSb = qS * m.b, qSc = qS * m.c;
+  T qSb, qSc, Md[9];
+  control_effectiveness_k(m, Va, qSb, qSc, Md);
   T thrust, torque;
   model::propulsion_k(sh.plant, m, Va, s.delta_t_cmd, thrust, torque);
   const auto& C = m.aero;
   const T M_a0[3] = {qSb * (((C[ac::C_ell_0] + C[ac::C_ell_beta] * in.beta_m) + C[ac::C_ell_p] * bp) + C[ac::C_ell_r] * br) - torque,
                      qSc * ((C[ac::C_m_0] + C[ac::C_m_alpha] * in.alpha_m) + C[ac::C_m_q] * cq),
                      qSb * (((C[ac::C_n_0] + C[ac::C_n_beta] * in.beta_m) + C[ac::C_n_p] * bp) + C[ac::C_n_r] * br)};
-  const T Md[9] = {zero, qSb * C[ac::C_ell_delta_a], qSb * C[ac::C_ell_delta_r], qSc * C[ac::C_m_delta_e], zero, zero,
-                   zero, qSb * C[ac::C_n_delta_a],  qSb * C[ac::C_n_delta_r]};
 
   // NDI inner loop: delta = M_adelta^-1 (I (Lambda_omega (omega_c - omega) + omega_c_dot) + omega x I omega - M_a0).
   T w[3], Iw[3], Iv[3], rhs[3], delta_nom[3];
   for (int i = 0; i < 3; ++i) w[i] = p.lambda_omega[i] * (omega_c[i] - omega[i]) + s.omega_c_dot[i];
-  Iw[0] = p.Jx * omega[0] - p.Jxz * omega[2];
-  Iw[1] = p.Jy * omega[1];
-  Iw[2] = p.Jz * omega[2] - p.Jxz * omega[0];
-  Iv[0] = p.Jx * w[0] - p.Jxz * w[2];
-  Iv[1] = p.Jy * w[1];
-  Iv[2] = p.Jz * w[2] - p.Jxz * w[0];
+  inertia_times(p.Jx, p.Jy, p.Jz, p.Jxz, omega, Iw);
+  inertia_times(p.Jx, p.Jy, p.Jz, p.Jxz, w, Iv);
   rhs[0] = (Iv[0] + (omega[1] * Iw[2] - omega[2] * Iw[1])) - M_a0[0];
   rhs[1] = (Iv[1] + (omega[2] * Iw[0] - omega[0] * Iw[2])) - M_a0[1];
   rhs[2] = (Iv[2] + (omega[0] * Iw[1] - omega[1] * Iw[0])) - M_a0[2];
@@ -275,33 +214,37 @@ void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLa
     }
   }
 
-  // Airspeed hold: PI about the trim throttle, the integrator held while the throttle saturates in
-  // the direction the error pushes.
-  const T ea = p.Va_cmd - in.Va_m;
-  const T base = p.delta_t_trim + p.kp * ea;
-  const T unsat_t = base + p.ki * (s.integral + ea * Ts);
-  const auto push = ((unsat_t > one) & (ea > zero)) | ((unsat_t < zero) & (ea < zero));
-  s.integral = select(push, s.integral, s.integral + ea * Ts);
-  s.delta_t_cmd = simd::clamp_keep_nan(base + p.ki * s.integral, zero, one);
+  // Airspeed hold on throttle.
+  s.delta_t_cmd = airspeed_hold_k(s.integral, p.kp, p.ki, p.Va_cmd, p.delta_t_trim, in.Va_m, Ts);
   out.throttle = s.delta_t_cmd;
 
-  // The NDO over the period: z1' = C_n omega_m + z2 - L1 e, z2' = L2 e, e = Phi_m - z1 (yaw wrapped).
-  if (sh.ndo) {
-    T en[3], Cw[3];
-    for (int i = 0; i < 3; ++i) en[i] = in.Phi_m[i] - s.z1[i];
-    en[2] = wrap_angle(en[2]);
-    mat3_vec(Cn, in.omega_m, Cw);
-    for (int i = 0; i < 3; ++i) {
-      const T z1dot = (Cw[i] + s.z2[i]) - p.l1[i] * en[i];
-      const T z2dot = p.l2[i] * en[i];
-      s.z1[i] = s.z1[i] + Ts * z1dot;
-      s.z2[i] = s.z2[i] + Ts * z2dot;
-    }
-    s.z1[2] = wrap_angle(s.z1[2]);
-  }
+  // The NDO over the period.
+  if (sh.ndo) ndo_step_k(E.Cn, in, p.l1, p.l2, s.z1, s.z2);
   for (int i = 0; i < 3; ++i) out.fs_est[i] = sh.ndo ? f_hat[i] : nan;
   s.first = zero;
 }
+
+/// The paper's law as a family of lanes (control/law_lanes.h).
+struct PaperLawKernel {
+  using Shape = PaperLawShape;
+  template <class T>
+  using Lane = PaperLawLane<T>;
+  template <class T>
+  using State = PaperLawState<T>;
+  template <class L>
+  static void set_lane(Lane<L>& lanes, int i, const Lane<double>& p) {
+    for_each_number(lanes, p, [i](L& a, const double& b) { a.set(i, b); });
+    model::put_lane(lanes.model, i, p.model);
+  }
+  template <class A, class B, class F>
+  static void for_each_state(A& a, B& b, const Shape& sh, F f) {
+    for_each_state_number(a, b, sh.features(), f);
+  }
+  template <class T>
+  static void step(const Shape& sh, const Lane<T>& p, State<T>& s, const LawIn<T>& in, LawOut<T>& out) {
+    paper_law_step_k(sh, p, s, in, out);
+  }
+};
 
 }  // namespace ftcmc::control
 

@@ -11,6 +11,8 @@
 namespace ftcmc::model {
 
 enum class SimdIsa { Scalar, Avx2, Avx512 };
+/// The widest batch any instruction set runs (AVX-512: 8 doubles).
+inline constexpr int kMaxSimdWidth = 8;
 
 /// The widest instruction set this CPU (and OS) runs, among those the build compiled.
 SimdIsa best_simd_isa();

@@ -11,7 +11,7 @@ namespace ftcmc::campaign {
 
 namespace {
 
-constexpr int kMaxLanes = 8;
+constexpr int kMaxLanes = model::kMaxSimdWidth;
 
 struct Lane {
   bool busy = false;
@@ -107,6 +107,7 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
         const bool alone = sim::law_is_exclusive(s) || s.integrator != sim::IntegratorKind::Rk4 || (batch && !(shape_of(s) == shape));
         sim::RunOptions opt;
         opt.log = L.job.req.keep_history;
+        opt.simd = isa;
         L.loop = std::make_unique<sim::ClosedLoop>(s, opt, L.result);
         if (alone) {
           while (L.loop->step()) {

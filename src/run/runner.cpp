@@ -153,6 +153,7 @@ RunRecord simulate_point(const CampaignSpec& c, const std::vector<double>& u, co
   try {
     sim::RunOptions opt;
     opt.log = req.keep_history;
+    opt.simd = req.simd;
     // A thread's workspace: the result and its history buffers are reused run after run.
     thread_local sim::ClosedLoopResult workspace;
     sim::ClosedLoopResult& r = req.full ? *req.full : workspace;
@@ -177,6 +178,7 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
   auto request = [&](long k, long v) {
     RunRequest req{static_cast<std::uint64_t>(k), static_cast<std::uint32_t>(v)};
     req.keep_history = histories && c.output.retention.may_keep(k);
+    req.simd = isa;
     if (req.keep_history) req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
     return req;
   };

@@ -55,6 +55,7 @@ struct RunRequest {
   /// the file's chunks (on the calling thread: the workers share the cost).
   std::function<bool(std::int32_t)> retain;
   sim::ClosedLoopResult* full = nullptr;  ///< if given, receives the whole result (replay)
+  model::SimdIsa simd = model::best_simd_isa();  ///< sim::RunOptions::simd
   RunRequest(std::uint64_t run_, std::uint32_t variant_) : run(run_), variant(variant_) {}
 };
 

@@ -6,9 +6,10 @@
 
 namespace ftcmc::sensors {
 
-SensorSuite::SensorSuite(const SensorParams& p, double rho, double gravity, std::uint64_t seed, std::uint64_t run)
-    : p_(p), rho_(rho), gravity_(gravity), gyro_rng_(seed, run, "gyro"), att_rng_(seed, run, "ahrs"), pitot_rng_(seed, run, "pitot"),
-      air_rng_(seed, run, "vanes") {}
+SensorSuite::SensorSuite(const SensorParams& p, double rho, double gravity, std::uint64_t seed, std::uint64_t run,
+                         model::SimdIsa isa)
+    : p_(p), rho_(rho), gravity_(gravity), gyro_rng_(seed, run, "gyro", isa), att_rng_(seed, run, "ahrs", isa),
+      pitot_rng_(seed, run, "pitot", isa), air_rng_(seed, run, "vanes", isa) {}
 
 Measurements SensorSuite::sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
                                  const faults::FaultSet& f) {

@@ -6,7 +6,7 @@
 
 #include "faults/faults.h"
 #include "model/plant.h"
-#include "util/rng.h"
+#include "sensors/normal_stream.h"
 
 namespace ftcmc::sensors {
 
@@ -29,7 +29,9 @@ struct Measurements {
 /// Per-run sensor state: the noise streams and the pitot's trapped pressure.
 class SensorSuite {
  public:
-  SensorSuite(const SensorParams& p, double rho, double gravity, std::uint64_t seed, std::uint64_t run);
+  /// `isa`: the instruction set that draws the noise (the same values with every one).
+  SensorSuite(const SensorParams& p, double rho, double gravity, std::uint64_t seed, std::uint64_t run,
+              model::SimdIsa isa = model::best_simd_isa());
   /// Samples every sensor at time t, for sample period dt (noise sigma = density / sqrt(dt)).
   Measurements sample(double t, double dt, const model::StateVec& x, const model::AirData& air,
                       const faults::FaultSet& f);

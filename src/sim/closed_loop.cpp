@@ -229,7 +229,7 @@ struct ClosedLoop::Impl {
         n_steps(control_steps(sc)),
         servo(model::servo_factors(sc.aircraft.actuators, 1.0 / sc.control_rate_hz)),
         limits(sc.aircraft.actuators.elevator.max_rad, sc.aircraft.actuators.aileron.max_rad, sc.aircraft.actuators.rudder.max_rad),
-        plant(sc, Ts), sens(sc.sensors, sc.aircraft.rho, sc.aircraft.gravity, sc.seed, sc.run_index), gust_rng(sc.seed, sc.run_index, "gust"),
+        plant(sc, Ts), sens(sc.sensors, sc.aircraft.rho, sc.aircraft.gravity, sc.seed, sc.run_index, o.simd), gust_rng(sc.seed, sc.run_index, "gust"),
         dryden(sc.dryden), ref(sc.reference, model::euler_from_state(trimmed.state).segment<3>(6), sc.trim.Va, sc.aircraft.gravity),
         monitor(sc.failure, std::min(sc.faults.first_onset(), sc.duration_s),
                 TrimPoint{sc.trim.Va, trimmed.alpha, model::euler_from_state(trimmed.state)[6], model::euler_from_state(trimmed.state)[7],

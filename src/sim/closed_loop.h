@@ -71,6 +71,9 @@ struct RunOptions {
   StepTrace* trace = nullptr;                       ///< filled when given (allocates: not for campaigns)
   bool log = true;                                  ///< keep the time history
   bool stop_on_failure = true;                      ///< end the run when a criterion trips
+  /// The instruction set the run's own vector kernels may use (the sensors' noise blocks): the
+  /// same bits with every one; a campaign passes its --simd.
+  model::SimdIsa simd = model::best_simd_isa();
 };
 
 struct ClosedLoopResult {

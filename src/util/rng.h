@@ -69,43 +69,4 @@ class Rng {
   bool has_spare_ = false;
 };
 
-/// A stream that only ever gives standard normals: Rng::normal's Box-Muller pairs, drawn kPairs at a
-/// time in SIMD lanes. The uniforms are consumed in the same order and the vm:: kernels give every
-/// lane the scalar bits, so the values and their order are Rng::normal's exactly; a block costs
-/// about what one pair costs alone (the log and the sincos dominate a sensor sample).
-class NormalStream {
- public:
-  static constexpr int kPairs = 4;
-  NormalStream(std::uint64_t seed, std::uint64_t run_index, std::string_view stream) : rng_(seed, run_index, stream) {}
-  double next() {
-    if (at_ == 2 * kPairs) refill();
-    return buf_[at_++];
-  }
-
- private:
-  void refill() {
-    using L = simd::Lanes<2>;  // SSE2, the baseline's own width
-    alignas(16) double u1[kPairs], u2[kPairs], rc[kPairs], rs[kPairs];
-    for (int i = 0; i < kPairs; ++i) {
-      u1[i] = 1.0 - rng_.uniform();  // (0, 1]
-      u2[i] = rng_.uniform();
-    }
-    for (int i = 0; i < kPairs; i += 2) {
-      const L rad = simd::sqrt(L(-2.0) * vm::log(L::load(u1 + i)));
-      L s, c;
-      vm::sincos(L(units::kTwoPi) * L::load(u2 + i), s, c);
-      (rad * c).store(rc + i);
-      (rad * s).store(rs + i);
-    }
-    for (int i = 0; i < kPairs; ++i) {
-      buf_[2 * i] = rc[i];
-      buf_[2 * i + 1] = rs[i];
-    }
-    at_ = 0;
-  }
-  Rng rng_;
-  double buf_[2 * kPairs] = {};
-  int at_ = 2 * kPairs;
-};
-
 }  // namespace ftcmc

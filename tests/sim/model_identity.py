@@ -16,7 +16,8 @@ own kernels (src/util/vmath.h), which changes results in their last bits (bench/
 math", measures by how much); and again when the paper's law became one kernel for one lane and for
 SIMD lanes (src/control/paper_law_kernel.h: a closed-form inner-loop solve, fixed summation orders,
 a branch-free angle wrap), which changed the five paper laws' last bits and left INDI's as they were
-(bench/README.md, "The law in lanes").
+(bench/README.md, "The law in lanes"); and again when INDI became such a kernel too
+(src/control/indi_kernel.h), which changed the last bits of indi and indi_ndo only.
 
   model_identity.py check            (FTCMC_CLI names the binary)
   model_identity.py record           (prints the digests of the same files flown by FTCMC_CLI)
