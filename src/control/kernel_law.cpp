@@ -31,6 +31,7 @@ ControllerOutput law_kernel_output(const LawOut<double>& k) {
 
 std::unique_ptr<LaneKernel<PaperLawKernel>> make_lane_kernel(model::SimdIsa isa, PaperLawKernel) {
 #if defined(FTCMC_HAVE_X86_KERNELS)
+  if (!model::simd_isa_available(isa)) return nullptr;
   if (isa == model::SimdIsa::Avx512) return detail::make_paper_law_kernel_avx512();
   if (isa == model::SimdIsa::Avx2) return detail::make_paper_law_kernel_avx2();
 #endif
@@ -40,6 +41,7 @@ std::unique_ptr<LaneKernel<PaperLawKernel>> make_lane_kernel(model::SimdIsa isa,
 
 std::unique_ptr<LaneKernel<IndiKernel>> make_lane_kernel(model::SimdIsa isa, IndiKernel) {
 #if defined(FTCMC_HAVE_X86_KERNELS)
+  if (!model::simd_isa_available(isa)) return nullptr;
   if (isa == model::SimdIsa::Avx512) return detail::make_indi_kernel_avx512();
   if (isa == model::SimdIsa::Avx2) return detail::make_indi_kernel_avx2();
 #endif

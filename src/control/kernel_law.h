@@ -13,10 +13,6 @@ namespace ftcmc::control {
 LawIn<double> law_kernel_input(const ControllerInput& in);
 ControllerOutput law_kernel_output(const LawOut<double>& out);
 
-/// The instruction set's unit of the family, or null (scalar, or none in the build).
-std::unique_ptr<LaneKernel<PaperLawKernel>> make_lane_kernel(model::SimdIsa isa, PaperLawKernel);
-std::unique_ptr<LaneKernel<IndiKernel>> make_lane_kernel(model::SimdIsa isa, IndiKernel);
-
 template <class Law, class K>
 class KernelLawLanes final : public LawLanes {
  public:

@@ -1,4 +1,4 @@
-// The kernel laws in 8 AVX512 lanes (this file alone is compiled with -mavx512f).
+// The kernel laws in 8 AVX-512 lanes (this file alone is compiled with -mavx512f).
 #include "control/law_lanes_impl.h"
 
 namespace ftcmc::control::detail {

@@ -18,8 +18,8 @@ class LaneKernelOn final : public LaneKernel<K> {
     const model::detail::CleanUpperOnExit clean;
     K::set_lane(lanes_, i, p);
   }
-  void step(const typename Base::Shape& shape, typename Base::State* const* state, const LawIn<double>* in,
-            LawOut<double>* out) override {
+  void step(const typename Base::Shape& shape, typename Base::State* const* state, const typename Base::In* in,
+            typename Base::Out* out) override {
     const model::detail::CleanUpperOnExit clean;
     int any = -1;
     for (int i = 0; i < W; ++i)
@@ -27,18 +27,18 @@ class LaneKernelOn final : public LaneKernel<K> {
     if (any < 0) return;
     // An idle lane computes a busy lane's step: numbers never read, never written back.
     typename K::template State<L> s;
-    LawIn<L> x;
+    typename K::template In<L> x;
     for (int i = 0; i < W; ++i) {
       const int from = state[i] ? i : any;
       K::for_each_state(s, *state[from], shape, [i](L& a, const double& b) { a.set(i, b); });
-      for_each_in_number(x, in[from], [i](L& a, const double& b) { a.set(i, b); });
+      K::for_each_in(x, in[from], [i](L& a, const double& b) { a.set(i, b); });
     }
-    LawOut<L> y;
+    typename K::template Out<L> y;
     K::step(shape, lanes_, s, x, y);
     for (int i = 0; i < W; ++i) {
       if (!state[i]) continue;
       K::for_each_state(*state[i], s, shape, [i](double& a, const L& b) { a = b[i]; });
-      for_each_out_number(out[i], y, [i](double& a, const L& b) { a = b[i]; });
+      K::for_each_out(out[i], y, [i](double& a, const L& b) { a = b[i]; });
     }
   }
 

@@ -29,7 +29,9 @@ struct PaperLawShape {
   bool paper_printed = false;  ///< the adaptation's printed sign (control::RbfLaw::PaperPrinted)
   bool projection = false;     ///< a projection bound is set
   model::PlantStructure plant; ///< the law's propulsion model
-  int features() const { return (rate_input ? centres * centres : centres) + (constant_unit ? 1 : 0); }
+  /// Always inlined: the instruction-set units call it too, and an out-of-line copy compiled with
+  /// their flags could be the one the linker keeps for every caller.
+  [[gnu::always_inline]] inline int features() const { return (rate_input ? centres * centres : centres) + (constant_unit ? 1 : 0); }
   friend bool operator==(const PaperLawShape&, const PaperLawShape&) = default;
 };
 
@@ -231,6 +233,18 @@ struct PaperLawKernel {
   using Lane = PaperLawLane<T>;
   template <class T>
   using State = PaperLawState<T>;
+  template <class T>
+  using In = LawIn<T>;
+  template <class T>
+  using Out = LawOut<T>;
+  template <class A, class B, class F>
+  static void for_each_in(A& a, B& b, F f) {
+    for_each_in_number(a, b, f);
+  }
+  template <class A, class B, class F>
+  static void for_each_out(A& a, B& b, F f) {
+    for_each_out_number(a, b, f);
+  }
   template <class L>
   static void set_lane(Lane<L>& lanes, int i, const Lane<double>& p) {
     for_each_number(lanes, p, [i](L& a, const double& b) { a.set(i, b); });

@@ -6,7 +6,8 @@
 // characteristic polynomial is s^2 - l1 s + l2, so stability needs l1 < 0 < l2.
 //
 // The arithmetic is in templates on the scalar T (ndo_update, ndo_fault_estimate) so a batch of runs
-// can later share SIMD lanes; Ndo is the double shell the laws hold.
+// can later share SIMD lanes; Ndo is their double shell. The laws fly control/law_kernel.h's
+// ndo_*_k instead (the same observer, in lanes); this form serves tests and bench/.
 #include <Eigen/Core>
 
 #include "control/ndi.h"

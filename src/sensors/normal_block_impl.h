@@ -1,7 +1,7 @@
 #pragma once
 // NormalBlock on Lanes<W, Isa>: included by one unit per instruction set with its own target flags
 // (normal_stream.cpp is the baseline's).
-#include "sensors/normal_stream.h"
+#include "sensors/normal_block.h"
 #include "util/lanes.h"
 #include "util/units.h"
 #include "util/vmath.h"

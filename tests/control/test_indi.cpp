@@ -335,7 +335,7 @@ class EigenIndiLaw {
 }  // namespace
 
 // The kernel flies the law its Eigen form flew: every output within 1e-9 of the larger of 1 and its
-// size over 4000 periods (saturation and the rate limit reached), for both laws.
+// size over 4000 periods (the surfaces' limits reached), for both laws.
 TEST(Indi, KernelFliesTheLawOfItsEigenForm) {
   const Airframe air;
   const observer::NdoGains gains;
@@ -373,12 +373,30 @@ TEST(Indi, KernelFliesTheLawOfItsEigenForm) {
         near(a.surface_unsat_rad[j], b.surface_unsat_rad[j], "unsaturated");
         near(a.actuator_fault_est_rad[j], b.actuator_fault_est_rad[j], "actuator estimate");
         near(a.gyro_fault_est_rad_s[j], b.gyro_fault_est_rad_s[j], "gyro estimate");
-        if (std::abs(b.surface_unsat_rad[j]) > air.ac.actuators.elevator.max_rad) ++saturated;
+        const model::Servo* servo[3] = {&air.ac.actuators.elevator, &air.ac.actuators.aileron, &air.ac.actuators.rudder};
+        if (std::abs(b.surface_unsat_rad[j]) > servo[j]->max_rad) ++saturated;
       }
       near(a.throttle_cmd, b.throttle_cmd, "throttle");
       if (::testing::Test::HasFailure()) return;
     }
     EXPECT_GT(saturated, 0) << "the limits were never reached";
     EXPECT_GT(worst, 0.0) << "not one bit apart, so the comparison compared nothing new";
+  }
+}
+
+// A measured airspeed of 0 (a drained pitot) leaves the increment nothing to invert: the commands are
+// NaN, which end the run as non-finite, as the LU solve's did; they are never clamped to a limit.
+TEST(Indi, NoAirspeedGivesNaNCommandsNotFullDeflection) {
+  const Airframe air;
+  for (const bool ndo : {false, true}) {
+    control::IndiLaw law(air.context(), control::IndiSettings{}, ndo ? std::make_shared<observer::NdoDesign>() : nullptr);
+    sensors::Measurements m;
+    m.Va_m = air.tr.Va;
+    control::AttitudeReference r;
+    law.step({0, 0.005, &m, &r});
+    m.Va_m = 0;
+    m.omega_m = Eigen::Vector3d(0.05, -0.03, 0.02);
+    const control::ControllerOutput u = law.step({0.005, 0.005, &m, &r});
+    for (int j = 0; j < 3; ++j) EXPECT_TRUE(std::isnan(u.surface_cmd_rad[j])) << j << ": " << u.surface_cmd_rad[j];
   }
 }

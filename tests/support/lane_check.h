@@ -26,6 +26,7 @@ inline std::vector<control::ControllerOutput> check_lanes_bits(
     model::SimdIsa isa, const trim::TrimResult& tr, const std::string& name,
     const std::function<std::unique_ptr<control::Controller>(int lane)>& make) {
   using namespace control;
+  if (!model::simd_isa_available(isa)) return {};
   const int W = model::simd_width(isa);
   std::vector<std::unique_ptr<Controller>> alone, lanes;
   for (int i = 0; i < W; ++i) {
