@@ -117,24 +117,12 @@ void indi_step_k(const IndiShape& sh, const IndiLane<T>& p, IndiState<T>& s, con
 }
 
 /// INDI as a family of lanes (control/law_lanes.h).
-struct IndiKernel {
+struct IndiKernel : LawKernelIo {
   using Shape = IndiShape;
   template <class T>
   using Lane = IndiLane<T>;
   template <class T>
   using State = IndiState<T>;
-  template <class T>
-  using In = LawIn<T>;
-  template <class T>
-  using Out = LawOut<T>;
-  template <class A, class B, class F>
-  static void for_each_in(A& a, B& b, F f) {
-    for_each_in_number(a, b, f);
-  }
-  template <class A, class B, class F>
-  static void for_each_out(A& a, B& b, F f) {
-    for_each_out_number(a, b, f);
-  }
   template <class A, class B, class F>
   static void for_each_lane_number(A& a, B& b, F f) {
     for (int i = 0; i < 3; ++i) {

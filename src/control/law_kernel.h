@@ -50,6 +50,22 @@ void for_each_out_number(A& a, B& b, F f) {
   f(a.throttle, b.throttle);
 }
 
+/// A law family's input and output (control/law_lanes.h): every kernel law's are LawIn and LawOut.
+struct LawKernelIo {
+  template <class T>
+  using In = LawIn<T>;
+  template <class T>
+  using Out = LawOut<T>;
+  template <class A, class B, class F>
+  static void for_each_in(A& a, B& b, F f) {
+    for_each_in_number(a, b, f);
+  }
+  template <class A, class B, class F>
+  static void for_each_out(A& a, B& b, F f) {
+    for_each_out_number(a, b, f);
+  }
+};
+
 /// An angle difference wrapped to about [-pi, pi]: a - 2 pi round(a / 2 pi), exact where no turn is
 /// taken off (|a| < pi), branch-free.
 template <class T>

@@ -227,24 +227,12 @@ void paper_law_step_k(const PaperLawShape& sh, const PaperLawLane<T>& p, PaperLa
 }
 
 /// The paper's law as a family of lanes (control/law_lanes.h).
-struct PaperLawKernel {
+struct PaperLawKernel : LawKernelIo {
   using Shape = PaperLawShape;
   template <class T>
   using Lane = PaperLawLane<T>;
   template <class T>
   using State = PaperLawState<T>;
-  template <class T>
-  using In = LawIn<T>;
-  template <class T>
-  using Out = LawOut<T>;
-  template <class A, class B, class F>
-  static void for_each_in(A& a, B& b, F f) {
-    for_each_in_number(a, b, f);
-  }
-  template <class A, class B, class F>
-  static void for_each_out(A& a, B& b, F f) {
-    for_each_out_number(a, b, f);
-  }
   template <class L>
   static void set_lane(Lane<L>& lanes, int i, const Lane<double>& p) {
     for_each_number(lanes, p, [i](L& a, const double& b) { a.set(i, b); });
