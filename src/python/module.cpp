@@ -31,6 +31,7 @@
 #include "control/fmu_law.h"
 #include "control/settings.h"
 #include "io/paths.h"
+#include "run/lockstep.h"
 #include "run/runner.h"
 #include "run/session.h"
 #include "search/evaluator.h"
@@ -375,20 +376,47 @@ class Campaign {
       campaign::StopSignals signals;  // Ctrl-C: the runs in hand finish, then KeyboardInterrupt
       std::mutex m;
       const int nt = campaign::worker_threads(threads);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
-      for (py::ssize_t i = 0; i < n; ++i) {
-        if (campaign::stop_requested()) continue;
+      auto put = [&](py::ssize_t i, const campaign::RunRecord& rec) {
+        for (py::ssize_t k = 0; k < nm; ++k) M[i * nm + k] = rec.metrics[static_cast<std::size_t>(k)];
+        S[i] = rec.status;
+        reasons[static_cast<std::size_t>(i)] = rec.reason;
+      };
+      auto keep_error = [&] {
+        const std::lock_guard<std::mutex> l(m);
+        if (!error) error = std::current_exception();
+        campaign::request_stop();
+      };
+      const model::SimdIsa isa = model::best_simd_isa();
+      if (model::simd_width(isa) > 1 && n > 1) {
+        // In SIMD lockstep, as a campaign flies: the same records as one point at a time.
+        std::atomic<py::ssize_t> cursor{0};
+#pragma omp parallel num_threads(nt)
         try {
-          const std::vector<double> ui(U + i * d, U + (i + 1) * d);
-          const campaign::RunRequest req(static_cast<std::uint64_t>(K[i]), 0);
-          const campaign::RunRecord rec = campaign::simulate_point(pc, ui, req);
-          for (py::ssize_t k = 0; k < nm; ++k) M[i * nm + k] = rec.metrics[static_cast<std::size_t>(k)];
-          S[i] = rec.status;
-          reasons[static_cast<std::size_t>(i)] = rec.reason;
+          campaign::fly_lockstep(
+              pc, isa,
+              [&](campaign::LockstepJob& job) {
+                if (campaign::stop_requested()) return false;
+                const py::ssize_t i = cursor.fetch_add(1);
+                if (i >= n) return false;
+                job.req = campaign::RunRequest(static_cast<std::uint64_t>(K[i]), 0);
+                job.u.assign(U + i * d, U + (i + 1) * d);
+                job.tag = static_cast<std::size_t>(i);
+                return true;
+              },
+              [&](campaign::RunRecord&& rec, std::size_t i) { put(static_cast<py::ssize_t>(i), rec); });
         } catch (...) {
-          const std::lock_guard<std::mutex> l(m);
-          if (!error) error = std::current_exception();
-          campaign::request_stop();
+          keep_error();
+        }
+      } else {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
+        for (py::ssize_t i = 0; i < n; ++i) {
+          if (campaign::stop_requested()) continue;
+          try {
+            const std::vector<double> ui(U + i * d, U + (i + 1) * d);
+            put(i, campaign::simulate_point(pc, ui, campaign::RunRequest(static_cast<std::uint64_t>(K[i]), 0)));
+          } catch (...) {
+            keep_error();
+          }
         }
       }
       const bool law_interrupted = g_law_interrupted.exchange(false);

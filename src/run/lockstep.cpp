@@ -37,7 +37,7 @@ BatchShape shape_of(const sim::Scenario& s) {
 }  // namespace
 
 LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std::function<bool(LockstepJob&)>& next,
-                           const std::function<void(RunRecord&&)>& emit) {
+                           const std::function<void(RunRecord&&, std::size_t)>& emit) {
   LockstepStats stats;
   const int W = model::simd_width(isa);
   std::array<Lane, kMaxLanes> lanes;
@@ -49,7 +49,7 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
     L.loop.reset();
     L.busy = false;
     ++stats.runs;
-    emit(std::move(L.prep.rec));
+    emit(std::move(L.prep.rec), L.job.tag);
   };
   // A throw ends the run as simulate_point records it: a solver failure (the loop, which refers to
   // the scenario, goes first).
@@ -242,6 +242,11 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
     }
   }
   return stats;
+}
+
+LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std::function<bool(LockstepJob&)>& next,
+                           const std::function<void(RunRecord&&)>& emit) {
+  return fly_lockstep(c, isa, next, [&emit](RunRecord&& r, std::size_t) { emit(std::move(r)); });
 }
 
 }  // namespace ftcmc::campaign

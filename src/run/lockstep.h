@@ -6,6 +6,7 @@
 // takes the next run at once; a run that cannot batch (another integrator, another plant model or
 // control rate than the batch's, a law whose runs hold a per-process resource) flies alone on the same
 // thread. Anything a run throws ends it as a solver failure, as simulate_point records it.
+#include <cstddef>
 #include <functional>
 #include <vector>
 
@@ -18,6 +19,7 @@ namespace ftcmc::campaign {
 struct LockstepJob {
   RunRequest req{0, 0};
   std::vector<double> u;
+  std::size_t tag = 0;  ///< the caller's, handed back with the run's record
 };
 
 /// What a lockstep thread flew, for ftcmc bench and the tests.
@@ -32,5 +34,8 @@ struct LockstepStats {
 /// (in the order the runs end). next fills the job it is given.
 LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std::function<bool(LockstepJob&)>& next,
                            const std::function<void(RunRecord&&)>& emit);
+/// The same, emitting each record with its job's tag.
+LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std::function<bool(LockstepJob&)>& next,
+                           const std::function<void(RunRecord&&, std::size_t tag)>& emit);
 
 }  // namespace ftcmc::campaign

@@ -473,24 +473,24 @@ def test_ctrl_c_in_run_campaign_keeps_the_completed_runs_and_resume_finishes(tmp
         import sys, ftcmc
         print("started", flush=True)
         try:
-            ftcmc.run_campaign("falsify_hard", {str(out)!r}, runs=600, set={sets!r}, threads=2)
+            ftcmc.run_campaign("falsify_hard", {str(out)!r}, runs=1500, set={sets!r}, threads=2)
         except KeyboardInterrupt:
             print("interrupted", flush=True)
             sys.exit(7)
     """))
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, env=os.environ)
     assert p.stdout.readline().strip() == "started"
-    time.sleep(1.5)
+    time.sleep(1.5)  # inside the campaign: its 1500 runs take about 4 s on this machine's 2 cores
     p.send_signal(signal.SIGINT)
     stdout, _ = p.communicate(timeout=60)
     assert p.returncode == 7 and "interrupted" in stdout
     partial = ftcmc.open(out, grid=False)  # the completed runs, in a file marked incomplete
-    assert partial.attrs["complete"] == "0" and 0 < partial.sizes["row"] < 600, partial.sizes
-    ftcmc.run_campaign("falsify_hard", out, runs=600, set=sets, resume=True)
+    assert partial.attrs["complete"] == "0" and 0 < partial.sizes["row"] < 1500, partial.sizes
+    ftcmc.run_campaign("falsify_hard", out, runs=1500, set=sets, resume=True)
     resumed = ftcmc.open(out)
-    assert resumed.sizes["run"] == 600 and resumed.attrs["complete"] == "1"
+    assert resumed.sizes["run"] == 1500 and resumed.attrs["complete"] == "1"
     whole = tmp_path / "whole.h5"
-    subprocess.run([CLI, "campaign", "falsify_hard", "--runs", "600", "--set", "campaign.variants=ndi_rbf_ndo", "--out", str(whole),
+    subprocess.run([CLI, "campaign", "falsify_hard", "--runs", "1500", "--set", "campaign.variants=ndi_rbf_ndo", "--out", str(whole),
                     "--quiet"], check=True)
     straight = ftcmc.open(whole)
     for m in FLOWN:
