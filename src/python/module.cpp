@@ -387,8 +387,10 @@ class Campaign {
         campaign::request_stop();
       };
       const model::SimdIsa isa = model::best_simd_isa();
-      if (model::simd_width(isa) > 1 && n > 1) {
-        // In SIMD lockstep, as a campaign flies: the same records as one point at a time.
+      // In SIMD lockstep, as a campaign flies (the same records as one point at a time), once the
+      // points can fill half the threads' lanes: a thread takes W points at once, so a few points
+      // would leave the other threads idle.
+      if (model::simd_width(isa) > 1 && n >= static_cast<py::ssize_t>(nt) * model::simd_width(isa) / 2) {
         std::atomic<py::ssize_t> cursor{0};
 #pragma omp parallel num_threads(nt)
         try {

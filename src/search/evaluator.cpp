@@ -134,8 +134,9 @@ std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const st
     out[i].extra.assign(extra, 0.0);
     for (std::size_t k = 0; k < d; ++k) out[i].extra[k] = u[i][k];
   };
-  if (model::simd_width(o_.simd) > 1 && todo.size() > 1) {
-    // A batch of points (a start design, a level's chains) in lockstep lanes: the same records.
+  if (model::simd_width(o_.simd) > 1 && todo.size() >= static_cast<std::size_t>(threads * model::simd_width(o_.simd) / 2)) {
+    // A batch of points (a start design, a level's chains) in lockstep lanes, the same records,
+    // once it can fill half the threads' lanes (a thread takes W points at once).
     std::atomic<std::size_t> cursor{0};
 #pragma omp parallel num_threads(threads)
     campaign::fly_lockstep(

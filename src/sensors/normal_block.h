@@ -2,7 +2,9 @@
 // The block of Box-Muller pairs the sensors' normal streams draw (sensors/normal_stream.h), with no
 // inline code of its own: the instruction-set units include it and must not emit a baseline
 // function compiled with their flags.
-#include "model/plant_batch.h"  // SimdIsa
+namespace ftcmc::model {
+enum class SimdIsa;  // model/plant_batch.h
+}
 
 namespace ftcmc::sensors {
 

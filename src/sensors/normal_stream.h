@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "model/plant_batch.h"
 #include "sensors/normal_block.h"
 #include "util/rng.h"
 

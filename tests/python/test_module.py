@@ -233,7 +233,7 @@ def test_ctrl_c_stops_evaluate_within_a_second(tmp_path):
     script.write_text(textwrap.dedent("""
         import sys, time, ftcmc
         c = ftcmc.Campaign("falsify_hard", set={"simulation.duration": 120})
-        x = c.sample(400, seed=1)
+        x = c.sample(2000, seed=1)  # about 10 s in lockstep: the SIGINT lands well inside
         print("flying", flush=True)
         try:
             c.evaluate(x, threads=2)
@@ -480,7 +480,7 @@ def test_ctrl_c_in_run_campaign_keeps_the_completed_runs_and_resume_finishes(tmp
     """))
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, env=os.environ)
     assert p.stdout.readline().strip() == "started"
-    time.sleep(1.5)  # inside the campaign: its 1500 runs take about 4 s on this machine's 2 cores
+    time.sleep(1.5)  # inside the campaign: its 1500 runs take about 4 s on this machine's 2 cores (SIMD lockstep)
     p.send_signal(signal.SIGINT)
     stdout, _ = p.communicate(timeout=60)
     assert p.returncode == 7 and "interrupted" in stdout
