@@ -3,7 +3,7 @@ include(GoogleTest)
 
 add_executable(ftcmc_tests
   model/test_state.cpp model/test_plant.cpp model/test_icing.cpp model/test_actuators.cpp
-  model/test_atmosphere.cpp model/test_plant_batch.cpp util/test_vmath.cpp run/test_lockstep.cpp run/test_session.cpp
+  model/test_atmosphere.cpp model/test_plant_batch.cpp util/test_vmath.cpp run/test_lockstep.cpp run/test_session.cpp run/test_parallel_error.cpp
   sim/test_integrators.cpp sim/test_open_loop.cpp
   trim/test_trim.cpp solvers/test_nlopt_minimize.cpp
   io/test_ini.cpp io/test_paths.cpp model/test_aircraft_file.cpp io/test_hdf5.cpp

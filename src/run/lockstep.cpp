@@ -112,21 +112,24 @@ LockstepStats fly_lockstep(const CampaignSpec& c, model::SimdIsa isa, const std:
         if (alone) {
           while (L.loop->step()) {
           }
-          finish(L);
-          continue;
+        } else {
+          if (!batch) {
+            shape = shape_of(s);
+            batch = model::make_plant_batch(isa, shape.plant);
+          }
+          batch->set_lane(i, model::plant_lane(s.aircraft), s.icing);
+          L.group = law_group(i, L.loop->law());
+          L.loop->share_clock();
+          L.busy = true;
+          return true;
         }
-        if (!batch) {
-          shape = shape_of(s);
-          batch = model::make_plant_batch(isa, shape.plant);
-        }
-        batch->set_lane(i, model::plant_lane(s.aircraft), s.icing);
-        L.group = law_group(i, L.loop->law());
-        L.loop->share_clock();
-        L.busy = true;
-        return true;
       } catch (const std::exception& e) {
         fail(L, e);
+        continue;
       }
+      // Flown alone, and finished outside the try: what emit throws is the caller's, not a failure
+      // of this run (which would be emitted twice).
+      finish(L);
     }
     return false;
   };

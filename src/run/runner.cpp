@@ -1,6 +1,7 @@
 #include "run/runner.h"
 
 #include "run/lockstep.h"
+#include "run/parallel_error.h"
 
 #include <omp.h>
 #include <unistd.h>
@@ -12,9 +13,11 @@
 #include <csignal>
 #include <cstdio>
 #include <deque>
+#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "campaign/campaign_file.h"
@@ -182,6 +185,9 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
     if (req.keep_history) req.retain = [&c, k](std::int32_t st) { return c.output.retention.keep(k, sim::is_failure(static_cast<sim::RunStatus>(st))); };
     return req;
   };
+  // What a worker throws (bad_alloc; a run's own failures are its record) stops the flight and is
+  // rethrown here, after the queue is closed, so that the writer ends with every record before it.
+  ParallelError error;
   if (model::simd_width(isa) > 1) {
     // Lockstep: each thread keeps its lanes full from one shared cursor over (run, variant), in
     // blocks of kBlock runs taken variant by variant, so that a thread's lanes mostly hold runs of
@@ -190,36 +196,40 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
     const long runs = range.end - range.begin, total = runs * V;
     std::atomic<long> cursor{0};
 #pragma omp parallel num_threads(threads)
-    fly_lockstep(
-        c, isa,
-        [&](LockstepJob& job) {
-          for (;;) {
-            if (stop_requested()) return false;
-            const long i = cursor.fetch_add(1);
-            if (i >= total) return false;
-            const long block = i / (kBlock * V), in_block = i % (kBlock * V);
-            const long n = std::min(kBlock, runs - block * kBlock);
-            const long k = range.begin + block * kBlock + in_block % n, v = in_block / n;
-            if (is_done(k, v)) continue;
-            job.req = request(k, v);
-            job.u = sampler.point(static_cast<std::uint64_t>(k));
-            return true;
-          }
-        },
-        [&](RunRecord&& r) { queue.push(std::move(r)); });
-    queue.close();
-    return;
-  }
+    error.guard([&] {
+      fly_lockstep(
+          c, isa,
+          [&](LockstepJob& job) {
+            for (;;) {
+              if (stop_requested() || error.any()) return false;
+              const long i = cursor.fetch_add(1);
+              if (i >= total) return false;
+              const long block = i / (kBlock * V), in_block = i % (kBlock * V);
+              const long n = std::min(kBlock, runs - block * kBlock);
+              const long k = range.begin + block * kBlock + in_block % n, v = in_block / n;
+              if (is_done(k, v)) continue;
+              job.req = request(k, v);
+              job.u = sampler.point(static_cast<std::uint64_t>(k));
+              return true;
+            }
+          },
+          [&](RunRecord&& r) { queue.push(std::move(r)); });
+    });
+  } else {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long k = range.begin; k < range.end; ++k) {
-    if (stop_requested()) continue;
-    for (long v = 0; v < V; ++v) {
-      if (is_done(k, v)) continue;
-      if (stop_requested()) break;
-      queue.push(simulate_run(c, sampler, request(k, v)));
+    for (long k = range.begin; k < range.end; ++k) {
+      if (stop_requested() || error.any()) continue;
+      error.guard([&] {
+        for (long v = 0; v < V; ++v) {
+          if (is_done(k, v)) continue;
+          if (stop_requested() || error.any()) break;
+          queue.push(simulate_run(c, sampler, request(k, v)));
+        }
+      });
     }
   }
   queue.close();
+  error.rethrow();
 }
 
 // The same workers and queue without the output (no histories, a writer that only counts): for
@@ -236,8 +246,14 @@ RunnerReport run_without_output(const CampaignSpec& c, const RunnerOptions& o, R
       if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
     }
   });
-  fly_range(c, range, threads, false, o.simd, queue, [](long, long) { return false; });
+  std::exception_ptr flight_error;
+  try {
+    fly_range(c, range, threads, false, o.simd, queue, [](long, long) { return false; });
+  } catch (...) {
+    flight_error = std::current_exception();  // the queue is closed: the writer ends
+  }
   writer.join();
+  if (flight_error) std::rethrow_exception(flight_error);
   rep.simulations_done = n.load();
   rep.failures = failed.load();
   rep.interrupted = stop_requested();
@@ -333,7 +349,16 @@ RunnerReport run_campaign(const CampaignSpec& spec, const RunnerOptions& o) {
     }
   });
 
-  fly_range(c, range, threads, true, o.simd, queue, is_done);
+  // A worker's exception (fly_range closed the queue first) is rethrown once the records before it
+  // are on the disk, with where they are.
+  std::optional<std::string> flight_error;
+  try {
+    fly_range(c, range, threads, true, o.simd, queue, is_done);
+  } catch (const std::exception& e) {
+    flight_error = e.what();
+  } catch (...) {
+    flight_error = "an exception of unknown type";
+  }
   writer.join();
   {
     const std::lock_guard<std::mutex> l(sync_m);
@@ -357,6 +382,9 @@ RunnerReport run_campaign(const CampaignSpec& spec, const RunnerOptions& o) {
   if (has_error.load())
     throw IoError(writer_error + io::free_space_note(jpath) + ". The " + std::to_string(already + rep.simulations_done) + " runs recorded before are kept in " +
                   jpath + "; free some space and continue with --resume");
+  if (flight_error)
+    throw std::runtime_error("a worker stopped the campaign: " + *flight_error + ". The " + std::to_string(already + rep.simulations_done) +
+                             " runs recorded before are kept in " + jpath + "; continue with --resume");
 
   const AssemblyReport ar = session.assemble();
   rep.complete = ar.complete;

@@ -12,6 +12,7 @@
 
 #include "campaign/campaign_file.h"
 #include "run/lockstep.h"
+#include "run/parallel_error.h"
 #include "run/runner.h"
 #include "io/ini.h"
 #include "control/controller.h"
@@ -134,25 +135,35 @@ std::vector<campaign::RunRecord> Evaluator::fly(std::uint64_t first_id, const st
     out[i].extra.assign(extra, 0.0);
     for (std::size_t k = 0; k < d; ++k) out[i].extra[k] = u[i][k];
   };
+  // What a worker throws (bad_alloc; a point's own failures are its record) is rethrown after the
+  // region.
+  campaign::ParallelError error;
   if (model::simd_width(o_.simd) > 1 && todo.size() >= static_cast<std::size_t>(threads * model::simd_width(o_.simd) / 2)) {
     // A batch of points (a start design, a level's chains) in lockstep lanes, the same records,
     // once it can fill half the threads' lanes (a thread takes W points at once).
     std::atomic<std::size_t> cursor{0};
 #pragma omp parallel num_threads(threads)
-    campaign::fly_lockstep(
-        c_, o_.simd,
-        [&](campaign::LockstepJob& job) {
-          const std::size_t t = cursor.fetch_add(1);
-          if (t >= todo.size()) return false;
-          job.req = request(todo[t]);
-          job.u = u[todo[t]];
-          return true;
-        },
-        [&](campaign::RunRecord&& r) { store(static_cast<std::size_t>(r.run - first_id), std::move(r)); });
+    error.guard([&] {
+      campaign::fly_lockstep(
+          c_, o_.simd,
+          [&](campaign::LockstepJob& job) {
+            if (error.any()) return false;
+            const std::size_t t = cursor.fetch_add(1);
+            if (t >= todo.size()) return false;
+            job.req = request(todo[t]);
+            job.u = u[todo[t]];
+            return true;
+          },
+          [&](campaign::RunRecord&& r) { store(static_cast<std::size_t>(r.run - first_id), std::move(r)); });
+    });
   } else {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (std::size_t t = 0; t < todo.size(); ++t) store(todo[t], campaign::simulate_point(c_, u[todo[t]], request(todo[t])));
+    for (std::size_t t = 0; t < todo.size(); ++t) {
+      if (error.any()) continue;
+      error.guard([&] { store(todo[t], campaign::simulate_point(c_, u[todo[t]], request(todo[t]))); });
+    }
   }
+  error.rethrow();
   flown_ += static_cast<long>(todo.size());
   return out;
 }

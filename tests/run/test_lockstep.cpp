@@ -202,3 +202,32 @@ TEST(Lockstep, RunsThatCannotBatchFlyAlone) {
   const CampaignSpec c = campaign_of("paper_robustness", 2, {{"campaign.variants", "ndi"}, {"simulation.integrator", "arkode"}});
   expect_every_width_flies_the_scalar_bits(c, false);
 }
+
+// What the caller's emit throws is the caller's: it leaves fly_lockstep once, and the run is not
+// emitted a second time as a failure of its own (here a run that flies alone, then one in lanes).
+TEST(Lockstep, WhatEmitThrowsLeavesOnceWithoutASecondRecord) {
+  for (const char* integrator : {"arkode", "rk4"}) {
+    const CampaignSpec c = campaign_of("paper_robustness", 2, {{"campaign.variants", "ndi"}, {"simulation.integrator", integrator}});
+    const DesignSampler sampler = campaign_sampler(c);
+    for (model::SimdIsa isa : {model::SimdIsa::Avx2, model::SimdIsa::Avx512}) {
+      if (!model::simd_isa_available(isa)) continue;
+      long given = 0, emitted = 0;
+      EXPECT_THROW(fly_lockstep(
+                       c, isa,
+                       [&](LockstepJob& job) {
+                         if (given >= c.runs) return false;
+                         job.req = request(given, 0);
+                         job.u = sampler.point(static_cast<std::uint64_t>(given));
+                         ++given;
+                         return true;
+                       },
+                       [&](RunRecord&&) {
+                         ++emitted;
+                         throw std::runtime_error("the caller's queue is gone");
+                       }),
+                   std::runtime_error)
+          << integrator;
+      EXPECT_EQ(emitted, 1) << integrator << " " << model::simd_isa_name(isa);
+    }
+  }
+}
