@@ -5,59 +5,73 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
+#include <utility>
 
 #include "model/actuators.h"
 #include "model/plant_kernel.h"
 
 namespace ftcmc::sim {
 
-// The history's channels, in column order: each logs one value of the step's view.
+namespace {
+// The history's channels, in column order: each logs one value of the step's view. A constant
+// table, so that the logger calls them directly, inlined (41 indirect calls per sample through a
+// vector made the logging 3 % of a campaign's CPU, perf).
+using V = const StepView&;
+constexpr ChannelDef kChannels[] = {
+    {"time", "s", "time", [](V v) { return v.t; }},
+    {"pn", "m", "north position", [](V v) { return (*v.xe)[0]; }},
+    {"pe", "m", "east position", [](V v) { return (*v.xe)[1]; }},
+    {"h", "m", "height (-pd)", [](V v) { return -(*v.xe)[2]; }},
+    {"phi", "rad", "roll angle", [](V v) { return (*v.xe)[6]; }},
+    {"theta", "rad", "pitch angle", [](V v) { return (*v.xe)[7]; }},
+    {"psi", "rad", "yaw angle", [](V v) { return (*v.xe)[8]; }},
+    {"phi_ref", "rad", "roll reference", [](V v) { return v.ref->Phi_d[0]; }},
+    {"theta_ref", "rad", "pitch reference", [](V v) { return v.ref->Phi_d[1]; }},
+    {"psi_ref", "rad", "yaw reference", [](V v) { return v.ref->Phi_d[2]; }},
+    {"p", "rad/s", "body roll rate", [](V v) { return (*v.xe)[9]; }},
+    {"q", "rad/s", "body pitch rate", [](V v) { return (*v.xe)[10]; }},
+    {"r", "rad/s", "body yaw rate", [](V v) { return (*v.xe)[11]; }},
+    {"p_meas", "rad/s", "measured roll rate (gyro)", [](V v) { return v.meas->omega_m[0]; }},
+    {"q_meas", "rad/s", "measured pitch rate (gyro)", [](V v) { return v.meas->omega_m[1]; }},
+    {"r_meas", "rad/s", "measured yaw rate (gyro)", [](V v) { return v.meas->omega_m[2]; }},
+    {"delta_e_cmd", "rad", "elevator command", [](V v) { return v.delta_cmd[0]; }},
+    {"delta_a_cmd", "rad", "aileron command", [](V v) { return v.delta_cmd[1]; }},
+    {"delta_r_cmd", "rad", "rudder command", [](V v) { return v.delta_cmd[2]; }},
+    {"delta_t_cmd", "1", "throttle command", [](V v) { return v.delta_t_cmd; }},
+    {"delta_e", "rad", "applied elevator", [](V v) { return v.applied->delta_e; }},
+    {"delta_a", "rad", "applied aileron", [](V v) { return v.applied->delta_a; }},
+    {"delta_r", "rad", "applied rudder", [](V v) { return v.applied->delta_r; }},
+    {"delta_t", "1", "applied throttle", [](V v) { return v.applied->delta_t; }},
+    {"actuator_fault_e", "rad", "true elevator fault delta_fa", [](V v) { return v.fa_true[0]; }},
+    {"actuator_fault_a", "rad", "true aileron fault delta_fa", [](V v) { return v.fa_true[1]; }},
+    {"actuator_fault_r", "rad", "true rudder fault delta_fa", [](V v) { return v.fa_true[2]; }},
+    {"actuator_fault_est_e", "rad", "estimated elevator fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[0]; }},
+    {"actuator_fault_est_a", "rad", "estimated aileron fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[1]; }},
+    {"actuator_fault_est_r", "rad", "estimated rudder fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[2]; }},
+    {"gyro_fault_p", "rad/s", "true roll-gyro fault f_s", [](V v) { return v.fs_true[0]; }},
+    {"gyro_fault_q", "rad/s", "true pitch-gyro fault f_s", [](V v) { return v.fs_true[1]; }},
+    {"gyro_fault_r", "rad/s", "true yaw-gyro fault f_s", [](V v) { return v.fs_true[2]; }},
+    {"gyro_fault_est_p", "rad/s", "estimated roll-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[0]; }},
+    {"gyro_fault_est_q", "rad/s", "estimated pitch-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[1]; }},
+    {"gyro_fault_est_r", "rad/s", "estimated yaw-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[2]; }},
+    {"eta_ice", "1", "icing severity", [](V v) { return v.eta_ice; }},
+    {"Va", "m/s", "airspeed", [](V v) { return v.air.Va; }},
+    {"Va_meas", "m/s", "measured airspeed (pitot)", [](V v) { return v.meas->Va_m; }},
+    {"alpha", "rad", "angle of attack", [](V v) { return v.air.alpha; }},
+    {"beta", "rad", "sideslip angle", [](V v) { return v.air.beta; }},
+};
+constexpr std::size_t kChannelCount = std::size(kChannels);
+
+template <std::size_t... I>
+void fill_row(const StepView& v, std::array<double, kChannelCount>& row, std::index_sequence<I...>) {
+  ((row[I] = kChannels[I].value(v)), ...);
+}
+}  // namespace
+
 const std::vector<ChannelDef>& channel_defs() {
-  using V = const StepView&;
-  static const std::vector<ChannelDef> defs = {
-      {"time", "s", "time", [](V v) { return v.t; }},
-      {"pn", "m", "north position", [](V v) { return (*v.xe)[0]; }},
-      {"pe", "m", "east position", [](V v) { return (*v.xe)[1]; }},
-      {"h", "m", "height (-pd)", [](V v) { return -(*v.xe)[2]; }},
-      {"phi", "rad", "roll angle", [](V v) { return (*v.xe)[6]; }},
-      {"theta", "rad", "pitch angle", [](V v) { return (*v.xe)[7]; }},
-      {"psi", "rad", "yaw angle", [](V v) { return (*v.xe)[8]; }},
-      {"phi_ref", "rad", "roll reference", [](V v) { return v.ref->Phi_d[0]; }},
-      {"theta_ref", "rad", "pitch reference", [](V v) { return v.ref->Phi_d[1]; }},
-      {"psi_ref", "rad", "yaw reference", [](V v) { return v.ref->Phi_d[2]; }},
-      {"p", "rad/s", "body roll rate", [](V v) { return (*v.xe)[9]; }},
-      {"q", "rad/s", "body pitch rate", [](V v) { return (*v.xe)[10]; }},
-      {"r", "rad/s", "body yaw rate", [](V v) { return (*v.xe)[11]; }},
-      {"p_meas", "rad/s", "measured roll rate (gyro)", [](V v) { return v.meas->omega_m[0]; }},
-      {"q_meas", "rad/s", "measured pitch rate (gyro)", [](V v) { return v.meas->omega_m[1]; }},
-      {"r_meas", "rad/s", "measured yaw rate (gyro)", [](V v) { return v.meas->omega_m[2]; }},
-      {"delta_e_cmd", "rad", "elevator command", [](V v) { return v.delta_cmd[0]; }},
-      {"delta_a_cmd", "rad", "aileron command", [](V v) { return v.delta_cmd[1]; }},
-      {"delta_r_cmd", "rad", "rudder command", [](V v) { return v.delta_cmd[2]; }},
-      {"delta_t_cmd", "1", "throttle command", [](V v) { return v.delta_t_cmd; }},
-      {"delta_e", "rad", "applied elevator", [](V v) { return v.applied->delta_e; }},
-      {"delta_a", "rad", "applied aileron", [](V v) { return v.applied->delta_a; }},
-      {"delta_r", "rad", "applied rudder", [](V v) { return v.applied->delta_r; }},
-      {"delta_t", "1", "applied throttle", [](V v) { return v.applied->delta_t; }},
-      {"actuator_fault_e", "rad", "true elevator fault delta_fa", [](V v) { return v.fa_true[0]; }},
-      {"actuator_fault_a", "rad", "true aileron fault delta_fa", [](V v) { return v.fa_true[1]; }},
-      {"actuator_fault_r", "rad", "true rudder fault delta_fa", [](V v) { return v.fa_true[2]; }},
-      {"actuator_fault_est_e", "rad", "estimated elevator fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[0]; }},
-      {"actuator_fault_est_a", "rad", "estimated aileron fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[1]; }},
-      {"actuator_fault_est_r", "rad", "estimated rudder fault (the law's; NaN if it makes none)", [](V v) { return v.fa_est[2]; }},
-      {"gyro_fault_p", "rad/s", "true roll-gyro fault f_s", [](V v) { return v.fs_true[0]; }},
-      {"gyro_fault_q", "rad/s", "true pitch-gyro fault f_s", [](V v) { return v.fs_true[1]; }},
-      {"gyro_fault_r", "rad/s", "true yaw-gyro fault f_s", [](V v) { return v.fs_true[2]; }},
-      {"gyro_fault_est_p", "rad/s", "estimated roll-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[0]; }},
-      {"gyro_fault_est_q", "rad/s", "estimated pitch-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[1]; }},
-      {"gyro_fault_est_r", "rad/s", "estimated yaw-gyro fault (the law's; NaN if it makes none)", [](V v) { return v.fs_est[2]; }},
-      {"eta_ice", "1", "icing severity", [](V v) { return v.eta_ice; }},
-      {"Va", "m/s", "airspeed", [](V v) { return v.air.Va; }},
-      {"Va_meas", "m/s", "measured airspeed (pitot)", [](V v) { return v.meas->Va_m; }},
-      {"alpha", "rad", "angle of attack", [](V v) { return v.air.alpha; }},
-      {"beta", "rad", "sideslip angle", [](V v) { return v.air.beta; }},
-  };
+  static const std::vector<ChannelDef> defs(std::begin(kChannels), std::end(kChannels));
   return defs;
 }
 
@@ -166,9 +180,8 @@ class HistoryLogger {
   HistoryLogger(TimeSeries& series, long every) : series_(series), every_(every) {}
   void observe(long k, const StepView& v) {
     if (k % every_ != 0) return;
-    std::array<double, 64> row{};
-    const auto& defs = channel_defs();
-    for (std::size_t i = 0; i < defs.size(); ++i) row[i] = defs[i].value(v);
+    std::array<double, kChannelCount> row;
+    fill_row(v, row, std::make_index_sequence<kChannelCount>());
     series_.append(row);
   }
 

@@ -136,7 +136,13 @@ void header_payload(const JournalHeader& h, std::vector<char>& out) {
 
 // Decodes and validates a record payload against the header: every field in range, and exactly the
 // payload's bytes used. False for anything else.
-bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunRecord& r) {
+// A history's buffers, kept aside when a record into the same slot has none and handed to the next
+// that has one: reading millions of records then neither allocates nor faults their pages in again
+// (malloc and page faults were half of an assembly's reading, perf). There are never more than the
+// histories held at once.
+using SpareChunks = std::vector<std::vector<std::vector<char>>>;
+
+bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunRecord& r, SpareChunks& spare) {
   Reader in(p, n);
   r.run = in.get<std::uint32_t>();
   r.variant = in.get<std::uint32_t>();
@@ -149,6 +155,14 @@ bool decode(const char* p, std::size_t n, const JournalHeader& h, campaign::RunR
   r.samples = in.get<std::uint32_t>();
   const auto nchunks = in.get<std::uint32_t>();
   if (!in.ok() || (nchunks != 0 && nchunks != h.channels)) return false;
+  if (nchunks == 0 && !r.chunks.empty()) {
+    spare.push_back(std::move(r.chunks));
+    r.chunks.clear();
+  }
+  if (nchunks > 0 && r.chunks.empty() && !spare.empty()) {
+    r.chunks = std::move(spare.back());
+    spare.pop_back();
+  }
   r.chunks.resize(nchunks);
   const std::size_t max_chunk = io::max_encoded_bytes(h.history_width);
   for (auto& c : r.chunks) {
@@ -231,6 +245,7 @@ JournalScan scan_impl(const std::string& path, const FunctionRef<void(const Jour
 
   // An intact record at pos: its frame, a plausible length, the checksum and a valid payload.
   campaign::RunRecord rec;
+  SpareChunks spare;
   std::uint32_t len = 0;
   auto intact = [&](std::uint64_t pos) {
     char frame[kFrame];
@@ -242,7 +257,7 @@ JournalScan scan_impl(const std::string& path, const FunctionRef<void(const Jour
     buf.resize(len + kSum);
     if (!read_at(fd.get(), pos + kFrame, buf.data(), buf.size())) return false;
     std::memcpy(&sum, buf.data() + len, 8);
-    return sum == fnv1a64(buf.data(), len) && decode(buf.data(), len, s.header, rec);
+    return sum == fnv1a64(buf.data(), len) && decode(buf.data(), len, s.header, rec, spare);
   };
   // The next position after from where an intact record starts (size if none): a search for the
   // frame's magic word, 1 MiB at a time.
@@ -391,13 +406,17 @@ JournalReader::~JournalReader() {
 }
 
 campaign::RunRecord JournalReader::read(const JournalEntry& e) {
-  buf_.resize(e.length + kSum);
   campaign::RunRecord r;
+  read(e, r);
+  return r;
+}
+
+void JournalReader::read(const JournalEntry& e, campaign::RunRecord& r) {
+  buf_.resize(e.length + kSum);
   std::uint64_t sum = 0;
   if (read_at(fd_, e.offset, buf_.data(), buf_.size())) std::memcpy(&sum, buf_.data() + e.length, 8);
-  if (sum != fnv1a64(buf_.data(), e.length) || !decode(buf_.data(), e.length, header_, r))
+  if (sum != fnv1a64(buf_.data(), e.length) || !decode(buf_.data(), e.length, header_, r, spare_))
     throw InputError(path_, 0, "", "a record changed since the journal was scanned (is another process writing it?)");
-  return r;
 }
 
 }  // namespace ftcmc::campaign

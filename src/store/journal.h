@@ -110,12 +110,16 @@ class JournalReader {
   JournalReader& operator=(const JournalReader&) = delete;
   /// The record (validated against the header); throws InputError if it changed since the scan.
   campaign::RunRecord read(const JournalEntry& e);
+  /// The same into r, reusing its memory and that of the histories read before (an assembly reads
+  /// the records block after block into the same slots).
+  void read(const JournalEntry& e, campaign::RunRecord& r);
 
  private:
   int fd_ = -1;
   std::string path_;
   JournalHeader header_;
   std::vector<char> buf_;
+  std::vector<std::vector<std::vector<char>>> spare_;  ///< histories' buffers of records that had one
 };
 
 using ftcmc::fnv1a64;

@@ -44,17 +44,34 @@ std::string status_enum() {
   return s;
 }
 
-// The columns of the file being assembled, read back in blocks for its summary.
+// The columns of the file being assembled, read back in blocks for its summary. The summary passes
+// over the run, variant and status columns once per metric: the blocks read first are kept (up to
+// kKeptBytes, none evicted), so a campaign of up to ~20,000 rows is read and inflated once (the
+// re-reads were a fifth of the assembly's time, perf); a larger one reads the rest again as before.
 class WriterRows : public RowColumns {
  public:
   WriterRows(H5Writer& w, long rows) : w_(w), n_(static_cast<std::size_t>(rows)) {}
   std::size_t rows() const override { return n_; }
   std::size_t length(const std::string& c) const override { return w_.length(c); }
-  void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override { w_.read_block(c, offset, count, out); }
+  void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override {
+    const auto key = std::make_tuple(c, offset, count);
+    if (const auto it = kept_.find(key); it != kept_.end()) {
+      std::copy(it->second.begin(), it->second.end(), out);
+      return;
+    }
+    w_.read_block(c, offset, count, out);
+    if (kept_bytes_ + count * sizeof(double) <= kKeptBytes) {
+      kept_.emplace(key, std::vector<double>(out, out + count));
+      kept_bytes_ += count * sizeof(double);
+    }
+  }
 
  private:
+  static constexpr std::size_t kKeptBytes = std::size_t{8} << 20;
   H5Writer& w_;
   std::size_t n_;
+  mutable std::map<std::tuple<std::string, std::size_t, std::size_t>, std::vector<double>> kept_;
+  mutable std::size_t kept_bytes_ = 0;
 };
 
 }  // namespace
@@ -122,16 +139,18 @@ const Bits& JournalStream::present() const { return impl_->present; }
 
 bool JournalStream::next(std::size_t n, std::vector<RunRecord>& out) {
   Impl& m = *impl_;
-  out.clear();
+  // Into the slots of the block before, whose memory is reused (JournalReader::read).
+  std::size_t given = 0;
   const std::uint64_t end = m.present.size();
   auto give = [&](std::uint64_t offset, std::uint32_t length) {
     JournalEntry e;
     e.offset = offset;
     e.length = length;
-    out.push_back(m.reader->read(e));
+    if (given == out.size()) out.emplace_back();
+    m.reader->read(e, out[given++]);
     m.next_key = m.present.next_set(m.next_key + 1);
   };
-  while (out.size() < n && m.next_key < end) {
+  while (given < n && m.next_key < end) {
     // The window's smallest key is the one due: give it.
     if (!m.window.empty() && std::get<0>(*m.window.begin()) == m.next_key) {
       const auto [k, off, len] = *m.window.begin();
@@ -162,7 +181,8 @@ bool JournalStream::next(std::size_t n, std::vector<RunRecord>& out) {
     m.window.emplace(k, e.offset, e.length);
     m.queued.set(k);
   }
-  return !out.empty();
+  out.resize(given);
+  return given > 0;
 }
 
 // ---- a campaign file, read back in order ----------------------------------------------------------
@@ -442,17 +462,21 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
     irun.clear(), ivar.clear(), ilen.clear();
   };
 
+  // Records are read in the stream's blocks (a journal's a few at a time, each history written as it
+  // comes and its memory then reused by the next: 2048 histories held at once were 80 MB of fresh
+  // pages); the /runs columns are appended in blocks of kBlock rows. The HDF5 calls come in the same
+  // order whatever the stream's block.
   constexpr std::size_t kBlock = 2048;
-  std::vector<RunRecord> recs;
-  while (src.next(kBlock, recs)) {
-    const std::size_t n = recs.size();
+  const std::size_t read_block = std::max<std::size_t>(src.block(), 1);
+  std::vector<RunRecord> got, recs;  // recs: the block's rows, without their histories
+  std::size_t n = 0;
+  auto append_block = [&] {
     std::vector<std::int64_t> run(n), var(n), seed(n, static_cast<std::int64_t>(c.seed)), st(n);
     std::vector<std::string> vn(n), sn(n), rs(n);
     std::vector<double> tf(n);
     std::vector<std::vector<double>> in(c.dispersions.size(), std::vector<double>(n)), mv(kMetricCount, std::vector<double>(n));
     for (std::size_t i = 0; i < n; ++i) {
       const RunRecord& r = recs[i];
-      check_order(r);
       run[i] = r.run;
       var[i] = r.variant;
       vn[i] = c.variants[r.variant];
@@ -462,13 +486,6 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
       rs[i] = r.reason;
       for (std::size_t j = 0; j < c.dispersions.size(); ++j) in[j][i] = j < r.inputs.size() ? r.inputs[j] : kNaN;
       for (int j = 0; j < kMetricCount; ++j) mv[static_cast<std::size_t>(j)][i] = r.metrics[static_cast<std::size_t>(j)];
-      if (r.samples > 0) {
-        if (r.chunks.size() != nch || r.samples > width) throw std::logic_error("assembly: a history of another layout");
-        for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_encoded_row(r.chunks[ch]);
-        irun.push_back(r.run), ivar.push_back(r.variant), ilen.push_back(r.samples);
-        if (irun.size() == 4096) flush_index();
-      }
-      ++rep.records;
     }
     c_run.append_int(run.data(), n);
     c_var.append_int(var.data(), n);
@@ -508,7 +525,33 @@ AssemblyReport assemble_campaign(const std::string& out, RecordStream& src, cons
         c_extra[j].append(x.data(), n);
       }
     }
+    n = 0;
+  };
+  while (src.next(read_block, got)) {
+    for (const RunRecord& r : got) {
+      check_order(r);
+      if (r.samples > 0) {
+        if (r.chunks.size() != nch || r.samples > width) throw std::logic_error("assembly: a history of another layout");
+        for (std::size_t ch = 0; ch < nch; ++ch) tabs[ch].append_encoded_row(r.chunks[ch]);
+        irun.push_back(r.run), ivar.push_back(r.variant), ilen.push_back(r.samples);
+        if (irun.size() == 4096) flush_index();
+      }
+      ++rep.records;
+      if (n == recs.size()) recs.emplace_back();
+      RunRecord& row = recs[n++];
+      row.run = r.run;
+      row.variant = r.variant;
+      row.status = r.status;
+      row.t_fail = r.t_fail;
+      row.reason = r.reason;
+      row.inputs = r.inputs;
+      row.extra = r.extra;
+      row.metrics = r.metrics;
+      row.samples = r.samples;
+      if (n == kBlock) append_block();
+    }
   }
+  if (n > 0) append_block();
   flush_index();
   if (static_cast<std::size_t>(rep.records) != src.size()) throw std::logic_error("assembly: the stream gave another count than it said");
   for (auto* col : {&c_run, &c_var, &c_vname, &c_seed, &c_status, &c_sname, &c_tfail, &c_reason, &c_irun, &c_ivar, &c_ilen}) col->close();

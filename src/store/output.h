@@ -52,6 +52,8 @@ class RecordStream {
   virtual std::size_t with_history() const = 0;       ///< records with a history
   /// The next records (at most n) into out; false when none is left.
   virtual bool next(std::size_t n, std::vector<RunRecord>& out) = 0;
+  /// The n to ask for: a file's columns are read a block at a time, a journal's records one by one.
+  virtual std::size_t block() const { return 2048; }
 };
 
 /// The intact records of a journal in output order, without an index in memory: one scan marks which
@@ -67,6 +69,8 @@ class JournalStream : public RecordStream {
   std::size_t size() const override;
   std::size_t with_history() const override;
   bool next(std::size_t n, std::vector<RunRecord>& out) override;
+  /// A few at a time, into the same records: their histories' memory is reused.
+  std::size_t block() const override { return 64; }
   const JournalScan& scan() const;
   /// Which (run, variant) the journal holds: bit (run - run_begin) * variants + variant.
   const Bits& present() const;

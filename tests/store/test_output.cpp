@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 
 #include "run/runner.h"
 #include "campaign/campaign_file.h"
 #include "store/file_facts.h"
 #include "store/output.h"
 #include "io/hdf5_file.h"
+#include "io/chunk_codec.h"
+#include "sim/closed_loop.h"
 #include "support/test_util.h"
 #include "util/error.h"
 
@@ -103,4 +106,81 @@ TEST(CampaignOutput, ADrawThatBreaksTheScenarioRulesIsInvalidInputNotAFailure) {
     }
   }
   EXPECT_GE(invalid, 1);
+}
+
+// A journal is read a few records at a time into the same memory: its file holds the rows and the
+// history chunks of the same records assembled from whole blocks, over several blocks of /runs
+// (2048 rows) with records with and without a history interleaved (their buffers change hands).
+TEST(CampaignOutput, AJournalReadAFewRecordsAtATimeGivesTheRowsOfWholeBlocks) {
+  const auto c = smoke(2100);
+  const std::size_t V = c.variants.size(), d = c.dispersions.size(), nch = sim::closed_loop_channels().size();
+  ASSERT_GE(V * static_cast<std::size_t>(c.runs), 2u * 2048 + 1);
+  std::mt19937 rng(7);
+  io::ChunkEncoder enc(c.output.compression);
+  std::vector<float> row(c.output.history_width);
+  std::vector<campaign::RunRecord> all;
+  for (std::uint32_t k = 0; k < static_cast<std::uint32_t>(c.runs); ++k)
+    for (std::uint32_t v = 0; v < V; ++v) {
+      campaign::RunRecord r = rec(k, v, (k + v) % 3 == 0 ? sim::RunStatus::LossOfControl : sim::RunStatus::Ok, d);
+      r.reason = "run " + std::to_string(k);
+      r.metrics[0] = std::uniform_real_distribution<double>(-1, 1)(rng);
+      if ((k * 7 + v) % 16 < 2) {  // a history on one record in eight, of varying length
+        r.samples = 1 + rng() % 64;
+        r.chunks.resize(nch);
+        for (auto& chunk : r.chunks) {
+          for (std::size_t i = 0; i < row.size(); ++i)
+            row[i] = i < r.samples ? std::uniform_real_distribution<float>(-3, 3)(rng) : std::numeric_limits<float>::quiet_NaN();
+          enc.encode(row.data(), row.size(), chunk);
+        }
+      }
+      all.push_back(std::move(r));
+    }
+  campaign::JournalHeader h;
+  h.campaign_hash = 1;
+  h.schema_hash = campaign::record_schema_hash();
+  h.created = "2026-12-24T00:00:00Z";
+  h.dims = static_cast<std::uint32_t>(d);
+  h.variants = static_cast<std::uint32_t>(V);
+  h.channels = static_cast<std::uint32_t>(nch);
+  h.run_begin = 0;
+  h.run_end = static_cast<std::uint64_t>(c.runs);
+  h.history_width = c.output.history_width;
+  h.history_level = c.output.compression;
+  h.extra = 0;
+  const std::string dir = ::testing::TempDir(), jpath = dir + "/t_blocks.journal";
+  {
+    campaign::JournalWriter w(jpath, h, false, 0);
+    for (const auto& r : all) w.append(r);  // in order, as a one-thread flight writes them
+  }
+  const auto attrs = campaign::campaign_attributes(c, provenance(c));
+  campaign::JournalStream journal(jpath, h);
+  ASSERT_LT(journal.block(), 2048u);
+  ASSERT_TRUE(campaign::assemble_campaign(dir + "/t_blocks_journal.h5", journal, c, attrs, {0, c.runs}).complete);
+  VectorSource whole(all);
+  ASSERT_TRUE(campaign::assemble_campaign(dir + "/t_blocks_whole.h5", whole, c, attrs, {0, c.runs}).complete);
+
+  campaign::H5CampaignStream a(dir + "/t_blocks_journal.h5", c), b(dir + "/t_blocks_whole.h5", c);
+  ASSERT_EQ(a.size(), all.size());
+  ASSERT_EQ(b.size(), all.size());
+  std::vector<campaign::RunRecord> ra, rb;
+  std::size_t seen = 0, histories = 0;
+  while (a.next(1000, ra)) {
+    ASSERT_TRUE(b.next(1000, rb));
+    ASSERT_EQ(ra.size(), rb.size());
+    for (std::size_t i = 0; i < ra.size(); ++i, ++seen) {
+      const auto& want = all[seen];
+      for (const auto* got : {&ra[i], &rb[i]}) {
+        ASSERT_EQ(got->run, want.run);
+        ASSERT_EQ(got->variant, want.variant);
+        EXPECT_EQ(got->status, want.status);
+        EXPECT_EQ(got->reason, want.reason);
+        EXPECT_EQ(got->metrics, want.metrics);
+        EXPECT_EQ(got->samples, want.samples);
+        EXPECT_EQ(got->chunks, want.chunks) << "run " << want.run << " variant " << want.variant;
+      }
+      histories += want.samples > 0;
+    }
+  }
+  EXPECT_EQ(seen, all.size());
+  EXPECT_GT(histories, 400u);
 }
