@@ -556,6 +556,19 @@ std::vector<double> H5Reader::doubles(const std::string& path) const {
   return out;
 }
 
+std::vector<double> H5Reader::doubles_2d(const std::string& path, std::size_t& rows, std::size_t& cols) const {
+  hsize_t dims[2] = {0, 0};
+  const Handle ds(open_dataset(path, 2, dims), H5Dclose);
+  const Handle type(H5Dget_type(ds.id), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.id);
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw InputError(path_, 0, "", path + " is not numeric");
+  rows = dims[0];
+  cols = dims[1];
+  std::vector<double> out(rows * cols);
+  if (!out.empty()) h5read_check(H5Dread(ds.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), path_, path);
+  return out;
+}
+
 std::vector<std::int64_t> H5Reader::ints(const std::string& path) const {
   hsize_t n = 0;
   const Handle ds(open_dataset(path, 1, &n), H5Dclose);

@@ -139,6 +139,8 @@ class H5Reader {
   /// 1-D fixed-length string dataset; read_strings: count values from row offset.
   std::vector<std::string> strings(const std::string& dataset) const;
   std::vector<std::string> read_strings(const std::string& dataset, std::size_t offset, std::size_t count) const;
+  /// A 2-D numeric dataset as float64, row-major, with its shape.
+  std::vector<double> doubles_2d(const std::string& dataset, std::size_t& rows, std::size_t& cols) const;
   /// Shape of a 2-D dataset (rows, cols), and one of its rows as float32.
   std::pair<std::size_t, std::size_t> shape2(const std::string& dataset) const;
   void read_row(const std::string& dataset, std::size_t row, std::size_t cols, float* out) const;

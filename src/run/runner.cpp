@@ -112,6 +112,8 @@ void record_error(const std::exception& error, PreparedRun& p) {
   RunRecord& rec = p.rec;
   p.scenario.reset();
   rec.t_fail = 0;
+  rec.samples = 0;  // a history half encoded when the throw came is not kept
+  rec.chunks.clear();
   rec.metrics[sim::kWallTimeMetric] = std::chrono::duration<double>(std::chrono::steady_clock::now() - p.t0).count();
   if (const auto* e = dynamic_cast<const InputError*>(&error)) {
     // The drawn scenario breaks the scenario's rules (jointly, where the load-time probes of each
@@ -176,6 +178,11 @@ namespace {
 template <class IsDone>
 void fly_range(const CampaignSpec& c, RunRange range, int threads, bool histories, model::SimdIsa isa, BoundedQueue& queue,
                IsDone is_done) {
+  // However this ends (a throw included), the queue is closed: the writer then ends too.
+  struct CloseAtExit {
+    BoundedQueue& q;
+    ~CloseAtExit() { q.close(); }
+  } close_at_exit{queue};
   const long V = static_cast<long>(c.variants.size());
   const DesignSampler sampler = campaign_sampler(c);
   auto request = [&](long k, long v) {
@@ -186,7 +193,7 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
     return req;
   };
   // What a worker throws (bad_alloc; a run's own failures are its record) stops the flight and is
-  // rethrown here, after the queue is closed, so that the writer ends with every record before it.
+  // rethrown after the region; the queue is then closed, and the writer ends with every record before it.
   ParallelError error;
   if (model::simd_width(isa) > 1) {
     // Lockstep: each thread keeps its lanes full from one shared cursor over (run, variant), in
@@ -228,7 +235,6 @@ void fly_range(const CampaignSpec& c, RunRange range, int threads, bool historie
       });
     }
   }
-  queue.close();
   error.rethrow();
 }
 
@@ -339,13 +345,12 @@ RunnerReport run_campaign(const CampaignSpec& spec, const RunnerOptions& o) {
       if (has_error.load()) continue;  // drain, so that no worker blocks
       try {
         journal->append(r);
+        ++written;
+        if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
+        progress.update(written.load(), std::to_string(failed.load()) + " failed");
       } catch (const std::exception& e) {
         fail_io(e.what());
-        continue;
       }
-      ++written;
-      if (sim::is_failure(static_cast<sim::RunStatus>(r.status))) ++failed;
-      progress.update(written.load(), std::to_string(failed.load()) + " failed");
     }
   });
 

@@ -45,15 +45,24 @@ std::string status_enum() {
 }
 
 // The columns of the file being assembled, read back in blocks for its summary. The summary passes
-// over the run, variant and status columns once per metric: the blocks read first are kept (up to
-// kKeptBytes, none evicted), so a campaign of up to ~20,000 rows is read and inflated once (the
-// re-reads were a fifth of the assembly's time, perf); a larger one reads the rest again as before.
+// over the run, variant and status columns beside each metric's, several times per metric (its exact
+// quantiles): the blocks of those three and of the metric being read are kept, up to kKeptBytes (32
+// bytes a row: 32,768 rows), so such a file is read and inflated once (the re-reads were a fifth of
+// the assembly, perf); in a larger one the blocks beyond are read again, as before.
 class WriterRows : public RowColumns {
  public:
   WriterRows(H5Writer& w, long rows) : w_(w), n_(static_cast<std::size_t>(rows)) {}
   std::size_t rows() const override { return n_; }
   std::size_t length(const std::string& c) const override { return w_.length(c); }
   void read(const std::string& c, std::size_t offset, std::size_t count, double* out) const override {
+    const bool keyed = c == layout::kRun || c == layout::kVariant || c == layout::kStatus;
+    if (!keyed && c != metric_) {
+      // Another metric: the last one's blocks are not read again.
+      for (auto it = kept_.begin(); it != kept_.end();)
+        if (std::get<0>(it->first) == metric_) kept_bytes_ -= it->second.size() * sizeof(double), it = kept_.erase(it);
+        else ++it;
+      metric_ = c;
+    }
     const auto key = std::make_tuple(c, offset, count);
     if (const auto it = kept_.find(key); it != kept_.end()) {
       std::copy(it->second.begin(), it->second.end(), out);
@@ -67,11 +76,12 @@ class WriterRows : public RowColumns {
   }
 
  private:
-  static constexpr std::size_t kKeptBytes = std::size_t{8} << 20;
+  static constexpr std::size_t kKeptBytes = std::size_t{1} << 20;
   H5Writer& w_;
   std::size_t n_;
   mutable std::map<std::tuple<std::string, std::size_t, std::size_t>, std::vector<double>> kept_;
   mutable std::size_t kept_bytes_ = 0;
+  mutable std::string metric_;
 };
 
 }  // namespace

@@ -209,6 +209,7 @@ TEST(Lockstep, WhatEmitThrowsLeavesOnceWithoutASecondRecord) {
   for (const char* integrator : {"arkode", "rk4"}) {
     const CampaignSpec c = campaign_of("paper_robustness", 2, {{"campaign.variants", "ndi"}, {"simulation.integrator", integrator}});
     const DesignSampler sampler = campaign_sampler(c);
+    if (!model::simd_isa_available(model::SimdIsa::Avx2)) GTEST_SKIP() << "no AVX2 on this machine: no lanes to fly in";
     for (model::SimdIsa isa : {model::SimdIsa::Avx2, model::SimdIsa::Avx512}) {
       if (!model::simd_isa_available(isa)) continue;
       long given = 0, emitted = 0;

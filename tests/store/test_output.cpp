@@ -2,6 +2,7 @@
 // runs out of the failure rates; a drawn scenario that breaks the scenario's rules is a result.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <random>
 
@@ -12,6 +13,7 @@
 #include "io/hdf5_file.h"
 #include "io/chunk_codec.h"
 #include "sim/closed_loop.h"
+#include "sim/metric_schema.h"
 #include "support/test_util.h"
 #include "util/error.h"
 
@@ -123,6 +125,8 @@ TEST(CampaignOutput, AJournalReadAFewRecordsAtATimeGivesTheRowsOfWholeBlocks) {
     for (std::uint32_t v = 0; v < V; ++v) {
       campaign::RunRecord r = rec(k, v, (k + v) % 3 == 0 ? sim::RunStatus::LossOfControl : sim::RunStatus::Ok, d);
       r.reason = "run " + std::to_string(k);
+      r.t_fail = r.status == static_cast<std::int32_t>(sim::RunStatus::Ok) ? std::numeric_limits<double>::quiet_NaN() : 0.01 * k;
+      for (auto& x : r.inputs) x = std::uniform_real_distribution<double>(-1, 1)(rng);
       r.metrics[0] = std::uniform_real_distribution<double>(-1, 1)(rng);
       if ((k * 7 + v) % 16 < 2) {  // a history on one record in eight, of varying length
         r.samples = 1 + rng() % 64;
@@ -174,6 +178,8 @@ TEST(CampaignOutput, AJournalReadAFewRecordsAtATimeGivesTheRowsOfWholeBlocks) {
         ASSERT_EQ(got->variant, want.variant);
         EXPECT_EQ(got->status, want.status);
         EXPECT_EQ(got->reason, want.reason);
+        EXPECT_TRUE(got->t_fail == want.t_fail || (std::isnan(got->t_fail) && std::isnan(want.t_fail)));
+        EXPECT_EQ(got->inputs, want.inputs);
         EXPECT_EQ(got->metrics, want.metrics);
         EXPECT_EQ(got->samples, want.samples);
         EXPECT_EQ(got->chunks, want.chunks) << "run " << want.run << " variant " << want.variant;
@@ -183,4 +189,37 @@ TEST(CampaignOutput, AJournalReadAFewRecordsAtATimeGivesTheRowsOfWholeBlocks) {
   }
   EXPECT_EQ(seen, all.size());
   EXPECT_GT(histories, 400u);
+}
+
+// The summary written with the file (its columns read back through the assembly's kept blocks) is
+// the one recomputed from the finished file, bit for bit, also for a file larger than the blocks kept.
+TEST(CampaignOutput, TheStoredSummaryIsTheOneRecomputedFromTheFile) {
+  const auto c = smoke(20000);
+  const std::size_t V = c.variants.size(), d = c.dispersions.size();
+  ASSERT_GE(V * static_cast<std::size_t>(c.runs), 40000u);  // over the 32,768 rows whose blocks are kept
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> x(-5, 5);
+  std::vector<campaign::RunRecord> all;
+  for (std::uint32_t k = 0; k < static_cast<std::uint32_t>(c.runs); ++k)
+    for (std::uint32_t v = 0; v < V; ++v) {
+      campaign::RunRecord r = rec(k, v, rng() % 4 == 0 ? sim::RunStatus::LossOfControl : sim::RunStatus::Ok, d);
+      for (auto& m : r.metrics) m = x(rng);
+      all.push_back(std::move(r));
+    }
+  const std::string out = ::testing::TempDir() + "/t_summary_large.h5";
+  VectorSource src(all);
+  ASSERT_TRUE(campaign::assemble_campaign(out, src, c, campaign::campaign_attributes(c, provenance(c)), {0, c.runs}).complete);
+  const campaign::CampaignSummary again = campaign::read_summary(out);
+  const std::vector<double> levels = io::H5Reader(out).doubles("/summary/quantile_levels");
+  ASSERT_EQ(levels, again.levels);
+  const io::H5Reader f(out);
+  for (const auto& m : sim::metric_fields()) {
+    std::size_t rows = 0, cols = 0;  // variants x levels, in float64 as written
+    const std::vector<double> stored = f.doubles_2d(std::string("/summary/quantiles/") + m.name, rows, cols);
+    ASSERT_EQ(rows, V) << m.name;
+    ASSERT_EQ(cols, levels.size()) << m.name;
+    for (std::size_t v = 0; v < V; ++v)
+      for (std::size_t l = 0; l < levels.size(); ++l)
+        EXPECT_EQ(stored[v * levels.size() + l], again.variants[v].quantiles.at(m.name)[l]) << m.name << " variant " << v << " level " << l;
+  }
 }
