@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "search/cross_entropy.h"
+#include "support/limit_states.h"
 #include "util/rng.h"
 
 using namespace ftcmc;
@@ -25,38 +26,11 @@ using namespace ftcmc::search;
 
 namespace {
 
-const boost::math::normal_distribution<double> kStdNormal;
-
-double beta_of(double pf) { return -boost::math::quantile(kStdNormal, pf); }
-double phi_tail(double b) { return boost::math::cdf(boost::math::complement(kStdNormal, b)); }
-
-/// g = beta - sum(z) / sqrt(d): P(g <= 0) = Phi(-beta) exactly.
-BatchEval linear(std::uint32_t d, double beta) {
-  const double scale = 1 / std::sqrt(static_cast<double>(d));
-  return [beta, scale](const std::vector<Point>& pts, std::vector<double>& g) {
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      double s = 0;
-      for (double x : pts[i].z) s += x;
-      g[i] = beta - scale * s;
-    }
-  };
-}
-
-/// g = b - z2 - kappa (z1 - e)^2 (subset simulation's test case: two design points).
-struct Parabola {
-  double b, kappa, e;
-  BatchEval eval() const {
-    const Parabola p = *this;
-    return [p](const std::vector<Point>& pts, std::vector<double>& g) {
-      for (std::size_t i = 0; i < pts.size(); ++i) g[i] = p.b - pts[i].z[1] - p.kappa * (pts[i].z[0] - p.e) * (pts[i].z[0] - p.e);
-    };
-  }
-  double exact_pf() const {
-    auto f = [this](double z1) { return boost::math::pdf(kStdNormal, z1) * phi_tail(b - kappa * (z1 - e) * (z1 - e)); };
-    return boost::math::quadrature::gauss_kronrod<double, 61>::integrate(f, -std::numeric_limits<double>::infinity(),
-                                                                           std::numeric_limits<double>::infinity(), 15, 1e-13);
-  }
-};
+using ftcmc::test::beta_of;
+using ftcmc::test::linear;
+using ftcmc::test::Parabola;
+using ftcmc::test::kStdNormal;
+using ftcmc::test::phi_tail;
 
 /// A series system of two separate regions, z1 >= beta or z1 <= -beta: pf = 2 Phi(-beta).
 BatchEval two_sided(double beta) {
