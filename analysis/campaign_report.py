@@ -87,6 +87,18 @@ def search_figure(runs, search, margin, out):
         ax.set_xlabel("evaluation")
         ax.set_ylabel(f"smallest {margin} so far {shown(margin, np.zeros(0))[1]}")
         ax.set_title("Falsification: the worst case found against the simulations spent")
+    elif "stage" in runs:
+        # Cross-entropy IS: each stage's margins and threshold, then the final sample's margins.
+        if margin in runs:
+            stages = sorted(set(int(x) for x in runs["stage"]))
+            ax.boxplot([runs[margin][runs["stage"] == st] for st in stages],
+                       labels=[str(st) if st < len(stages) - 1 else "final" for st in stages], showfliers=False)
+        if "threshold" in search:
+            ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="stage threshold")
+            ax.legend(fontsize=8)
+        ax.set_xlabel("cross-entropy stage")
+        ax.set_ylabel(f"{margin} {shown(margin, np.zeros(0))[1]}")
+        ax.set_title("Cross-entropy IS: the samples' margins by stage, each stage's threshold")
     else:
         if "level" in runs and margin in runs:
             levels = sorted(set(int(x) for x in runs["level"]))
@@ -425,12 +437,19 @@ def search_report(a, runs, variants, keys, status_names, attrs, search):
         scatter(runs, variants, list(sk), status_names, os.path.join(a.out, "scatter.png"))
         figs.append((f"The evaluated points: {sk[0]} against {sk[1]}, by status", "scatter.png", ""))
     with open(os.path.join(a.out, "index.md"), "w") as f:
-        kind = "subset simulation (ftcmc rare)" if search.get("group") == "rare" else "falsification (ftcmc falsify)"
+        ce = search.get("group") == "rare" and ftcmc_h5.text(search.get("method", "")) == "ce"
+        kind = ("cross-entropy importance sampling (ftcmc rare --method ce)" if ce else
+                "subset simulation (ftcmc rare)" if search.get("group") == "rare" else "falsification (ftcmc falsify)")
         f.write(f"# Search report: {os.path.basename(a.file)}\n\n")
         f.write(f"A {kind} of campaign `{attrs.get('campaign', '')}` for `{', '.join(variants)}`, margin `{margin}`: "
                 f"{len(runs['run'])} evaluations of a budget of {attrs.get('runs', '')}, finished: {attrs.get('complete', '')}.\n\n")
         if not search:
             f.write("No result is stored (the search did not finish): resume it.\n")
+        elif ce:
+            f.write(f"- failure probability p_f = {search.get('pf', '')}, coefficient of variation {search.get('cov', '')} "
+                    f"(from the final sample's weights; effective sample size {search.get('ess', '')}), "
+                    f"converged: {search.get('converged', '')}\n")
+            f.write(f"- smallest margin found {search.get('worst_margin', '')} at run {search.get('worst_run', '')}\n")
         elif search["group"] == "rare":
             f.write(f"- failure probability p_f = {search.get('pf', '')}, coefficient of variation {search.get('cov', '')} "
                     f"(upper bound {search.get('cov_upper', '')}), stopped: {search.get('stop', '')}\n")

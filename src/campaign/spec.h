@@ -73,7 +73,7 @@ struct CampaignSpec {
   std::vector<std::string> variants;  ///< registered controller names
   std::vector<Dispersion> dispersions;
   OutputOptions output;
-  /// Design::Points (a search's file): the search ("falsify" or "subset"), its options as written
+  /// Design::Points (a search's file): the search ("falsify", "subset" or "ce"), its options as written
   /// (search.* keys of the campaign text, so they are hashed and stored), and its /runs columns:
   /// u(<key>) for each dispersed key (the design coordinate in [0, 1) the row flew), then the
   /// search's own.
@@ -92,7 +92,8 @@ struct CampaignSpec {
 inline std::string coordinate_column(const std::string& key) { return "u(" + key + ")"; }
 
 /// The /runs columns of a search's file: u(<key>) per dispersion, then the search's own
-/// ("subset": level, chain, step, accepted; "falsify": phase, restart).
+/// ("subset": level, chain, step, accepted; "ce": stage, final, log_weight, weight; "falsify": phase,
+/// restart).
 std::vector<ExtraColumn> search_columns(const std::string& search, const std::vector<Dispersion>& dispersions);
 
 /// The index the random streams (sensor noise, gusts) of run k derive from: k, or for a Saltelli

@@ -96,19 +96,22 @@ int cmd_falsify(const std::vector<std::string>& args) {
 int cmd_rare(const std::vector<std::string>& args) {
   po::options_description d("rare options");
   add_common(d);
-  d.add_options()("method", po::value<std::string>()->default_value("subset"), "subset (subset simulation; the only method)")(
+  d.add_options()("method", po::value<std::string>()->default_value("subset"),
+                  "subset (subset simulation) or ce (cross-entropy importance sampling)")(
       "sampler", po::value<std::string>()->default_value("mma"),
-      "conditional sampling: mma (modified Metropolis) or acs (adaptive conditional sampling)")(
-      "samples-per-level", number_value("1000"), "N: samples per subset level")(
-      "p0", number_value("0.1"), "level probability (N x p0 chains per level)")(
-      "max-levels", number_value("10"), "levels at most, level 0 (direct Monte Carlo) included");
+      "subset: conditional sampling, mma (modified Metropolis) or acs (adaptive conditional sampling)")(
+      "samples-per-level", number_value("1000"), "N: samples per subset level, or per cross-entropy stage")(
+      "p0", number_value("0.1"), "level probability (N x p0 chains per level); ce: the elite fraction rho")(
+      "max-levels", number_value("10"), "levels at most, level 0 (direct Monte Carlo) included; ce: stages at most")(
+      "final-samples", number_value("0"), "ce: the fresh importance sample the estimate is made from (0: N)")(
+      "components", number_value("4"), "ce: the mixture's components at most (K by BIC)");
   po::positional_options_description pos;
   pos.add("campaign", 1);
   const Parsed p = parse("rare", args, d, &pos);
   if (p.help) return kExitOk;
   const auto& vm = p.vm;
-  if (vm["method"].as<std::string>() != "subset")
-    throw InputError("", 0, "--method", "'" + escaped_excerpt(vm["method"].as<std::string>()) + "' is not one of: subset");
+  const std::string method = vm["method"].as<std::string>();
+  if (method != "subset" && method != "ce") throw InputError("", 0, "--method", "'" + escaped_excerpt(method) + "' is not one of: subset, ce");
   search::RareOptions o;
   model::SourceCache cache;
   const campaign::CampaignSpec base = read_common(vm, "rare", args, o, cache);
@@ -120,6 +123,9 @@ int cmd_rare(const std::vector<std::string>& args) {
   o.samples_per_level = static_cast<std::uint32_t>(*integer_option(vm, "samples-per-level", 10, 1000000));
   o.p0 = *number_option(vm, "p0", 1e-6, 0.5);
   o.max_levels = static_cast<int>(*integer_option(vm, "max-levels", 1, 100));
+  o.cross_entropy = method == "ce";
+  o.final_samples = static_cast<std::uint32_t>(*integer_option(vm, "final-samples", 0, 1000000));
+  o.components = static_cast<int>(*integer_option(vm, "components", 1, 16));
   const search::RareResult r = search::rare(base, o, cache);
   if (r.already_complete) return kExitOk;
   if (r.interrupted) return interrupted("rare", r.flown + r.reused, o.out);

@@ -98,6 +98,9 @@ Fit em(const std::vector<double>& z, const std::vector<double>& p, std::uint32_t
     if (std::abs(ll - prev) <= 1e-10 * (1 + std::abs(ll))) break;
     prev = ll;
   }
+  double total = 0;  // sum 1 up to rounding: made exact, as log_weight and the draws assume
+  for (double x : f.h.weight) total += x;
+  for (double& x : f.h.weight) x /= total;
   f.ok = std::isfinite(f.loglik);
   return f;
 }
@@ -131,8 +134,11 @@ Mixture fit_mixture(const std::vector<double>& z, const std::vector<double>& w, 
   const std::size_t n = w.size();
   if (n == 0 || z.size() != n * d) throw std::invalid_argument("fit_mixture: no points, or points and weights differ in number");
   double total = 0, total2 = 0;
-  for (double x : w) total += x;
-  if (!(total > 0) || !std::isfinite(total)) throw std::invalid_argument("fit_mixture: the weights must be positive and finite");
+  for (double x : w) {
+    if (!(x >= 0) || !std::isfinite(x)) throw std::invalid_argument("fit_mixture: a weight is negative or not finite");
+    total += x;
+  }
+  if (!(total > 0) || !std::isfinite(total)) throw std::invalid_argument("fit_mixture: the weights must sum to a positive, finite number");
   std::vector<double> p(n);
   for (std::size_t i = 0; i < n; ++i) total2 += (p[i] = w[i] / total) * p[i];
   const double n_eff = 1 / total2;

@@ -19,7 +19,9 @@
 // and dropped.
 //
 // The density: a mixture of Gaussians of unit covariance, N(mu_k, I), weights pi_k, K chosen per
-// stage by BIC from 1 to max_components. Only the means and weights are fitted: in d = 100 a full
+// stage by BIC from 1 to max_components, among the K whose means the elite can carry: K > 1 only
+// while the weights' effective sample size is at least K (d + 1), so in d = 50 and more the default
+// elite of 100 fits one Gaussian (separate regions there need a larger N). Only the means and weights are fitted: in d = 100 a full
 // covariance is 5050 numbers per component from a few hundred weighted samples, and CE with such
 // Gaussians degenerates past a few tens of dimensions (Geyer, Papaioannou & Straub 2019, "Cross
 // entropy-based importance sampling using Gaussian densities revisited", Struct. Safety 76), while
@@ -27,7 +29,7 @@
 // conditional mean given failure). A von Mises-Fisher-Nakagami mixture (Papaioannou, Geyer & Straub
 // 2019) also fits the spread of the radius; the unit-covariance mixture was chosen for its closed-form
 // EM and its measured CoVs (docs/search.md). Separate failure regions (a series system) are each
-// found by a component of their own, which a single Gaussian cannot do.
+// found by a component of their own where the elite can carry them; a single Gaussian cannot do it.
 //
 // Noisy limit states: each evaluation's noise comes from its eval_id, drawn from its prior whatever
 // the density of z, so the noise's density cancels from the weight and the estimate is of

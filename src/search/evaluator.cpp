@@ -34,7 +34,7 @@ campaign::CampaignSpec search_campaign(const campaign::CampaignSpec& base, const
   if (base.dispersions.empty()) throw InputError(base.path, 0, "dispersions", "the campaign disperses no key: there is nothing to search");
   io::IniDoc doc = io::IniDoc::parse_string(base.effective_text, base.path);
   doc.set("campaign.design", "points", "ftcmc " + search);
-  doc.set("campaign.search", search == "falsify" ? "falsify" : "subset", "ftcmc " + search);
+  doc.set("campaign.search", search, "ftcmc " + search);
   doc.set("campaign.variants", variant, "--variant");
   doc.set("campaign.runs", std::to_string(budget), "ftcmc " + search);
   for (const auto& [k, v] : options) {

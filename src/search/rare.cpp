@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "campaign/distributions.h"
+#include "search/cross_entropy.h"
 #include "search/evaluator.h"
 #include "util/error.h"
 #include "util/json.h"
@@ -26,11 +27,181 @@ const char* stop_name(Stop s) {
   return "?";
 }
 
+// A search's batches: each is flown (or taken from the journal) and held until the algorithm has
+// labelled its rows (a subset level's chain, step and acceptance; a cross-entropy stage's weights),
+// then journaled. The smallest margin is kept as the worst case.
+class Batches {
+ public:
+  Batches(Evaluator& ev, std::size_t d, RareResult& res) : ev_(ev), d_(d), res_(res) {}
+  BatchEval eval() {
+    return [this](const std::vector<Point>& points, std::vector<double>& g) {
+      if (campaign::stop_requested()) throw Interrupted{};
+      std::vector<std::vector<double>> us(points.size(), std::vector<double>(d_));
+      for (std::size_t i = 0; i < points.size(); ++i)
+        for (std::size_t k = 0; k < d_; ++k)
+          us[i][k] = std::clamp(campaign::normal_cdf(points[i].z[k]), std::numeric_limits<double>::min(), kUnitTop);
+      first_ = points.empty() ? 0 : points[0].eval_id;
+      held_ = ev_.fly(first_, us);
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (points[i].eval_id != first_ + i) throw std::logic_error("rare: evaluation ids of a batch are not contiguous");
+        g[i] = ev_.margin(held_[i]);  // NaN (not flown) never satisfies g <= b: it counts as safe
+        if (!std::isnan(g[i]) && (res_.worst_run < 0 || g[i] < res_.worst_margin)) {
+          res_.worst_run = static_cast<long>(points[i].eval_id);
+          res_.worst_margin = g[i];
+        }
+      }
+    };
+  }
+  /// The held row of evaluation id, for its labels.
+  campaign::RunRecord& row(std::uint64_t id) { return held_.at(id - first_); }
+  /// Journals the held batch once labelled.
+  void record() {
+    ev_.record(held_);
+    done_ += held_.size();
+  }
+  long done() const { return static_cast<long>(done_); }
+
+ private:
+  Evaluator& ev_;
+  std::size_t d_;
+  RareResult& res_;
+  std::vector<campaign::RunRecord> held_;
+  std::uint64_t first_ = 0, done_ = 0;
+};
+
+// Runs the estimator; false if a signal interrupted it (the journal keeps what was flown).
+template <class F>
+bool fly_search(F&& estimate, Progress& progress, const Evaluator& ev, RareResult& res) {
+  try {
+    estimate();
+  } catch (const Interrupted&) {
+    res.interrupted = true;
+  }
+  progress.finish();
+  res.flown = ev.flown();
+  res.reused = ev.reused();
+  return !res.interrupted;
+}
+
 // Evaluations a run can need at most: level 0, then (N p0) chains of N/(N p0) - 1 new samples per level.
 long evaluation_bound(const RareOptions& o) {
   const auto chains = static_cast<long>(std::lround(o.samples_per_level * o.p0));
   const long per_level = chains > 0 ? chains * (static_cast<long>(o.samples_per_level) / chains - 1) : 0;
   return static_cast<long>(o.samples_per_level) + static_cast<long>(o.max_levels - 1) * per_level;
+}
+}  // namespace
+
+namespace {
+RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (o.samples_per_level < 10 || o.samples_per_level > 1000000)
+    throw InputError("", 0, "--samples-per-level", "must be a whole number in [10, 1000000]");
+  if (!(o.p0 > 0 && o.p0 <= 0.5)) throw InputError("", 0, "--p0", "must lie in (0, 0.5]");
+  if (o.samples_per_level * o.p0 < 1) throw InputError("", 0, "--p0", "samples-per-level x p0 (a stage's elite) must be at least 1");
+  if (o.max_levels < 1 || o.max_levels > 100) throw InputError("", 0, "--max-levels", "must be a whole number in [1, 100]");
+  const std::uint32_t final_samples = o.final_samples > 0 ? o.final_samples : o.samples_per_level;
+  if (final_samples < 2 || final_samples > 1000000) throw InputError("", 0, "--final-samples", "must be a whole number in [2, 1000000]");
+  if (o.components < 1 || o.components > 16) throw InputError("", 0, "--components", "must be a whole number in [1, 16]");
+  const int margin = margin_index(o.margin);
+  const long budget = static_cast<long>(o.max_levels) * o.samples_per_level + final_samples;
+  if (budget > 10000000) throw InputError("", 0, "--max-levels", "samples-per-level x max-levels allows over 1e7 simulations");
+  char p0_text[32];
+  std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
+  const std::vector<std::pair<std::string, std::string>> opts = {{"method", "ce"},
+                                                                 {"margin", o.margin},
+                                                                 {"samples_per_stage", std::to_string(o.samples_per_level)},
+                                                                 {"rho", p0_text},
+                                                                 {"max_stages", std::to_string(o.max_levels)},
+                                                                 {"final_samples", std::to_string(final_samples)},
+                                                                 {"components", std::to_string(o.components)},
+                                                                 {"seed", std::to_string(o.seed)}};
+  const campaign::CampaignSpec c = search_campaign(base, o.variant, "ce", opts, budget, &cache);
+  const std::size_t d = c.dispersions.size();
+  const EvaluatorOptions eo = evaluator_options(o, "rare", budget, margin);
+  const campaign::StopSignals signals;  // before the journal exists, as for subset simulation
+  Evaluator ev(c, eo);
+
+  RareResult res;
+  res.cross_entropy = true;
+  res.variant = o.variant;
+  res.margin = o.margin;
+  res.method = "ce";
+  res.out = o.out;
+  res.samples_per_level = o.samples_per_level;
+  res.p0 = o.p0;
+  if (ev.already_complete()) {
+    res.already_complete = true;
+    return res;
+  }
+  // The bar: the stages a threshold usually takes here (three) and the final sample.
+  const long expected = std::min(budget, 3L * o.samples_per_level + final_samples);
+  Progress progress("rare", o.quiet, expected, 0, /*eta=*/true);
+  progress.set_total(expected, true);
+  Batches batches(ev, d, res);
+  CeOptions co;
+  co.samples_per_stage = o.samples_per_level;
+  co.rho = o.p0;
+  co.max_stages = o.max_levels;
+  co.final_samples = final_samples;
+  co.max_components = o.components;
+  co.seed = o.seed;
+  const auto on_samples = [&](const std::vector<CeSample>& rows) {
+    for (const CeSample& x : rows) {
+      campaign::RunRecord& r = batches.row(x.eval_id);
+      r.extra[d] = x.stage;
+      r.extra[d + 1] = x.final_sample ? 1 : 0;
+      r.extra[d + 2] = x.log_weight;
+      r.extra[d + 3] = std::exp(x.log_weight);
+    }
+    batches.record();
+    if (!rows.empty() && rows[0].final_sample) progress.set_total(batches.done(), true);
+    else if (!rows.empty()) progress.set_total(std::min(budget, batches.done() + o.samples_per_level + final_samples), true);
+    char what[64];
+    std::snprintf(what, sizeof what, "%s %u, worst margin %.4g", rows.empty() || !rows[0].final_sample ? "stage" : "final sample, after stage",
+                  rows.empty() ? 0 : rows[0].stage, res.worst_run < 0 ? std::nan("") : res.worst_margin);
+    progress.update(batches.done(), what);
+  };
+  if (!fly_search([&] { res.ce = cross_entropy(static_cast<std::uint32_t>(d), batches.eval(), co, on_samples); }, progress, ev, res))
+    return res;
+  const CeResult& e = res.ce;
+  ev.finish(static_cast<long>(e.evaluations), [&](io::H5Writer& w) {
+    w.group("/rare");
+    w.attribute("/rare", "method", std::string("ce"));
+    w.attribute("/rare", "variant", res.variant);
+    w.attribute("/rare", "margin", res.margin);
+    w.attribute("/rare", "pf", e.pf);
+    w.attribute("/rare", "cov", e.cov);
+    w.attribute("/rare", "ess", e.ess);
+    w.attribute("/rare", "failures", static_cast<std::int64_t>(e.failures));
+    w.attribute("/rare", "evaluations", static_cast<std::int64_t>(e.evaluations));
+    w.attribute("/rare", "converged", static_cast<std::int64_t>(e.converged ? 1 : 0));
+    w.attribute("/rare", "samples_per_stage", static_cast<std::int64_t>(o.samples_per_level));
+    w.attribute("/rare", "rho", o.p0);
+    w.attribute("/rare", "max_stages", static_cast<std::int64_t>(o.max_levels));
+    w.attribute("/rare", "final_samples", static_cast<std::int64_t>(final_samples));
+    w.attribute("/rare", "max_components", static_cast<std::int64_t>(o.components));
+    w.attribute("/rare", "seed", static_cast<std::int64_t>(o.seed));
+    w.attribute("/rare", "worst_run", static_cast<std::int64_t>(res.worst_run));
+    w.attribute("/rare", "worst_margin", res.worst_run >= 0 ? res.worst_margin : std::nan(""));
+    std::vector<double> thr, ess, shift;
+    std::vector<std::int64_t> elite, comps;
+    for (const CeStage& st : e.stages) {
+      thr.push_back(st.threshold), ess.push_back(st.elite_ess), shift.push_back(st.max_shift);
+      elite.push_back(static_cast<std::int64_t>(st.elite)), comps.push_back(st.components);
+    }
+    w.dataset("/rare/threshold", thr, "1", "margin threshold of each stage: max(0, its (N rho)-th smallest margin)");
+    w.dataset_int("/rare/elite", elite, "1", "samples of each stage with margin <= its threshold");
+    w.dataset("/rare/elite_ess", ess, "1", "effective sample size of each stage's elite weights");
+    w.dataset_int("/rare/components", comps, "1", "components of the density fitted at each stage");
+    w.dataset("/rare/max_shift", shift, "1", "largest |mean| of that density in standard-normal space");
+    std::vector<double> mean;
+    for (const auto& mu : e.density.mean) mean.insert(mean.end(), mu.begin(), mu.end());
+    w.dataset("/rare/density_weight", e.density.weight, "1", "weights of the final sample's mixture components");
+    w.dataset_2d("/rare/density_mean", mean, e.density.mean.size(), d, "1",
+                 "means of its unit-covariance components in standard-normal space (columns: dispersed_keys)");
+  });
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
 }
 }  // namespace
 
@@ -43,6 +214,7 @@ Method parse_rare_method(const std::string& s) {
 const char* rare_method_name(Method m) { return m == Method::acs ? "acs" : "mma"; }
 
 RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache) {
+  if (o.cross_entropy) return rare_ce(base, o, cache);
   const auto wall0 = std::chrono::steady_clock::now();
   if (o.samples_per_level < 10 || o.samples_per_level > 1000000)
     throw InputError("", 0, "--samples-per-level", "must be a whole number in [10, 1000000]");
@@ -98,45 +270,24 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   Progress progress("rare", o.quiet, start_total, 0, /*eta=*/true);
   progress.set_total(start_total, true);
 
-  // A batch is flown (or taken from the journal) and held until the algorithm has decided which of
-  // its proposals the chains accept; then it is journaled with its level, chain, step and acceptance.
-  std::vector<campaign::RunRecord> held;
-  std::uint64_t held_first = 0;
-  std::uint64_t done = 0;
+  Batches batches(ev, d, res);
+  const BatchEval eval = batches.eval();
   std::uint32_t level_now = 0;
-  const BatchEval eval = [&](const std::vector<Point>& points, std::vector<double>& g) {
-    if (campaign::stop_requested()) throw Interrupted{};
-    std::vector<std::vector<double>> us(points.size(), std::vector<double>(d));
-    for (std::size_t i = 0; i < points.size(); ++i)
-      for (std::size_t k = 0; k < d; ++k)
-        us[i][k] = std::clamp(campaign::normal_cdf(points[i].z[k]), std::numeric_limits<double>::min(), kUnitTop);
-    held_first = points.empty() ? 0 : points[0].eval_id;
-    held = ev.fly(held_first, us);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (points[i].eval_id != held_first + i) throw std::logic_error("rare: evaluation ids of a batch are not contiguous");
-      g[i] = ev.margin(held[i]);  // NaN (not flown) never satisfies g <= b: it counts as safe
-      if (!std::isnan(g[i]) && (res.worst_run < 0 || g[i] < res.worst_margin)) {
-        res.worst_run = static_cast<long>(points[i].eval_id);
-        res.worst_margin = g[i];
-      }
-    }
-  };
   Hooks hooks;
   hooks.on_level = [&](const State& st) { progress.set_total(rare_expected_evaluations(st, o, budget), true); };
   hooks.on_samples = [&](const std::vector<Sample>& rows) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      campaign::RunRecord& r = held.at(rows[i].eval_id - held_first);
+      campaign::RunRecord& r = batches.row(rows[i].eval_id);
       r.extra[d] = rows[i].level;
       r.extra[d + 1] = rows[i].chain;
       r.extra[d + 2] = rows[i].step;
       r.extra[d + 3] = rows[i].accepted ? 1 : 0;
       level_now = rows[i].level;
     }
-    ev.record(held);
-    done += rows.size();
+    batches.record();
     char what[64];
     std::snprintf(what, sizeof what, "level %u, worst margin %.4g", level_now, res.worst_run < 0 ? std::nan("") : res.worst_margin);
-    progress.update(static_cast<long>(done), what);
+    progress.update(batches.done(), what);
   };
 
   Options so;
@@ -145,18 +296,8 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   so.max_levels = o.max_levels;
   so.seed = o.seed;
   so.method = o.method;
-  try {
-    res.estimate = subset_simulation(static_cast<std::uint32_t>(d), eval, so, hooks);
-  } catch (const Interrupted&) {
-    progress.finish();
-    res.interrupted = true;
-    res.flown = ev.flown();
-    res.reused = ev.reused();
+  if (!fly_search([&] { res.estimate = subset_simulation(static_cast<std::uint32_t>(d), eval, so, hooks); }, progress, ev, res))
     return res;
-  }
-  progress.finish();
-  res.flown = ev.flown();
-  res.reused = ev.reused();
 
   const Result& e = res.estimate;
   ev.finish(static_cast<long>(e.evaluations), [&](io::H5Writer& w) {
@@ -214,10 +355,55 @@ long rare_expected_evaluations(const State& st, const RareOptions& o, long bound
   return std::min(bound, flown + left * per_level);
 }
 
+namespace {
+// The worst case found and how to replay it (nothing if no run was flown).
+std::string worst_line(const RareResult& r, const std::string& replay) {
+  if (r.worst_run < 0) return "";
+  char line[512];
+  std::snprintf(line, sizeof line, "smallest %s %.6g at run %ld; replay it: %s\n", r.margin.c_str(), r.worst_margin, r.worst_run, replay.c_str());
+  return line;
+}
+
+std::string format_ce(const RareResult& r, bool json, const std::string& replay) {
+  const CeResult& e = r.ce;
+  if (json) {
+    JsonObject j;
+    j.num("pf", e.pf).num("cov", e.cov).num("ess", e.ess).num("failures", static_cast<double>(e.failures));
+    j.num("simulations", static_cast<double>(e.evaluations)).boolean("converged", e.converged).str("variant", r.variant).str("method", "ce");
+    j.str("margin", r.margin).num("samples_per_stage", r.samples_per_level).num("rho", r.p0).str("file", r.out);
+    std::vector<double> thr, comps;
+    for (const auto& st : e.stages) thr.push_back(st.threshold), comps.push_back(st.components);
+    j.array("thresholds", thr).array("components", comps);
+    if (r.worst_run >= 0) j.num("worst_run", static_cast<double>(r.worst_run)).num("worst_margin", r.worst_margin).str("replay", replay);
+    return j.str() + "\n";
+  }
+  std::string s;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%s: P(failure) for %s = %.4g, CoV %.3f (from the final sample's weights; effective sample size %.1f of %llu failing), "
+                "%llu simulations (cross-entropy IS, N = %u, rho = %g)\n",
+                r.out.c_str(), r.variant.c_str(), e.pf, e.cov, e.ess, static_cast<unsigned long long>(e.failures),
+                static_cast<unsigned long long>(e.evaluations), r.samples_per_level, r.p0);
+  s += line;
+  if (!e.converged)
+    s += "  no stage's threshold reached 0 (--max-levels): the estimate is unbiased, its CoV as stated; run again with a larger --max-levels and --force to adapt further\n";
+  if (e.failures == 0) s += "  no final sample failed: the estimate is 0 and says only that p_f is small against 1 / final samples\n";
+  s += "  stage  threshold   elite  elite ESS  components  max shift\n";
+  for (std::size_t i = 0; i < e.stages.size(); ++i) {
+    const auto& st = e.stages[i];
+    std::snprintf(line, sizeof line, "  %5zu  %9.4g  %6llu  %9.1f  %10d  %9.3f\n", i, st.threshold, static_cast<unsigned long long>(st.elite),
+                  st.elite_ess, st.components, st.max_shift);
+    s += line;
+  }
+  return s + worst_line(r, replay);
+}
+}  // namespace
+
 std::string format_rare(const RareResult& r, bool json) {
-  const Result& e = r.estimate;
   const std::string replay =
       "ftcmc replay " + r.out + " --run " + std::to_string(r.worst_run) + " --variant " + r.variant + " --out worst.h5";
+  if (r.cross_entropy) return format_ce(r, json, replay);
+  const Result& e = r.estimate;
   if (json) {
     JsonObject j;
     j.num("pf", e.pf).num("cov", e.cov).num("cov_upper", e.cov_upper).num("simulations", static_cast<double>(e.evaluations));
@@ -247,11 +433,7 @@ std::string format_rare(const RareResult& r, bool json) {
                   l.gamma, l.acceptance_rate, static_cast<unsigned long long>(l.evaluations));
     s += line;
   }
-  if (r.worst_run >= 0) {
-    std::snprintf(line, sizeof line, "smallest %s %.6g at run %ld; replay it: %s\n", r.margin.c_str(), r.worst_margin, r.worst_run, replay.c_str());
-    s += line;
-  }
-  return s;
+  return s + worst_line(r, replay);
 }
 
 }  // namespace ftcmc::search

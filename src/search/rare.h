@@ -1,9 +1,10 @@
 #pragma once
 // Rare-event estimation: the probability that one variant fails (margin <= 0) over a campaign's
-// dispersions and the sensor noise together, by subset simulation in standard-normal space. Each
-// key's u = Phi(z) goes through its inverse CDF, as the designs do, so the estimate is of the same
-// probability a crude Monte Carlo campaign of the same file estimates. Every sample is a /runs row of
-// a points-design file (with its level, chain, step and acceptance), so any of them replays.
+// dispersions and the sensor noise together, by subset simulation or cross-entropy importance
+// sampling in standard-normal space. Each key's u = Phi(z) goes through its inverse CDF, as the
+// designs do, so the estimate is of the same probability a crude Monte Carlo campaign of the same
+// file estimates. Every sample is a /runs row of a points-design file (with its level, chain, step
+// and acceptance, or its stage and importance weight), so any of them replays.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,21 +12,29 @@
 #include "campaign/spec.h"
 #include "model/aircraft_file.h"
 #include "search/search_options.h"
+#include "search/cross_entropy.h"
 #include "search/subset_simulation.h"
 
 namespace ftcmc::search {
 
 struct RareOptions : SearchCommon {
+  /// Cross-entropy importance sampling (search/cross_entropy.h) instead of subset simulation: N per
+  /// stage is samples_per_level, rho is p0, the stages at most max_levels.
+  bool cross_entropy = false;
   Method method = Method::mma;
   std::uint32_t samples_per_level = 1000;
   double p0 = 0.1;
   int max_levels = 10;
+  std::uint32_t final_samples = 0;  ///< cross entropy: the final sample's size, 0 = samples_per_level
+  int components = 4;               ///< cross entropy: the mixture's components at most
 };
 Method parse_rare_method(const std::string& s);  ///< mma, acs; throws std::invalid_argument with the choices
 const char* rare_method_name(Method m);
 
 struct RareResult {
+  bool cross_entropy = false;  ///< ce holds the estimate, not estimate
   Result estimate;
+  CeResult ce;
   bool interrupted = false;  ///< stopped by a signal: the journal keeps the evaluations, --resume continues
   bool already_complete = false;
   long flown = 0;   ///< simulations flown by this process

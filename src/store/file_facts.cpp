@@ -19,7 +19,10 @@ std::string FileFacts::describe() const {
     case Kind::Campaign: return design + " campaign";
     case Kind::Shard: return design + " campaign shard " + std::to_string(shard_index) + " of " + std::to_string(shard_count);
     case Kind::Merged: return design + " campaign merged from shards";
-    case Kind::Search: return search == "subset" ? "subset simulation search (ftcmc rare)" : "falsification search (ftcmc falsify)";
+    case Kind::Search:
+      return search == "subset" ? "subset simulation search (ftcmc rare)"
+             : search == "ce"   ? "cross-entropy importance sampling search (ftcmc rare --method ce)"
+                                : "falsification search (ftcmc falsify)";
   }
   return "";
 }

@@ -134,8 +134,8 @@ TEST(CrossEntropy, Parabolic) {
   validate("parabola b=5 k=.5 e=.1", repeat(2, p.eval(), o, kReps, 300), p.exact_pf(), o);
 }
 
-// Two separate failure regions: the mixture puts a component on each; one Gaussian finds one side
-// only, and its estimate is about half the probability.
+// Two separate failure regions: the mixture puts a component on each. One Gaussian cannot: the
+// elite of both sides averages to a mean between them, and its estimates fall far short.
 TEST(CrossEntropy, SeriesSystemOfTwoSeparateRegions) {
   print_header();
   const double beta = beta_of(1e-5 / 2);  // each side 5e-6
@@ -145,10 +145,11 @@ TEST(CrossEntropy, SeriesSystemOfTwoSeparateRegions) {
   ASSERT_EQ(r.density.mean.size(), 2u);
   EXPECT_GT(std::max(r.density.mean[0][0], r.density.mean[1][0]), beta * 0.8);
   EXPECT_LT(std::min(r.density.mean[0][0], r.density.mean[1][0]), -beta * 0.8);
-  // One Gaussian: the mean of its estimates is about half the exact value.
+  // One Gaussian: its estimates fall far short of the exact value.
   o.max_components = 1;
   const Summary one = repeat(2, two_sided(beta), o, kReps, 400);
-  std::printf("%-26s mean pf %.4e (exact 1e-05): one Gaussian finds one region\n", "two regions, K = 1", one.mean_pf);
+  std::printf("%-26s mean pf %.4e (exact 1e-05), %d of %d runs with a threshold at 0\n", "two regions, K = 1", one.mean_pf, one.converged,
+              one.reps);
   EXPECT_LT(one.mean_pf, 0.7e-5);
 }
 
@@ -259,6 +260,8 @@ TEST(CrossEntropy, InvalidOptionsAreRefused) {
   refused([](CeOptions& o) { o.samples_per_stage = 5; });
   refused([](CeOptions& o) { o.final_samples = 1; });
   refused([](CeOptions& o) { o.max_components = 0; });
+  refused([](CeOptions& o) { o.max_components = 65; });
+  refused([](CeOptions& o) { o.samples_per_stage = 10, o.rho = 0.05; });  // an elite of 0.5
   refused([](CeOptions& o) { o.max_stages = 0; });
   refused([](CeOptions& o) { o.max_evaluations = 1500; });
   EXPECT_THROW(cross_entropy(0, g, CeOptions{}), std::invalid_argument);
@@ -294,4 +297,18 @@ TEST(CrossEntropy, FitMixtureFindsSeparateClustersAndOnlyThose) {
   const Mixture one = fit_mixture(z1, w1, d, 4, 7, 1);
   ASSERT_EQ(one.weight.size(), 1u);
   EXPECT_NEAR(one.mean[0][0], m / sw, 1e-12);
+  EXPECT_EQ(one.weight[0], 1.0);
+  // Degenerate points: all the same (no second centre to pick), or two distinct points for four
+  // components: a fit of as many components as the points carry, with finite weights.
+  const std::vector<double> same(3 * 50, 1.5), ones(50, 1.0);
+  const Mixture flat = fit_mixture(same, ones, d, 4, 7, 2);
+  ASSERT_EQ(flat.weight.size(), 1u);
+  for (double x : flat.mean[0]) EXPECT_NEAR(x, 1.5, 1e-14);
+  std::vector<double> pair;
+  for (int i = 0; i < 50; ++i) pair.insert(pair.end(), {i % 2 ? 4.0 : -4.0, 0.0, 0.0});
+  const Mixture two_points = fit_mixture(pair, ones, d, 4, 7, 3);
+  EXPECT_LE(two_points.weight.size(), 2u);
+  for (double x : two_points.weight) EXPECT_TRUE(std::isfinite(x) && x > 0);
+  EXPECT_TRUE(std::isfinite(two_points.log_weight(pair.data())));
+  EXPECT_THROW(fit_mixture(same, std::vector<double>(50, -1.0), d, 4, 7, 4), std::invalid_argument);
 }

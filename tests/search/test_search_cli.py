@@ -21,6 +21,9 @@ from ftcmc_files import CLI, ftcmc, same_file  # noqa: E402
 
 # The hard box with small levels: 3 levels of 100 samples (about 300 simulations) reach p_f ~ 1e-2.
 RARE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "100", "--max-levels", "4", "--seed", "3")
+# Cross-entropy IS on the same box: stages of 100 and a final sample of 100.
+RARE_CE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "ce", "--samples-per-level", "100", "--max-levels", "4",
+           "--final-samples", "100", "--seed", "3")
 # A margin smoke cannot push to 0 in a few runs, so the search spends its whole budget; no histories,
 # so that every journal record has about the same size (~600 bytes).
 FALSIFY_FULL = ("falsify", "smoke", "--variant", "ndi_rbf_ndo", "--margin", "margin_altitude", "--budget", "24", "--seed", "5",
@@ -294,6 +297,67 @@ class Search(unittest.TestCase):
         self.assertEqual(code, 0, text)
         same_file(self, ref, out, self.dir)
 
+    def test_rare_ce_estimate_is_its_final_rows_weights_and_the_worst_replays(self):
+        out = self.path("ce.h5")
+        code, text = ftcmc(*RARE_CE, "--out", out, "--json", "--quiet")
+        self.assertEqual(code, 0, text)
+        r = json.loads(text)
+        with h5py.File(out) as f:
+            g = f["rare"]
+            self.assertEqual(g.attrs["method"], b"ce")
+            self.assertEqual(g.attrs["pf"], r["pf"])
+            self.assertEqual(g.attrs["converged"], 1)
+            thr = g["threshold"][()]
+            self.assertEqual(thr[-1], 0)
+            self.assertTrue(np.all(np.diff(thr) < 0), thr)
+            runs = {k: f["runs/" + k][()] for k in ("stage", "final", "log_weight", "weight", "safety_margin", "status", "run")}
+            n = len(runs["run"])
+            self.assertEqual(n, r["simulations"])
+            self.assertEqual(n, 100 * len(thr) + 100)
+            final = runs["final"] == 1
+            self.assertEqual(int(final.sum()), 100)
+            self.assertTrue(np.all(final[-100:]))
+            self.assertTrue(np.all(runs["stage"][final] == len(thr)))
+            np.testing.assert_array_equal(runs["stage"][:n - 100], np.repeat(np.arange(len(thr)), 100))
+            self.assertTrue(np.all(runs["log_weight"][:100] == 0))  # stage 0 is the standard normal itself
+            np.testing.assert_allclose(runs["weight"], np.exp(runs["log_weight"]), rtol=1e-15)
+            # p_f is the mean over the final rows of weight where the margin is <= 0.
+            m, w = runs["safety_margin"][final], runs["weight"][final]
+            self.assertAlmostEqual(np.mean(np.where(m <= 0, w, 0.0)), r["pf"], delta=1e-15 * r["pf"])
+            self.assertEqual(int(np.sum(m <= 0)), g.attrs["failures"])
+            self.assertTrue(np.all(runs["status"][final][m <= 0] != 0))
+            # Each stage's elite: its samples with margin <= its threshold.
+            for j, t in enumerate(thr):
+                self.assertEqual(int(np.sum(runs["safety_margin"][runs["stage"] == j] <= t)), g["elite"][j])
+            self.assertEqual(g["density_mean"].shape, (len(g["density_weight"]), len(f.attrs["dispersed_keys"].split(b","))))
+            worst = int(np.nanargmin(runs["safety_margin"]))
+            self.assertEqual(r["worst_run"], worst)
+        self.replays(out, worst, "ndi_rbf_ndo")
+        self.replays(out, n - 1, "ndi_rbf_ndo")
+        code, text = ftcmc("summary", out)
+        self.assertEqual(code, 0, text)
+        self.assertIn("cross-entropy", text)
+
+    def test_rare_ce_is_the_same_for_any_thread_count_and_after_a_kill(self):
+        a, b, k = self.path("c1.h5"), self.path("c2.h5"), self.path("ck.h5")
+        for out, threads in ((a, "1"), (b, "2")):
+            code, text = ftcmc(*RARE_CE, "--threads", threads, "--out", out, "--quiet")
+            self.assertEqual(code, 0, text)
+        same_file(self, a, b, self.dir)
+        # kill -9 while stage 0 flies (the journal holds its header), again once the resumed run has
+        # journaled some of its records, then --resume: the same file.
+        with h5py.File(a) as f:
+            n = len(f["runs/run"])
+        journal = k + ".journal"
+        self.assertTrue(kill_when_journal_has((*RARE_CE, "--out", k, "--quiet"), journal, 1))
+        self.assertTrue(kill_when_journal_has((*RARE_CE, "--out", k, "--resume", "--quiet"), journal, os.path.getsize(journal) + 50000))
+        code, text = ftcmc(*RARE_CE, "--out", k, "--resume", "--quiet")
+        self.assertEqual(code, 0, text)
+        self.assertFalse(os.path.exists(journal))
+        same_file(self, a, k, self.dir)
+        with h5py.File(k) as f:
+            self.assertEqual(len(f["runs/run"]), n)
+
     def test_rare_refuses_bad_input_and_writes_nothing(self):
         out = self.path("bad.h5")
         cases = [
@@ -303,6 +367,9 @@ class Search(unittest.TestCase):
             (("--max-levels", "0"), "--max-levels"),
             (("--sampler", "gibbs"), "--sampler"),
             (("--method", "importance"), "--method"),
+            (("--method", "ce", "--components", "0"), "--components"),
+            (("--method", "ce", "--final-samples", "1"), "--final-samples"),
+            (("--method", "ce", "--p0", "0.005"), "--p0"),  # an elite of 100 x 0.005 = 0.5
             (("--margin", "nonsense"), "--margin"),
         ]
         self.assert_refused(cases, RARE, out)
