@@ -5,7 +5,8 @@ each estimate, its stated CoV, and the spread of the K estimates. Then, to show 
 in this case, the samples nearest the failure boundary are flown again at their fixed dispersion values
 under fresh noise realisations: how many of them fail under some draws and pass under others.
 Usage: bench/search/rare_vs_mc.py BUILD_DIR OUT_DIR [--campaign falsify_hard] [--variant ndi_rbf_ndo]
-[--mc-runs 20000] [--seeds 5] [--samples-per-level 1000] [--noise-points 20] [--noise-runs 20]."""
+[--mc-runs 20000] [--seeds 5] [--method subset|ce] [--samples-per-level 1000] [--max-levels L] [--final-samples M]
+[--noise-points 20] [--noise-runs 20]."""
 import argparse
 import json
 import math
@@ -40,6 +41,9 @@ def main():
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--samples-per-level", type=int, default=1000)
     ap.add_argument("--sampler", default="mma")
+    ap.add_argument("--method", default="subset", help="subset or ce (cross-entropy importance sampling)")
+    ap.add_argument("--max-levels", type=int, default=None, help="levels (subset) or stages (ce) at most")
+    ap.add_argument("--final-samples", type=int, default=None, help="ce: the final sample (default N)")
     ap.add_argument("--noise-runs", type=int, default=20)
     ap.add_argument("--noise-points", type=int, default=20)
     ap.add_argument("--reuse", action="store_true", help="take the crude MC and rare results already in OUT_DIR")
@@ -69,12 +73,18 @@ def main():
             with open(out + ".json") as g:
                 rows.append(json.load(g))
             continue
+        method = ["--method", a.method] + (["--sampler", a.sampler] if a.method == "subset" else [])
+        if a.max_levels is not None:
+            method += ["--max-levels", str(a.max_levels)]
+        if a.final_samples is not None:
+            method += ["--final-samples", str(a.final_samples)]
         r = json.loads(ftcmc(cli, "rare", a.campaign, "--variant", a.variant, "--samples-per-level", str(a.samples_per_level),
-                             "--sampler", a.sampler, "--seed", str(s), *user, "--out", out, "--force", "--quiet", "--json"))
+                             *method, "--seed", str(s), *user, "--out", out, "--force", "--quiet", "--json"))
         with open(out + ".json", "w") as g:
             json.dump(r, g)
         rows.append(r)
-        print(f"rare seed {s}: p_f = {r['pf']:.4g}, stated CoV {r['cov']:.3f} (upper {r['cov_upper']:.3f}), "
+        upper = f" (upper {r['cov_upper']:.3f})" if "cov_upper" in r else f" (ESS {r['ess']:.1f})"
+        print(f"rare seed {s}: p_f = {r['pf']:.4g}, stated CoV {r['cov']:.3f}{upper}, "
               f"{r['simulations']} sims, levels {len(r['thresholds'])}, |p_f - p_mc| / (p_f CoV) = "
               f"{abs(r['pf'] - p_mc) / (r['pf'] * r['cov']):.2f}")
     pf = np.array([r["pf"] for r in rows])
