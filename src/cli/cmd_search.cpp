@@ -124,6 +124,10 @@ int cmd_rare(const std::vector<std::string>& args) {
   o.p0 = *number_option(vm, "p0", 1e-6, 0.5);
   o.max_levels = static_cast<int>(*integer_option(vm, "max-levels", 1, 100));
   o.cross_entropy = method == "ce";
+  // An option of the other method would be dropped without a word: refused, as falsify does.
+  for (const char* key : {"final-samples", "components"})
+    if (!o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method ce");
+  if (o.cross_entropy && !vm["sampler"].defaulted()) throw InputError("", 0, "--sampler", "applies only to --method subset");
   o.final_samples = static_cast<std::uint32_t>(*integer_option(vm, "final-samples", 0, 1000000));
   o.components = static_cast<int>(*integer_option(vm, "components", 1, 16));
   const search::RareResult r = search::rare(base, o, cache);

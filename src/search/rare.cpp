@@ -104,7 +104,8 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   if (o.components < 1 || o.components > 16) throw InputError("", 0, "--components", "must be a whole number in [1, 16]");
   const int margin = margin_index(o.margin);
   const long budget = static_cast<long>(o.max_levels) * o.samples_per_level + final_samples;
-  if (budget > 10000000) throw InputError("", 0, "--max-levels", "samples-per-level x max-levels allows over 1e7 simulations");
+  if (budget > 10000000)
+    throw InputError("", 0, "--max-levels", "samples-per-level x max-levels + final-samples allows over 1e7 simulations");
   char p0_text[32];
   std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
   const std::vector<std::pair<std::string, std::string>> opts = {{"method", "ce"},
@@ -154,8 +155,13 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
       r.extra[d + 3] = std::exp(x.log_weight);
     }
     batches.record();
+    // The bar: a stage whose elite all fail ends the adaptation, and only the final sample is left.
+    std::size_t failing = 0;
+    for (const CeSample& x : rows) failing += x.g <= 0;
+    const bool last_stage = failing >= static_cast<std::size_t>(std::ceil(o.samples_per_level * o.p0 - 1e-9));
     if (!rows.empty() && rows[0].final_sample) progress.set_total(batches.done(), true);
-    else if (!rows.empty()) progress.set_total(std::min(budget, batches.done() + o.samples_per_level + final_samples), true);
+    else if (!rows.empty())
+      progress.set_total(std::min(budget, batches.done() + (last_stage ? 0L : static_cast<long>(o.samples_per_level)) + final_samples), true);
     char what[64];
     std::snprintf(what, sizeof what, "%s %u, worst margin %.4g", rows.empty() || !rows[0].final_sample ? "stage" : "final sample, after stage",
                   rows.empty() ? 0 : rows[0].stage, res.worst_run < 0 ? std::nan("") : res.worst_margin);

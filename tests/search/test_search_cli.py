@@ -321,9 +321,13 @@ class Search(unittest.TestCase):
             np.testing.assert_array_equal(runs["stage"][:n - 100], np.repeat(np.arange(len(thr)), 100))
             self.assertTrue(np.all(runs["log_weight"][:100] == 0))  # stage 0 is the standard normal itself
             np.testing.assert_allclose(runs["weight"], np.exp(runs["log_weight"]), rtol=1e-15)
-            # p_f is the mean over the final rows of weight where the margin is <= 0.
+            # p_f is the mean over the final rows of weight where the margin is <= 0: the same sum,
+            # in row order, bit for bit.
             m, w = runs["safety_margin"][final], runs["weight"][final]
-            self.assertAlmostEqual(np.mean(np.where(m <= 0, w, 0.0)), r["pf"], delta=1e-15 * r["pf"])
+            total = 0.0
+            for x in w[m <= 0]:
+                total += float(x)
+            self.assertEqual(total / 100, r["pf"])
             self.assertEqual(int(np.sum(m <= 0)), g.attrs["failures"])
             self.assertTrue(np.all(runs["status"][final][m <= 0] != 0))
             # Each stage's elite: its samples with margin <= its threshold.
@@ -367,7 +371,9 @@ class Search(unittest.TestCase):
             (("--max-levels", "0"), "--max-levels"),
             (("--sampler", "gibbs"), "--sampler"),
             (("--method", "importance"), "--method"),
-            (("--method", "ce", "--components", "0"), "--components"),
+            (("--method", "ce", "--components", "17"), "--components"),
+            (("--final-samples", "500",), "--final-samples"),  # an option of ce, with subset
+            (("--method", "ce", "--sampler", "acs"), "--sampler"),
             (("--method", "ce", "--final-samples", "1"), "--final-samples"),
             (("--method", "ce", "--p0", "0.005"), "--p0"),  # an elite of 100 x 0.005 = 0.5
             (("--margin", "nonsense"), "--margin"),
