@@ -101,7 +101,7 @@ def search_figure(runs, search, margin, out):
         ax.set_title("Cross-entropy IS: the samples' margins by stage, each stage's threshold")
     else:
         if "level" in runs and margin in runs:
-            levels = sorted(set(int(x) for x in runs["level"]))
+            levels = sorted(set(int(x) for x in runs["level"] if x >= 0))  # level -1: the noise check's flights
             ax.boxplot([runs[margin][runs["level"] == lv] for lv in levels], labels=[str(lv) for lv in levels], showfliers=False)
         if "threshold" in search:
             ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="level threshold")
@@ -453,6 +453,12 @@ def search_report(a, runs, variants, keys, status_names, attrs, search):
         elif search["group"] == "rare":
             f.write(f"- failure probability p_f = {search.get('pf', '')}, coefficient of variation {search.get('cov', '')} "
                     f"(upper bound {search.get('cov_upper', '')}), stopped: {search.get('stop', '')}\n")
+            if int(search.get("noise_check_points", 0) or 0) > 0:
+                reliable = int(search.get("cov_reliable", 1)) == 1
+                f.write(f"- noise check: {search.get('noise_flipped', '')} of the {search.get('noise_check_points', '')} passing samples "
+                        f"nearest the boundary failed under some of {search.get('noise_draws', '')} fresh noise draws"
+                        + ("\n" if reliable else ": the noise decides outcomes there and the stated CoV can understate the spread; "
+                           "take the upper bound as the error bar\n"))
             f.write(f"- smallest margin found {search.get('worst_margin', '')} at run {search.get('worst_run', '')}\n")
         else:
             f.write(f"- falsified (a run with margin <= 0): {search.get('falsified', '')}\n")

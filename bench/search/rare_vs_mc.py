@@ -6,7 +6,9 @@ in this case, the samples nearest the failure boundary are flown again at their 
 under fresh noise realisations: how many of them fail under some draws and pass under others.
 Usage: bench/search/rare_vs_mc.py BUILD_DIR OUT_DIR [--campaign falsify_hard] [--variant ndi_rbf_ndo]
 [--mc-runs 20000] [--seeds 5] [--method subset|ce] [--samples-per-level 1000] [--max-levels L] [--final-samples M]
-[--noise-points 20] [--noise-runs 20]."""
+[--noise-points 20] [--noise-runs 20] [--mc-reference K/N].
+--mc-reference takes the crude MC reference as K failures in N runs of the same campaign measured before
+(docs/search.md quotes them), instead of flying it again."""
 import argparse
 import json
 import math
@@ -46,6 +48,7 @@ def main():
     ap.add_argument("--final-samples", type=int, default=None, help="ce: the final sample (default N)")
     ap.add_argument("--noise-runs", type=int, default=20)
     ap.add_argument("--noise-points", type=int, default=20)
+    ap.add_argument("--mc-reference", default=None, help="K/N: crude MC failures and runs measured before")
     ap.add_argument("--reuse", action="store_true", help="take the crude MC and rare results already in OUT_DIR")
     ap.add_argument("--set", action="append", default=[], help="campaign overrides for every run (key=value)")
     a = ap.parse_args()
@@ -54,13 +57,17 @@ def main():
     user = [x for kv in a.set for x in ("--set", kv)]
     report = {"campaign": a.campaign, "variant": a.variant, "set": a.set}
 
-    mc = os.path.join(a.out, "mc.h5")
-    if not (a.reuse and os.path.exists(mc)):
-        ftcmc(cli, "campaign", a.campaign, "--runs", str(a.mc_runs), "--set", "campaign.variants=" + a.variant, "--set",
-              "campaign.design=mc", "--set", "output.histories=none", *user, "--out", mc, "--quiet")
-    with h5py.File(mc) as f:
-        failed = f["runs/status"][()] != 0
-    k, n = int(failed.sum()), len(failed)
+    if a.mc_reference:
+        k, n = (int(x) for x in a.mc_reference.split("/"))
+        report["mc_source"] = "--mc-reference"
+    else:
+        mc = os.path.join(a.out, "mc.h5")
+        if not (a.reuse and os.path.exists(mc)):
+            ftcmc(cli, "campaign", a.campaign, "--runs", str(a.mc_runs), "--set", "campaign.variants=" + a.variant, "--set",
+                  "campaign.design=mc", "--set", "output.histories=none", *user, "--out", mc, "--quiet")
+        with h5py.File(mc) as f:
+            failed = f["runs/status"][()] != 0
+        k, n = int(failed.sum()), len(failed)
     p_mc = k / n
     lo, hi = cp_interval(k, n)
     report["mc"] = {"runs": n, "failures": k, "pf": p_mc, "ci95": [lo, hi], "cov": math.sqrt((1 - p_mc) / (p_mc * n)) if k else None}

@@ -20,9 +20,9 @@ std::vector<ExtraColumn> search_columns(const std::string& search, const std::ve
   for (const auto& d : dispersions)
     cols.push_back({coordinate_column(d.key), "1", "design coordinate in [0, 1) of " + d.key + " (the value is its inverse CDF)", false});
   if (search == "subset") {
-    cols.push_back({"level", "1", "subset-simulation level (0: direct Monte Carlo)", true});
-    cols.push_back({"chain", "1", "level 0: the sample index; later levels: the Markov chain (its seed's index)", true});
-    cols.push_back({"step", "1", "step along the chain (0 at level 0)", true});
+    cols.push_back({"level", "1", "subset-simulation level (0: direct Monte Carlo; -1: the noise check's flights)", true});
+    cols.push_back({"chain", "1", "level 0: the sample index; later levels: the Markov chain (its seed's index); noise check: the run flown again", true});
+    cols.push_back({"step", "1", "step along the chain (0 at level 0); noise check: the fresh noise draw (1, 2, ...)", true});
     cols.push_back({"accepted", "1", "1: the chain moved to this point; 0: rejected (the chain stayed)", true});
   } else if (search == "ce") {
     cols.push_back({"stage", "1", "cross-entropy stage (the final sample: the number of stages)", true});

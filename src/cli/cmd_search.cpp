@@ -104,7 +104,10 @@ int cmd_rare(const std::vector<std::string>& args) {
       "p0", number_value("0.1"), "level probability (N x p0 chains per level); ce: the elite fraction rho")(
       "max-levels", number_value("10"), "levels at most, level 0 (direct Monte Carlo) included; ce: stages at most")(
       "final-samples", number_value("0"), "ce: the fresh importance sample the estimate is made from (0: N)")(
-      "components", number_value("4"), "ce: the mixture's components at most (K by BIC)");
+      "components", number_value("4"), "ce: the mixture's components at most (K by BIC)")(
+      "noise-check", number_value("20"),
+      "subset: the passing samples nearest the boundary flown again under fresh noise, to flag a CoV the noise makes unreliable (0: none)")(
+      "noise-draws", number_value("5"), "subset: the fresh noise draws per checked sample");
   po::positional_options_description pos;
   pos.add("campaign", 1);
   const Parsed p = parse("rare", args, d, &pos);
@@ -127,7 +130,10 @@ int cmd_rare(const std::vector<std::string>& args) {
   // An option of the other method would be dropped without a word: refused, as falsify does.
   for (const char* key : {"final-samples", "components"})
     if (!o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method ce");
-  if (o.cross_entropy && !vm["sampler"].defaulted()) throw InputError("", 0, "--sampler", "applies only to --method subset");
+  for (const char* key : {"sampler", "noise-check", "noise-draws"})
+    if (o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method subset");
+  o.noise_check_points = static_cast<std::uint32_t>(*integer_option(vm, "noise-check", 0, 100000));
+  o.noise_draws = static_cast<std::uint32_t>(*integer_option(vm, "noise-draws", 1, 1000));
   o.final_samples = static_cast<std::uint32_t>(*integer_option(vm, "final-samples", 0, 1000000));
   o.components = static_cast<int>(*integer_option(vm, "components", 1, 16));
   const search::RareResult r = search::rare(base, o, cache);

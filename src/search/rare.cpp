@@ -211,6 +211,64 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
 }
 }  // namespace
 
+namespace {
+// The passing samples (finite margin > 0) with the smallest margins, ties by evaluation id: where
+// fresh noise is most likely to change an outcome. Kept as a sorted list of at most k.
+class NearestPassing {
+ public:
+  explicit NearestPassing(std::size_t k) : k_(k) {}
+  void offer(const Sample& x) {
+    if (k_ == 0 || !(x.g > 0) || !std::isfinite(x.g)) return;
+    const auto before = [](const Sample& a, const Sample& b) { return a.g < b.g || (a.g == b.g && a.eval_id < b.eval_id); };
+    if (best_.size() == k_ && !before(x, best_.back())) return;
+    best_.insert(std::upper_bound(best_.begin(), best_.end(), x, before), x);
+    if (best_.size() > k_) best_.pop_back();
+  }
+  const std::vector<Sample>& points() const { return best_; }
+
+ private:
+  std::size_t k_;
+  std::vector<Sample> best_;
+};
+
+// Flies each point `draws` times more as evaluations first_id, first_id + 1, ... (point-major), so
+// each flight has its own noise and gusts of (seed, id), and labels the rows: level -1, chain = the
+// run checked, step = the draw (1 .. draws). One batch: on the threads, journaled, resumable.
+NoiseCheck noise_check(const std::vector<Sample>& points, std::uint32_t draws, std::uint64_t first_id, const BatchEval& eval,
+                       Batches& batches, std::size_t d, Progress& progress) {
+  NoiseCheck nc;
+  nc.points = static_cast<std::uint32_t>(points.size());
+  nc.draws = draws;
+  if (points.empty()) return nc;
+  std::vector<Point> batch;
+  for (const Sample& x : points)
+    for (std::uint32_t k = 0; k < draws; ++k) batch.push_back({x.z, first_id + batch.size()});
+  progress.set_total(batches.done() + static_cast<long>(batch.size()), true);
+  std::vector<double> g(batch.size());
+  eval(batch, g);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::int64_t failed = 0;
+    for (std::uint32_t k = 0; k < draws; ++k) {
+      const std::size_t j = i * draws + k;
+      campaign::RunRecord& r = batches.row(batch[j].eval_id);
+      r.extra[d] = -1;
+      r.extra[d + 1] = static_cast<double>(points[i].eval_id);
+      r.extra[d + 2] = k + 1;
+      r.extra[d + 3] = 0;
+      failed += g[j] <= 0;
+    }
+    nc.runs.push_back(static_cast<std::int64_t>(points[i].eval_id));
+    nc.failures.push_back(failed);
+    nc.flipped += failed > 0;
+  }
+  batches.record();
+  progress.update(batches.done(), "noise check");
+  nc.share = static_cast<double>(nc.flipped) / nc.points;
+  nc.cov_reliable = nc.share < kNoiseFlipShare;
+  return nc;
+}
+}  // namespace
+
 Method parse_rare_method(const std::string& s) {
   if (s == "acs") return Method::acs;
   if (s == "mma") return Method::mma;
@@ -241,8 +299,11 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
                        "samples-per-level x p0 = " + std::to_string(chains) +
                            " chain per level: the CoV needs at least 2 (e.g. --samples-per-level 20 with --p0 0.1)");
   }
+  if (o.noise_check_points > 100000) throw InputError("", 0, "--noise-check", "must be a whole number in [0, 100000]");
+  if (o.noise_draws < 1 || o.noise_draws > 1000) throw InputError("", 0, "--noise-draws", "must be a whole number in [1, 1000]");
   const int margin = margin_index(o.margin);
-  const long budget = evaluation_bound(o);
+  const long check_evaluations = static_cast<long>(o.noise_check_points) * o.noise_draws;
+  const long budget = evaluation_bound(o) + check_evaluations;
   if (budget > 10000000) throw InputError("", 0, "--max-levels", "samples-per-level x max-levels allows over 1e7 simulations");
   char p0_text[32];
   std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
@@ -251,6 +312,8 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
                                                                  {"samples_per_level", std::to_string(o.samples_per_level)},
                                                                  {"p0", p0_text},
                                                                  {"max_levels", std::to_string(o.max_levels)},
+                                                                 {"noise_check", std::to_string(o.noise_check_points)},
+                                                                 {"noise_draws", std::to_string(o.noise_draws)},
                                                                  {"seed", std::to_string(o.seed)}};
   const campaign::CampaignSpec c = search_campaign(base, o.variant, "subset", opts, budget, &cache);
   const std::size_t d = c.dispersions.size();
@@ -281,7 +344,9 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   std::uint32_t level_now = 0;
   Hooks hooks;
   hooks.on_level = [&](const State& st) { progress.set_total(rare_expected_evaluations(st, o, budget), true); };
+  NearestPassing nearest(o.noise_check_points);
   hooks.on_samples = [&](const std::vector<Sample>& rows) {
+    for (const Sample& x : rows) nearest.offer(x);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       campaign::RunRecord& r = batches.row(rows[i].eval_id);
       r.extra[d] = rows[i].level;
@@ -302,11 +367,15 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   so.max_levels = o.max_levels;
   so.seed = o.seed;
   so.method = o.method;
-  if (!fly_search([&] { res.estimate = subset_simulation(static_cast<std::uint32_t>(d), eval, so, hooks); }, progress, ev, res))
-    return res;
+  const auto estimate_and_check = [&] {
+    res.estimate = subset_simulation(static_cast<std::uint32_t>(d), eval, so, hooks);
+    res.noise = noise_check(nearest.points(), o.noise_draws, res.estimate.evaluations, eval, batches, d, progress);
+  };
+  if (!fly_search(estimate_and_check, progress, ev, res)) return res;
 
   const Result& e = res.estimate;
-  ev.finish(static_cast<long>(e.evaluations), [&](io::H5Writer& w) {
+  const NoiseCheck& nc = res.noise;
+  ev.finish(static_cast<long>(e.evaluations) + static_cast<long>(nc.points) * nc.draws, [&](io::H5Writer& w) {
     w.group("/rare");
     w.attribute("/rare", "method", res.method);
     w.attribute("/rare", "variant", res.variant);
@@ -340,6 +409,14 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     w.dataset_int("/rare/samples", samples, "1", "samples of each level (N)");
     w.dataset_int("/rare/failures", failures, "1", "samples of each level with margin <= its threshold");
     w.dataset_int("/rare/level_evaluations", evals, "1", "simulations flown at each level");
+    w.attribute("/rare", "noise_check_points", static_cast<std::int64_t>(nc.points));
+    w.attribute("/rare", "noise_draws", static_cast<std::int64_t>(nc.draws));
+    w.attribute("/rare", "noise_check_evaluations", static_cast<std::int64_t>(nc.points) * nc.draws);
+    w.attribute("/rare", "noise_flipped", static_cast<std::int64_t>(nc.flipped));
+    w.attribute("/rare", "noise_flip_share", nc.points > 0 ? nc.share : std::nan(""));
+    w.attribute("/rare", "cov_reliable", static_cast<std::int64_t>(nc.cov_reliable ? 1 : 0));
+    w.dataset_int("/rare/noise_check_runs", nc.runs, "1", "the passing samples nearest the boundary (smallest margins), flown again under fresh noise");
+    w.dataset_int("/rare/noise_check_failures", nc.failures, "1", "of each, the fresh noise draws that failed");
   });
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
@@ -412,7 +489,12 @@ std::string format_rare(const RareResult& r, bool json) {
   const Result& e = r.estimate;
   if (json) {
     JsonObject j;
-    j.num("pf", e.pf).num("cov", e.cov).num("cov_upper", e.cov_upper).num("simulations", static_cast<double>(e.evaluations));
+    const NoiseCheck& nc = r.noise;
+    j.num("pf", e.pf).num("cov", e.cov).num("cov_upper", e.cov_upper);
+    j.num("simulations", static_cast<double>(e.evaluations) + static_cast<double>(nc.points) * nc.draws);
+    j.num("noise_check_points", nc.points).num("noise_draws", nc.draws).num("noise_flipped", nc.flipped);
+    if (nc.points > 0) j.num("noise_flip_share", nc.share);
+    j.boolean("cov_reliable", nc.cov_reliable);
     j.str("stop", stop_name(e.stop)).boolean("converged", e.complete).str("variant", r.variant).str("method", r.method);
     j.str("margin", r.margin).num("samples_per_level", r.samples_per_level).num("p0", r.p0).str("file", r.out);
     std::vector<double> thr, cp;
@@ -430,6 +512,16 @@ std::string format_rare(const RareResult& r, bool json) {
   s += line;
   if (!e.complete) {
     std::snprintf(line, sizeof line, "  stopped: %s (run again with a larger --max-levels and --force to go further)\n", stop_name(e.stop));
+    s += line;
+  }
+  const NoiseCheck& nc = r.noise;
+  if (nc.points > 0) {
+    std::snprintf(line, sizeof line,
+                  "  noise check: %u of the %u passing samples nearest the boundary failed under some of %u fresh noise draws "
+                  "(%u more simulations)%s\n",
+                  nc.flipped, nc.points, nc.draws, nc.points * nc.draws,
+                  nc.cov_reliable ? "" : ": the noise decides outcomes there, and the stated CoV can understate the spread; "
+                                         "take the fully correlated CoV as the error bar, or --method ce, whose error bar holds under noise");
     s += line;
   }
   s += "  level  threshold     P(level)   CoV     gamma   acceptance  simulations\n";

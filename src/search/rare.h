@@ -27,13 +27,34 @@ struct RareOptions : SearchCommon {
   int max_levels = 10;
   std::uint32_t final_samples = 0;  ///< cross entropy: the final sample's size, 0 = samples_per_level
   int components = 4;               ///< cross entropy: the mixture's components at most
+  /// Subset simulation: after the estimate, the `noise_check_points` passing samples with the
+  /// smallest margins are flown again `noise_draws` times each under fresh noise (0 points: none).
+  std::uint32_t noise_check_points = 20;
+  std::uint32_t noise_draws = 5;
 };
+
+/// The noise check of a subset-simulation run. Its CoV assumes the chains' correlation is all the
+/// levels carry; where the noise decides outcomes near the boundary it understated the spread
+/// (stated 0.25, measured 0.37 over 10 runs on falsify_hard with gusts, where 17 of 20 boundary
+/// points changed outcome under fresh noise; without gusts 1 of 20 did and the stated CoV held).
+struct NoiseCheck {
+  std::uint32_t points = 0, draws = 0;
+  std::vector<std::int64_t> runs;      ///< the checked runs: the passing samples with the smallest margins
+  std::vector<std::int64_t> failures;  ///< of each: the fresh draws that failed
+  std::uint32_t flipped = 0;           ///< checked runs that failed under at least one fresh draw
+  double share = 0;                    ///< flipped / points
+  bool cov_reliable = true;            ///< share < kNoiseFlipShare
+};
+/// The share of flipping boundary points from which the stated CoV is flagged as unreliable: between
+/// the two measurements above (1 of 20 held, 17 of 20 did not), at 5 draws per point.
+constexpr double kNoiseFlipShare = 0.2;
 Method parse_rare_method(const std::string& s);  ///< mma, acs; throws std::invalid_argument with the choices
 const char* rare_method_name(Method m);
 
 struct RareResult {
   bool cross_entropy = false;  ///< ce holds the estimate, not estimate
   Result estimate;
+  NoiseCheck noise;  ///< subset simulation with noise_check_points > 0
   CeResult ce;
   bool interrupted = false;  ///< stopped by a signal: the journal keeps the evaluations, --resume continues
   bool already_complete = false;

@@ -311,6 +311,9 @@ std::vector<std::string> search_result(const H5Reader& f, const std::string& sea
     add("CoV upper bound (levels fully correlated)", "cov_upper");
     add("stopped", "stop");
     add("simulations", "evaluations");
+    add("noise check: boundary samples that failed under fresh noise", "noise_flipped");
+    add("of the samples checked", "noise_check_points");
+    add("stated CoV reliable under the noise (1) or not (0)", "cov_reliable");
     add("smallest margin found", "worst_margin");
     add("at run", "worst_run");
   } else if (search == "ce") {

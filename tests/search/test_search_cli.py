@@ -240,6 +240,50 @@ class Search(unittest.TestCase):
         for run in (0, deepest, worst):
             self.replays(out, run, "ndi_rbf_ndo")
 
+    def test_rare_noise_check_flies_the_passing_samples_nearest_the_boundary_again(self):
+        for gusts, points in (("false", "20"), ("true", "2")):
+            out = self.path(f"nc{gusts}.h5")
+            code, text = ftcmc(*RARE, "--set", "wind.gusts=" + gusts, "--noise-check", points, "--noise-draws", "5", "--out", out, "--json",
+                               "--quiet")
+            self.assertEqual(code, 0, text)
+            r = json.loads(text)
+            with h5py.File(out) as f:
+                g = f["rare"]
+                runs = {k: f["runs/" + k][()] for k in ("level", "chain", "step", "accepted", "safety_margin", "status", "run")}
+                coords = [k for k in f["runs"] if k.startswith("u(")]
+                self.assertTrue(coords)
+                estimate = runs["level"] >= 0
+                check = runs["level"] == -1
+                k = int(points)
+                self.assertEqual(np.count_nonzero(check), k * 5)
+                self.assertEqual(np.count_nonzero(estimate), g.attrs["evaluations"])
+                self.assertEqual(len(runs["run"]), r["simulations"])
+                # The checked runs are the passing samples of the estimate with the smallest margins.
+                m = np.where(estimate & (runs["safety_margin"] > 0), runs["safety_margin"], np.inf)
+                nearest = np.lexsort((runs["run"], m))[:k]
+                np.testing.assert_array_equal(g["noise_check_runs"][()], nearest)
+                failures = []
+                for i, checked in enumerate(nearest):
+                    rows = np.flatnonzero(check & (runs["chain"] == checked))
+                    np.testing.assert_array_equal(runs["step"][rows], np.arange(1, 6))
+                    self.assertTrue(np.all(runs["accepted"][rows] == 0))
+                    for c in coords:  # the same point, flown under fresh noise
+                        self.assertTrue(np.all(f["runs/" + c][rows] == f["runs/" + c][checked]))
+                    failures.append(int(np.count_nonzero(runs["safety_margin"][rows] <= 0)))
+                np.testing.assert_array_equal(g["noise_check_failures"][()], failures)
+                flipped = sum(x > 0 for x in failures)
+                self.assertEqual(g.attrs["noise_flipped"], flipped)
+                self.assertEqual(r["noise_flipped"], flipped)
+                self.assertEqual(g.attrs["cov_reliable"], int(flipped / k < 0.2))
+                self.assertEqual(r["cov_reliable"], flipped / k < 0.2)
+            if gusts == "true":
+                # Seed 3 with gusts: the passing sample nearest the boundary (margin 0.098) fails under
+                # 3 of its 5 fresh draws, so the stated CoV is flagged, and the text says what to use.
+                self.assertFalse(r["cov_reliable"])
+                code, text = ftcmc("summary", out)
+                self.assertIn("stated CoV reliable under the noise (1) or not (0): 0", text)
+        self.replays(out, int(np.flatnonzero(check)[0]), "ndi_rbf_ndo")
+
     def test_rare_is_the_same_for_any_thread_count(self):
         a, b = self.path("t1.h5"), self.path("t2.h5")
         for out, threads in ((a, "1"), (b, "2")):
@@ -377,6 +421,8 @@ class Search(unittest.TestCase):
             (("--method", "ce", "--final-samples", "1"), "--final-samples"),
             (("--method", "ce", "--p0", "0.005"), "--p0"),  # an elite of 100 x 0.005 = 0.5
             (("--margin", "nonsense"), "--margin"),
+            (("--method", "ce", "--noise-check", "5"), "--noise-check"),
+            (("--noise-draws", "0"), "--noise-draws"),
         ]
         self.assert_refused(cases, RARE, out)
         # Any registered law flies the box, whether or not the campaign file compares it; a name that
