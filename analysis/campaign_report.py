@@ -90,15 +90,17 @@ def search_figure(runs, search, margin, out):
     elif "stage" in runs:
         # Cross-entropy IS: each stage's margins and threshold, then the final sample's margins.
         if margin in runs:
+            # Stage -1: the design-point search of --from (at x = 0); stage s at x = s + 1, as its threshold.
             stages = sorted(set(int(x) for x in runs["stage"]))
-            ax.boxplot([runs[margin][runs["stage"] == st] for st in stages],
-                       labels=[str(st) if st < len(stages) - 1 else "final" for st in stages], showfliers=False)
+            last = max(stages)
+            ax.boxplot([runs[margin][runs["stage"] == st] for st in stages], positions=[st + 1 for st in stages],
+                       labels=["design point" if st < 0 else "final" if st == last else str(st) for st in stages], showfliers=False)
         if "threshold" in search:
             ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="stage threshold")
             ax.legend(fontsize=8)
         ax.set_xlabel("cross-entropy stage")
         ax.set_ylabel(f"{margin} {shown(margin, np.zeros(0))[1]}")
-        ax.set_title("Cross-entropy IS: the samples' margins by stage, each stage's threshold")
+        ax.set_title("Importance sampling: the samples' margins by stage, each stage's threshold")
     else:
         if "level" in runs and margin in runs:
             levels = sorted(set(int(x) for x in runs["level"] if x >= 0))  # level -1: the noise check's flights
@@ -437,8 +439,10 @@ def search_report(a, runs, variants, keys, status_names, attrs, search):
         scatter(runs, variants, list(sk), status_names, os.path.join(a.out, "scatter.png"))
         figs.append((f"The evaluated points: {sk[0]} against {sk[1]}, by status", "scatter.png", ""))
     with open(os.path.join(a.out, "index.md"), "w") as f:
-        ce = search.get("group") == "rare" and ftcmc_h5.text(search.get("method", "")) == "ce"
-        kind = ("cross-entropy importance sampling (ftcmc rare --method ce)" if ce else
+        method = ftcmc_h5.text(search.get("method", "")) if search.get("group") == "rare" else ""
+        ce = method in ("ce", "is")
+        kind = ("cross-entropy importance sampling (ftcmc rare --method ce)" if method == "ce" else
+                "importance sampling around a falsification's failures (ftcmc rare --method is)" if method == "is" else
                 "subset simulation (ftcmc rare)" if search.get("group") == "rare" else "falsification (ftcmc falsify)")
         f.write(f"# Search report: {os.path.basename(a.file)}\n\n")
         f.write(f"A {kind} of campaign `{attrs.get('campaign', '')}` for `{', '.join(variants)}`, margin `{margin}`: "

@@ -89,7 +89,7 @@ ftcmc_layer(store SOURCES store/record.cpp store/journal.cpp store/file_facts.cp
 ftcmc_layer(run SOURCES run/session.cpp run/runner.cpp run/lockstep.cpp run/shard.cpp run/progress.cpp DEPS ftcmc::store OpenMP::OpenMP_CXX)
 ftcmc_layer(post SOURCES post/summary_text.cpp post/query.cpp post/replay.cpp post/sensitivity.cpp DEPS ftcmc::run)
 ftcmc_layer(perf SOURCES perf/bench.cpp DEPS ftcmc::run)
-ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/cross_entropy.cpp search/rare.cpp
+ftcmc_layer(search SOURCES search/evaluator.cpp search/falsify.cpp search/subset_simulation.cpp search/cross_entropy.cpp search/design_point.cpp search/rare.cpp
             DEPS ftcmc::run ftcmc::solvers OpenMP::OpenMP_CXX)
 
 # The command line as a library: a program that registers its own control laws and then calls

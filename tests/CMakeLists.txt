@@ -12,7 +12,7 @@ add_executable(ftcmc_tests
   faults/test_faults.cpp sensors/test_sensors.cpp sensors/test_normal_stream.cpp sim/test_closed_loop.cpp sim/test_paper_scenario.cpp
   sim/test_scenario_file.cpp sim/test_monitor.cpp store/test_journal.cpp store/test_output.cpp campaign/test_distributions.cpp campaign/test_design.cpp campaign/test_keys.cpp campaign/test_campaign_file.cpp
   stats/test_stats.cpp stats/test_sensitivity.cpp cli/test_campaign_cli.cpp cli/test_reliability.cpp
-  search/test_subset_simulation.cpp search/test_cross_entropy.cpp search/test_rare.cpp post/test_query.cpp io/test_sha256.cpp control/test_fmu_description.cpp)
+  search/test_subset_simulation.cpp search/test_cross_entropy.cpp search/test_design_point.cpp search/test_rare.cpp post/test_query.cpp io/test_sha256.cpp control/test_fmu_description.cpp)
 target_link_libraries(ftcmc_tests PRIVATE ftcmc GTest::gtest_main)
 target_include_directories(ftcmc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ftcmc_tests PRIVATE
@@ -32,7 +32,7 @@ set(statistical_tests
     "Distributions.MomentsMatch*:Distributions.TruncatedNormalTails*:Sobol.*WithinBootstrapIntervals:Sobol.*Converges"
     ":Sobol.BootstrapCoverage*:Hsic.LowRankMatchesExactAt10000:Hsic.IndependentColumns*:Hsic.DetectsUncorrelated*"
     ":Hsic.IshigamiGivenData:SubsetSimulation.Linear*:SubsetSimulation.Parabolic:SubsetSimulation.*Goal*"
-    ":CrossEntropy.Linear*:CrossEntropy.Parabolic:CrossEntropy.SeriesSystem*:CrossEntropy.Noisy*:CrossEntropy.Pf1e5*")
+    ":CrossEntropy.Linear*:CrossEntropy.Parabolic:CrossEntropy.SeriesSystem*:CrossEntropy.Noisy*:CrossEntropy.Pf1e5*:CrossEntropy.ImportanceSampling*")
 string(JOIN "" statistical_tests ${statistical_tests})
 set(long_tests Reliability.RandomDamageToAKilledJournalLosesNoIntactRun Reliability.ASecondWriterIsRefusedAtOnceAndTheFileHoldsEveryRow
     Reliability.SignalsDuringTheAssemblyStillWriteThePartialFile Reliability.ResumeChecksTheCampaignAndResumesAPartialFileWithoutItsJournal)

@@ -5,7 +5,8 @@ each estimate, its stated CoV, and the spread of the K estimates. Then, to show 
 in this case, the samples nearest the failure boundary are flown again at their fixed dispersion values
 under fresh noise realisations: how many of them fail under some draws and pass under others.
 Usage: bench/search/rare_vs_mc.py BUILD_DIR OUT_DIR [--campaign falsify_hard] [--variant ndi_rbf_ndo]
-[--mc-runs 20000] [--seeds 5] [--method subset|ce] [--samples-per-level 1000] [--max-levels L] [--final-samples M]
+[--mc-runs 20000] [--seeds 5] [--method subset|ce|is] [--from FALSIFY.h5] [--samples-per-level 1000] [--max-levels L]
+[--final-samples M]
 [--noise-points 20] [--noise-runs 20] [--mc-reference K/N].
 --mc-reference takes the crude MC reference as K failures in N runs of the same campaign measured before
 (docs/search.md quotes them), instead of flying it again."""
@@ -43,7 +44,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--samples-per-level", type=int, default=1000)
     ap.add_argument("--sampler", default="mma")
-    ap.add_argument("--method", default="subset", help="subset or ce (cross-entropy importance sampling)")
+    ap.add_argument("--method", default="subset", help="subset, ce (cross-entropy importance sampling) or is (with --from)")
+    ap.add_argument("--from", dest="from_file", default=None, help="ce, is: a falsify file of the same box to start from")
     ap.add_argument("--max-levels", type=int, default=None, help="levels (subset) or stages (ce) at most")
     ap.add_argument("--final-samples", type=int, default=None, help="ce: the final sample (default N)")
     ap.add_argument("--noise-runs", type=int, default=20)
@@ -85,6 +87,8 @@ def main():
             method += ["--max-levels", str(a.max_levels)]
         if a.final_samples is not None:
             method += ["--final-samples", str(a.final_samples)]
+        if a.from_file:
+            method += ["--from", a.from_file]
         r = json.loads(ftcmc(cli, "rare", a.campaign, "--variant", a.variant, "--samples-per-level", str(a.samples_per_level),
                              *method, "--seed", str(s), *user, "--out", out, "--force", "--quiet", "--json"))
         with open(out + ".json", "w") as g:

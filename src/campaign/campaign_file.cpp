@@ -100,8 +100,8 @@ campaign::CampaignSpec read_campaign(const IniDoc& doc, const std::string& base_
     // What falsify and rare record of their searches; a campaign file asks for a design instead.
     if (!search_file) r.fail("campaign.design", "'points' is not one of: mc, lhs, sobol, saltelli");
     c.search = r.string("campaign.search");
-    if (c.search != "falsify" && c.search != "subset" && c.search != "ce")
-      r.fail("campaign.search", "'" + escaped_excerpt(c.search) + "' is not one of: falsify, subset, ce");
+    if (c.search != "falsify" && c.search != "subset" && c.search != "ce" && c.search != "is")
+      r.fail("campaign.search", "'" + escaped_excerpt(c.search) + "' is not one of: falsify, subset, ce, is");
     for (const auto& e : doc.entries())
       if (e.key.rfind("search.", 0) == 0) c.search_options.emplace_back(e.key.substr(7), r.string(e.key));
   } else {

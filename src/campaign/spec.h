@@ -73,7 +73,7 @@ struct CampaignSpec {
   std::vector<std::string> variants;  ///< registered controller names
   std::vector<Dispersion> dispersions;
   OutputOptions output;
-  /// Design::Points (a search's file): the search ("falsify", "subset" or "ce"), its options as written
+  /// Design::Points (a search's file): the search ("falsify", "subset", "ce" or "is"), its options as written
   /// (search.* keys of the campaign text, so they are hashed and stored), and its /runs columns:
   /// u(<key>) for each dispersed key (the design coordinate in [0, 1) the row flew), then the
   /// search's own.

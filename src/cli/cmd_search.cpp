@@ -97,7 +97,7 @@ int cmd_rare(const std::vector<std::string>& args) {
   po::options_description d("rare options");
   add_common(d);
   d.add_options()("method", po::value<std::string>()->default_value("subset"),
-                  "subset (subset simulation) or ce (cross-entropy importance sampling)")(
+                  "subset (subset simulation), ce (cross-entropy importance sampling) or is (importance sampling around --from's worst cases)")(
       "sampler", po::value<std::string>()->default_value("mma"),
       "subset: conditional sampling, mma (modified Metropolis) or acs (adaptive conditional sampling)")(
       "samples-per-level", number_value("1000"), "N: samples per subset level, or per cross-entropy stage")(
@@ -107,14 +107,18 @@ int cmd_rare(const std::vector<std::string>& args) {
       "components", number_value("4"), "ce: the mixture's components at most (K by BIC)")(
       "noise-check", number_value("20"),
       "subset: the passing samples nearest the boundary flown again under fresh noise, to flag a CoV the noise makes unreliable (0: none)")(
-      "noise-draws", number_value("5"), "subset: the fresh noise draws per checked sample");
+      "noise-draws", number_value("5"), "subset: the fresh noise draws per checked sample")(
+
+      "from", po::value<std::string>(), "ce, is: start from unit Gaussians around the worst rows of this falsify or rare file");
   po::positional_options_description pos;
   pos.add("campaign", 1);
   const Parsed p = parse("rare", args, d, &pos);
   if (p.help) return kExitOk;
   const auto& vm = p.vm;
   const std::string method = vm["method"].as<std::string>();
-  if (method != "subset" && method != "ce") throw InputError("", 0, "--method", "'" + escaped_excerpt(method) + "' is not one of: subset, ce");
+  if (method != "subset" && method != "ce" && method != "is")
+    throw InputError("", 0, "--method", "'" + escaped_excerpt(method) + "' is not one of: subset, ce, is");
+  if (vm.count("from") && method == "subset") throw InputError("", 0, "--from", "is for --method ce or is");
   search::RareOptions o;
   model::SourceCache cache;
   const campaign::CampaignSpec base = read_common(vm, "rare", args, o, cache);
@@ -126,10 +130,12 @@ int cmd_rare(const std::vector<std::string>& args) {
   o.samples_per_level = static_cast<std::uint32_t>(*integer_option(vm, "samples-per-level", 10, 1000000));
   o.p0 = *number_option(vm, "p0", 1e-6, 0.5);
   o.max_levels = static_cast<int>(*integer_option(vm, "max-levels", 1, 100));
-  o.cross_entropy = method == "ce";
+  o.cross_entropy = method == "ce" || method == "is";
+  o.importance_only = method == "is";
+  if (vm.count("from")) o.from = vm["from"].as<std::string>();
   // An option of the other method would be dropped without a word: refused, as falsify does.
   for (const char* key : {"final-samples", "components"})
-    if (!o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method ce");
+    if (!o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method ce or is");
   for (const char* key : {"sampler", "noise-check", "noise-draws"})
     if (o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method subset");
   o.noise_check_points = static_cast<std::uint32_t>(*integer_option(vm, "noise-check", 0, 100000));

@@ -111,10 +111,19 @@ void check_options(std::uint32_t d, const CeOptions& o) {
   if (o.samples_per_stage < 10) bad("samples_per_stage must be at least 10");
   if (!(o.rho > 0 && o.rho <= 0.5)) bad("rho must lie in (0, 0.5]");
   if (o.samples_per_stage * o.rho < 1) bad("samples_per_stage x rho must be at least 1 (the elite)");
-  if (o.max_stages < 1) bad("max_stages must be at least 1");
+  if (o.max_stages < 0 || (o.max_stages == 0 && o.initial.weight.empty()))
+    bad("max_stages must be at least 1 (0 only with an initial density: importance sampling with it)");
+  if (!o.initial.weight.empty()) {
+    double total = 0;
+    for (double w : o.initial.weight) total += w;
+    if (o.initial.mean.size() != o.initial.weight.size() || std::abs(total - 1) > 1e-12)
+      bad("the initial density needs one mean per weight, and weights summing to 1");
+    for (std::size_t k = 0; k < o.initial.weight.size(); ++k)
+      if (!(o.initial.weight[k] > 0) || o.initial.mean[k].size() != d) bad("the initial density's weights must be positive and its means of the dimension");
+  }
   if (o.final_samples < 2) bad("final_samples must be at least 2");
   if (o.max_components < 1 || o.max_components > 64) bad("max_components must lie in [1, 64]");
-  if (o.max_evaluations != 0 && o.max_evaluations < static_cast<std::uint64_t>(o.samples_per_stage) + o.final_samples)
+  if (o.max_evaluations != 0 && o.max_evaluations < (o.max_stages > 0 ? static_cast<std::uint64_t>(o.samples_per_stage) : 0) + o.final_samples)
     bad("max_evaluations must allow one stage and the final sample");
 }
 
@@ -162,8 +171,8 @@ CeResult cross_entropy(std::uint32_t d, const BatchEval& g, const CeOptions& o,
                        const std::function<void(const std::vector<CeSample>&)>& on_samples) {
   check_options(d, o);
   CeResult res;
-  Mixture h{{1.0}, {std::vector<double>(d, 0.0)}};
-  std::uint64_t next_id = 0;
+  Mixture h = o.initial.weight.empty() ? Mixture{{1.0}, {std::vector<double>(d, 0.0)}} : o.initial;
+  std::uint64_t next_id = o.first_eval_id;
 
   // n samples of h, evaluated and reported: their points, margins (NaN: safe) and log weights.
   std::vector<Point> pts;

@@ -46,6 +46,15 @@
 
 namespace ftcmc::search {
 
+/// A mixture of N(mean_k, I) with weights weight_k (sum 1), in standard-normal space.
+struct Mixture {
+  std::vector<double> weight;
+  std::vector<std::vector<double>> mean;
+  /// log phi(z) - log h(z): the log importance weight of z.
+  double log_weight(const double* z) const;
+  bool operator==(const Mixture&) const = default;
+};
+
 struct CeOptions {
   std::uint32_t samples_per_stage = 1000;  ///< N
   double rho = 0.1;                        ///< elite fraction: a threshold is the (N rho)-th smallest margin
@@ -55,16 +64,13 @@ struct CeOptions {
   std::uint64_t seed = 1;
   /// Evaluations in all, 0 = none: a stage is started only if it and the final sample fit.
   std::uint64_t max_evaluations = 0;
+  /// The density stage 0 samples (empty: phi itself), e.g. around the worst cases a falsification
+  /// found. With max_stages = 0 it is the importance density of the final sample, not adapted.
+  Mixture initial;
+  /// The first evaluation's id (the ids before it belong to the caller, e.g. a design-point search).
+  std::uint64_t first_eval_id = 0;
 };
 
-/// A mixture of N(mean_k, I) with weights weight_k (sum 1), in standard-normal space.
-struct Mixture {
-  std::vector<double> weight;
-  std::vector<std::vector<double>> mean;
-  /// log phi(z) - log h(z): the log importance weight of z.
-  double log_weight(const double* z) const;
-  bool operator==(const Mixture&) const = default;
-};
 
 /// One adaptation stage.
 struct CeStage {

@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "campaign/distributions.h"
+#include "io/hdf5_file.h"
 #include "search/cross_entropy.h"
+#include "search/design_point.h"
 #include "search/evaluator.h"
 #include "util/error.h"
 #include "util/json.h"
@@ -91,7 +93,66 @@ long evaluation_bound(const RareOptions& o) {
 }
 }  // namespace
 
+std::vector<std::vector<double>> failures_from_search_file(const std::string& file, const campaign::CampaignSpec& c,
+                                                           const std::string& margin, int k) {
+  const io::H5Reader f(file);
+  const std::string kind = f.attribute_if("/", "design").value_or("");
+  if (kind != "points" || !f.has("/runs/" + margin))
+    throw InputError(file, 0, "--from", "is not a search's file (ftcmc falsify or rare) with the margin " + margin);
+  const std::size_t n = f.length("/runs/" + margin);
+  std::vector<std::vector<double>> u;
+  for (const auto& d : c.dispersions) {
+    const std::string col = "/runs/" + campaign::coordinate_column(d.key);
+    if (!f.has(col) || !f.has("/runs/" + d.key))
+      throw InputError(file, 0, d.key, "is dispersed here but not in that file: it must search the same box");
+    const std::string want = "dispersed: " + d.dist.text + " (as applied)";
+    const std::string got = f.attribute_if("/runs/" + d.key, "long_name").value_or("");
+    if (got != want) throw InputError(file, 0, d.key, "is dispersed there as '" + got + "', here as '" + want + "': it must search the same box");
+    u.push_back(f.doubles(col));
+    if (u.back().size() != n) throw InputError(file, 0, col, "has another length than /runs/" + margin);
+  }
+  const std::vector<double> m = f.doubles("/runs/" + margin);
+  // The failing rows nearest the origin of standard-normal space first: the likeliest failures,
+  // not the deepest ones a falsification steers to.
+  std::vector<std::vector<double>> z;
+  std::vector<double> r2;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(m[i] <= 0)) continue;
+    std::vector<double> zi(c.dispersions.size());
+    double s = 0;
+    for (std::size_t j = 0; j < zi.size(); ++j) {
+      zi[j] = campaign::normal_quantile(std::clamp(u[j][i], std::numeric_limits<double>::min(), kUnitTop));
+      s += zi[j] * zi[j];
+    }
+    z.push_back(std::move(zi));
+    r2.push_back(s);
+  }
+  if (z.empty()) throw InputError(file, 0, "--from", "holds no failing row (" + margin + " <= 0): nothing to start from");
+  std::vector<std::size_t> order(z.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r2[a] < r2[b]; });
+  // Distinct worst cases: a falsifier's last rows are steps of one local search, a unit apart or less.
+  std::vector<std::vector<double>> out;
+  for (std::size_t i : order) {
+    if (static_cast<int>(out.size()) == k) break;
+    bool near = false;
+    for (const auto& y : out) {
+      double s = 0;
+      for (std::size_t j = 0; j < y.size(); ++j) s += (y[j] - z[i][j]) * (y[j] - z[i][j]);
+      near = near || s < 1;
+    }
+    if (!near) out.push_back(z[i]);
+  }
+  return out;
+}
+
 namespace {
+DesignPointOptions design_point_options(const RareOptions& o) {
+  DesignPointOptions dp;
+  dp.seed = o.seed;
+  return dp;
+}
+
 RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache) {
   const auto wall0 = std::chrono::steady_clock::now();
   if (o.samples_per_level < 10 || o.samples_per_level > 1000000)
@@ -103,12 +164,18 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   if (final_samples < 2 || final_samples > 1000000) throw InputError("", 0, "--final-samples", "must be a whole number in [2, 1000000]");
   if (o.components < 1 || o.components > 16) throw InputError("", 0, "--components", "must be a whole number in [1, 16]");
   const int margin = margin_index(o.margin);
-  const long budget = static_cast<long>(o.max_levels) * o.samples_per_level + final_samples;
+  if (o.importance_only && o.from.empty()) throw InputError("", 0, "--method", "is needs --from FILE.h5 (a falsify or rare file of the same box)");
+  const std::vector<std::vector<double>> starts =
+      o.from.empty() ? std::vector<std::vector<double>>{} : failures_from_search_file(o.from, base, o.margin, o.components);
+  const int stages = o.importance_only ? 0 : o.max_levels;
+  const long start_bound = static_cast<long>(design_point_bound(starts.size(), base.dispersions.size(), design_point_options(o)));
+  const long budget = static_cast<long>(stages) * o.samples_per_level + final_samples + start_bound;
   if (budget > 10000000)
     throw InputError("", 0, "--max-levels", "samples-per-level x max-levels + final-samples allows over 1e7 simulations");
   char p0_text[32];
   std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
-  const std::vector<std::pair<std::string, std::string>> opts = {{"method", "ce"},
+  const std::string method = o.importance_only ? "is" : "ce";
+  std::vector<std::pair<std::string, std::string>> opts = {{"method", method},
                                                                  {"margin", o.margin},
                                                                  {"samples_per_stage", std::to_string(o.samples_per_level)},
                                                                  {"rho", p0_text},
@@ -116,7 +183,18 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
                                                                  {"final_samples", std::to_string(final_samples)},
                                                                  {"components", std::to_string(o.components)},
                                                                  {"seed", std::to_string(o.seed)}};
-  const campaign::CampaignSpec c = search_campaign(base, o.variant, "ce", opts, budget, &cache);
+  // The starts are part of the search: the file's name and its points are hashed with it.
+  if (!o.from.empty()) {
+    std::string points;
+    char num[32];
+    for (const auto& z : starts) {
+      points += points.empty() ? "" : "; ";
+      for (std::size_t j = 0; j < z.size(); ++j) std::snprintf(num, sizeof num, "%s%.17g", j ? " " : "", z[j]), points += num;
+    }
+    opts.push_back({"from", o.from});
+    opts.push_back({"from_points", points});
+  }
+  const campaign::CampaignSpec c = search_campaign(base, o.variant, method, opts, budget, &cache);
   const std::size_t d = c.dispersions.size();
   const EvaluatorOptions eo = evaluator_options(o, "rare", budget, margin);
   const campaign::StopSignals signals;  // before the journal exists, as for subset simulation
@@ -126,7 +204,7 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   res.cross_entropy = true;
   res.variant = o.variant;
   res.margin = o.margin;
-  res.method = "ce";
+  res.method = method;
   res.out = o.out;
   res.samples_per_level = o.samples_per_level;
   res.p0 = o.p0;
@@ -142,7 +220,7 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   CeOptions co;
   co.samples_per_stage = o.samples_per_level;
   co.rho = o.p0;
-  co.max_stages = o.max_levels;
+  co.max_stages = stages;
   co.final_samples = final_samples;
   co.max_components = o.components;
   co.seed = o.seed;
@@ -167,12 +245,47 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
                   rows.empty() ? 0 : rows[0].stage, res.worst_run < 0 ? std::nan("") : res.worst_margin);
     progress.update(batches.done(), what);
   };
-  if (!fly_search([&] { res.ce = cross_entropy(static_cast<std::uint32_t>(d), batches.eval(), co, on_samples); }, progress, ev, res))
-    return res;
+  // The design-point search's rows: stage -1, no weight (they are drawn from no density).
+  const auto on_moves = [&](const std::vector<Point>& pts, const std::vector<double>&) {
+    for (const Point& x : pts) {
+      campaign::RunRecord& r = batches.row(x.eval_id);
+      r.extra[d] = -1;
+      r.extra[d + 1] = 0;
+      r.extra[d + 2] = std::nan("");
+      r.extra[d + 3] = std::nan("");
+    }
+    batches.record();
+    progress.update(batches.done(), "moving --from's failures to the boundary");
+  };
+  const auto estimate = [&] {
+    if (!starts.empty()) {
+      res.starts = starts;
+      const BatchEval eval = batches.eval();
+      const DesignPoints dp = design_points(starts, eval, 0, design_point_options(o), on_moves);
+      res.design_points = dp.points;
+      res.design_point_evaluations = dp.evaluations;
+      co.initial.mean = dp.points;
+      co.initial.weight.assign(dp.points.size(), 1.0 / static_cast<double>(dp.points.size()));
+      co.first_eval_id = dp.evaluations;
+    }
+    res.ce = cross_entropy(static_cast<std::uint32_t>(d), batches.eval(), co, on_samples);
+  };
+  if (!fly_search(estimate, progress, ev, res)) return res;
   const CeResult& e = res.ce;
-  ev.finish(static_cast<long>(e.evaluations), [&](io::H5Writer& w) {
+  ev.finish(static_cast<long>(res.design_point_evaluations + e.evaluations), [&](io::H5Writer& w) {
     w.group("/rare");
-    w.attribute("/rare", "method", std::string("ce"));
+    w.attribute("/rare", "method", method);
+    if (!o.from.empty()) {
+      w.attribute("/rare", "from", o.from);
+      w.attribute("/rare", "design_point_evaluations", static_cast<std::int64_t>(res.design_point_evaluations));
+      std::vector<double> a, b;
+      for (const auto& z : res.starts) a.insert(a.end(), z.begin(), z.end());
+      for (const auto& z : res.design_points) b.insert(b.end(), z.begin(), z.end());
+      w.dataset_2d("/rare/from_points", a, res.starts.size(), d, "1",
+                   "the --from file's failing rows the search started from, in standard-normal space (columns: dispersed_keys)");
+      w.dataset_2d("/rare/design_points", b, res.design_points.size(), d, "1",
+                   "those points moved to the failure boundary nearer the origin: the centres of the first density");
+    }
     w.attribute("/rare", "variant", res.variant);
     w.attribute("/rare", "margin", res.margin);
     w.attribute("/rare", "pf", e.pf);
@@ -452,7 +565,17 @@ std::string format_ce(const RareResult& r, bool json, const std::string& replay)
   if (json) {
     JsonObject j;
     j.num("pf", e.pf).num("cov", e.cov).num("ess", e.ess).num("failures", static_cast<double>(e.failures));
-    j.num("simulations", static_cast<double>(e.evaluations)).boolean("converged", e.converged).str("variant", r.variant).str("method", "ce");
+    const double sims = static_cast<double>(e.evaluations + r.design_point_evaluations);
+    j.num("simulations", sims).boolean("converged", e.converged).str("variant", r.variant).str("method", r.method);
+    if (!r.starts.empty()) {
+      std::vector<double> norms;
+      for (const auto& z : r.design_points) {
+        double s2 = 0;
+        for (double x : z) s2 += x * x;
+        norms.push_back(std::sqrt(s2));
+      }
+      j.num("design_point_evaluations", static_cast<double>(r.design_point_evaluations)).array("design_point_norms", norms);
+    }
     j.str("margin", r.margin).num("samples_per_stage", r.samples_per_level).num("rho", r.p0).str("file", r.out);
     std::vector<double> thr, comps;
     for (const auto& st : e.stages) thr.push_back(st.threshold), comps.push_back(st.components);
@@ -461,14 +584,33 @@ std::string format_ce(const RareResult& r, bool json, const std::string& replay)
     return j.str() + "\n";
   }
   std::string s;
-  char line[512];
+  char line[512], how[128];
+  if (r.method == "is") std::snprintf(how, sizeof how, "importance sampling around --from's failures, %llu final samples",
+                                      static_cast<unsigned long long>(e.evaluations));  // no stage: all of them final
+  else std::snprintf(how, sizeof how, "cross-entropy IS, N = %u, rho = %g", r.samples_per_level, r.p0);
   std::snprintf(line, sizeof line,
                 "%s: P(failure) for %s = %.4g, CoV %.3f (from the final sample's weights; effective sample size %.1f of %llu failing), "
-                "%llu simulations (cross-entropy IS, N = %u, rho = %g)\n",
+                "%llu simulations (%s)\n",
                 r.out.c_str(), r.variant.c_str(), e.pf, e.cov, e.ess, static_cast<unsigned long long>(e.failures),
-                static_cast<unsigned long long>(e.evaluations), r.samples_per_level, r.p0);
+                static_cast<unsigned long long>(e.evaluations + r.design_point_evaluations),
+                how);
   s += line;
-  if (!e.converged)
+  if (!r.starts.empty()) {
+    std::snprintf(line, sizeof line, "  %zu failures of the --from file moved to the boundary in %llu simulations; |z| from",
+                  r.starts.size(), static_cast<unsigned long long>(r.design_point_evaluations));
+    s += line;
+    for (std::size_t i = 0; i < r.starts.size(); ++i) {
+      double a = 0, b = 0;
+      for (double x : r.starts[i]) a += x * x;
+      for (double x : r.design_points[i]) b += x * x;
+      std::snprintf(line, sizeof line, "%s %.2f to %.2f", i ? "," : "", std::sqrt(a), std::sqrt(b));
+      s += line;
+    }
+    s += "\n";
+  }
+  if (r.method == "is")
+    s += "  importance sampling with unit Gaussians around those points, not adapted (--method ce adapts from them)\n";
+  else if (!e.converged)
     s += "  no stage's threshold reached 0 (--max-levels): the estimate is unbiased, its CoV as stated; run again with a larger --max-levels and --force to adapt further\n";
   if (e.failures == 0) s += "  no final sample failed: the estimate is 0 and says only that p_f is small against 1 / final samples\n";
   s += "  stage  threshold   elite  elite ESS  components  max shift\n";

@@ -31,12 +31,19 @@ struct RareOptions : SearchCommon {
   /// smallest margins are flown again `noise_draws` times each under fresh noise (0 points: none).
   std::uint32_t noise_check_points = 20;
   std::uint32_t noise_draws = 5;
+  /// Cross entropy or importance sampling: a search's file (falsify, rare) of the same box. Its
+  /// failing rows nearest the origin (up to `components`) are moved to the failure boundary nearer
+  /// the origin (search/design_point.h), and the density starts as unit Gaussians around them.
+  std::string from;
+  /// With from: importance sampling with that density alone, no cross-entropy stage (--method is).
+  bool importance_only = false;
 };
 
-/// The noise check of a subset-simulation run. Its CoV assumes the chains' correlation is all the
-/// levels carry; where the noise decides outcomes near the boundary it understated the spread
+/// The noise check of a subset-simulation run. Its CoV assumes the chains' correlation is all that
+/// links the samples; where the noise decides outcomes near the boundary it understated the spread
 /// (stated 0.25, measured 0.37 over 10 runs on falsify_hard with gusts, where 17 of 20 boundary
-/// points changed outcome under fresh noise; without gusts 1 of 20 did and the stated CoV held).
+/// points changed outcome under 20 fresh noise draws each; without gusts 1 of 20 did, and the stated
+/// CoV held).
 struct NoiseCheck {
   std::uint32_t points = 0, draws = 0;
   std::vector<std::int64_t> runs;      ///< the checked runs: the passing samples with the smallest margins
@@ -46,8 +53,16 @@ struct NoiseCheck {
   bool cov_reliable = true;            ///< share < kNoiseFlipShare
 };
 /// The share of flipping boundary points from which the stated CoV is flagged as unreliable: between
-/// the two measurements above (1 of 20 held, 17 of 20 did not), at 5 draws per point.
+/// the two cases above, measured at 5 draws per point and N = 1000 (1 of 20 without gusts, 11 of 20
+/// with them).
 constexpr double kNoiseFlipShare = 0.2;
+
+/// Up to k failing rows (margin <= 0) of a search's file, as standard-normal points z = Phi^-1(u):
+/// those nearest the origin first (the likeliest failures), each at least 1 from those taken. The
+/// file must disperse the same keys with the same distributions as c (InputError naming the file and
+/// the key otherwise) and hold a failing row.
+std::vector<std::vector<double>> failures_from_search_file(const std::string& file, const campaign::CampaignSpec& c,
+                                                           const std::string& margin, int k);
 Method parse_rare_method(const std::string& s);  ///< mma, acs; throws std::invalid_argument with the choices
 const char* rare_method_name(Method m);
 
@@ -56,6 +71,8 @@ struct RareResult {
   Result estimate;
   NoiseCheck noise;  ///< subset simulation with noise_check_points > 0
   CeResult ce;
+  std::vector<std::vector<double>> starts, design_points;  ///< --from: the file's failures, and moved to the boundary
+  std::uint64_t design_point_evaluations = 0;
   bool interrupted = false;  ///< stopped by a signal: the journal keeps the evaluations, --resume continues
   bool already_complete = false;
   long flown = 0;   ///< simulations flown by this process

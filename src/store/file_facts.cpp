@@ -22,6 +22,7 @@ std::string FileFacts::describe() const {
     case Kind::Search:
       return search == "subset" ? "subset simulation search (ftcmc rare)"
              : search == "ce"   ? "cross-entropy importance sampling search (ftcmc rare --method ce)"
+             : search == "is"   ? "importance sampling search around a search file's failures (ftcmc rare --method is)"
                                 : "falsification search (ftcmc falsify)";
   }
   return "";

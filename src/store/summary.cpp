@@ -288,7 +288,7 @@ void check_history_index(const H5Reader& f, std::size_t V) {
 // A search's result, from the group it wrote, as "name: value" lines.
 std::vector<std::string> search_result(const H5Reader& f, const std::string& search) {
   std::vector<std::string> out;
-  const char* g = search == "subset" || search == "ce" ? "/rare" : "/falsify";
+  const char* g = search == "subset" || search == "ce" || search == "is" ? "/rare" : "/falsify";
   if (!f.has(g)) {
     out.push_back(std::string("result: none stored (no ") + g + " group: the search did not finish)");
     return out;
@@ -316,12 +316,13 @@ std::vector<std::string> search_result(const H5Reader& f, const std::string& sea
     add("stated CoV reliable under the noise (1) or not (0)", "cov_reliable");
     add("smallest margin found", "worst_margin");
     add("at run", "worst_run");
-  } else if (search == "ce") {
+  } else if (search == "ce" || search == "is") {
     add("failure probability p_f", "pf");
     add("its coefficient of variation (from the final sample's weights)", "cov");
     add("effective sample size of the failing final samples", "ess");
-    add("converged (a stage's threshold reached 0)", "converged");
-    add("simulations", "evaluations");
+    if (search == "ce") add("converged (a stage's threshold reached 0)", "converged");
+    add("simulations of the estimate", "evaluations");
+    add("simulations of the design-point search from --from", "design_point_evaluations");
     add("smallest margin found", "worst_margin");
     add("at run", "worst_run");
   } else {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "search/cross_entropy.h"
+#include "search/design_point.h"
 #include "support/limit_states.h"
 #include "util/rng.h"
 
@@ -171,6 +172,54 @@ TEST(CrossEntropy, Pf1e5Within2e4EvaluationsAt20PercentCov) {
   EXPECT_LE(s.emp_cov(), 0.20);
 }
 
+// Importance sampling with a given density and no stage (what `rare --method is` does after the
+// design-point search): from a start far out in another direction, the design point found, then
+// M = 1000 unit-Gaussian samples around it. Linear d = 10 at 1e-5, 30 runs: the same criteria.
+TEST(CrossEntropy, ImportanceSamplingAroundAFoundDesignPoint) {
+  print_header();
+  const std::uint32_t d = 10;
+  const double pf = 1e-5, beta = beta_of(pf);
+  const BatchEval g = linear(d, beta);
+  std::vector<double> start = {12, 4, -3, 2, 0, 1, -1, 5, 0.5, 0.3};
+  for (double& x : start) x *= 1.5;  // fails: sum / sqrt(10) = 9.9 > beta = 4.26
+  CeOptions o;
+  o.max_stages = 0;
+  o.final_samples = 1000;
+  Summary s;
+  s.reps = kReps;
+  std::vector<double> est;
+  double evals = 0, norm_sum = 0;
+  for (int r = 0; r < kReps; ++r) {
+    DesignPointOptions dpo;
+    dpo.seed = 700 + static_cast<std::uint64_t>(r);
+    const DesignPoints dp = design_points({start}, g, 0, dpo);
+    double n2 = 0;
+    for (double x : dp.points[0]) n2 += x * x;
+    norm_sum += std::sqrt(n2);
+    o.initial = {{1.0}, dp.points};
+    o.first_eval_id = dp.evaluations;
+    o.seed = dpo.seed;
+    const CeResult res = cross_entropy(d, g, o);
+    EXPECT_FALSE(res.converged);  // no stage ran
+    EXPECT_TRUE(res.stages.empty());
+    EXPECT_EQ(res.evaluations, 1000u);
+    est.push_back(res.pf);
+    s.mean_cov += res.cov / kReps;
+    s.mean_ess += res.ess / kReps;
+    evals += static_cast<double>(dp.evaluations + res.evaluations) / kReps;
+  }
+  for (double p : est) s.mean_pf += p / kReps;
+  for (double p : est) s.sd_pf += (p - s.mean_pf) * (p - s.mean_pf);
+  s.sd_pf = std::sqrt(s.sd_pf / (kReps - 1));
+  s.mean_evals = evals;
+  const double bias_se = (s.mean_pf - pf) / s.se(), ratio = s.mean_cov / s.emp_cov();
+  std::printf("%-26s %5s %5u %4d %7.0f %6s %10.4e %10.4e %7.2f %7.4f %7.4f %6.3f %7.1f  (mean |z*| %.3f, beta %.3f)\n", "IS at found design point",
+              "-", o.final_samples, kReps, s.mean_evals, "-", s.mean_pf, pf, bias_se, s.emp_cov(), s.mean_cov, ratio, s.mean_ess,
+              norm_sum / kReps, beta);
+  EXPECT_LE(std::abs(bias_se), kMeanTolSE);
+  EXPECT_LE(std::abs(ratio - 1), kCovRelTol);
+}
+
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
 // A batch evaluated in another order (a pure g per point) gives the same bits: samples, stages, estimate.
@@ -219,6 +268,15 @@ TEST(CrossEntropy, EverySampleReportedOnceWithConsecutiveIdsAndItsWeight) {
   for (std::size_t i = r.evaluations - 300; i < all.size(); ++i)
     if (all[i].g <= 0) sum += std::exp(all[i].log_weight);
   EXPECT_DOUBLE_EQ(r.pf, sum / 300);
+  // From another first id (after a caller's own evaluations) and an initial density: the ids
+  // continue from it, stage 0 is drawn from that density (its weights are phi / h, not 1).
+  o.first_eval_id = 1000;
+  o.initial = {{1.0}, {{2.0, 2.0, 2.0}}};
+  all.clear();
+  const CeResult r2 = cross_entropy(3, linear(3, 3.0), o, [&](const std::vector<CeSample>& s) { all.insert(all.end(), s.begin(), s.end()); });
+  ASSERT_EQ(all.size(), r2.evaluations);
+  for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(all[i].eval_id, 1000 + i);
+  for (std::size_t i = 0; i < 200; ++i) EXPECT_DOUBLE_EQ(all[i].log_weight, o.initial.log_weight(all[i].z.data()));
 }
 
 // A run stopped by its budget before a threshold reaches 0 still estimates pf (unbiased for any
@@ -264,6 +322,9 @@ TEST(CrossEntropy, InvalidOptionsAreRefused) {
   refused([](CeOptions& o) { o.samples_per_stage = 10, o.rho = 0.05; });  // an elite of 0.5
   refused([](CeOptions& o) { o.max_stages = 0; });
   refused([](CeOptions& o) { o.max_evaluations = 1500; });
+  refused([](CeOptions& o) { o.initial = {{0.5, 0.4}, {{1, 1}, {2, 2}}}; });  // weights summing to 0.9
+  refused([](CeOptions& o) { o.initial = {{1.0}, {{1, 1, 1}}}; });          // a mean of another dimension
+  refused([](CeOptions& o) { o.initial = {{1.0}, {{1, 1}}}, o.max_stages = -1; });
   EXPECT_THROW(cross_entropy(0, g, CeOptions{}), std::invalid_argument);
 }
 

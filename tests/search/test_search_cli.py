@@ -24,6 +24,8 @@ RARE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level
 # Cross-entropy IS on the same box: stages of 100 and a final sample of 100.
 RARE_CE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "ce", "--samples-per-level", "100", "--max-levels", "4",
            "--final-samples", "100", "--seed", "3")
+# Importance sampling around a falsify file's failure, a final sample of 100.
+RARE_IS = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "is", "--final-samples", "100", "--seed", "3")
 # A margin smoke cannot push to 0 in a few runs, so the search spends its whole budget; no histories,
 # so that every journal record has about the same size (~600 bytes).
 FALSIFY_FULL = ("falsify", "smoke", "--variant", "ndi_rbf_ndo", "--margin", "margin_altitude", "--budget", "24", "--seed", "5",
@@ -405,6 +407,101 @@ class Search(unittest.TestCase):
         same_file(self, a, k, self.dir)
         with h5py.File(k) as f:
             self.assertEqual(len(f["runs/run"]), n)
+
+    def counterexample(self):
+        """A falsify file of the hard box with one failing row (seed 1: found in 51 simulations)."""
+        out = self.path("fal.h5")
+        if not os.path.exists(out):
+            code, text = ftcmc("falsify", "falsify_hard", "--variant", "ndi_rbf_ndo", "--budget", "300", "--seed", "1", "--out", out,
+                               "--quiet")
+            self.assertEqual(code, 0, text)
+            self.assertIn("FALSIFIED", text)
+        return out
+
+    def test_rare_is_from_a_falsify_file_starts_at_its_failure_moved_to_the_boundary(self):
+        from scipy.stats import norm
+        fal = self.counterexample()
+        out = self.path("is.h5")
+        code, text = ftcmc(*RARE_IS, "--from", fal, "--out", out, "--json", "--quiet")
+        self.assertEqual(code, 0, text)
+        r = json.loads(text)
+        with h5py.File(out) as f, h5py.File(fal) as g:
+            rare = f["rare"]
+            self.assertEqual(rare.attrs["method"], b"is" if isinstance(rare.attrs["method"], bytes) else "is")
+            keys = f.attrs["dispersed_keys"]
+            keys = (keys.decode() if isinstance(keys, bytes) else keys).split(",")
+            stage, final = f["runs/stage"][()], f["runs/final"][()]
+            weight, margin = f["runs/weight"][()], f["runs/safety_margin"][()]
+            n_dp = int(rare.attrs["design_point_evaluations"])
+            self.assertEqual(n_dp, r["design_point_evaluations"])
+            self.assertGreater(n_dp, len(keys))  # the zero test, the bisection and the sphere search
+            # The design-point search's rows come first, unweighted; then the final sample of 100.
+            self.assertTrue(np.all(stage[:n_dp] == -1))
+            self.assertTrue(np.all(np.isnan(weight[:n_dp])))
+            self.assertTrue(np.all(final[n_dp:] == 1))
+            self.assertEqual(len(stage), n_dp + 100)
+            self.assertEqual(r["simulations"], n_dp + 100)
+            fails = final == 1
+            fails &= margin <= 0
+            total = 0.0
+            for x in weight[fails]:  # the same sum in row order, bit for bit (np.sum pairs its terms)
+                total += float(x)
+            self.assertEqual(rare.attrs["pf"], total / 100)
+            # The start is the falsify file's failing row, in standard-normal space; the design point
+            # is on the boundary much nearer the origin.
+            gm = g["runs/safety_margin"][()]
+            row = int(np.flatnonzero(gm <= 0)[0])
+            u = np.array([g["runs/u(" + k + ")"][row] for k in keys])
+            z = norm.ppf(np.clip(u, np.finfo(float).tiny, 1 - 2 ** -53))
+            start = rare["from_points"][0]
+            tail = np.abs(z) > 8  # a coordinate at the edge of its range (u = 0 or 1): the quantiles differ out there
+            np.testing.assert_allclose(start[~tail], z[~tail], rtol=1e-9, atol=1e-9)
+            np.testing.assert_array_equal(np.sign(start[tail]), np.sign(z[tail]))
+            self.assertTrue(np.all(np.abs(start[tail]) > 8))
+            dp = rare["design_points"][0]
+            self.assertLess(np.linalg.norm(dp), 0.2 * np.linalg.norm(z))
+            self.assertAlmostEqual(r["design_point_norms"][0], np.linalg.norm(dp), places=12)
+        self.replays(out, 0, "ndi_rbf_ndo")
+        self.replays(out, n_dp, "ndi_rbf_ndo")
+        # ce from the same file: its stage 0 is drawn around the design point (weights other than 1).
+        ce = self.path("cefrom.h5")
+        code, text = ftcmc("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "ce", "--samples-per-level", "100",
+                           "--max-levels", "2", "--final-samples", "100", "--seed", "3", "--from", fal, "--out", ce, "--quiet")
+        self.assertEqual(code, 0, text)
+        with h5py.File(ce) as f:
+            stage, lw = f["runs/stage"][()], f["runs/log_weight"][()]
+            n = int(f["rare"].attrs["design_point_evaluations"])
+            self.assertEqual(n, n_dp)  # the same search from the same start and seed
+            np.testing.assert_array_equal(stage[:n], -1)
+            self.assertTrue(np.all(stage[n:n + 100] == 0))
+            self.assertTrue(np.all(np.abs(lw[n:n + 100]) > 0))
+
+    def test_rare_is_from_a_falsify_file_resumes_after_a_kill(self):
+        fal = self.counterexample()
+        ref, out = self.path("isref.h5"), self.path("isk.h5")
+        code, text = ftcmc(*RARE_IS, "--from", fal, "--out", ref, "--quiet")
+        self.assertEqual(code, 0, text)
+        journal = out + ".journal"
+        # Killed inside the design-point search (batches of up to 8), then resumed.
+        self.assertTrue(kill_when_journal_has((*RARE_IS, "--from", fal, "--out", out, "--quiet"), journal, 20000))
+        code, text = ftcmc(*RARE_IS, "--from", fal, "--out", out, "--resume", "--quiet")
+        self.assertEqual(code, 0, text)
+        same_file(self, ref, out, self.dir)
+        code, text = ftcmc(*RARE_IS, "--from", fal, "--threads", "1", "--out", self.path("is1.h5"), "--quiet")
+        self.assertEqual(code, 0, text)
+        same_file(self, ref, self.path("is1.h5"), self.dir)
+
+    def test_rare_from_refuses_another_box_and_the_wrong_method(self):
+        fal = self.counterexample()
+        out = self.path("bad.h5")
+        for args, key in ((("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--from", fal), "--from"),  # subset
+                          (("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "is"), "--method"),  # no --from
+                          ((*RARE_IS, "--from", fal, "--set", "dispersions.faults.elevator.loe=uniform(0, 0.5)"), "faults.elevator.loe"),
+                          ((*RARE_IS, "--from", self.path("none.h5")), "none.h5")):
+            code, text = ftcmc(*args, "--out", out)
+            self.assertEqual(code, 2, text)
+            self.assertIn(key, text)
+            self.assertFalse(os.path.exists(out))
 
     def test_rare_refuses_bad_input_and_writes_nothing(self):
         out = self.path("bad.h5")
