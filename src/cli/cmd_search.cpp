@@ -96,8 +96,8 @@ int cmd_falsify(const std::vector<std::string>& args) {
 int cmd_rare(const std::vector<std::string>& args) {
   po::options_description d("rare options");
   add_common(d);
-  d.add_options()("method", po::value<std::string>()->default_value("subset"),
-                  "subset (subset simulation), ce (cross-entropy importance sampling) or is (importance sampling around --from's worst cases)")(
+  d.add_options()("method", po::value<std::string>()->default_value("ce"),
+                  "ce (cross-entropy importance sampling), subset (subset simulation) or is (importance sampling around --from's failures)")(
       "sampler", po::value<std::string>()->default_value("mma"),
       "subset: conditional sampling, mma (modified Metropolis) or acs (adaptive conditional sampling)")(
       "samples-per-level", number_value("1000"), "N: samples per subset level, or per cross-entropy stage")(
@@ -140,6 +140,12 @@ int cmd_rare(const std::vector<std::string>& args) {
     if (o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method subset");
   o.noise_check_points = static_cast<std::uint32_t>(*integer_option(vm, "noise-check", 0, 100000));
   o.noise_draws = static_cast<std::uint32_t>(*integer_option(vm, "noise-draws", 1, 1000));
+  // Cross entropy's means stray by about sqrt(d / ESS) where the failure does not set them: in
+  // d = 100 the analytic tests pass at N = 4000 per stage, not at 1000 (search/cross_entropy.h).
+  if (method == "ce" && base.dispersions.size() >= 50 && o.samples_per_level < 4000)
+    std::cerr << "rare: warning: " << base.dispersions.size() << " dispersed keys with --samples-per-level " << o.samples_per_level
+              << ": cross-entropy IS was measured unreliable there below N = 4000 per stage (d = 100); "
+                 "take --samples-per-level 4000 or --method subset\n";
   o.final_samples = static_cast<std::uint32_t>(*integer_option(vm, "final-samples", 0, 1000000));
   o.components = static_cast<int>(*integer_option(vm, "components", 1, 16));
   const search::RareResult r = search::rare(base, o, cache);

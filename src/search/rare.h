@@ -18,9 +18,10 @@
 namespace ftcmc::search {
 
 struct RareOptions : SearchCommon {
-  /// Cross-entropy importance sampling (search/cross_entropy.h) instead of subset simulation: N per
-  /// stage is samples_per_level, rho is p0, the stages at most max_levels.
-  bool cross_entropy = false;
+  /// Cross-entropy importance sampling (search/cross_entropy.h), the default; false: subset
+  /// simulation. For cross entropy N per stage is samples_per_level, rho is p0, the stages at most
+  /// max_levels.
+  bool cross_entropy = true;
   Method method = Method::mma;
   std::uint32_t samples_per_level = 1000;
   double p0 = 0.1;

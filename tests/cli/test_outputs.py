@@ -314,8 +314,8 @@ class Outputs(unittest.TestCase):
 
     def test_search_and_saltelli_files_say_what_their_numbers_are(self):
         rare = self.path("rare.h5")
-        code, text = ftcmc("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "20", "--max-levels", "2",
-                           "--set", "output.histories=none", "--out", rare, "--quiet")
+        code, text = ftcmc("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--samples-per-level", "20",
+                           "--max-levels", "2", "--set", "output.histories=none", "--out", rare, "--quiet")
         self.assertEqual(code, 0, text)
         code, text = ftcmc("summary", rare)
         self.assertEqual(code, 0, text)
@@ -328,7 +328,8 @@ class Outputs(unittest.TestCase):
         self.assertIsNone(j["variants"][0]["failure_rate"])
         self.assertTrue(any(line.startswith("failure probability p_f") for line in j["search_result"]))
         self.refused(("sensitivity", rare), "is the file of a search")
-        self.refused(("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "10", "--out", self.path("one.h5")),
+        self.refused(("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--samples-per-level", "10",
+                      "--out", self.path("one.h5")),
                      "--samples-per-level", "at least 2")
         salt = self.path("salt.h5")
         code, text = ftcmc("campaign", "smoke", "--set", "campaign.design=saltelli", "--runs", "4", "--out", salt, "--quiet")

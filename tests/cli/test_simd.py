@@ -85,10 +85,13 @@ class Simd(unittest.TestCase):
     def test_searches_write_the_same_file_at_every_width(self):
         # falsify's start batch and local runs, rare's levels: batches of evaluations in lanes.
         for search in (("falsify", "falsify_hard", "--variant", "ndi_rbf_ndo", "--budget", "40", "--seed", "5"),
-                       ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "40", "--max-levels", "2", "--seed", "3")):
+                       ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--samples-per-level", "40", "--max-levels", "2",
+                        "--seed", "3"),
+                       ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "ce", "--samples-per-level", "40", "--max-levels", "2",
+                        "--seed", "3")):
             files = []
             for w in ("scalar", WIDTHS[-1]):
-                out = os.path.join(self.tmp, f"{search[0]}_{w}.h5")
+                out = os.path.join(self.tmp, f"{search[0]}_{search[5]}_{w}.h5")
                 code, text = ftcmc(*search, "--simd", w, "--threads", "2", "--out", out, "--quiet")
                 self.assertEqual(code, 0, text)
                 files.append(out)

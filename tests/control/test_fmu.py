@@ -417,7 +417,7 @@ class FmuLaw(unittest.TestCase):
         code, text = ftcmc("replay", out, "--run", "0", "--out", self.path("falsify_run.h5"))
         self.assertEqual(code, 0, text)
         out = self.path("rare.h5")
-        self.fly("rare", "--campaign", "smoke", "--variant", "fmu", *sets, "--samples-per-level", "20", "--max-levels", "2",
+        self.fly("rare", "--campaign", "smoke", "--variant", "fmu", *sets, "--method", "subset", "--samples-per-level", "20", "--max-levels", "2",
                  "--out", out, "--quiet")
         with h5py.File(out) as f:
             self.assertGreaterEqual(len(f["runs/status"]), 20)

@@ -43,7 +43,7 @@ def test_marginals_equal_ftcmcs_at_quantiles(kinds_campaign):
 
 def test_subset_sampling_agrees_with_ftcmc_rare(tmp_path):
     out = tmp_path / "rare.h5"
-    r = subprocess.run([CLI, "rare", "falsify_hard", "--variant", LAW, "--out", str(out), "--seed", "3", "--quiet", "--json",
+    r = subprocess.run([CLI, "rare", "falsify_hard", "--variant", LAW, "--method", "subset", "--out", str(out), "--seed", "3", "--quiet", "--json",
                         "--samples-per-level", "1000"], check=True, capture_output=True, text=True)
     mine = json.loads(r.stdout)
     c = ftcmc.Campaign("falsify_hard")

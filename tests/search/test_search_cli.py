@@ -20,7 +20,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from ftcmc_files import CLI, ftcmc, same_file  # noqa: E402
 
 # The hard box with small levels: 3 levels of 100 samples (about 300 simulations) reach p_f ~ 1e-2.
-RARE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "100", "--max-levels", "4", "--seed", "3")
+RARE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--samples-per-level", "100", "--max-levels", "4",
+        "--seed", "3")
+# The same without a method: the default (ce), or the one a case names.
+RARE_ANY = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "100", "--max-levels", "4", "--seed", "3")
 # Cross-entropy IS on the same box: stages of 100 and a final sample of 100.
 RARE_CE = ("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "ce", "--samples-per-level", "100", "--max-levels", "4",
            "--final-samples", "100", "--seed", "3")
@@ -494,7 +497,7 @@ class Search(unittest.TestCase):
     def test_rare_from_refuses_another_box_and_the_wrong_method(self):
         fal = self.counterexample()
         out = self.path("bad.h5")
-        for args, key in ((("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--from", fal), "--from"),  # subset
+        for args, key in ((("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--from", fal), "--from"),
                           (("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "is"), "--method"),  # no --from
                           ((*RARE_IS, "--from", fal, "--set", "dispersions.faults.elevator.loe=uniform(0, 0.5)"), "faults.elevator.loe"),
                           ((*RARE_IS, "--from", self.path("none.h5")), "none.h5")):
@@ -506,22 +509,22 @@ class Search(unittest.TestCase):
     def test_rare_refuses_bad_input_and_writes_nothing(self):
         out = self.path("bad.h5")
         cases = [
-            (("--p0", "0.3"), "--p0"),  # 100 x 0.3 = 30 chains do not divide 100 samples
+            (("--method", "subset", "--p0", "0.3"), "--p0"),  # 100 x 0.3 = 30 chains do not divide 100 samples
             (("--p0", "0.7"), "--p0"),
             (("--samples-per-level", "5"), "--samples-per-level"),
             (("--max-levels", "0"), "--max-levels"),
-            (("--sampler", "gibbs"), "--sampler"),
+            (("--method", "subset", "--sampler", "gibbs"), "--sampler"),
             (("--method", "importance"), "--method"),
             (("--method", "ce", "--components", "17"), "--components"),
-            (("--final-samples", "500",), "--final-samples"),  # an option of ce, with subset
-            (("--method", "ce", "--sampler", "acs"), "--sampler"),
+            (("--method", "subset", "--final-samples", "500",), "--final-samples"),  # an option of ce, with subset
+            (("--sampler", "acs"), "--sampler"),  # an option of subset, with the default (ce)
             (("--method", "ce", "--final-samples", "1"), "--final-samples"),
             (("--method", "ce", "--p0", "0.005"), "--p0"),  # an elite of 100 x 0.005 = 0.5
             (("--margin", "nonsense"), "--margin"),
             (("--method", "ce", "--noise-check", "5"), "--noise-check"),
-            (("--noise-draws", "0"), "--noise-draws"),
+            (("--method", "subset", "--noise-draws", "0"), "--noise-draws"),
         ]
-        self.assert_refused(cases, RARE, out)
+        self.assert_refused(cases, RARE_ANY, out)
         # Any registered law flies the box, whether or not the campaign file compares it; a name that
         # is no law is refused with the registered ones.
         code, text = ftcmc("rare", "smoke", "--variant", "no_such_law", "--out", out)

@@ -72,7 +72,9 @@ def fly(cli, d):
     run(cli, "falsify", "falsify_hard", "--variant", "ndi_rbf_ndo", "--budget", "60", "--seed", "4", "--threads", "2",
         "--out", f"{d}/falsify.h5", "--quiet")
     files["falsify.h5"] = digests(f"{d}/falsify.h5", camp + ("falsify",))
-    run(cli, "rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--samples-per-level", "100", "--max-levels", "3", "--seed", "3",
+    # Subset simulation without the noise check, as recorded (the check adds rows, not changes them).
+    run(cli, "rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--noise-check", "0", "--samples-per-level", "100",
+        "--max-levels", "3", "--seed", "3",
         "--threads", "2", "--out", f"{d}/rare.h5", "--quiet")
     files["rare.h5"] = digests(f"{d}/rare.h5", camp)
     os.mkdir(f"{d}/shards")
