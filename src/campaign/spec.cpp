@@ -23,10 +23,10 @@ std::vector<ExtraColumn> search_columns(const std::string& search, const std::ve
     cols.push_back({"level", "1", "subset-simulation level (0: direct Monte Carlo; -1: the noise check's flights)", true});
     cols.push_back({"chain", "1", "level 0: the sample index; later levels: the Markov chain (its seed's index); noise check: the run flown again", true});
     cols.push_back({"step", "1", "step along the chain (0 at level 0); noise check: the fresh noise draw (1, 2, ...)", true});
-    cols.push_back({"accepted", "1", "1: the chain moved to this point; 0: rejected (the chain stayed)", true});
+    cols.push_back({"accepted", "1", "1: the chain moved to this point; 0: rejected (the chain stayed), or a noise check's flight", true});
   } else if (search == "ce" || search == "is") {
     cols.push_back({"stage", "1", "cross-entropy stage (the final sample: the number of stages; -1: the design-point search of --from)", true});
-    cols.push_back({"final", "1", "1: one of the final sample the estimate is made from; 0: an adaptation stage's", true});
+    cols.push_back({"final", "1", "1: one of the final sample the estimate is made from; 0: an adaptation stage's, or the design-point search's", true});
     cols.push_back({"log_weight", "1", "log of the importance weight phi(z) / h(z) of the density the point was drawn from", false});
     cols.push_back({"weight", "1", "the importance weight phi(z) / h(z); p_f is the mean of weight over the final rows that fail", false});
   } else if (search == "falsify") {

@@ -92,7 +92,7 @@ struct CampaignSpec {
 inline std::string coordinate_column(const std::string& key) { return "u(" + key + ")"; }
 
 /// The /runs columns of a search's file: u(<key>) per dispersion, then the search's own
-/// ("subset": level, chain, step, accepted; "ce": stage, final, log_weight, weight; "falsify": phase,
+/// ("subset": level, chain, step, accepted; "ce" and "is": stage, final, log_weight, weight; "falsify": phase,
 /// restart).
 std::vector<ExtraColumn> search_columns(const std::string& search, const std::vector<Dispersion>& dispersions);
 

@@ -109,7 +109,7 @@ int cmd_rare(const std::vector<std::string>& args) {
       "subset: the passing samples nearest the boundary flown again under fresh noise, to flag a CoV the noise makes unreliable (0: none)")(
       "noise-draws", number_value("5"), "subset: the fresh noise draws per checked sample")(
 
-      "from", po::value<std::string>(), "ce, is: start from unit Gaussians around the worst rows of this falsify or rare file");
+      "from", po::value<std::string>(), "ce, is: start from this falsify or rare file's failing rows nearest the origin, moved to the failure boundary");
   po::positional_options_description pos;
   pos.add("campaign", 1);
   const Parsed p = parse("rare", args, d, &pos);
@@ -138,12 +138,16 @@ int cmd_rare(const std::vector<std::string>& args) {
     if (!o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method ce or is");
   for (const char* key : {"sampler", "noise-check", "noise-draws"})
     if (o.cross_entropy && !vm[key].defaulted()) throw InputError("", 0, std::string("--") + key, "applies only to --method subset");
+  // is flies no stage: its one sample is --final-samples (default 1000).
+  for (const char* key : {"samples-per-level", "p0", "max-levels"})
+    if (o.importance_only && !vm[key].defaulted())
+      throw InputError("", 0, std::string("--") + key, "applies to --method ce and subset; is flies --final-samples around --from's failures");
   o.noise_check_points = static_cast<std::uint32_t>(*integer_option(vm, "noise-check", 0, 100000));
   o.noise_draws = static_cast<std::uint32_t>(*integer_option(vm, "noise-draws", 1, 1000));
   // Cross entropy's means stray by about sqrt(d / ESS) where the failure does not set them: in
   // d = 100 the analytic tests pass at N = 4000 per stage, not at 1000 (search/cross_entropy.h).
   if (method == "ce" && base.dispersions.size() >= 50 && o.samples_per_level < 4000)
-    std::cerr << "rare: warning: " << base.dispersions.size() << " dispersed keys with --samples-per-level " << o.samples_per_level
+    std::cerr << "ftcmc rare: warning: " << base.dispersions.size() << " dispersed keys with --samples-per-level " << o.samples_per_level
               << ": cross-entropy IS was measured unreliable there below N = 4000 per stage (d = 100); "
                  "take --samples-per-level 4000 or --method subset\n";
   o.final_samples = static_cast<std::uint32_t>(*integer_option(vm, "final-samples", 0, 1000000));

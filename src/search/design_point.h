@@ -13,8 +13,9 @@
 //    smallest margin becomes c and delta grows by half (to at most 1.5 times its first value). When
 //    none fails, delta halves and tau shrinks by a fifth; the search ends when delta falls below
 //    min_delta or after `iterations`. Those rates were chosen on the linear limit state
-//    g = 3 - sum(z) / sqrt(d) from a start at |z| = 9.5 along another direction: |z| = 3.08, 3.12 and
-//    3.63 at d = 10, 14 and 30 in 190-250 simulations (halving tau as well stopped at 3.51, 3.46, 4.37). Move 2 alone stops on whichever face of the failure
+//    g = 3 - sum(z) / sqrt(d) from a start far out along another direction: |z| = 3.08, 3.09 and
+//    3.73 at d = 10, 14 and 30 in 193-265 simulations (tests/search/test_design_point.cpp); halving
+//    tau on a miss as well, and not growing delta, stopped at 3.51, 3.46 and 4.37 from a like start. Move 2 alone stops on whichever face of the failure
 //    domain the falsifier reached; on falsify_hard that face needs the elevator's loss of
 //    effectiveness at z = 7.8, where the likeliest failures have it at z = 2.1 with the icing
 //    coordinates raised, which only a move off the ray finds.

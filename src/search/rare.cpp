@@ -100,6 +100,19 @@ std::vector<std::vector<double>> failures_from_search_file(const std::string& fi
   if (kind != "points" || !f.has("/runs/" + margin))
     throw InputError(file, 0, "--from", "is not a search's file (ftcmc falsify or rare) with the margin " + margin);
   const std::size_t n = f.length("/runs/" + margin);
+  if (const auto keys = f.attribute_if("/", "dispersed_keys")) {
+    // The same box: no key dispersed there that is not dispersed here (the loop below checks the converse).
+    std::string here;
+    for (const auto& d : c.dispersions) here += (here.empty() ? "" : ",") + d.key;
+    std::size_t at = 0;
+    while (at <= keys->size()) {
+      const std::size_t end = std::min(keys->find(',', at), keys->size());
+      const std::string k = keys->substr(at, end - at);
+      if (!k.empty() && ("," + here + ",").find("," + k + ",") == std::string::npos)
+        throw InputError(file, 0, k, "is dispersed there but not here: it must search the same box");
+      at = end + 1;
+    }
+  }
   std::vector<std::vector<double>> u;
   for (const auto& d : c.dispersions) {
     const std::string col = "/runs/" + campaign::coordinate_column(d.key);
@@ -171,7 +184,8 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   const long start_bound = static_cast<long>(design_point_bound(starts.size(), base.dispersions.size(), design_point_options(o)));
   const long budget = static_cast<long>(stages) * o.samples_per_level + final_samples + start_bound;
   if (budget > 10000000)
-    throw InputError("", 0, "--max-levels", "samples-per-level x max-levels + final-samples allows over 1e7 simulations");
+    throw InputError("", 0, o.importance_only ? "--final-samples" : "--max-levels",
+                     "samples-per-level x max-levels + final-samples (+ the design-point search of --from) allows over 1e7 simulations");
   char p0_text[32];
   std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
   const std::string method = o.importance_only ? "is" : "ce";
@@ -212,8 +226,9 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
     res.already_complete = true;
     return res;
   }
-  // The bar: the stages a threshold usually takes here (three) and the final sample.
-  const long expected = std::min(budget, 3L * o.samples_per_level + final_samples);
+  // The bar: the design-point search at most, the stages a threshold usually takes here (three) and
+  // the final sample.
+  const long expected = std::min(budget, start_bound + std::min(stages, 3) * static_cast<long>(o.samples_per_level) + final_samples);
   Progress progress("rare", o.quiet, expected, 0, /*eta=*/true);
   progress.set_total(expected, true);
   Batches batches(ev, d, res);
@@ -417,7 +432,9 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   const int margin = margin_index(o.margin);
   const long check_evaluations = static_cast<long>(o.noise_check_points) * o.noise_draws;
   const long budget = evaluation_bound(o) + check_evaluations;
-  if (budget > 10000000) throw InputError("", 0, "--max-levels", "samples-per-level x max-levels allows over 1e7 simulations");
+  if (budget > 10000000)
+    throw InputError("", 0, check_evaluations > evaluation_bound(o) ? "--noise-check" : "--max-levels",
+                     "the levels (samples-per-level x max-levels) and the noise check (noise-check x noise-draws) allow over 1e7 simulations");
   char p0_text[32];
   std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
   const std::vector<std::pair<std::string, std::string>> opts = {{"method", rare_method_name(o.method)},
@@ -527,7 +544,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
     w.attribute("/rare", "noise_check_evaluations", static_cast<std::int64_t>(nc.points) * nc.draws);
     w.attribute("/rare", "noise_flipped", static_cast<std::int64_t>(nc.flipped));
     w.attribute("/rare", "noise_flip_share", nc.points > 0 ? nc.share : std::nan(""));
-    w.attribute("/rare", "cov_reliable", static_cast<std::int64_t>(nc.cov_reliable ? 1 : 0));
+    w.attribute("/rare", "cov_reliable", static_cast<std::int64_t>(nc.points == 0 ? -1 : nc.cov_reliable ? 1 : 0));  // -1: not checked
     w.dataset_int("/rare/noise_check_runs", nc.runs, "1", "the passing samples nearest the boundary (smallest margins), flown again under fresh noise");
     w.dataset_int("/rare/noise_check_failures", nc.failures, "1", "of each, the fresh noise draws that failed");
   });
@@ -635,8 +652,7 @@ std::string format_rare(const RareResult& r, bool json) {
     j.num("pf", e.pf).num("cov", e.cov).num("cov_upper", e.cov_upper);
     j.num("simulations", static_cast<double>(e.evaluations) + static_cast<double>(nc.points) * nc.draws);
     j.num("noise_check_points", nc.points).num("noise_draws", nc.draws).num("noise_flipped", nc.flipped);
-    if (nc.points > 0) j.num("noise_flip_share", nc.share);
-    j.boolean("cov_reliable", nc.cov_reliable);
+    if (nc.points > 0) j.num("noise_flip_share", nc.share).boolean("cov_reliable", nc.cov_reliable);
     j.str("stop", stop_name(e.stop)).boolean("converged", e.complete).str("variant", r.variant).str("method", r.method);
     j.str("margin", r.margin).num("samples_per_level", r.samples_per_level).num("p0", r.p0).str("file", r.out);
     std::vector<double> thr, cp;

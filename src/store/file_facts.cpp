@@ -20,7 +20,7 @@ std::string FileFacts::describe() const {
     case Kind::Shard: return design + " campaign shard " + std::to_string(shard_index) + " of " + std::to_string(shard_count);
     case Kind::Merged: return design + " campaign merged from shards";
     case Kind::Search:
-      return search == "subset" ? "subset simulation search (ftcmc rare)"
+      return search == "subset" ? "subset simulation search (ftcmc rare --method subset)"
              : search == "ce"   ? "cross-entropy importance sampling search (ftcmc rare --method ce)"
              : search == "is"   ? "importance sampling search around a search file's failures (ftcmc rare --method is)"
                                 : "falsification search (ftcmc falsify)";

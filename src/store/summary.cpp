@@ -310,10 +310,11 @@ std::vector<std::string> search_result(const H5Reader& f, const std::string& sea
     add("its coefficient of variation", "cov");
     add("CoV upper bound (levels fully correlated)", "cov_upper");
     add("stopped", "stop");
-    add("simulations", "evaluations");
+    add("simulations of the estimate", "evaluations");
+    add("simulations of the noise check", "noise_check_evaluations");
     add("noise check: boundary samples that failed under fresh noise", "noise_flipped");
     add("of the samples checked", "noise_check_points");
-    add("stated CoV reliable under the noise (1) or not (0)", "cov_reliable");
+    add("stated CoV reliable under the noise (1), not (0), not checked (-1)", "cov_reliable");
     add("smallest margin found", "worst_margin");
     add("at run", "worst_run");
   } else if (search == "ce" || search == "is") {

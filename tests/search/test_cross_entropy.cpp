@@ -276,7 +276,12 @@ TEST(CrossEntropy, EverySampleReportedOnceWithConsecutiveIdsAndItsWeight) {
   const CeResult r2 = cross_entropy(3, linear(3, 3.0), o, [&](const std::vector<CeSample>& s) { all.insert(all.end(), s.begin(), s.end()); });
   ASSERT_EQ(all.size(), r2.evaluations);
   for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(all[i].eval_id, 1000 + i);
-  for (std::size_t i = 0; i < 200; ++i) EXPECT_DOUBLE_EQ(all[i].log_weight, o.initial.log_weight(all[i].z.data()));
+  double mean[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < 200; ++i) {
+    EXPECT_DOUBLE_EQ(all[i].log_weight, o.initial.log_weight(all[i].z.data()));
+    for (int j = 0; j < 3; ++j) mean[j] += all[i].z[j] / 200;
+  }
+  for (double m : mean) EXPECT_NEAR(m, 2.0, 0.3);  // drawn around (2, 2, 2): 4 SE of a mean of 200 unit normals
 }
 
 // A run stopped by its budget before a threshold reaches 0 still estimates pf (unbiased for any

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
@@ -45,14 +46,17 @@ TEST(DesignPoint, AnAxisLimitStateDropsTheCoordinatesItDoesNotNeed) {
   EXPECT_LE(margin(g, z), 0);
 }
 
-TEST(DesignPoint, TheSphereSearchReachesTheDiagonalDesignPointOffTheRay) {
-  // g = beta - sum(z) / sqrt(d): its design point is beta (1, ..., 1) / sqrt(d), at distance beta.
-  // The start fails far out in another direction, which the ray alone keeps: its boundary point
-  // lies at 9.5 here (the zero test leaves z1 = 12 alone).
-  const std::uint32_t d = 10;
+// g = beta - sum(z) / sqrt(d): its design point is beta (1, ..., 1) / sqrt(d), at distance beta.
+// The start fails far out in another direction, which the ray alone keeps: its boundary point lies
+// at 9.5, 11.3 and 12.6 in d = 10, 14 and 30 (the zero test leaves z1 = 12 alone). The sphere search
+// ends at 3.08, 3.09 and 3.73 with the defaults (printed): random directions find less in more
+// dimensions.
+void diagonal(std::uint32_t d, double max_ratio) {
   const double beta = 3;
   const BatchEval g = test::linear(d, beta);
-  const std::vector<double> start = {12, 4, -3, 2, 0, 1, -1, 5, 0.5, 0.3};
+  std::vector<double> start(d, 0.0);
+  const double head[] = {12, 4, -3, 2, 0, 1, -1, 5, 0.5, 0.3};
+  for (std::size_t k = 0; k < 10; ++k) start[k] = head[k];
   ASSERT_LE(margin(g, start), 0);
   DesignPointOptions no_sphere;
   no_sphere.iterations = 0;
@@ -61,12 +65,20 @@ TEST(DesignPoint, TheSphereSearchReachesTheDiagonalDesignPointOffTheRay) {
   const DesignPoints r = design_points({start}, g, 0);
   const auto& z = r.points[0];
   EXPECT_LE(margin(g, z), 0);
-  EXPECT_LE(norm(z), 1.1 * beta) << "from " << ray_only;
+  std::printf("d = %u: |z| from %.3f (the ray alone) to %.3f in %llu simulations (beta %.1f)\n", d, ray_only, norm(z),
+              static_cast<unsigned long long>(r.evaluations), beta);
+  EXPECT_LE(norm(z), max_ratio * beta) << "from " << ray_only;
   double cosine = 0;
   for (double x : z) cosine += x / std::sqrt(static_cast<double>(d));
   cosine /= norm(z);
-  EXPECT_GT(cosine, 0.9);
+  EXPECT_GT(cosine, 1 / max_ratio);  // on the failure side of the plane: cos = beta / |z| at least
   EXPECT_LE(r.evaluations, design_point_bound(1, d));
+}
+
+TEST(DesignPoint, TheSphereSearchReachesTheDiagonalDesignPointOffTheRay) {
+  diagonal(10, 1.05);
+  diagonal(14, 1.05);
+  diagonal(30, 1.25);
 }
 
 TEST(DesignPoint, EachStartFindsItsOwnDesignPointOfTheParabola) {

@@ -286,8 +286,15 @@ class Search(unittest.TestCase):
                 # 3 of its 5 fresh draws, so the stated CoV is flagged, and the text says what to use.
                 self.assertFalse(r["cov_reliable"])
                 code, text = ftcmc("summary", out)
-                self.assertIn("stated CoV reliable under the noise (1) or not (0): 0", text)
+                self.assertIn("stated CoV reliable under the noise (1), not (0), not checked (-1): 0", text)
         self.replays(out, int(np.flatnonzero(check)[0]), "ndi_rbf_ndo")
+        # No check: the file says so (-1), the JSON has no verdict, and no row is at level -1.
+        code, text = ftcmc(*RARE, "--noise-check", "0", "--out", self.path("nc0.h5"), "--json", "--quiet")
+        self.assertEqual(code, 0, text)
+        self.assertNotIn("cov_reliable", json.loads(text))
+        with h5py.File(self.path("nc0.h5")) as f:
+            self.assertEqual(f["rare"].attrs["cov_reliable"], -1)
+            self.assertFalse(np.any(f["runs/level"][()] == -1))
 
     def test_rare_is_the_same_for_any_thread_count(self):
         a, b = self.path("t1.h5"), self.path("t2.h5")
@@ -485,7 +492,7 @@ class Search(unittest.TestCase):
         code, text = ftcmc(*RARE_IS, "--from", fal, "--out", ref, "--quiet")
         self.assertEqual(code, 0, text)
         journal = out + ".journal"
-        # Killed inside the design-point search (batches of up to 8), then resumed.
+        # Killed part way (20 kB of journal, records with histories), then resumed.
         self.assertTrue(kill_when_journal_has((*RARE_IS, "--from", fal, "--out", out, "--quiet"), journal, 20000))
         code, text = ftcmc(*RARE_IS, "--from", fal, "--out", out, "--resume", "--quiet")
         self.assertEqual(code, 0, text)
@@ -500,11 +507,26 @@ class Search(unittest.TestCase):
         for args, key in ((("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "subset", "--from", fal), "--from"),
                           (("rare", "falsify_hard", "--variant", "ndi_rbf_ndo", "--method", "is"), "--method"),  # no --from
                           ((*RARE_IS, "--from", fal, "--set", "dispersions.faults.elevator.loe=uniform(0, 0.5)"), "faults.elevator.loe"),
-                          ((*RARE_IS, "--from", self.path("none.h5")), "none.h5")):
+                          ((*RARE_IS, "--from", self.path("none.h5")), "none.h5"),
+                          ((*RARE_IS, "--from", fal, "--p0", "0.2"), "--p0"),  # is flies no stage
+                          ((*RARE_IS, "--from", fal, "--max-levels", "3"), "--max-levels"),
+                          ((*RARE_IS, "--from", fal, "--samples-per-level", "300"), "--samples-per-level")):
             code, text = ftcmc(*args, "--out", out)
             self.assertEqual(code, 2, text)
             self.assertIn(key, text)
             self.assertFalse(os.path.exists(out))
+
+    def test_rare_from_refuses_a_file_that_disperses_a_key_more(self):
+        more = self.path("more.h5")
+        code, text = ftcmc("falsify", "falsify_hard", "--variant", "ndi_rbf_ndo", "--budget", "6", "--seed", "1",
+                           "--set", "dispersions.icing.transient=uniform(5, 10)", "--out", more, "--quiet")
+        self.assertEqual(code, 0, text)
+        out = self.path("bad.h5")
+        code, text = ftcmc(*RARE_IS, "--from", more, "--out", out)
+        self.assertEqual(code, 2, text)
+        self.assertIn("icing.transient", text)
+        self.assertIn("not here", text)
+        self.assertFalse(os.path.exists(out))
 
     def test_rare_refuses_bad_input_and_writes_nothing(self):
         out = self.path("bad.h5")
