@@ -89,7 +89,8 @@ def main():
             method += ["--final-samples", str(a.final_samples)]
         if a.from_file:
             method += ["--from", a.from_file]
-        r = json.loads(ftcmc(cli, "rare", a.campaign, "--variant", a.variant, "--samples-per-level", str(a.samples_per_level),
+        per_level = [] if a.method == "is" else ["--samples-per-level", str(a.samples_per_level)]  # is flies no stage
+        r = json.loads(ftcmc(cli, "rare", a.campaign, "--variant", a.variant, *per_level,
                              *method, "--seed", str(s), *user, "--out", out, "--force", "--quiet", "--json"))
         with open(out + ".json", "w") as g:
             json.dump(r, g)
@@ -103,7 +104,8 @@ def main():
     report["rare_mean"] = float(pf.mean())
     report["rare_empirical_cov"] = float(pf.std(ddof=1) / pf.mean()) if len(pf) > 1 else None
     report["rare_mean_stated_cov"] = float(np.mean([r["cov"] for r in rows]))
-    print(f"rare over {len(pf)} seeds: mean p_f {pf.mean():.4g}, empirical CoV {report['rare_empirical_cov']:.3f}, "
+    emp = report["rare_empirical_cov"]
+    print(f"rare over {len(pf)} seeds: mean p_f {pf.mean():.4g}, empirical CoV {'n/a' if emp is None else f'{emp:.3f}'}, "
           f"mean stated CoV {report['rare_mean_stated_cov']:.3f}, mean sims {np.mean([r['simulations'] for r in rows]):.0f}")
 
     # Does the noise matter here? The K passing samples of rare1.h5 nearest to the failure boundary, each flown again at its fixed dispersion values under M fresh noise realisations (a
