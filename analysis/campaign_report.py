@@ -443,7 +443,7 @@ def search_report(a, runs, variants, keys, status_names, attrs, search):
         ce = method in ("ce", "is")
         kind = ("cross-entropy importance sampling (ftcmc rare --method ce)" if method == "ce" else
                 "importance sampling around a falsification's failures (ftcmc rare --method is)" if method == "is" else
-                "subset simulation (ftcmc rare)" if search.get("group") == "rare" else "falsification (ftcmc falsify)")
+                "subset simulation (ftcmc rare --method subset)" if search.get("group") == "rare" else "falsification (ftcmc falsify)")
         f.write(f"# Search report: {os.path.basename(a.file)}\n\n")
         f.write(f"A {kind} of campaign `{attrs.get('campaign', '')}` for `{', '.join(variants)}`, margin `{margin}`: "
                 f"{len(runs['run'])} evaluations of a budget of {attrs.get('runs', '')}, finished: {attrs.get('complete', '')}.\n\n")
@@ -451,8 +451,8 @@ def search_report(a, runs, variants, keys, status_names, attrs, search):
             f.write("No result is stored (the search did not finish): resume it.\n")
         elif ce:
             f.write(f"- failure probability p_f = {search.get('pf', '')}, coefficient of variation {search.get('cov', '')} "
-                    f"(from the final sample's weights; effective sample size {search.get('ess', '')}), "
-                    f"converged: {search.get('converged', '')}\n")
+                    f"(from the final sample's weights; effective sample size {search.get('ess', '')})"
+                    + (f", converged: {search.get('converged', '')}\n" if method == "ce" else "\n"))
             f.write(f"- smallest margin found {search.get('worst_margin', '')} at run {search.get('worst_run', '')}\n")
         elif search["group"] == "rare":
             f.write(f"- failure probability p_f = {search.get('pf', '')}, coefficient of variation {search.get('cov', '')} "

@@ -5,7 +5,7 @@ each estimate, its stated CoV, and the spread of the K estimates. Then, to show 
 in this case, the samples nearest the failure boundary are flown again at their fixed dispersion values
 under fresh noise realisations: how many of them fail under some draws and pass under others.
 Usage: bench/search/rare_vs_mc.py BUILD_DIR OUT_DIR [--campaign falsify_hard] [--variant ndi_rbf_ndo]
-[--mc-runs 20000] [--seeds 5] [--method subset|ce|is] [--from FALSIFY.h5] [--samples-per-level 1000] [--max-levels L]
+[--mc-runs 20000] [--seeds 5] [--method ce|subset|is] [--from FALSIFY.h5] [--samples-per-level 1000] [--max-levels L]
 [--final-samples M]
 [--noise-points 20] [--noise-runs 20] [--mc-reference K/N].
 --mc-reference takes the crude MC reference as K failures in N runs of the same campaign measured before
@@ -44,7 +44,7 @@ def main():
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--samples-per-level", type=int, default=1000)
     ap.add_argument("--sampler", default="mma")
-    ap.add_argument("--method", default="subset", help="subset, ce (cross-entropy importance sampling) or is (with --from)")
+    ap.add_argument("--method", default="ce", help="ce (the CLI's default), subset (cross-entropy importance sampling) or is (with --from)")
     ap.add_argument("--from", dest="from_file", default=None, help="ce, is: a falsify file of the same box to start from")
     ap.add_argument("--max-levels", type=int, default=None, help="levels (subset) or stages (ce) at most")
     ap.add_argument("--final-samples", type=int, default=None, help="ce: the final sample (default N)")

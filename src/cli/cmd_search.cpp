@@ -103,12 +103,11 @@ int cmd_rare(const std::vector<std::string>& args) {
       "samples-per-level", number_value("1000"), "N: samples per subset level, or per cross-entropy stage")(
       "p0", number_value("0.1"), "level probability (N x p0 chains per level); ce: the elite fraction rho")(
       "max-levels", number_value("10"), "levels at most, level 0 (direct Monte Carlo) included; ce: stages at most")(
-      "final-samples", number_value("0"), "ce: the fresh importance sample the estimate is made from (0: N)")(
-      "components", number_value("4"), "ce: the mixture's components at most (K by BIC)")(
+      "final-samples", number_value("0"), "ce, is: the fresh importance sample the estimate is made from (0: N; is: 1000)")(
+      "components", number_value("4"), "ce: the mixture's components at most (K by BIC); with --from, the starts taken at most")(
       "noise-check", number_value("20"),
       "subset: the passing samples nearest the boundary flown again under fresh noise, to flag a CoV the noise makes unreliable (0: none)")(
       "noise-draws", number_value("5"), "subset: the fresh noise draws per checked sample")(
-
       "from", po::value<std::string>(), "ce, is: start from this falsify or rare file's failing rows nearest the origin, moved to the failure boundary");
   po::positional_options_description pos;
   pos.add("campaign", 1);

@@ -28,7 +28,7 @@ const char* kUsage =
     "  merge     ftcmc merge --out OUT.h5 SHARD.h5 ...: shards of a campaign (--shard) into one file\n"
     "  sensitivity  ftcmc sensitivity OUT.h5: which dispersed keys drive a margin (Sobol', HSIC)\n"
     "  falsify   ftcmc falsify FILE.ini --variant V --budget N --out OUT.h5: the worst case in the box\n"
-    "  rare      ftcmc rare FILE.ini --variant V --out OUT.h5: a small failure probability (cross-entropy IS, or subset simulation)\n"
+    "  rare      ftcmc rare FILE.ini --variant V --out OUT.h5: a small failure probability (cross-entropy IS; subset simulation; IS around a falsification's failures)\n"
     "  bench     controller throughput: the law's ns and allocations per update, the plant's, the\n"
     "            closed-loop step, real-time factor, campaign sims/s (--variant NAME)\n"
     "  controllers  the registered control laws (names for controller.variant and campaign.variants)\n"

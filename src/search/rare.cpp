@@ -311,7 +311,7 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
     w.attribute("/rare", "converged", static_cast<std::int64_t>(e.converged ? 1 : 0));
     w.attribute("/rare", "samples_per_stage", static_cast<std::int64_t>(o.samples_per_level));
     w.attribute("/rare", "rho", o.p0);
-    w.attribute("/rare", "max_stages", static_cast<std::int64_t>(o.max_levels));
+    w.attribute("/rare", "max_stages", static_cast<std::int64_t>(stages));  // is: 0, it flies no stage
     w.attribute("/rare", "final_samples", static_cast<std::int64_t>(final_samples));
     w.attribute("/rare", "max_components", static_cast<std::int64_t>(o.components));
     w.attribute("/rare", "seed", static_cast<std::int64_t>(o.seed));

@@ -42,9 +42,9 @@ struct RareOptions : SearchCommon {
 
 /// The noise check of a subset-simulation run. Its CoV assumes the chains' correlation is all that
 /// links the samples; where the noise decides outcomes near the boundary it understated the spread
-/// (stated 0.25, measured 0.37 over 10 runs on falsify_hard with gusts, where 17 of 20 boundary
-/// points changed outcome under 20 fresh noise draws each; without gusts 1 of 20 did, and the stated
-/// CoV held).
+/// (stated 0.250, measured 0.316 over 20 runs on falsify_hard with gusts, where 18-20 of 20 boundary
+/// points change outcome under 20 fresh noise draws each; without gusts 0-6 of 20 do, and the stated
+/// CoV overstated the spread, 0.258 against 0.206).
 struct NoiseCheck {
   std::uint32_t points = 0, draws = 0;
   std::vector<std::int64_t> runs;      ///< the checked runs: the passing samples with the smallest margins
@@ -54,8 +54,8 @@ struct NoiseCheck {
   bool cov_reliable = true;            ///< share < kNoiseFlipShare
 };
 /// The share of flipping boundary points from which the stated CoV is flagged as unreliable: between
-/// the two cases above, measured at 5 draws per point and N = 1000 (1 of 20 without gusts, 11 of 20
-/// with them).
+/// the two cases above, measured at 5 draws per point and N = 1000 over the same 20 runs each (0 or 1
+/// of 20 without gusts, 7 to 17 with them).
 constexpr double kNoiseFlipShare = 0.2;
 
 /// Up to k failing rows (margin <= 0) of a search's file, as standard-normal points z = Phi^-1(u):

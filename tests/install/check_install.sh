@@ -36,7 +36,8 @@ pd campaign smoke --set campaign.variants=pd --shard 0/2 --threads 2 --out "$wor
 pd campaign smoke --set campaign.variants=pd --shard 1/2 --threads 2 --out "$work/pds{shard}.h5" --quiet
 pd merge --out "$work/pd_merged.h5" "$work/pds0.h5" "$work/pds1.h5" --quiet
 pd falsify smoke --set campaign.variants=pd --variant pd --budget 6 --threads 2 --out "$work/pd_falsify.h5" --quiet
-pd rare smoke --set campaign.variants=pd --variant pd --samples-per-level 20 --max-levels 2 --threads 2 --out "$work/pd_rare.h5" --quiet
+pd rare smoke --set campaign.variants=pd --variant pd --method subset --samples-per-level 20 --max-levels 2 --threads 2 --out "$work/pd_rare.h5" --quiet
+pd rare smoke --set campaign.variants=pd --variant pd --method ce --samples-per-level 20 --max-levels 2 --threads 2 --out "$work/pd_ce.h5" --quiet
 pd bench --variant pd --runs 8 --threads 2 > "$work/pd_bench.txt"
 grep -q 'law update' "$work/pd_bench.txt"
 # Its settings are checked with file, line and key; the stock CLI does not know the law.
