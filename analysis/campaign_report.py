@@ -79,6 +79,21 @@ def check_rows(path, runs, variants, status_names, attrs):
         raise ValueError(f"{path}: /runs/run[{bad[0]}] = {runs['run'][bad[0]]} is outside {lo}..{hi - 1}")
 
 
+def by_step(ax, runs, search, margin, column, keep, label, step, xlabel, title):
+    """A rare search's margins by its step column (level or stage), step s at x = s + 1 beside the
+    threshold it set."""
+    if column in runs and margin in runs:
+        steps = sorted(set(int(x) for x in runs[column] if keep(int(x))))
+        ax.boxplot([runs[margin][runs[column] == st] for st in steps], positions=[st + 1 for st in steps],
+                   labels=[label(st, max(steps)) for st in steps], showfliers=False)
+    if "threshold" in search:
+        ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label=f"{step} threshold")
+        ax.legend(fontsize=8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"{margin} {shown(margin, np.zeros(0))[1]}")
+    ax.set_title(title)
+
+
 def search_figure(runs, search, margin, out):
     """A search's progress: the smallest margin so far (falsify) or each level's threshold (rare)."""
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -88,29 +103,15 @@ def search_figure(runs, search, margin, out):
         ax.set_ylabel(f"smallest {margin} so far {shown(margin, np.zeros(0))[1]}")
         ax.set_title("Falsification: the worst case found against the simulations spent")
     elif "stage" in runs:
-        # Cross-entropy IS: each stage's margins and threshold, then the final sample's margins.
-        if margin in runs:
-            # Stage -1: the design-point search of --from (at x = 0); stage s at x = s + 1, as its threshold.
-            stages = sorted(set(int(x) for x in runs["stage"]))
-            last = max(stages)
-            ax.boxplot([runs[margin][runs["stage"] == st] for st in stages], positions=[st + 1 for st in stages],
-                       labels=["design point" if st < 0 else "final" if st == last else str(st) for st in stages], showfliers=False)
-        if "threshold" in search:
-            ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="stage threshold")
-            ax.legend(fontsize=8)
-        ax.set_xlabel("cross-entropy stage")
-        ax.set_ylabel(f"{margin} {shown(margin, np.zeros(0))[1]}")
-        ax.set_title("Importance sampling: the samples' margins by stage, each stage's threshold")
+        # Importance sampling: each stage's margins and threshold, then the final sample's; stage -1 is
+        # the design-point search of --from (at x = 0).
+        by_step(ax, runs, search, margin, "stage", lambda st: True,
+                lambda st, last: "design point" if st < 0 else "final" if st == last else str(st), "stage", "cross-entropy stage",
+                "Importance sampling: the samples' margins by stage, each stage's threshold")
     else:
-        if "level" in runs and margin in runs:
-            levels = sorted(set(int(x) for x in runs["level"] if x >= 0))  # level -1: the noise check's flights
-            ax.boxplot([runs[margin][runs["level"] == lv] for lv in levels], labels=[str(lv) for lv in levels], showfliers=False)
-        if "threshold" in search:
-            ax.plot(np.arange(1, len(search["threshold"]) + 1), search["threshold"], "r.-", label="level threshold")
-            ax.legend(fontsize=8)
-        ax.set_xlabel("subset level")
-        ax.set_ylabel(f"{margin} {shown(margin, np.zeros(0))[1]}")
-        ax.set_title("Subset simulation: the samples' margins by level and each level's threshold")
+        # Level -1 is the noise check's flights, not a level.
+        by_step(ax, runs, search, margin, "level", lambda lv: lv >= 0, lambda lv, last: str(lv), "level", "subset level",
+                "Subset simulation: the samples' margins by level and each level's threshold")
     ax.axhline(0, color="k", lw=0.8)
     ax.grid(alpha=0.3)
     ftcmc_h5.save(fig, out)

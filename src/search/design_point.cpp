@@ -9,13 +9,11 @@
 
 namespace ftcmc::search {
 
-namespace {
 double norm(const std::vector<double>& z) {
   double s = 0;
   for (double x : z) s += x * x;
   return std::sqrt(s);
 }
-}  // namespace
 
 DesignPoints design_points(const std::vector<std::vector<double>>& starts, const BatchEval& g, std::uint64_t first_id,
                            const DesignPointOptions& o,

@@ -44,6 +44,9 @@ struct DesignPointOptions {
   std::uint64_t seed = 1;
 };
 
+/// |z|, the distance from the origin of standard-normal space (a point's reliability index).
+double norm(const std::vector<double>& z);
+
 struct DesignPoints {
   std::vector<std::vector<double>> points;  ///< one per start
   std::uint64_t evaluations = 0;

@@ -85,6 +85,34 @@ bool fly_search(F&& estimate, Progress& progress, const Evaluator& ev, RareResul
   return !res.interrupted;
 }
 
+// The checks both methods make of N, p0 and the levels (stages).
+void check_levels(const RareOptions& o) {
+  if (o.samples_per_level < 10 || o.samples_per_level > 1000000)
+    throw InputError("", 0, "--samples-per-level", "must be a whole number in [10, 1000000]");
+  if (!(o.p0 > 0 && o.p0 <= 0.5)) throw InputError("", 0, "--p0", "must lie in (0, 0.5]");
+  if (o.max_levels < 1 || o.max_levels > 100) throw InputError("", 0, "--max-levels", "must be a whole number in [1, 100]");
+}
+
+// A number as the search's options text holds it: every bit, so the hash sees any change.
+std::string exact_text(double x) {
+  char t[32];
+  std::snprintf(t, sizeof t, "%.17g", x);
+  return t;
+}
+
+// What the result names before anything is flown: the variant, margin, method, file and options.
+RareResult started(const RareOptions& o, const std::string& method) {
+  RareResult res;
+  res.cross_entropy = o.cross_entropy;
+  res.variant = o.variant;
+  res.margin = o.margin;
+  res.method = method;
+  res.out = o.out;
+  res.samples_per_level = o.samples_per_level;
+  res.p0 = o.p0;
+  return res;
+}
+
 // Evaluations a run can need at most: level 0, then (N p0) chains of N/(N p0) - 1 new samples per level.
 long evaluation_bound(const RareOptions& o) {
   const auto chains = static_cast<long>(std::lround(o.samples_per_level * o.p0));
@@ -168,11 +196,8 @@ DesignPointOptions design_point_options(const RareOptions& o) {
 
 RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache) {
   const auto wall0 = std::chrono::steady_clock::now();
-  if (o.samples_per_level < 10 || o.samples_per_level > 1000000)
-    throw InputError("", 0, "--samples-per-level", "must be a whole number in [10, 1000000]");
-  if (!(o.p0 > 0 && o.p0 <= 0.5)) throw InputError("", 0, "--p0", "must lie in (0, 0.5]");
+  check_levels(o);
   if (o.samples_per_level * o.p0 < 1) throw InputError("", 0, "--p0", "samples-per-level x p0 (a stage's elite) must be at least 1");
-  if (o.max_levels < 1 || o.max_levels > 100) throw InputError("", 0, "--max-levels", "must be a whole number in [1, 100]");
   const std::uint32_t final_samples = o.final_samples > 0 ? o.final_samples : o.samples_per_level;
   if (final_samples < 2 || final_samples > 1000000) throw InputError("", 0, "--final-samples", "must be a whole number in [2, 1000000]");
   if (o.components < 1 || o.components > 16) throw InputError("", 0, "--components", "must be a whole number in [1, 16]");
@@ -186,13 +211,11 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   if (budget > 10000000)
     throw InputError("", 0, o.importance_only ? "--final-samples" : "--max-levels",
                      "samples-per-level x max-levels + final-samples (+ the design-point search of --from) allows over 1e7 simulations");
-  char p0_text[32];
-  std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
   const std::string method = o.importance_only ? "is" : "ce";
   std::vector<std::pair<std::string, std::string>> opts = {{"method", method},
                                                                  {"margin", o.margin},
                                                                  {"samples_per_stage", std::to_string(o.samples_per_level)},
-                                                                 {"rho", p0_text},
+                                                                 {"rho", exact_text(o.p0)},
                                                                  {"max_stages", std::to_string(o.max_levels)},
                                                                  {"final_samples", std::to_string(final_samples)},
                                                                  {"components", std::to_string(o.components)},
@@ -214,14 +237,7 @@ RareResult rare_ce(const campaign::CampaignSpec& base, const RareOptions& o, mod
   const campaign::StopSignals signals;  // before the journal exists, as for subset simulation
   Evaluator ev(c, eo);
 
-  RareResult res;
-  res.cross_entropy = true;
-  res.variant = o.variant;
-  res.margin = o.margin;
-  res.method = method;
-  res.out = o.out;
-  res.samples_per_level = o.samples_per_level;
-  res.p0 = o.p0;
+  RareResult res = started(o, method);
   if (ev.already_complete()) {
     res.already_complete = true;
     return res;
@@ -408,10 +424,7 @@ const char* rare_method_name(Method m) { return m == Method::acs ? "acs" : "mma"
 RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model::SourceCache& cache) {
   if (o.cross_entropy) return rare_ce(base, o, cache);
   const auto wall0 = std::chrono::steady_clock::now();
-  if (o.samples_per_level < 10 || o.samples_per_level > 1000000)
-    throw InputError("", 0, "--samples-per-level", "must be a whole number in [10, 1000000]");
-  if (!(o.p0 > 0 && o.p0 <= 0.5)) throw InputError("", 0, "--p0", "must lie in (0, 0.5]");
-  if (o.max_levels < 1 || o.max_levels > 100) throw InputError("", 0, "--max-levels", "must be a whole number in [1, 100]");
+  check_levels(o);
   {
     // The geometry's own checks (N p0 seeds, N / (N p0) samples per chain, both whole), named for the user.
     const double seeds = o.samples_per_level * o.p0;
@@ -435,12 +448,10 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   if (budget > 10000000)
     throw InputError("", 0, check_evaluations > evaluation_bound(o) ? "--noise-check" : "--max-levels",
                      "the levels (samples-per-level x max-levels) and the noise check (noise-check x noise-draws) allow over 1e7 simulations");
-  char p0_text[32];
-  std::snprintf(p0_text, sizeof p0_text, "%.17g", o.p0);
   const std::vector<std::pair<std::string, std::string>> opts = {{"method", rare_method_name(o.method)},
                                                                  {"margin", o.margin},
                                                                  {"samples_per_level", std::to_string(o.samples_per_level)},
-                                                                 {"p0", p0_text},
+                                                                 {"p0", exact_text(o.p0)},
                                                                  {"max_levels", std::to_string(o.max_levels)},
                                                                  {"noise_check", std::to_string(o.noise_check_points)},
                                                                  {"noise_draws", std::to_string(o.noise_draws)},
@@ -453,13 +464,7 @@ RareResult rare(const campaign::CampaignSpec& base, const RareOptions& o, model:
   const campaign::StopSignals signals;
   Evaluator ev(c, eo);
 
-  RareResult res;
-  res.variant = o.variant;
-  res.margin = o.margin;
-  res.method = rare_method_name(o.method);
-  res.out = o.out;
-  res.samples_per_level = o.samples_per_level;
-  res.p0 = o.p0;
+  RareResult res = started(o, rare_method_name(o.method));
   if (ev.already_complete()) {
     res.already_complete = true;
     return res;
@@ -586,11 +591,7 @@ std::string format_ce(const RareResult& r, bool json, const std::string& replay)
     j.num("simulations", sims).boolean("converged", e.converged).str("variant", r.variant).str("method", r.method);
     if (!r.starts.empty()) {
       std::vector<double> norms;
-      for (const auto& z : r.design_points) {
-        double s2 = 0;
-        for (double x : z) s2 += x * x;
-        norms.push_back(std::sqrt(s2));
-      }
+      for (const auto& z : r.design_points) norms.push_back(norm(z));
       j.num("design_point_evaluations", static_cast<double>(r.design_point_evaluations)).array("design_point_norms", norms);
     }
     j.str("margin", r.margin).num("samples_per_stage", r.samples_per_level).num("rho", r.p0).str("file", r.out);
@@ -617,10 +618,7 @@ std::string format_ce(const RareResult& r, bool json, const std::string& replay)
                   r.starts.size(), static_cast<unsigned long long>(r.design_point_evaluations));
     s += line;
     for (std::size_t i = 0; i < r.starts.size(); ++i) {
-      double a = 0, b = 0;
-      for (double x : r.starts[i]) a += x * x;
-      for (double x : r.design_points[i]) b += x * x;
-      std::snprintf(line, sizeof line, "%s %.2f to %.2f", i ? "," : "", std::sqrt(a), std::sqrt(b));
+      std::snprintf(line, sizeof line, "%s %.2f to %.2f", i ? "," : "", norm(r.starts[i]), norm(r.design_points[i]));
       s += line;
     }
     s += "\n";

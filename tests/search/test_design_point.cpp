@@ -17,12 +17,6 @@ using namespace ftcmc::search;
 
 namespace {
 
-double norm(const std::vector<double>& z) {
-  double s = 0;
-  for (double x : z) s += x * x;
-  return std::sqrt(s);
-}
-
 double margin(const BatchEval& g, const std::vector<double>& z) {
   std::vector<double> out(1);
   g({Point{z, 0}}, out);
